@@ -1,0 +1,217 @@
+/*
+ * hdmd.h -- the one public header of the hdmd engine.
+ *
+ * Event-driven molecular dynamics of elastic hard disks in a periodic
+ * rectangular box, with three interchangeable candidate searches:
+ *   HDMD_ALLPAIRS     every other disk is a candidate (the reference);
+ *   HDMD_STANDARD     square-ish cells of side >= the largest diameter, 3x3 block;
+ *   HDMD_GENERALIZED  Bulut & Camata's generalized cell method (unit cells,
+ *                     neighbour / host / projection offset lists per diameter).
+ *
+ * Conventions (every exported name follows them; CI rejects others):
+ *   - functions and types start with hdmd_, macros and enum values with HDMD_;
+ *   - all state lives in structs passed by pointer: there are no globals;
+ *   - functions that can fail return 0 on success and a negative HDMD_E* code
+ *     otherwise, with a human-readable message in the caller's err buffer that
+ *     names the offending field and value.
+ *
+ * Units: the engine works in the state's own units (lengths, masses, times as
+ * stored in the state file).  The scaling factor s only decides how many cells
+ * the box is cut into (cells of side 1/s state units for the generalized
+ * method); it never changes the physics or the numbers that are written out.
+ */
+#ifndef HDMD_H
+#define HDMD_H
+
+#include <stddef.h>
+#include <stdint.h>
+#include <stdio.h>
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+/* ---- precision: one source, three builds (make all-precisions) ---------- */
+#if defined(HDMD_PRECISION_FLOAT)
+typedef float hdmd_real;
+#define HDMD_PRECISION_NAME "float"
+#elif defined(HDMD_PRECISION_LONGDOUBLE)
+typedef long double hdmd_real;
+#define HDMD_PRECISION_NAME "longdouble"
+#else
+typedef double hdmd_real;
+#define HDMD_PRECISION_NAME "double"
+#endif
+
+#define HDMD_VERSION "0.1.0"
+
+/* ---- error codes -------------------------------------------------------- */
+enum {
+    HDMD_OK = 0,
+    HDMD_EINVAL = -1, /* bad argument or bad input value              */
+    HDMD_EIO = -2,    /* file could not be read or written            */
+    HDMD_ENOMEM = -3, /* allocation failed                            */
+    HDMD_EFORMAT = -4,/* malformed file                               */
+    HDMD_ESTATE = -5  /* physically invalid state (overlap, ...)      */
+};
+
+/* ---- a state: what a state file holds ----------------------------------- */
+/* Positions are those at `time`; ids are the file's ids (any integers,
+ * unique).  Metadata is carried through unchanged from file to file. */
+typedef struct hdmd_state {
+    size_t n;
+    double lx, ly;               /* box, periodic in x and y               */
+    double time;                 /* simulated time of the positions         */
+    int64_t *id;
+    hdmd_real *x, *y, *vx, *vy, *radius, *mass;
+    /* metadata (header of the state file); has_seed = 0 when unknown */
+    int has_seed;
+    uint64_t seed;
+    char population[128];        /* population name or file, "" if unknown */
+    double unit_length_m;        /* metres per length unit, 0 if unknown   */
+    double temperature_K;        /* set-up temperature, 0 if unknown       */
+    double density_kg_m3;        /* particle material density, 0 if unknown*/
+    double kT;                   /* energy unit: kT in state units, 0 if unknown */
+    char extra[512];             /* other header key=value pairs, verbatim */
+} hdmd_state;
+
+int hdmd_state_alloc(hdmd_state *st, size_t n, char *err, size_t errlen);
+void hdmd_state_free(hdmd_state *st);
+/* Checks finiteness, positive radii and masses, unique ids, box sizes,
+ * disks no wider than half the box, and (when check_overlap) that no two
+ * disks overlap by more than tol (relative to the sum of radii). */
+int hdmd_state_validate(const hdmd_state *st, int check_overlap, double tol,
+                        char *err, size_t errlen);
+double hdmd_state_area_fraction(const hdmd_state *st);
+
+/* Extended XYZ I/O (io/xyz.c).  Writing goes to PATH.tmp, then rename(). */
+int hdmd_xyz_read(const char *path, hdmd_state *st, char *err, size_t errlen);
+int hdmd_xyz_write(const char *path, const hdmd_state *st, char *err, size_t errlen);
+
+/* ---- options of a run --------------------------------------------------- */
+typedef enum { HDMD_ALLPAIRS = 0, HDMD_STANDARD = 1, HDMD_GENERALIZED = 2 } hdmd_method;
+/* Paper sec. 4: a large disk may appear several times among another's
+ * candidates.  DEDUP skips repeats within one scan; RECHECK predicts again. */
+typedef enum { HDMD_MULT_DEDUP = 0, HDMD_MULT_RECHECK = 1 } hdmd_multiplicity;
+/* Collision-time root: STABLE is c / (-b + sqrt(b^2 - a c)), TEXTBOOK is
+ * (-b - sqrt(b^2 - a c)) / a; they differ by cancellation near contact. */
+typedef enum { HDMD_ROOT_STABLE = 0, HDMD_ROOT_TEXTBOOK = 1 } hdmd_root;
+/* What a large disk scans after crossing a cell boundary: FULL rescans its
+ * whole neighbour set (always correct), FORWARD only the forward projection
+ * cells (the paper's economy; see geometry/cells.c for when it is unsafe). */
+typedef enum { HDMD_SCAN_FULL = 0, HDMD_SCAN_FORWARD = 1 } hdmd_crossing_scan;
+
+typedef struct hdmd_options {
+    hdmd_method method;
+    double scale;                 /* generalized: cells per state length unit */
+    double cell_factor;           /* standard: cell side >= factor * D_max    */
+    hdmd_multiplicity multiplicity;
+    hdmd_root root;
+    hdmd_crossing_scan crossing_scan;
+    int64_t reset_every;          /* collisions between time-origin resets (0: never) */
+    int observe_pressure;         /* accumulate the collisional virial       */
+} hdmd_options;
+
+void hdmd_options_default(hdmd_options *opt);
+const char *hdmd_method_name(hdmd_method m);
+int hdmd_method_parse(const char *s, hdmd_method *m);
+
+/* ---- the simulation ----------------------------------------------------- */
+typedef struct hdmd_sim hdmd_sim; /* defined in dynamics/sim.h */
+
+/* Work counters; all are reset by hdmd_sim_reset_counters(). */
+typedef struct hdmd_counters {
+    int64_t collisions;      /* binary collisions processed                 */
+    int64_t cell_crossings;  /* centre-cell changes                         */
+    int64_t events;          /* events popped from the queue (incl. stale)  */
+    int64_t pair_checks;     /* candidate pair predictions computed         */
+    int64_t resets;          /* time-origin resets                          */
+    double virial;           /* sum over collisions of sigma_ij * |dp|      */
+    double sim_time;         /* simulated time covered                      */
+} hdmd_counters;
+
+/* Called after every processed collision (ids are state indices, i < j). */
+typedef void (*hdmd_collision_fn)(void *ctx, double t, size_t i, size_t j);
+
+int hdmd_sim_create(hdmd_sim **out, const hdmd_state *st, const hdmd_options *opt,
+                    char *err, size_t errlen);
+void hdmd_sim_free(hdmd_sim *s);
+void hdmd_sim_set_collision_hook(hdmd_sim *s, hdmd_collision_fn fn, void *ctx);
+/* Process events until `ncoll` more collisions have been processed (or the
+ * simulated time reaches t_stop when t_stop > 0).  Returns 0 or HDMD_ESTATE
+ * (message in err) when the dynamics breaks down (NaN, endless zero-time loop). */
+int hdmd_sim_run(hdmd_sim *s, int64_t ncoll, double t_stop, char *err, size_t errlen);
+/* Change the radius of disk i now, without rebuilding the grid.  The disk is
+ * processed as if it had collided.  Fails (HDMD_ESTATE) if the new size would
+ * overlap a neighbour or exceed half the box. */
+int hdmd_sim_set_radius(hdmd_sim *s, size_t i, double r, char *err, size_t errlen);
+int hdmd_sim_set_radii(hdmd_sim *s, const double *r, char *err, size_t errlen);
+/* Copy positions (brought to the current time, wrapped into the box),
+ * velocities, radii and the time into st (same n and order as at creation). */
+void hdmd_sim_sync(const hdmd_sim *s, hdmd_state *st);
+void hdmd_sim_counters(const hdmd_sim *s, hdmd_counters *c);
+void hdmd_sim_reset_counters(hdmd_sim *s);
+double hdmd_sim_time(const hdmd_sim *s);
+size_t hdmd_sim_cells_x(const hdmd_sim *s);
+size_t hdmd_sim_cells_y(const hdmd_sim *s);
+/* Diagnostics, O(N log N) with an independent grid: largest overlap
+ * (sum of radii minus distance, 0 if none) among all pairs now. */
+double hdmd_sim_max_overlap(const hdmd_sim *s, size_t *pi, size_t *pj);
+double hdmd_sim_kinetic_energy(const hdmd_sim *s);
+void hdmd_sim_momentum(const hdmd_sim *s, double p[2]);
+/* Smallest ratio distance / (r_i + r_j) over pairs, found with the same
+ * independent grid (used by compression); 1e300 if no pair is close. */
+double hdmd_sim_min_gap_ratio(const hdmd_sim *s, double margin);
+
+/* ---- cell geometry (geometry/cells.c), exposed for tests and plots ------- */
+/* Offsets (dx, dy) relative to the centre cell, for one disk radius R. */
+typedef struct hdmd_offsets {
+    size_t n;
+    int32_t *dx, *dy;
+} hdmd_offsets;
+
+typedef struct hdmd_geometry {
+    double radius;          /* R, state units                          */
+    int small;              /* D < cell side: the 3x3 fast path        */
+    hdmd_offsets neighbour; /* N                                        */
+    hdmd_offsets host;      /* H (subset of N)                          */
+    hdmd_offsets interior;  /* cells fully inside (excluded from N)     */
+    hdmd_offsets forward[4];/* forward projection: +x, -x, +y, -y       */
+    hdmd_offsets backward[4];
+    size_t index;           /* position in the simulation's geometry cache */
+} hdmd_geometry;
+
+/* Build the geometry of a disk of radius R in a grid of cells hx by hy with
+ * smallest radius R0 in the system.  Eq. (1) of the paper for N; hosts by a
+ * symmetric greedy cover (see geometry/cells.c for the invariants). */
+int hdmd_geometry_build(hdmd_geometry *g, double R, double R0, double hx, double hy,
+                        char *err, size_t errlen);
+void hdmd_geometry_free(hdmd_geometry *g);
+
+/* ---- an independent overlap grid (check/grid.c) -------------------------- */
+/* A plain uniform grid in which each disk is registered in every cell its
+ * bounding box touches.  It shares no code with the cell methods above, so
+ * it can check them: overlap checks, gap queries, random insertion. */
+typedef struct hdmd_grid hdmd_grid;
+int hdmd_grid_create(hdmd_grid **out, double lx, double ly, double cell,
+                     char *err, size_t errlen);
+void hdmd_grid_free(hdmd_grid *g);
+int hdmd_grid_insert(hdmd_grid *g, size_t idx, double x, double y, double r);
+/* Calls fn(ctx, idx) once for every registered disk whose bounding box meets
+ * the square [x-reach, x+reach] x [y-reach, y+reach] (periodic); stops early
+ * and returns 1 if fn returns non-zero, else returns 0. */
+int hdmd_grid_query(hdmd_grid *g, double x, double y, double reach,
+                    int (*fn)(void *ctx, size_t idx), void *ctx);
+/* Minimum-image separation in a periodic box. */
+double hdmd_wrap_delta(double d, double l);
+
+/* ---- summary and build info --------------------------------------------- */
+/* "gcc 12.2.0; -O2 ...; double; <git rev>" as a JSON object string. */
+const char *hdmd_build_compiler(void);
+const char *hdmd_build_flags(void);
+const char *hdmd_build_revision(void);
+
+#ifdef __cplusplus
+}
+#endif
+#endif /* HDMD_H */

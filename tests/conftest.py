@@ -1,0 +1,44 @@
+"""Shared pytest fixtures: the engine binary is built once per session.
+
+Every test that runs the engine takes the `hdmd` fixture (path to the binary).
+`make test` builds the engine before pytest starts; the fixture only checks
+that the binary is there, or builds it with the default flags when missing.
+"""
+import os
+import pathlib
+import subprocess
+import sys
+
+import pytest
+
+ROOT = pathlib.Path(__file__).resolve().parent.parent
+ENGINE = ROOT / "engine"
+sys.path.insert(0, str(ROOT / "tests" / "lib"))
+
+
+@pytest.fixture(scope="session")
+def root():
+    return ROOT
+
+
+@pytest.fixture(scope="session")
+def hdmd():
+    """Path to engine/bin/hdmd (built with `make -C engine` if absent)."""
+    exe = ENGINE / "bin" / "hdmd"
+    if not exe.exists():
+        subprocess.run(["make", "-C", str(ENGINE)], check=True)
+    return str(exe)
+
+
+@pytest.fixture
+def run_hdmd(hdmd):
+    """run_hdmd(*args, check=True) -> CompletedProcess with text stdout/stderr."""
+    def _run(*args, check=True, timeout=600):
+        proc = subprocess.run([hdmd, *map(str, args)], capture_output=True,
+                              text=True, timeout=timeout)
+        if check and proc.returncode != 0:
+            raise AssertionError(
+                f"hdmd {' '.join(map(str, args))} failed ({proc.returncode}):\n"
+                f"{proc.stderr}")
+        return proc
+    return _run
