@@ -44,6 +44,7 @@ typedef double hdmd_real;
 #endif
 
 #define HDMD_VERSION "0.1.0"
+#define HDMD_PI 3.14159265358979323846
 
 /* ---- error codes -------------------------------------------------------- */
 enum {
@@ -83,6 +84,9 @@ void hdmd_state_free(hdmd_state *st);
 int hdmd_state_validate(const hdmd_state *st, int check_overlap, double tol,
                         char *err, size_t errlen);
 double hdmd_state_area_fraction(const hdmd_state *st);
+/* Largest overlap r_i + r_j - |r_ij| over all pairs (0 if none), checked with
+ * the independent grid of check/grid.c; the pair's indices in wi, wj. */
+int hdmd_state_max_overlap(const hdmd_state *st, double *worst, size_t *wi, size_t *wj);
 
 /* Extended XYZ I/O (io/xyz.c).  Writing goes to PATH.tmp, then rename(). */
 int hdmd_xyz_read(const char *path, hdmd_state *st, char *err, size_t errlen);
@@ -178,7 +182,6 @@ typedef struct hdmd_geometry {
     hdmd_offsets interior;  /* cells fully inside (excluded from N)     */
     hdmd_offsets forward[4];/* forward projection: +x, -x, +y, -y       */
     hdmd_offsets backward[4];
-    size_t index;           /* position in the simulation's geometry cache */
 } hdmd_geometry;
 
 /* Build the geometry of a disk of radius R in a grid of cells hx by hy with

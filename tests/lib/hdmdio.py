@@ -54,12 +54,13 @@ def write_xyz(path, lx, ly, x, y, vx, vy, radius, mass, ids=None, time=0.0, **me
     extra = " ".join(f"{k}={v}" for k, v in meta.items())
     with open(path, "w") as f:
         f.write(f"{n}\n")
-        f.write(f'Lattice="{lx!r} 0 0 0 {ly!r} 0 0 0 1" '
+        f.write(f'Lattice="{float(lx)!r} 0 0 0 {float(ly)!r} 0 0 0 1" '
                 "Properties=id:I:1:pos:R:3:velo:R:3:radius:R:1:mass:R:1 "
-                f'Time={time!r} pbc="T T F" {extra}\n')
+                f'Time={float(time)!r} pbc="T T F" {extra}\n')
         for k in range(n):
-            f.write(f"{int(ids[k])} {x[k]!r} {y[k]!r} 0 {vx[k]!r} {vy[k]!r} 0 "
-                    f"{radius[k]!r} {mass[k]!r}\n")
+            f.write(f"{int(ids[k])} {float(x[k])!r} {float(y[k])!r} 0 "
+                    f"{float(vx[k])!r} {float(vy[k])!r} 0 "
+                    f"{float(radius[k])!r} {float(mass[k])!r}\n")
 
 
 def read_events(path):

@@ -1,0 +1,111 @@
+/* cli/geometry.c -- `hdmd geometry`: the offset lists of one disk size as
+ * JSON, for tests and for redrawing the paper's Fig. 2. */
+#include <errno.h>
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+#include <stdio.h>
+
+#include "hdmd.h"
+#include "cli/cli.h"
+#include "io/json.h"
+
+static void geometry_help(FILE *out)
+{
+    fputs(
+"usage: hdmd geometry --diameter D [--r0 R0] [--cell H] [--cell-y HY] [--out OUT.json]\n"
+"\n"
+"Prints (or writes) the generalized cell method's cell roles around a disk of\n"
+"diameter D whose centre lies in cell (0,0), for cells H by HY (default 1 x 1)\n"
+"and smallest radius R0 in the system (default 0.495, Table 1's small disks).\n"
+"JSON keys: diameter, r0, cell, cell_y, small, neighbour, host, interior,\n"
+"forward_px, forward_mx, forward_py, forward_my, backward_px, ... (lists of [dx, dy]).\n", out);
+}
+
+static void put_offsets(hdmd_json *j, const char *key, const hdmd_offsets *o)
+{
+    hdmd_json_open(j, key, '[');
+    for (size_t k = 0; k < o->n; k++) {
+        hdmd_json_key(j, NULL);
+        fprintf(j->f, "[%d, %d]", (int)o->dx[k], (int)o->dy[k]);
+    }
+    hdmd_json_close(j, ']');
+}
+
+static int num(const char *flag, const char *v, double *out)
+{
+    char *end;
+    errno = 0;
+    *out = strtod(v, &end);
+    if (end == v || *end || errno || !isfinite(*out) || *out <= 0) {
+        fprintf(stderr, "hdmd geometry: %s = '%s' must be a positive number\n", flag, v);
+        return -1;
+    }
+    return 0;
+}
+
+int hdmd_cli_geometry(int argc, char **argv)
+{
+    double D = -1, r0 = 0.495, h = 1, hy = -1;
+    const char *out = NULL;
+    for (int k = 0; k < argc; k++) {
+        const char *a = argv[k];
+        if (!strcmp(a, "--help") || !strcmp(a, "-h")) { geometry_help(stdout); return 0; }
+        if (k + 1 >= argc) { fprintf(stderr, "hdmd geometry: '%s' needs a value (see --help)\n", a); return 2; }
+        const char *v = argv[++k];
+        if (!strcmp(a, "--diameter")) { if (num(a, v, &D)) return 2; }
+        else if (!strcmp(a, "--r0")) { if (num(a, v, &r0)) return 2; }
+        else if (!strcmp(a, "--cell")) { if (num(a, v, &h)) return 2; }
+        else if (!strcmp(a, "--cell-y")) { if (num(a, v, &hy)) return 2; }
+        else if (!strcmp(a, "--out")) out = v;
+        else { fprintf(stderr, "hdmd geometry: unknown option '%s' (see --help)\n", a); return 2; }
+    }
+    if (D < 0) { fprintf(stderr, "hdmd geometry: --diameter is required\n"); return 2; }
+    if (hy < 0) hy = h;
+    if (r0 > D / 2) r0 = D / 2;
+    hdmd_geometry g;
+    char err[256];
+    if (hdmd_geometry_build(&g, D / 2, r0, h, hy, err, sizeof err)) {
+        fprintf(stderr, "hdmd geometry: %s\n", err);
+        return 2;
+    }
+    char *tmp = NULL;
+    FILE *f = stdout;
+    if (out) {
+        size_t n = strlen(out);
+        tmp = malloc(n + 5);
+        if (!tmp) return 1;
+        memcpy(tmp, out, n); memcpy(tmp + n, ".tmp", 5);
+        if (!(f = fopen(tmp, "w"))) {
+            fprintf(stderr, "hdmd geometry: --out %s: %s\n", out, strerror(errno));
+            free(tmp); hdmd_geometry_free(&g);
+            return 1;
+        }
+    }
+    hdmd_json j;
+    hdmd_json_begin(&j, f);
+    hdmd_json_num(&j, "diameter", D);
+    hdmd_json_num(&j, "r0", r0);
+    hdmd_json_num(&j, "cell", h);
+    hdmd_json_num(&j, "cell_y", hy);
+    hdmd_json_bool(&j, "small", g.small);
+    put_offsets(&j, "neighbour", &g.neighbour);
+    put_offsets(&j, "host", &g.host);
+    put_offsets(&j, "interior", &g.interior);
+    static const char *fn[4] = {"forward_px", "forward_mx", "forward_py", "forward_my"};
+    static const char *bn[4] = {"backward_px", "backward_mx", "backward_py", "backward_my"};
+    for (int d = 0; d < 4; d++) put_offsets(&j, fn[d], &g.forward[d]);
+    for (int d = 0; d < 4; d++) put_offsets(&j, bn[d], &g.backward[d]);
+    hdmd_json_end(&j);
+    hdmd_geometry_free(&g);
+    if (out) {
+        int bad = ferror(f);
+        if (fclose(f) || bad || rename(tmp, out)) {
+            fprintf(stderr, "hdmd geometry: --out %s: write failed\n", out);
+            remove(tmp); free(tmp);
+            return 1;
+        }
+        free(tmp);
+    }
+    return 0;
+}

@@ -1,0 +1,329 @@
+/* dynamics/events.c -- the event loop: prediction, collisions, crossings.
+ *
+ * The calendar (queue/queue.h) holds one event per disk.  One step:
+ *
+ *   pop disk i with the earliest (time, key)
+ *   crossing:   move i's registrations to the new centre cell, scan the cells
+ *               that entered its neighbour set (forward projection; the whole
+ *               set for a large disk unless --crossing-scan forward), keep the
+ *               earlier collision found, predict the next crossing;
+ *   collision:  if the partner j changed since the prediction (counter), the
+ *               event is stale: rescan i; else bring i and j to the contact
+ *               time, exchange momentum along the line of centres, bump both
+ *               counters and rescan both.
+ *
+ * Zero-time successive collisions are nothing special: after i-j, a disk k
+ * touching i is predicted at dt = 0 and processed as the next binary
+ * collision (paper sec. 3.1); the pair i-j itself is receding and is not
+ * predicted again.  Events at equal times are ordered by key (queue.h), the
+ * same in every method, so identical states give identical sequences.
+ *
+ * Invariants: dynamics/sim.h.
+ */
+#include <math.h>
+#include <string.h>
+#include <stdio.h>
+
+#include "dynamics/sim.h"
+
+#define INF ((hdmd_real)INFINITY)
+
+static inline uint64_t pair_key(int32_t i, int32_t j)
+{
+    int32_t lo = i < j ? i : j, hi = i < j ? j : i;
+    return ((uint64_t)(uint32_t)(lo + 1) << 32) | (uint32_t)hi;
+}
+
+static inline hdmd_real wrap(hdmd_real d, hdmd_real l, hdmd_real hl)
+{
+    if (d > hl || d < -hl) d -= l * (hdmd_real)rint((double)(d / l));
+    return d;
+}
+
+/* Contact time of bodies p and q, INF if they never touch on their current
+ * lines.  Evaluated at t_ref = the later of their clocks, so the result does
+ * not depend on when (or by which method, or from which side) it is asked:
+ * swapping p and q negates every difference exactly. */
+static inline hdmd_real predict(const hdmd_sim *s, const hdmd_body *p, const hdmd_body *q)
+{
+    hdmd_real tr = p->t > q->t ? p->t : q->t;
+    hdmd_real dx = (q->x + q->vx * (tr - q->t)) - (p->x + p->vx * (tr - p->t));
+    hdmd_real dy = (q->y + q->vy * (tr - q->t)) - (p->y + p->vy * (tr - p->t));
+    dx = wrap(dx, s->lx, s->hlx);
+    dy = wrap(dy, s->ly, s->hly);
+    hdmd_real dvx = q->vx - p->vx, dvy = q->vy - p->vy;
+    hdmd_real b = dx * dvx + dy * dvy;
+    if (b >= 0) return INF;                       /* receding or parallel */
+    hdmd_real sig = p->r + q->r;
+    hdmd_real c = dx * dx + dy * dy - sig * sig;
+    if (c <= 0) return tr;                        /* touching (or rounded into
+                                                     overlap) and approaching */
+    hdmd_real a = dvx * dvx + dvy * dvy;
+    hdmd_real disc = b * b - a * c;
+    if (disc < 0) return INF;                     /* they miss */
+    hdmd_real dt;
+    if (s->opt.root == HDMD_ROOT_STABLE)
+        dt = c / (-b + (hdmd_real)sqrt(disc));     /* no cancellation */
+    else
+        dt = (-b - (hdmd_real)sqrt(disc)) / a;     /* textbook: cancels near contact */
+    if (dt < 0) dt = 0;
+    return tr + dt;
+}
+
+/* Consider k as a collision partner of i; keep it if earlier (ties: key). */
+static inline void consider(hdmd_sim *s, int32_t i, const hdmd_body *bi, int32_t k)
+{
+    hdmd_real t = predict(s, bi, &s->b[k]);
+    s->c.pair_checks++;
+    if (t < s->ct[i] || (t == s->ct[i] && t < INF && pair_key(i, k) < pair_key(i, s->cj[i]))) {
+        s->ct[i] = t;
+        s->cj[i] = k;
+        s->ccnt[i] = s->cnt[k];
+    }
+}
+
+static inline int32_t wrapcell(int32_t c, int32_t n)
+{
+    while (c < 0) c += n;
+    while (c >= n) c -= n;
+    return c;
+}
+
+/* Scan the cells at offsets (dx[k], dy[k]) from i's centre cell. */
+static void scan_offsets(hdmd_sim *s, int32_t i, size_t no, const int32_t *ox, const int32_t *oy,
+                         int dedup_all)
+{
+    const hdmd_body bi = s->b[i];
+    const int32_t cx = s->cx[i], cy = s->cy[i], ncx = s->ncx, ncy = s->ncy;
+    const hdmd_node *node = s->reg.node;
+    const int32_t nsmall = (int32_t)s->reg.nsmall;
+    const int dedup = s->opt.multiplicity == HDMD_MULT_DEDUP;
+    uint32_t scan = 0;
+    if (dedup) {
+        if (++s->scan == 0) { memset(s->stamp, 0, s->n * sizeof *s->stamp); s->scan = 1; }
+        scan = s->scan;
+        s->stamp[i] = scan;
+    }
+    for (size_t o = 0; o < no; o++) {
+        int32_t cell = wrapcell(cy + oy[o], ncy) * ncx + wrapcell(cx + ox[o], ncx);
+        for (int32_t k = s->reg.head[cell]; k >= 0; k = node[k].next) {
+            int32_t j = node[k].owner;
+            if (j == i) continue;
+            /* a small disk's node appears once per scan unless the grid is so
+             * small that two offsets alias; a large disk may appear once per
+             * host (paper sec. 4): dedup skips the repeats, recheck predicts
+             * them again. */
+            if (dedup && (k >= nsmall || dedup_all)) {
+                if (s->stamp[j] == scan) continue;
+                s->stamp[j] = scan;
+            }
+            consider(s, i, &bi, j);
+        }
+    }
+}
+
+/* Next cell crossing of disk i (cell methods), stored in xt/xd. */
+static inline void next_crossing(hdmd_sim *s, int32_t i)
+{
+    const hdmd_body *bi = &s->b[i];
+    hdmd_real t = INF;
+    uint8_t d = 0;
+    if (s->cross_x) {
+        if (bi->vx > 0) { t = bi->t + ((hdmd_real)(s->cxu[i] + 1) * s->hx - bi->x) / bi->vx; d = 0; }
+        else if (bi->vx < 0) { t = bi->t + ((hdmd_real)s->cxu[i] * s->hx - bi->x) / bi->vx; d = 1; }
+    }
+    if (s->cross_y) {
+        hdmd_real ty = INF;
+        uint8_t dy = 2;
+        if (bi->vy > 0) { ty = bi->t + ((hdmd_real)(s->cyu[i] + 1) * s->hy - bi->y) / bi->vy; dy = 2; }
+        else if (bi->vy < 0) { ty = bi->t + ((hdmd_real)s->cyu[i] * s->hy - bi->y) / bi->vy; dy = 3; }
+        if (ty < t) { t = ty; d = dy; }
+    }
+    if (t < s->now) t = s->now; /* rounding at a boundary: cross now */
+    s->xt[i] = t;
+    s->xd[i] = d;
+}
+
+static inline void schedule(hdmd_sim *s, int32_t i)
+{
+    if (s->xt[i] <= s->ct[i])
+        hdmd_queue_update(&s->q, i, s->xt[i], (uint64_t)i);
+    else
+        hdmd_queue_update(&s->q, i, s->ct[i], pair_key(i, s->cj[i]));
+}
+
+static void scan_full(hdmd_sim *s, int32_t i)
+{
+    if (!s->use_cells) {
+        const hdmd_body bi = s->b[i];
+        for (int32_t k = 0; k < (int32_t)s->n; k++)
+            if (k != i) consider(s, i, &bi, k);
+        return;
+    }
+    int32_t g = s->geom[i];
+    if (g < 0)
+        scan_offsets(s, i, (size_t)s->nsb, s->sbx, s->sby, 0);
+    else
+        scan_offsets(s, i, s->geo[g].neighbour.n, s->geo[g].neighbour.dx,
+                     s->geo[g].neighbour.dy, s->geo_alias[g]);
+}
+
+/* Forget i's prediction and predict its next event from scratch. */
+void hdmd_sim_rescan(hdmd_sim *s, int32_t i)
+{
+    s->ct[i] = INF;
+    s->cj[i] = -1;
+    scan_full(s, i);
+    if (s->use_cells) next_crossing(s, i);
+    else s->xt[i] = INF;
+    schedule(s, i);
+}
+
+void hdmd_sim_predict_all(hdmd_sim *s)
+{
+    for (int32_t i = 0; i < (int32_t)s->n; i++) hdmd_sim_rescan(s, i);
+}
+
+/* Bring disk i's clock to t (free flight) and wrap it into the box. */
+void hdmd_sim_advance(hdmd_sim *s, int32_t i, hdmd_real t)
+{
+    hdmd_body *bi = &s->b[i];
+    bi->x += bi->vx * (t - bi->t);
+    bi->y += bi->vy * (t - bi->t);
+    bi->t = t;
+    while (bi->x >= s->lx) { bi->x -= s->lx; s->cxu[i] -= s->ncx; }
+    while (bi->x < 0) { bi->x += s->lx; s->cxu[i] += s->ncx; }
+    if (bi->x >= s->lx) bi->x = 0; /* -tiny + L rounded up to L */
+    while (bi->y >= s->ly) { bi->y -= s->ly; s->cyu[i] -= s->ncy; }
+    while (bi->y < 0) { bi->y += s->ly; s->cyu[i] += s->ncy; }
+    if (bi->y >= s->ly) bi->y = 0;
+}
+
+static void crossing(hdmd_sim *s, int32_t i)
+{
+    int d = s->xd[i];
+    s->c.cell_crossings++;
+    switch (d) {
+    case 0: s->cxu[i]++; s->cx[i] = s->cx[i] + 1 == s->ncx ? 0 : s->cx[i] + 1; break;
+    case 1: s->cxu[i]--; s->cx[i] = s->cx[i] == 0 ? s->ncx - 1 : s->cx[i] - 1; break;
+    case 2: s->cyu[i]++; s->cy[i] = s->cy[i] + 1 == s->ncy ? 0 : s->cy[i] + 1; break;
+    default: s->cyu[i]--; s->cy[i] = s->cy[i] == 0 ? s->ncy - 1 : s->cy[i] - 1; break;
+    }
+    int32_t g = s->geom[i];
+    if (g < 0) {
+        hdmd_registry_remove(&s->reg, i);
+        hdmd_registry_insert(&s->reg, i, s->cy[i] * s->ncx + s->cx[i]);
+        scan_offsets(s, i, (size_t)s->nsf[d], s->sfx[d], s->sfy[d], 0);
+    } else {
+        const hdmd_geometry *ge = &s->geo[g];
+        for (size_t k = 0; k < ge->host.n; k++) {
+            int32_t nd = s->hostnode[i] + (int32_t)k;
+            hdmd_registry_remove(&s->reg, nd);
+            hdmd_registry_insert(&s->reg, nd, wrapcell(s->cy[i] + ge->host.dy[k], s->ncy) * s->ncx +
+                                                  wrapcell(s->cx[i] + ge->host.dx[k], s->ncx));
+        }
+        if (s->opt.crossing_scan == HDMD_SCAN_FULL)
+            scan_offsets(s, i, ge->neighbour.n, ge->neighbour.dx, ge->neighbour.dy, s->geo_alias[g]);
+        else
+            scan_offsets(s, i, ge->forward[d].n, ge->forward[d].dx, ge->forward[d].dy, s->geo_alias[g]);
+    }
+    next_crossing(s, i);
+    schedule(s, i);
+}
+
+/* Elastic collision of i < j at time t.  Returns 0, or -1 on a NaN. */
+static int collide(hdmd_sim *s, int32_t i, int32_t j, hdmd_real t)
+{
+    hdmd_sim_advance(s, i, t);
+    hdmd_sim_advance(s, j, t);
+    hdmd_body *p = &s->b[i], *q = &s->b[j];
+    hdmd_real dx = wrap(q->x - p->x, s->lx, s->hlx);
+    hdmd_real dy = wrap(q->y - p->y, s->ly, s->hly);
+    hdmd_real dvx = q->vx - p->vx, dvy = q->vy - p->vy;
+    hdmd_real b = dx * dvx + dy * dvy;
+    hdmd_real d2 = dx * dx + dy * dy;
+    hdmd_real mi = s->m[i], mj = s->m[j];
+    /* impulse along the line of centres; |dr|^2 rather than sigma^2 so that
+     * the normal component is reversed exactly even if rounding moved the
+     * disks off contact */
+    hdmd_real f = (hdmd_real)2 * b / ((mi + mj) * d2);
+    p->vx += mj * f * dx; p->vy += mj * f * dy;
+    q->vx -= mi * f * dx; q->vy -= mi * f * dy;
+    if (s->opt.observe_pressure)
+        s->c.virial += 2.0 * (double)mi * (double)mj / ((double)mi + (double)mj) * fabs((double)b);
+    s->cnt[i]++;
+    s->cnt[j]++;
+    s->c.collisions++;
+    if (!isfinite((double)p->vx) || !isfinite((double)p->vy) || !isfinite((double)q->vx) ||
+        !isfinite((double)q->vy))
+        return -1;
+    if (s->hook) s->hook(s->hook_ctx, s->origin + (double)t, (size_t)i, (size_t)j);
+    hdmd_sim_rescan(s, i);
+    hdmd_sim_rescan(s, j);
+    return 0;
+}
+
+/* Move the time origin to now: every disk's clock is brought to now and
+ * every event predicted again, so all methods do the same arithmetic. */
+static void reset_origin(hdmd_sim *s)
+{
+    for (int32_t i = 0; i < (int32_t)s->n; i++) {
+        hdmd_sim_advance(s, i, s->now);
+        s->b[i].t = 0;
+    }
+    s->origin += (double)s->now;
+    s->now = 0;
+    s->last_time = 0;
+    s->since_reset = 0;
+    s->c.resets++;
+    hdmd_sim_predict_all(s);
+}
+
+int hdmd_sim_run(hdmd_sim *s, int64_t ncoll, double t_stop, char *err, size_t errlen)
+{
+    int64_t target = s->c.collisions + ncoll;
+    double t_begin = s->origin + (double)s->now;
+    /* more than this many events without time moving is an endless loop */
+    const int64_t same_limit = 64 * (int64_t)s->n + 1000;
+    while (s->c.collisions < target) {
+        const hdmd_qentry top = s->q.e[1];
+        if (!(top.t < INF)) {
+            snprintf(err, errlen, "no further events at t = %.17g: nothing can collide or move",
+                     s->origin + (double)s->now);
+            return HDMD_ESTATE;
+        }
+        if (t_stop > 0 && s->origin + (double)top.t > t_stop) break;
+        int32_t i = top.id;
+        s->c.events++;
+        if (top.t == s->last_time) {
+            if (++s->same_time_events > same_limit) {
+                snprintf(err, errlen,
+                         "endless loop: %lld events at t = %.17g without time advancing (disk %d)",
+                         (long long)s->same_time_events, s->origin + (double)top.t, (int)i);
+                return HDMD_ESTATE;
+            }
+        } else {
+            s->same_time_events = 0;
+            s->last_time = top.t;
+        }
+        if (top.t > s->now) s->now = top.t;
+        if (top.key < ((uint64_t)1 << 32)) {
+            crossing(s, i);
+            continue;
+        }
+        int32_t j = s->cj[i];
+        if (s->cnt[j] != s->ccnt[i]) {            /* stale: predict again */
+            hdmd_sim_rescan(s, i);
+            continue;
+        }
+        int32_t lo = i < j ? i : j, hi = i < j ? j : i;
+        if (collide(s, lo, hi, top.t)) {
+            snprintf(err, errlen, "collision of disks %d and %d at t = %.17g produced NaN velocities",
+                     (int)lo, (int)hi, s->origin + (double)top.t);
+            return HDMD_ESTATE;
+        }
+        if (s->opt.reset_every > 0 && ++s->since_reset >= s->opt.reset_every) reset_origin(s);
+    }
+    s->c.sim_time += s->origin + (double)s->now - t_begin;
+    return HDMD_OK;
+}

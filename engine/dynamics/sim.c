@@ -1,0 +1,446 @@
+/* dynamics/sim.c -- building a simulation from a state, resizing disks,
+ * reading observables back.  The event loop itself is in events.c;
+ * invariants in sim.h. */
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+#include <stdio.h>
+
+#include "dynamics/sim.h"
+
+void hdmd_options_default(hdmd_options *opt)
+{
+    memset(opt, 0, sizeof *opt);
+    opt->method = HDMD_GENERALIZED;
+    opt->scale = 1.0;
+    opt->cell_factor = 1.0;
+    opt->multiplicity = HDMD_MULT_DEDUP;
+    opt->root = HDMD_ROOT_STABLE;
+    opt->crossing_scan = HDMD_SCAN_FULL;
+    opt->reset_every = 0;
+    opt->observe_pressure = 1;
+}
+
+static const char *method_names[] = {"allpairs", "standard", "generalized"};
+
+const char *hdmd_method_name(hdmd_method m)
+{
+    return (m >= HDMD_ALLPAIRS && m <= HDMD_GENERALIZED) ? method_names[m] : "unknown";
+}
+
+int hdmd_method_parse(const char *str, hdmd_method *m)
+{
+    for (int k = 0; k < 3; k++)
+        if (!strcmp(str, method_names[k])) { *m = (hdmd_method)k; return 0; }
+    return -1;
+}
+
+/* geometry cache: one entry per distinct radius of a large disk */
+static int32_t geometry_for(hdmd_sim *s, double r, char *err, size_t errlen)
+{
+    if (!s->use_cells || s->opt.method == HDMD_STANDARD) return -1;
+    if (2.0 * r < (double)(s->hx < s->hy ? s->hx : s->hy)) return -1;
+    /* sizes usually arrive sorted or repeated: look at the last few first */
+    for (size_t k = s->ngeo; k-- > 0 && s->ngeo - k <= 4;)
+        if (s->geo[k].radius == r) return (int32_t)k;
+    for (size_t k = 0; k < s->ngeo; k++)
+        if (s->geo[k].radius == r) return (int32_t)k;
+    if (s->ngeo == s->capgeo) {
+        size_t cap = s->capgeo ? 2 * s->capgeo : 16;
+        hdmd_geometry *ng = realloc(s->geo, cap * sizeof *ng);
+        if (!ng) { snprintf(err, errlen, "out of memory (geometries)"); return -2; }
+        s->geo = ng;
+        uint8_t *na = realloc(s->geo_alias, cap);
+        if (!na) { snprintf(err, errlen, "out of memory (geometries)"); return -2; }
+        s->geo_alias = na;
+        s->capgeo = cap;
+    }
+    hdmd_geometry *g = &s->geo[s->ngeo];
+    if (hdmd_geometry_build(g, r, s->R0, (double)s->hx, (double)s->hy, err, errlen)) return -2;
+    /* does N reach around the periodic box onto itself? */
+    int32_t minx = 0, maxx = 0, miny = 0, maxy = 0;
+    for (size_t k = 0; k < g->neighbour.n; k++) {
+        if (g->neighbour.dx[k] < minx) minx = g->neighbour.dx[k];
+        if (g->neighbour.dx[k] > maxx) maxx = g->neighbour.dx[k];
+        if (g->neighbour.dy[k] < miny) miny = g->neighbour.dy[k];
+        if (g->neighbour.dy[k] > maxy) maxy = g->neighbour.dy[k];
+    }
+    s->geo_alias[s->ngeo] = (maxx - minx + 1 > s->ncx) || (maxy - miny + 1 > s->ncy);
+    return (int32_t)s->ngeo++;
+}
+
+static inline int32_t wrapc(int32_t c, int32_t n)
+{
+    while (c < 0) c += n;
+    while (c >= n) c -= n;
+    return c;
+}
+
+int hdmd_sim_register(hdmd_sim *s, int32_t i, char *err, size_t errlen)
+{
+    if (!s->use_cells) return 0;
+    int32_t g = s->geom[i];
+    if (g < 0) {
+        hdmd_registry_insert(&s->reg, i, s->cy[i] * s->ncx + s->cx[i]);
+        return 0;
+    }
+    const hdmd_geometry *ge = &s->geo[g];
+    if ((size_t)s->hostcap[i] < ge->host.n) {
+        int32_t first = hdmd_registry_block(&s->reg, ge->host.n, i);
+        if (first < 0) { snprintf(err, errlen, "out of memory (host registrations)"); return HDMD_ENOMEM; }
+        s->hostnode[i] = first;
+        s->hostcap[i] = (int32_t)ge->host.n;
+    }
+    for (size_t k = 0; k < ge->host.n; k++)
+        hdmd_registry_insert(&s->reg, s->hostnode[i] + (int32_t)k,
+                             wrapc(s->cy[i] + ge->host.dy[k], s->ncy) * s->ncx +
+                                 wrapc(s->cx[i] + ge->host.dx[k], s->ncx));
+    return 0;
+}
+
+void hdmd_sim_unregister(hdmd_sim *s, int32_t i)
+{
+    if (!s->use_cells) return;
+    int32_t g = s->geom[i];
+    if (g < 0) { hdmd_registry_remove(&s->reg, i); return; }
+    for (size_t k = 0; k < s->geo[g].host.n; k++)
+        hdmd_registry_remove(&s->reg, s->hostnode[i] + (int32_t)k);
+}
+
+void hdmd_sim_free(hdmd_sim *s)
+{
+    if (!s) return;
+    free(s->b); free(s->m); free(s->cnt); free(s->ct); free(s->cj); free(s->ccnt);
+    free(s->xt); free(s->xd); free(s->cx); free(s->cy); free(s->cxu); free(s->cyu);
+    free(s->geom); free(s->hostnode); free(s->hostcap); free(s->stamp);
+    hdmd_queue_free(&s->q);
+    if (s->use_cells) hdmd_registry_free(&s->reg);
+    for (size_t k = 0; k < s->ngeo; k++) hdmd_geometry_free(&s->geo[k]);
+    free(s->geo); free(s->geo_alias);
+    free(s);
+}
+
+/* The small 3x3 block and its forward projections, as distinct cells of a
+ * grid that may have fewer than 3 cells per side. */
+static void small_block(hdmd_sim *s)
+{
+    int nx = s->ncx >= 3 ? 3 : (int)s->ncx, ny = s->ncy >= 3 ? 3 : (int)s->ncy;
+    /* ncx == 2: offsets -1 and +1 are one cell; keep {-1, 0} */
+    static const int32_t off[3][3] = {{0, 0, 0}, {-1, 0, 0}, {-1, 0, 1}};
+    s->nsb = 0;
+    for (int b = 0; b < ny; b++)
+        for (int a = 0; a < nx; a++) {
+            s->sbx[s->nsb] = off[nx - 1][a];
+            s->sby[s->nsb] = off[ny - 1][b];
+            s->nsb++;
+        }
+    for (int d = 0; d < 4; d++) s->nsf[d] = 0;
+    if (s->ncx >= 3)
+        for (int b = 0; b < ny; b++) {
+            s->sfx[0][b] = 1; s->sfy[0][b] = off[ny - 1][b];
+            s->sfx[1][b] = -1; s->sfy[1][b] = off[ny - 1][b];
+            s->nsf[0] = s->nsf[1] = ny;
+        }
+    if (s->ncy >= 3)
+        for (int a = 0; a < nx; a++) {
+            s->sfx[2][a] = off[nx - 1][a]; s->sfy[2][a] = 1;
+            s->sfx[3][a] = off[nx - 1][a]; s->sfy[3][a] = -1;
+            s->nsf[2] = s->nsf[3] = nx;
+        }
+}
+
+#define ALLOC(p, k) do { (p) = calloc((k) ? (k) : 1, sizeof *(p)); if (!(p)) goto oom; } while (0)
+
+int hdmd_sim_create(hdmd_sim **out, const hdmd_state *st, const hdmd_options *opt,
+                    char *err, size_t errlen)
+{
+    *out = NULL;
+    int rc = hdmd_state_validate(st, 0, 0, err, errlen);
+    if (rc) return rc;
+    if (st->n > (size_t)INT32_MAX / 2) {
+        snprintf(err, errlen, "n = %zu disks: more than this engine indexes", st->n);
+        return HDMD_EINVAL;
+    }
+    if (opt->method < HDMD_ALLPAIRS || opt->method > HDMD_GENERALIZED) {
+        snprintf(err, errlen, "method = %d is not allpairs, standard or generalized", (int)opt->method);
+        return HDMD_EINVAL;
+    }
+    if (!(opt->scale > 0) || !isfinite(opt->scale)) {
+        snprintf(err, errlen, "scale = %g must be a positive number", opt->scale);
+        return HDMD_EINVAL;
+    }
+    if (!(opt->cell_factor >= 1) || !isfinite(opt->cell_factor)) {
+        snprintf(err, errlen, "cell-factor = %g must be a number >= 1", opt->cell_factor);
+        return HDMD_EINVAL;
+    }
+    if (opt->reset_every < 0) {
+        snprintf(err, errlen, "reset-every = %lld must be >= 0", (long long)opt->reset_every);
+        return HDMD_EINVAL;
+    }
+    hdmd_sim *s = calloc(1, sizeof *s);
+    if (!s) goto oom;
+    size_t n = st->n;
+    s->n = n;
+    s->opt = *opt;
+    s->lx = (hdmd_real)st->lx; s->ly = (hdmd_real)st->ly;
+    s->hlx = s->lx / 2; s->hly = s->ly / 2;
+    s->origin = st->time;
+    s->now = 0;
+    ALLOC(s->b, n); ALLOC(s->m, n); ALLOC(s->cnt, n); ALLOC(s->ct, n); ALLOC(s->cj, n);
+    ALLOC(s->ccnt, n); ALLOC(s->xt, n); ALLOC(s->xd, n); ALLOC(s->cx, n); ALLOC(s->cy, n);
+    ALLOC(s->cxu, n); ALLOC(s->cyu, n); ALLOC(s->geom, n); ALLOC(s->hostnode, n);
+    ALLOC(s->hostcap, n); ALLOC(s->stamp, n);
+    double rmax = 0, rmin = INFINITY;
+    for (size_t i = 0; i < n; i++) {
+        hdmd_body *bi = &s->b[i];
+        bi->x = (hdmd_real)fmod((double)st->x[i], st->lx);
+        if (bi->x < 0) bi->x += s->lx;
+        if (bi->x >= s->lx) bi->x = 0;
+        bi->y = (hdmd_real)fmod((double)st->y[i], st->ly);
+        if (bi->y < 0) bi->y += s->ly;
+        if (bi->y >= s->ly) bi->y = 0;
+        bi->vx = st->vx[i]; bi->vy = st->vy[i];
+        bi->t = 0; bi->r = st->radius[i];
+        s->m[i] = st->mass[i];
+        s->cj[i] = -1;
+        if ((double)bi->r > rmax) rmax = (double)bi->r;
+        if ((double)bi->r < rmin) rmin = (double)bi->r;
+    }
+    s->R0 = n ? rmin : 1;
+    /* the grid */
+    double ncx = 1, ncy = 1;
+    if (opt->method == HDMD_STANDARD) {
+        double side = opt->cell_factor * 2.0 * rmax;
+        ncx = floor(st->lx / side); ncy = floor(st->ly / side);
+    } else if (opt->method == HDMD_GENERALIZED) {
+        ncx = floor(st->lx * opt->scale); ncy = floor(st->ly * opt->scale);
+    }
+    if (ncx < 1) ncx = 1;
+    if (ncy < 1) ncy = 1;
+    if (ncx * ncy > 1.0e9) {
+        snprintf(err, errlen, "scale = %g cuts the box into %.0f x %.0f cells: more than 1e9",
+                 opt->scale, ncx, ncy);
+        hdmd_sim_free(s);
+        return HDMD_EINVAL;
+    }
+    s->use_cells = opt->method != HDMD_ALLPAIRS;
+    s->ncx = (int32_t)ncx; s->ncy = (int32_t)ncy;
+    s->hx = s->lx / (hdmd_real)s->ncx; s->hy = s->ly / (hdmd_real)s->ncy;
+    /* with fewer than 3 cells along an axis every disk is small and its block
+     * covers that whole axis: crossings along it change nothing */
+    s->cross_x = s->use_cells && s->ncx >= 3;
+    s->cross_y = s->use_cells && s->ncy >= 3;
+    small_block(s);
+    if (hdmd_queue_init(&s->q, n)) goto oom;
+    if (s->use_cells && hdmd_registry_init(&s->reg, s->ncx, s->ncy, n)) goto oom;
+    for (size_t i = 0; i < n; i++) {
+        int32_t cx = (int32_t)floor((double)s->b[i].x / (double)s->hx);
+        int32_t cy = (int32_t)floor((double)s->b[i].y / (double)s->hy);
+        if (cx >= s->ncx) cx = s->ncx - 1;
+        if (cy >= s->ncy) cy = s->ncy - 1;
+        s->cx[i] = s->cxu[i] = cx;
+        s->cy[i] = s->cyu[i] = cy;
+        s->geom[i] = geometry_for(s, (double)s->b[i].r, err, errlen);
+        if (s->geom[i] < -1) { hdmd_sim_free(s); return HDMD_ENOMEM; }
+        if ((rc = hdmd_sim_register(s, (int32_t)i, err, errlen))) { hdmd_sim_free(s); return rc; }
+    }
+    hdmd_sim_predict_all(s);
+    *out = s;
+    return HDMD_OK;
+oom:
+    hdmd_sim_free(s);
+    snprintf(err, errlen, "out of memory for %zu disks", st->n);
+    return HDMD_ENOMEM;
+}
+
+void hdmd_sim_set_collision_hook(hdmd_sim *s, hdmd_collision_fn fn, void *ctx)
+{
+    s->hook = fn;
+    s->hook_ctx = ctx;
+}
+
+/* Rebuild every large disk's geometry (after the smallest radius fell below
+ * what the geometries assume). */
+static int rebuild_geometries(hdmd_sim *s, char *err, size_t errlen)
+{
+    for (size_t i = 0; i < s->n; i++) hdmd_sim_unregister(s, (int32_t)i);
+    for (size_t k = 0; k < s->ngeo; k++) hdmd_geometry_free(&s->geo[k]);
+    s->ngeo = 0;
+    for (size_t i = 0; i < s->n; i++) {
+        s->geom[i] = geometry_for(s, (double)s->b[i].r, err, errlen);
+        if (s->geom[i] < -1) return HDMD_ENOMEM;
+        int rc = hdmd_sim_register(s, (int32_t)i, err, errlen);
+        if (rc) return rc;
+    }
+    return 0;
+}
+
+static int resize_one(hdmd_sim *s, size_t i, double r, char *err, size_t errlen)
+{
+    double half = 0.5 * (double)(s->lx < s->ly ? s->lx : s->ly);
+    if (!(r > 0) || !isfinite(r) || 2.0 * r >= half) {
+        snprintf(err, errlen, "disk %zu: new radius %g must be positive and narrower than half the box",
+                 i, r);
+        return HDMD_EINVAL;
+    }
+    if (s->opt.method == HDMD_STANDARD && 2.0 * r > (double)(s->hx < s->hy ? s->hx : s->hy)) {
+        snprintf(err, errlen, "disk %zu: new radius %g is wider than the standard method's cells (%g); "
+                 "use the generalized method to grow disks", i, r, (double)s->hx);
+        return HDMD_EINVAL;
+    }
+    /* processed as if it had collided: clock to now, counter bumped (every
+     * prediction involving it becomes stale), registrations swapped for
+     * those of the new size, next event predicted afresh */
+    hdmd_sim_advance(s, (int32_t)i, s->now);
+    hdmd_sim_unregister(s, (int32_t)i);
+    s->b[i].r = (hdmd_real)r;
+    s->cnt[i]++;
+    s->geom[i] = geometry_for(s, r, err, errlen);
+    if (s->geom[i] < -1) return HDMD_ENOMEM;
+    return hdmd_sim_register(s, (int32_t)i, err, errlen);
+}
+
+int hdmd_sim_set_radius(hdmd_sim *s, size_t i, double r, char *err, size_t errlen)
+{
+    if (i >= s->n) { snprintf(err, errlen, "disk index %zu out of range (n = %zu)", i, s->n); return HDMD_EINVAL; }
+    if (r < s->R0) {
+        s->R0 = r;
+        int rc = resize_one(s, i, r, err, errlen);
+        if (rc) return rc;
+        if ((rc = rebuild_geometries(s, err, errlen))) return rc;
+        hdmd_sim_predict_all(s);
+        return 0;
+    }
+    int rc = resize_one(s, i, r, err, errlen);
+    if (rc) return rc;
+    hdmd_sim_rescan(s, (int32_t)i);
+    return 0;
+}
+
+int hdmd_sim_set_radii(hdmd_sim *s, const double *r, char *err, size_t errlen)
+{
+    double rmin = INFINITY;
+    for (size_t i = 0; i < s->n; i++) if (r[i] < rmin) rmin = r[i];
+    int shrink = rmin < s->R0;
+    for (size_t i = 0; i < s->n; i++) {
+        if ((double)s->b[i].r == r[i]) continue;
+        int rc = resize_one(s, i, r[i], err, errlen);
+        if (rc) return rc;
+    }
+    if (shrink) {
+        s->R0 = rmin;
+        int rc = rebuild_geometries(s, err, errlen);
+        if (rc) return rc;
+    }
+    hdmd_sim_predict_all(s);
+    return 0;
+}
+
+void hdmd_sim_sync(const hdmd_sim *s, hdmd_state *st)
+{
+    for (size_t i = 0; i < s->n; i++) {
+        const hdmd_body *bi = &s->b[i];
+        double x = (double)(bi->x + bi->vx * (s->now - bi->t));
+        double y = (double)(bi->y + bi->vy * (s->now - bi->t));
+        x = fmod(x, st->lx); if (x < 0) x += st->lx;
+        if (x >= st->lx) x = 0;
+        y = fmod(y, st->ly); if (y < 0) y += st->ly;
+        if (y >= st->ly) y = 0;
+        st->x[i] = (hdmd_real)x; st->y[i] = (hdmd_real)y;
+        st->vx[i] = bi->vx; st->vy[i] = bi->vy;
+        st->radius[i] = bi->r; st->mass[i] = s->m[i];
+    }
+    st->time = s->origin + (double)s->now;
+}
+
+void hdmd_sim_counters(const hdmd_sim *s, hdmd_counters *c) { *c = s->c; }
+
+void hdmd_sim_reset_counters(hdmd_sim *s)
+{
+    memset(&s->c, 0, sizeof s->c);
+}
+
+double hdmd_sim_time(const hdmd_sim *s) { return s->origin + (double)s->now; }
+size_t hdmd_sim_cells_x(const hdmd_sim *s) { return (size_t)s->ncx; }
+size_t hdmd_sim_cells_y(const hdmd_sim *s) { return (size_t)s->ncy; }
+
+double hdmd_sim_kinetic_energy(const hdmd_sim *s)
+{
+    double e = 0;
+    for (size_t i = 0; i < s->n; i++)
+        e += 0.5 * (double)s->m[i] *
+             ((double)s->b[i].vx * (double)s->b[i].vx + (double)s->b[i].vy * (double)s->b[i].vy);
+    return e;
+}
+
+void hdmd_sim_momentum(const hdmd_sim *s, double p[2])
+{
+    p[0] = p[1] = 0;
+    for (size_t i = 0; i < s->n; i++) {
+        p[0] += (double)s->m[i] * (double)s->b[i].vx;
+        p[1] += (double)s->m[i] * (double)s->b[i].vy;
+    }
+}
+
+/* A scratch state of the current positions (for the independent checks). */
+static int scratch_state(const hdmd_sim *s, hdmd_state *st)
+{
+    char err[64];
+    if (hdmd_state_alloc(st, s->n, err, sizeof err)) return -1;
+    st->lx = (double)s->lx; st->ly = (double)s->ly;
+    for (size_t i = 0; i < s->n; i++) st->id[i] = (int64_t)i;
+    hdmd_sim_sync(s, st);
+    return 0;
+}
+
+double hdmd_sim_max_overlap(const hdmd_sim *s, size_t *pi, size_t *pj)
+{
+    hdmd_state st;
+    double worst = NAN;
+    if (scratch_state(s, &st)) return NAN;
+    if (hdmd_state_max_overlap(&st, &worst, pi, pj)) worst = NAN;
+    hdmd_state_free(&st);
+    return worst;
+}
+
+typedef struct { const hdmd_state *st; size_t i; double best; } gap_ctx;
+
+static int gap_visit(void *vctx, size_t j)
+{
+    gap_ctx *c = vctx;
+    if (j <= c->i) return 0;
+    const hdmd_state *st = c->st;
+    double dx = hdmd_wrap_delta((double)st->x[j] - (double)st->x[c->i], st->lx);
+    double dy = hdmd_wrap_delta((double)st->y[j] - (double)st->y[c->i], st->ly);
+    double ratio = sqrt(dx * dx + dy * dy) / ((double)st->radius[c->i] + (double)st->radius[j]);
+    if (ratio < c->best) c->best = ratio;
+    return 0;
+}
+
+double hdmd_sim_min_gap_ratio(const hdmd_sim *s, double margin)
+{
+    hdmd_state st;
+    if (s->n < 2 || scratch_state(s, &st)) return 1e300;
+    double rmax = 0, mean = 0;
+    for (size_t i = 0; i < s->n; i++) {
+        if ((double)st.radius[i] > rmax) rmax = (double)st.radius[i];
+        mean += 2.0 * (double)st.radius[i];
+    }
+    mean /= (double)s->n;
+    char err[64];
+    hdmd_grid *g;
+    double cell = mean + margin;
+    double minside = sqrt(st.lx * st.ly / (double)s->n) * 0.25;
+    if (cell < minside) cell = minside;
+    if (hdmd_grid_create(&g, st.lx, st.ly, cell, err, sizeof err)) { hdmd_state_free(&st); return 1e300; }
+    for (size_t i = 0; i < s->n; i++) hdmd_grid_insert(g, i, (double)st.x[i], (double)st.y[i], (double)st.radius[i]);
+    /* a pair not visited is farther apart than r_i + r_j + margin */
+    gap_ctx c = { &st, 0, 1.0 + margin / (2.0 * rmax) };
+    for (size_t i = 0; i < s->n; i++) {
+        c.i = i;
+        hdmd_grid_query(g, (double)st.x[i], (double)st.y[i], (double)st.radius[i] + margin, gap_visit, &c);
+    }
+    hdmd_grid_free(g);
+    hdmd_state_free(&st);
+    return c.best;
+}

@@ -1,0 +1,84 @@
+/* dynamics/sim.h -- the simulation struct (internal to the engine).
+ *
+ * Invariants (kept by dynamics/events.c and dynamics/sim.c):
+ *   1. Lazy clocks.  Disk i moved freely since b[i].t: its position at time
+ *      t is (b[i].x + b[i].vx (t - b[i].t), ...).  b[i].t changes only when
+ *      the velocity or size changes (collision, resize) or at a time-origin
+ *      reset, never at a cell crossing, so a collision time is a pure function
+ *      of the two disks' records and every method computes the same bits.
+ *   2. Counters.  cnt[i] grows whenever disk i's trajectory changes.  A
+ *      predicted collision (i, cj[i]) is valid iff cnt[cj[i]] == ccnt[i].
+ *   3. One event per disk.  The queue holds, for each disk, the earlier of its
+ *      best predicted collision (ct, cj) and its next cell crossing (xt, xd);
+ *      a stale collision is a lower bound of the disk's true next event.
+ *   4. Cells (standard, generalized).  The centre cell of disk i is
+ *      (cx[i], cy[i]); cxu[i] = cx[i] + k ncx for the integer k that keeps
+ *      b[i].x within [cxu hx, (cxu + 1) hx] (b[i].x is wrapped into [0, Lx)
+ *      at every velocity change, and cxu moves with it).  A small disk is
+ *      registered in its centre cell (node i); a large disk in its host cells
+ *      (nodes hostnode[i] ..), offsets from its geometry.
+ *   5. Times are relative to `origin`; absolute time = origin + now.
+ */
+#ifndef HDMD_SIM_H
+#define HDMD_SIM_H
+#include "hdmd.h"
+#include "queue/queue.h"
+#include "registry/registry.h"
+
+typedef struct hdmd_body {
+    hdmd_real x, y, vx, vy, t, r;
+} hdmd_body;
+
+struct hdmd_sim {
+    size_t n;
+    hdmd_options opt;
+    hdmd_real lx, ly, hlx, hly;
+    hdmd_body *b;
+    hdmd_real *m;
+    uint32_t *cnt;
+    /* events */
+    hdmd_real *ct;      /* best collision time (INFINITY: none)      */
+    int32_t *cj;        /* its partner, -1 if none                  */
+    uint32_t *ccnt;     /* partner's counter when predicted         */
+    hdmd_real *xt;      /* next crossing time                       */
+    uint8_t *xd;        /* its direction 0..3: +x, -x, +y, -y        */
+    hdmd_queue q;
+    /* cells */
+    int use_cells;
+    int32_t ncx, ncy;
+    hdmd_real hx, hy;
+    int cross_x, cross_y;          /* crossings tracked along x / y      */
+    int32_t *cx, *cy, *cxu, *cyu;
+    int32_t *geom;                 /* -1: small (3x3 path)               */
+    int32_t *hostnode, *hostcap;   /* large: first node, block capacity  */
+    hdmd_registry reg;
+    int nsb;                       /* the small block, distinct mod grid */
+    int32_t sbx[9], sby[9];
+    int nsf[4];                    /* small forward projections          */
+    int32_t sfx[4][3], sfy[4][3];
+    hdmd_geometry *geo;            /* cache of large geometries          */
+    uint8_t *geo_alias;            /* its N hits a cell twice (tiny box) */
+    size_t ngeo, capgeo;
+    double R0;                     /* smallest radius the geometries assume */
+    /* multiplicity */
+    uint32_t *stamp;
+    uint32_t scan;
+    /* time */
+    double origin;
+    hdmd_real now;
+    int64_t since_reset;
+    int64_t same_time_events;
+    hdmd_real last_time;
+    hdmd_counters c;
+    hdmd_collision_fn hook;
+    void *hook_ctx;
+};
+
+/* events.c */
+void hdmd_sim_predict_all(hdmd_sim *s);
+void hdmd_sim_rescan(hdmd_sim *s, int32_t i);
+void hdmd_sim_advance(hdmd_sim *s, int32_t i, hdmd_real t);
+/* sim.c */
+int hdmd_sim_register(hdmd_sim *s, int32_t i, char *err, size_t errlen);
+void hdmd_sim_unregister(hdmd_sim *s, int32_t i);
+#endif

@@ -1,0 +1,261 @@
+/* geometry/cells.c -- the cell geometry of one disk size: which cells play
+ * which role around a disk whose centre lies in cell (0, 0).
+ *
+ * Cells are rectangles hx by hy (square for square boxes); a disk of radius R
+ * is SMALL when 2R < min(hx, hy), else LARGE.  R0 is the smallest radius in
+ * the system, rs = min(hx, hy)/2 bounds every small radius.
+ *
+ * For a cell (m, n) let Lmin / Lmax be the smallest / largest distance between
+ * a point of the centre cell and a point of (m, n) (the paper's nearest and
+ * farthest vertices).  Then, for a LARGE disk:
+ *
+ *   N  (neighbour)  Lmin <  R + rs  and  Lmax >= R + R0        -- Eq. (1)
+ *   I  (interior)   Lmax <  R + R0: no disk of radius >= R0 can have its
+ *                   centre there without overlapping, so nobody reads from it
+ *   H  (host)       a subset of N chosen so that
+ *        (immersion) every cell within one cell of a host is in N or I, so a
+ *                    small disk that reads a host from its 3x3 block is itself
+ *                    in N: small-large discovery is symmetric;
+ *        (covering)  every cell of N is within one cell of some host, so a
+ *                    small disk centred anywhere in N finds a host in its 3x3;
+ *        (sparse)    as few hosts as a greedy cover finds, so a disk shows up
+ *                    few times in another's candidate list;
+ *        (symmetry)  H is a union of orbits of the cell's symmetry group
+ *                    (D4 for square cells, reflections for rectangles), so the
+ *                    lists have the symmetry of the disk.
+ *   P  (projection) forward[d] = { c in N : c + e_d not in N }: the cells that
+ *                   enter N when the centre moves by e_d (in the new centre's
+ *                   frame); backward[d] = { c in N : c - e_d not in N } (old
+ *                   frame).  d = 0..3 is +x, -x, +y, -y.
+ *
+ * For a SMALL disk: N = the 3x3 block, H = { (0,0) }, I empty, forward[+x] =
+ * the column x = +1, and so on.
+ *
+ * The invariant the event loop relies on (REPLICATION.md sec. 1) -- for any
+ * two disks A, B that can touch while both keep their centre cells, a host of
+ * B lies in N(A) and a host of A lies in N(B) -- follows from immersion and
+ * covering when one of them is small.  For two large disks the paper argues it
+ * and tests/c/test_geometry.c checks it exhaustively over sizes and offsets.
+ *
+ * Why the dynamics still rescans the whole N of a large disk after a crossing
+ * by default: the relation "A sees a host of B" is not symmetric for two large
+ * disks, so a crossing of A can make B see A while A's forward projection does
+ * not contain any host of B; a forward-only scan then relies on B discovering
+ * A later, which it may not (see docs/ENGINE.md).  HDMD_SCAN_FORWARD keeps the
+ * paper's economy for measurement.
+ */
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+#include <stdio.h>
+
+#include "hdmd.h"
+
+enum { CELL_OUT = 0, CELL_N = 1, CELL_I = 2 };
+
+static int offsets_alloc(hdmd_offsets *o, size_t n)
+{
+    o->n = 0;
+    o->dx = malloc((n ? n : 1) * sizeof *o->dx);
+    o->dy = malloc((n ? n : 1) * sizeof *o->dy);
+    return (o->dx && o->dy) ? 0 : -1;
+}
+
+static void offsets_free(hdmd_offsets *o)
+{
+    free(o->dx); free(o->dy);
+    o->dx = o->dy = NULL; o->n = 0;
+}
+
+void hdmd_geometry_free(hdmd_geometry *g)
+{
+    offsets_free(&g->neighbour);
+    offsets_free(&g->host);
+    offsets_free(&g->interior);
+    for (int d = 0; d < 4; d++) { offsets_free(&g->forward[d]); offsets_free(&g->backward[d]); }
+}
+
+static const int dir_dx[4] = {1, -1, 0, 0};
+static const int dir_dy[4] = {0, 0, 1, -1};
+
+/* A square table of cell classes over [-K, K]^2 (with a margin of one). */
+typedef struct {
+    int K, W;
+    unsigned char *cls;
+} table;
+
+static unsigned char tab_get(const table *t, int m, int n)
+{
+    if (m < -t->K || m > t->K || n < -t->K || n > t->K) return CELL_OUT;
+    return t->cls[(n + t->K) * t->W + (m + t->K)];
+}
+
+/* Projection lists from N (shared by the small and the large case). */
+static int build_projections(hdmd_geometry *g, const table *t)
+{
+    for (int d = 0; d < 4; d++) {
+        if (offsets_alloc(&g->forward[d], g->neighbour.n) ||
+            offsets_alloc(&g->backward[d], g->neighbour.n)) return -1;
+        for (size_t k = 0; k < g->neighbour.n; k++) {
+            int m = g->neighbour.dx[k], n = g->neighbour.dy[k];
+            if (tab_get(t, m + dir_dx[d], n + dir_dy[d]) != CELL_N) {
+                hdmd_offsets *f = &g->forward[d];
+                f->dx[f->n] = m; f->dy[f->n] = n; f->n++;
+            }
+            if (tab_get(t, m - dir_dx[d], n - dir_dy[d]) != CELL_N) {
+                hdmd_offsets *b = &g->backward[d];
+                b->dx[b->n] = m; b->dy[b->n] = n; b->n++;
+            }
+        }
+    }
+    return 0;
+}
+
+/* The orbit of (m, n) under the symmetry group of the cell, deduplicated. */
+static int orbit(int m, int n, int square, int *om, int *on)
+{
+    int cand[8][2] = {{m, n}, {-m, n}, {m, -n}, {-m, -n},
+                      {n, m}, {-n, m}, {n, -m}, {-n, -m}};
+    int k = 0;
+    for (int c = 0; c < (square ? 8 : 4); c++) {
+        int dup = 0;
+        for (int e = 0; e < k; e++) if (om[e] == cand[c][0] && on[e] == cand[c][1]) dup = 1;
+        if (!dup) { om[k] = cand[c][0]; on[k] = cand[c][1]; k++; }
+    }
+    return k;
+}
+
+int hdmd_geometry_build(hdmd_geometry *g, double R, double R0, double hx, double hy,
+                        char *err, size_t errlen)
+{
+    memset(g, 0, sizeof *g);
+    g->radius = R;
+    if (!(R > 0) || !(R0 > 0) || R0 > R || !(hx > 0) || !(hy > 0) ||
+        !isfinite(R) || !isfinite(hx) || !isfinite(hy)) {
+        snprintf(err, errlen, "geometry: radius %g, smallest radius %g, cells %g x %g are not valid",
+                 R, R0, hx, hy);
+        return HDMD_EINVAL;
+    }
+    double h = hx < hy ? hx : hy, rs = 0.5 * h;
+    int square = (hx == hy);
+    table t = {0, 0, NULL};
+    int rc = HDMD_ENOMEM;
+
+    if (2.0 * R < h) {
+        /* SMALL: the fixed 3x3 block, hosted in the centre cell */
+        g->small = 1;
+        t.K = 2; t.W = 5;
+        t.cls = calloc(25, 1);
+        if (!t.cls || offsets_alloc(&g->neighbour, 9) || offsets_alloc(&g->host, 1) ||
+            offsets_alloc(&g->interior, 0)) goto fail;
+        for (int n = -1; n <= 1; n++)
+            for (int m = -1; m <= 1; m++) {
+                t.cls[(n + 2) * 5 + (m + 2)] = CELL_N;
+                g->neighbour.dx[g->neighbour.n] = m; g->neighbour.dy[g->neighbour.n] = n;
+                g->neighbour.n++;
+            }
+        g->host.dx[0] = 0; g->host.dy[0] = 0; g->host.n = 1;
+        if (build_projections(g, &t)) goto fail;
+        free(t.cls);
+        return HDMD_OK;
+    }
+
+    /* LARGE: classify every cell of a box that surely contains N */
+    int K = (int)ceil((R + rs) / h) + 3;
+    if (K > 20000) { snprintf(err, errlen, "geometry: radius %g is %g cells: too large", R, R / h); return HDMD_EINVAL; }
+    t.K = K; t.W = 2 * K + 1;
+    t.cls = calloc((size_t)t.W * (size_t)t.W, 1);
+    unsigned char *covered = calloc((size_t)t.W * (size_t)t.W, 1);
+    unsigned char *candidate = calloc((size_t)t.W * (size_t)t.W, 1);
+    if (!t.cls || !covered || !candidate) { free(covered); free(candidate); goto fail; }
+    size_t nN = 0, nI = 0;
+    for (int n = -K; n <= K; n++)
+        for (int m = -K; m <= K; m++) {
+            double gx = (abs(m) > 1 ? abs(m) - 1 : 0) * hx, gy = (abs(n) > 1 ? abs(n) - 1 : 0) * hy;
+            double fx = (abs(m) + 1) * hx, fy = (abs(n) + 1) * hy;
+            double lmin = sqrt(gx * gx + gy * gy), lmax = sqrt(fx * fx + fy * fy);
+            unsigned char c = CELL_OUT;
+            if (lmax < R + R0) c = CELL_I;
+            else if (lmin < R + rs) c = CELL_N;
+            t.cls[(n + K) * t.W + (m + K)] = c;
+            nN += (c == CELL_N); nI += (c == CELL_I);
+        }
+    if (offsets_alloc(&g->neighbour, nN) || offsets_alloc(&g->interior, nI) ||
+        offsets_alloc(&g->host, nN)) { free(covered); free(candidate); goto fail; }
+    /* row-major order (dy outer, dx inner) so that scans walk memory forward */
+    for (int n = -K; n <= K; n++)
+        for (int m = -K; m <= K; m++) {
+            unsigned char c = tab_get(&t, m, n);
+            hdmd_offsets *o = c == CELL_N ? &g->neighbour : c == CELL_I ? &g->interior : NULL;
+            if (o) { o->dx[o->n] = m; o->dy[o->n] = n; o->n++; }
+            if (c == CELL_N) {
+                int ok = 1;
+                for (int b = -1; b <= 1 && ok; b++)
+                    for (int a = -1; a <= 1 && ok; a++)
+                        if (tab_get(&t, m + a, n + b) == CELL_OUT) ok = 0;
+                candidate[(n + K) * t.W + (m + K)] = (unsigned char)ok;
+            }
+        }
+    /* Greedy cover by orbits: take the orbit that covers most uncovered N
+     * cells; ties go to the first in row-major order of the first octant, so
+     * the result is deterministic. */
+    size_t uncovered = nN;
+    while (uncovered > 0) {
+        int best_m = 0, best_n = 0;
+        long best_gain = 0;
+        for (int n = -K; n <= K; n++)
+            for (int m = -K; m <= K; m++) {
+                if (!candidate[(n + K) * t.W + (m + K)]) continue;
+                if (m < 0 || n < 0 || (square && n > m)) continue; /* orbit representatives */
+                int om[8], on[8], k = orbit(m, n, square, om, on);
+                long gain = 0;
+                /* count each uncovered cell once even if two orbit members share it */
+                for (int e = 0; e < k; e++)
+                    for (int b = -1; b <= 1; b++)
+                        for (int a = -1; a <= 1; a++) {
+                            int cm = om[e] + a, cn = on[e] + b;
+                            if (tab_get(&t, cm, cn) != CELL_N) continue;
+                            unsigned char *cv = &covered[(cn + K) * t.W + (cm + K)];
+                            if (*cv == 0) { gain++; *cv = 2; }
+                        }
+                for (int e = 0; e < k; e++) /* undo the marks */
+                    for (int b = -1; b <= 1; b++)
+                        for (int a = -1; a <= 1; a++) {
+                            int cm = om[e] + a, cn = on[e] + b;
+                            if (tab_get(&t, cm, cn) != CELL_N) continue;
+                            unsigned char *cv = &covered[(cn + K) * t.W + (cm + K)];
+                            if (*cv == 2) *cv = 0;
+                        }
+                if (gain > best_gain) { best_gain = gain; best_m = m; best_n = n; }
+            }
+        if (best_gain == 0) {
+            snprintf(err, errlen,
+                     "geometry: radius %g (cells %g x %g, smallest radius %g): %zu neighbour cells "
+                     "cannot be covered by immersed hosts", R, hx, hy, R0, uncovered);
+            free(covered); free(candidate);
+            rc = HDMD_EINVAL;
+            goto fail;
+        }
+        int om[8], on[8], k = orbit(best_m, best_n, square, om, on);
+        for (int e = 0; e < k; e++) {
+            g->host.dx[g->host.n] = om[e]; g->host.dy[g->host.n] = on[e]; g->host.n++;
+            candidate[(on[e] + K) * t.W + (om[e] + K)] = 0;
+            for (int b = -1; b <= 1; b++)
+                for (int a = -1; a <= 1; a++) {
+                    int cm = om[e] + a, cn = on[e] + b;
+                    if (tab_get(&t, cm, cn) != CELL_N) continue;
+                    unsigned char *cv = &covered[(cn + K) * t.W + (cm + K)];
+                    if (!*cv) { *cv = 1; uncovered--; }
+                }
+        }
+    }
+    free(covered); free(candidate);
+    if (build_projections(g, &t)) goto fail;
+    free(t.cls);
+    return HDMD_OK;
+fail:
+    free(t.cls);
+    hdmd_geometry_free(g);
+    if (rc == HDMD_ENOMEM) snprintf(err, errlen, "geometry: out of memory");
+    return rc;
+}

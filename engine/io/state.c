@@ -1,0 +1,177 @@
+/* io/state.c -- the state (what a state file holds): allocation, validation.
+ *
+ * Validation is the single gate that every state passes before the engine
+ * touches it, so its messages name the field, the disk id and the value. */
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+#include <stdio.h>
+
+#include "hdmd.h"
+
+int hdmd_state_alloc(hdmd_state *st, size_t n, char *err, size_t errlen)
+{
+    memset(st, 0, sizeof *st);
+    st->n = n;
+    size_t m = n ? n : 1;
+    st->id = calloc(m, sizeof *st->id);
+    st->x = calloc(m, sizeof(hdmd_real));
+    st->y = calloc(m, sizeof(hdmd_real));
+    st->vx = calloc(m, sizeof(hdmd_real));
+    st->vy = calloc(m, sizeof(hdmd_real));
+    st->radius = calloc(m, sizeof(hdmd_real));
+    st->mass = calloc(m, sizeof(hdmd_real));
+    if (!st->id || !st->x || !st->y || !st->vx || !st->vy || !st->radius || !st->mass) {
+        hdmd_state_free(st);
+        snprintf(err, errlen, "out of memory for %zu disks", n);
+        return HDMD_ENOMEM;
+    }
+    return HDMD_OK;
+}
+
+void hdmd_state_free(hdmd_state *st)
+{
+    free(st->id); free(st->x); free(st->y); free(st->vx); free(st->vy);
+    free(st->radius); free(st->mass);
+    st->id = NULL; st->x = st->y = st->vx = st->vy = st->radius = st->mass = NULL;
+    st->n = 0;
+}
+
+double hdmd_state_area_fraction(const hdmd_state *st)
+{
+    double a = 0;
+    for (size_t i = 0; i < st->n; i++) a += HDMD_PI * (double)st->radius[i] * (double)st->radius[i];
+    return a / (st->lx * st->ly);
+}
+
+static int cmp_i64(const void *a, const void *b)
+{
+    int64_t x = *(const int64_t *)a, y = *(const int64_t *)b;
+    return (x > y) - (x < y);
+}
+
+typedef struct {
+    const hdmd_state *st;
+    size_t i;
+    double tol, worst;
+    size_t wi, wj;
+} overlap_ctx;
+
+static int overlap_visit(void *vctx, size_t j)
+{
+    overlap_ctx *c = vctx;
+    const hdmd_state *st = c->st;
+    if (j <= c->i) return 0;
+    double dx = hdmd_wrap_delta((double)st->x[j] - (double)st->x[c->i], st->lx);
+    double dy = hdmd_wrap_delta((double)st->y[j] - (double)st->y[c->i], st->ly);
+    double s = (double)st->radius[c->i] + (double)st->radius[j];
+    double ov = s - sqrt(dx * dx + dy * dy);
+    if (ov > c->worst) { c->worst = ov; c->wi = c->i; c->wj = j; }
+    return 0;
+}
+
+int hdmd_state_max_overlap(const hdmd_state *st, double *worst, size_t *wi, size_t *wj)
+{
+    char err[128];
+    double mean = 0;
+    *worst = 0; if (wi) *wi = 0; if (wj) *wj = 0;
+    if (st->n < 2) return HDMD_OK;
+    for (size_t i = 0; i < st->n; i++) mean += 2.0 * (double)st->radius[i];
+    mean /= (double)st->n;
+    double cell = mean;
+    double minside = sqrt(st->lx * st->ly / (double)st->n) * 0.25;
+    if (cell < minside) cell = minside; /* keep cells * n bounded */
+    hdmd_grid *g;
+    int rc = hdmd_grid_create(&g, st->lx, st->ly, cell, err, sizeof err);
+    if (rc) return rc;
+    for (size_t i = 0; i < st->n; i++) {
+        double x = fmod((double)st->x[i], st->lx), y = fmod((double)st->y[i], st->ly);
+        if (x < 0) x += st->lx;
+        if (y < 0) y += st->ly;
+        if ((rc = hdmd_grid_insert(g, i, x, y, (double)st->radius[i]))) { hdmd_grid_free(g); return rc; }
+    }
+    overlap_ctx c = { st, 0, 0, 0, 0, 0 };
+    for (size_t i = 0; i < st->n; i++) {
+        double x = fmod((double)st->x[i], st->lx), y = fmod((double)st->y[i], st->ly);
+        if (x < 0) x += st->lx;
+        if (y < 0) y += st->ly;
+        c.i = i;
+        hdmd_grid_query(g, x, y, (double)st->radius[i], overlap_visit, &c);
+    }
+    hdmd_grid_free(g);
+    *worst = c.worst; if (wi) *wi = c.wi; if (wj) *wj = c.wj;
+    return HDMD_OK;
+}
+
+int hdmd_state_validate(const hdmd_state *st, int check_overlap, double tol,
+                        char *err, size_t errlen)
+{
+    if (!(st->lx > 0) || !isfinite(st->lx)) {
+        snprintf(err, errlen, "box: Lx = %g must be a positive finite number", st->lx);
+        return HDMD_EINVAL;
+    }
+    if (!(st->ly > 0) || !isfinite(st->ly)) {
+        snprintf(err, errlen, "box: Ly = %g must be a positive finite number", st->ly);
+        return HDMD_EINVAL;
+    }
+    if (!isfinite(st->time)) {
+        snprintf(err, errlen, "Time = %g is not finite", st->time);
+        return HDMD_EINVAL;
+    }
+    double half = 0.5 * (st->lx < st->ly ? st->lx : st->ly);
+    for (size_t i = 0; i < st->n; i++) {
+        const struct { const char *name; double v; } f[] = {
+            {"pos x", (double)st->x[i]}, {"pos y", (double)st->y[i]},
+            {"velo x", (double)st->vx[i]}, {"velo y", (double)st->vy[i]},
+            {"radius", (double)st->radius[i]}, {"mass", (double)st->mass[i]},
+        };
+        for (size_t k = 0; k < sizeof f / sizeof f[0]; k++)
+            if (!isfinite(f[k].v)) {
+                snprintf(err, errlen, "disk id %lld: %s = %g is not a finite number",
+                         (long long)st->id[i], f[k].name, f[k].v);
+                return HDMD_EINVAL;
+            }
+        if (!(st->radius[i] > 0)) {
+            snprintf(err, errlen, "disk id %lld: radius = %g must be positive",
+                     (long long)st->id[i], (double)st->radius[i]);
+            return HDMD_EINVAL;
+        }
+        if (!(st->mass[i] > 0)) {
+            snprintf(err, errlen, "disk id %lld: mass = %g must be positive",
+                     (long long)st->id[i], (double)st->mass[i]);
+            return HDMD_EINVAL;
+        }
+        if (2.0 * (double)st->radius[i] >= half) {
+            snprintf(err, errlen,
+                     "disk id %lld: radius = %g makes it wider than half the box (%g x %g)",
+                     (long long)st->id[i], (double)st->radius[i], st->lx, st->ly);
+            return HDMD_EINVAL;
+        }
+    }
+    if (st->n > 1) {
+        int64_t *ids = malloc(st->n * sizeof *ids);
+        if (!ids) { snprintf(err, errlen, "out of memory"); return HDMD_ENOMEM; }
+        memcpy(ids, st->id, st->n * sizeof *ids);
+        qsort(ids, st->n, sizeof *ids, cmp_i64);
+        for (size_t i = 1; i < st->n; i++)
+            if (ids[i] == ids[i - 1]) {
+                snprintf(err, errlen, "id: %lld appears more than once", (long long)ids[i]);
+                free(ids);
+                return HDMD_EINVAL;
+            }
+        free(ids);
+    }
+    if (check_overlap) {
+        double worst; size_t wi, wj;
+        int rc = hdmd_state_max_overlap(st, &worst, &wi, &wj);
+        if (rc) { snprintf(err, errlen, "out of memory in the overlap check"); return rc; }
+        double s = (double)st->radius[wi] + (double)st->radius[wj];
+        if (worst > tol * s) {
+            snprintf(err, errlen,
+                     "disks id %lld and id %lld overlap by %.6g (sum of radii %.6g)",
+                     (long long)st->id[wi], (long long)st->id[wj], worst, s);
+            return HDMD_ESTATE;
+        }
+    }
+    return HDMD_OK;
+}

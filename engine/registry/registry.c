@@ -1,0 +1,49 @@
+/* registry/registry.c -- cell lists of registrations (invariants: registry.h). */
+#include <stdlib.h>
+#include <string.h>
+
+#include "registry/registry.h"
+
+int hdmd_registry_init(hdmd_registry *r, int32_t ncx, int32_t ncy, size_t nsmall)
+{
+    memset(r, 0, sizeof *r);
+    r->ncx = ncx; r->ncy = ncy;
+    size_t nc = (size_t)ncx * (size_t)ncy;
+    r->head = malloc(nc * sizeof *r->head);
+    r->cap = nsmall + nsmall / 8 + 64;
+    r->node = malloc(r->cap * sizeof *r->node);
+    if (!r->head || !r->node) { hdmd_registry_free(r); return -1; }
+    memset(r->head, 0xff, nc * sizeof *r->head);
+    r->nsmall = r->nnode = nsmall;
+    for (size_t k = 0; k < nsmall; k++) {
+        r->node[k].next = r->node[k].prev = r->node[k].cell = -1;
+        r->node[k].owner = (int32_t)k;
+    }
+    return 0;
+}
+
+void hdmd_registry_free(hdmd_registry *r)
+{
+    free(r->head); free(r->node);
+    r->head = NULL; r->node = NULL;
+}
+
+int32_t hdmd_registry_block(hdmd_registry *r, size_t k, int32_t owner)
+{
+    if (r->nnode + k > (size_t)INT32_MAX) return -1;
+    if (r->nnode + k > r->cap) {
+        size_t cap = r->cap * 2;
+        while (cap < r->nnode + k) cap *= 2;
+        hdmd_node *nn = realloc(r->node, cap * sizeof *nn);
+        if (!nn) return -1;
+        r->node = nn; r->cap = cap;
+    }
+    int32_t first = (int32_t)r->nnode;
+    for (size_t e = 0; e < k; e++) {
+        hdmd_node *nd = &r->node[r->nnode + e];
+        nd->next = nd->prev = nd->cell = -1;
+        nd->owner = owner;
+    }
+    r->nnode += k;
+    return first;
+}
