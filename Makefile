@@ -1,0 +1,74 @@
+# Bootstrap only: this file sets up the environment and hands over.  The work
+# itself is done by Snakemake (reproduce), pytest (test, bench-check) and the
+# engine's own Makefile (build).
+#
+#   make test                              venv + engine + pytest tests
+#   make reproduce [CONFIG=configs/quick.yaml] [CORES=2]   the Table 1 workflow
+#   make bench-check                       benchmarks (benchmarks/check.py if present)
+#   make clean                             remove results, report output, venv stamp
+#
+# Variables: PYTHON (interpreter that makes the venv), CONFIG, CORES, SNAKEFLAGS
+# (extra Snakemake arguments, e.g. SNAKEFLAGS="--profile profiles/slurm").
+
+PYTHON     ?= python3
+VENV       := .venv
+VPY        := $(VENV)/bin/python
+STAMP      := $(VENV)/.stamp
+CONFIG     ?= configs/table1.yaml
+CORES      ?= 2
+SNAKEFLAGS ?=
+REPORT_DIR := report
+
+.PHONY: all test reproduce bench-check engine venv clean distclean
+
+all: test
+
+# The venv is (re)made when requirements.txt is newer than the stamp.  If the
+# interpreter lacks the venv module (Debian without python3-venv), install it.
+$(STAMP): requirements.txt
+	@if [ ! -x $(VPY) ] || ! $(VPY) -c 'import sys' 2>/dev/null; then \
+	  rm -rf $(VENV); \
+	  $(PYTHON) -m venv $(VENV) 2>/dev/null || { \
+	    echo "make: '$(PYTHON) -m venv' failed; installing python3-venv with apt-get"; \
+	    rm -rf $(VENV); \
+	    apt-get update -qq && apt-get install -y -qq python3-venv && \
+	    $(PYTHON) -m venv $(VENV); }; \
+	fi
+	$(VPY) -m pip install --quiet --disable-pip-version-check --upgrade pip
+	$(VPY) -m pip install --quiet --disable-pip-version-check -r requirements.txt
+	@touch $(STAMP)
+
+venv: $(STAMP)
+
+engine:
+	$(MAKE) -C engine
+
+test: $(STAMP) engine
+	$(VPY) -m pytest tests
+
+reproduce: $(STAMP) engine
+	$(VENV)/bin/snakemake --cores $(CORES) --configfile $(CONFIG) \
+	  --workflow-profile profiles/local $(SNAKEFLAGS)
+	$(VENV)/bin/snakemake --cores 1 --configfile $(CONFIG) \
+	  --workflow-profile profiles/local --report $(REPORT_DIR)/snakemake-report.html
+	@echo
+	@echo "Report: $(CURDIR)/$(REPORT_DIR)/index.html (Markdown twin: $(REPORT_DIR)/index.md;"
+	@echo "        Snakemake's own report: $(REPORT_DIR)/snakemake-report.html)"
+	@echo "Numbers: $(CURDIR)/results/summary.csv, results/table1.csv, results/sweep.csv"
+
+bench-check: $(STAMP) engine
+	@if [ -f benchmarks/check.py ]; then \
+	  $(VPY) benchmarks/check.py; \
+	elif [ -d benchmarks ]; then \
+	  $(VPY) -m pytest benchmarks --benchmark-only --benchmark-autosave; \
+	else \
+	  echo "bench-check: no benchmarks/ yet"; \
+	fi
+
+clean:
+	rm -rf results .snakemake $(REPORT_DIR)/index.html $(REPORT_DIR)/index.md \
+	  $(REPORT_DIR)/figures $(REPORT_DIR)/snakemake-report.html .pytest_cache
+	-$(MAKE) -C engine clean
+
+distclean: clean
+	rm -rf $(VENV)

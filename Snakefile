@@ -1,0 +1,32 @@
+# hdmd: the reproduction workflow of Bulut & Camata (2007), Table 1.
+#
+#   snakemake --cores 2 --configfile configs/table1.yaml     (what `make reproduce` runs)
+#   snakemake --cores 2 --configfile configs/quick.yaml      (a few minutes, for CI)
+#   snakemake --configfile configs/scaling.yaml --profile profiles/slurm   (on a cluster)
+#
+# The rules live under workflows/, one file per concern; the settings are checked
+# against workflows/schemas/config.schema.yaml before anything else happens.
+
+from snakemake.utils import min_version
+
+min_version("9.0")
+
+# No `configfile:` directive: Snakemake would merge it with --configfile, so a
+# scaling-only config would inherit Table 1's section.  common.smk loads
+# configs/table1.yaml itself when no --configfile is given.
+
+include: "workflows/common.smk"      # validate(config), paths, helpers, targets
+include: "workflows/build.smk"       # engine build, machine record, cell geometry
+include: "workflows/populations.smk" # initial states, their pictures
+include: "workflows/sweep.smk"       # scaling-factor / cell-factor sweeps, optimum choice
+include: "workflows/repeats.smk"     # repeats at the optimum, the N-scaling runs
+include: "workflows/aggregate.smk"   # results/*.csv
+include: "workflows/report.smk"      # figures, report/index.html and index.md
+
+report: "report/workflow.rst"
+
+
+rule all:
+    input:
+        all_targets(),
+    default_target: True

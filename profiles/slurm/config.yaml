@@ -1,0 +1,45 @@
+# Snakemake profile for a SLURM cluster (snakemake-executor-plugin-slurm, in
+# requirements.txt):
+#
+#   .venv/bin/snakemake --profile profiles/slurm --configfile configs/table1.yaml
+#
+# Put your account and partition below (or pass --default-resources
+# slurm_account=... slurm_partition=...).  Every rule declares threads, mem_mb and
+# runtime, so each job asks for what it needs.  The timed runs are short (seconds),
+# so they are bundled into grouped jobs of `group-components` runs each: one sbatch
+# per bundle, not per run.  The engine is serial; runs in a bundle share its node's
+# cores, so for clean timings ask for whole nodes with slurm_extra "--exclusive"
+# under set-resources below.
+executor: slurm
+jobs: 50
+latency-wait: 60
+retries: 1
+rerun-incomplete: true
+show-failed-logs: true
+printshellcmds: false
+default-resources:
+  slurm_account: "CHANGE_ME"     # your SLURM account (or --slurm-no-account)
+  slurm_partition: "CHANGE_ME"   # a partition of your cluster
+  mem_mb: 1000
+  runtime: 30
+  cpus_per_task: 1
+resources:
+  - timing=1000
+groups:
+  - sweep_run=timed
+  - repeat_run=timed
+  - scaling_run=timed_big
+  - generate=generate
+group-components:
+  - timed=40
+  - timed_big=1
+  - generate=20
+set-resources:
+  build_engine:
+    runtime: 20
+    cpus_per_task: 2
+  # Uncomment for exclusive nodes while timing:
+  # sweep_run:
+  #   slurm_extra: "'--exclusive'"
+  # repeat_run:
+  #   slurm_extra: "'--exclusive'"

@@ -1,0 +1,80 @@
+# results/table1.csv, sweep.csv, summary.csv (and scaling.csv) from the run summaries.
+
+
+def all_sweep_runs():
+    return [
+        f"results/sweep/{p}/{v}/x{x}_r{r}.json"
+        for p in T1_POPS
+        for v in T1_VARIANTS
+        for x in sweep_values(v)
+        for r in range(1, T1["sweep"]["repeats"] + 1)
+    ]
+
+
+def all_repeat_runs():
+    return [
+        f"results/repeats/{p}/{v}/seed{s}.json"
+        for p in T1_POPS
+        for v in T1_VARIANTS
+        for s in T1_REPEAT_SEEDS
+    ]
+
+
+def all_optima():
+    return [f"results/optimum/{p}/{v}.json" for p in T1_POPS for v in T1_VARIANTS]
+
+
+rule aggregate_table1:
+    input:
+        sweep=all_sweep_runs() if T1 else [],
+        repeats=all_repeat_runs() if T1 else [],
+        optima=all_optima() if T1 else [],
+        paper=PAPER_TABLE,
+    output:
+        table1=report(
+            "results/table1.csv",
+            caption="../report/captions/table1_csv.rst",
+            category="Tables",
+        ),
+        sweep="results/sweep.csv",
+        summary=report(
+            "results/summary.csv",
+            caption="../report/captions/summary_csv.rst",
+            category="Tables",
+        ),
+        build="results/build.json",
+    params:
+        primary=T1["primary_multiplicity"] if T1 else "dedup",
+    log:
+        "results/logs/aggregate_table1.log",
+    threads: 1
+    resources:
+        mem_mb=1000,
+        runtime=5,
+    shell:
+        "{PY} {SCRIPTS}/aggregate.py table1 --paper {input.paper} "
+        "--primary {params.primary} "
+        "--out-table1 {output.table1} --out-sweep {output.sweep} "
+        "--out-summary {output.summary} --out-build {output.build} "
+        "--sweep {input.sweep} --repeats {input.repeats} --optima {input.optima} 2> {log}"
+
+
+rule aggregate_scaling:
+    input:
+        runs=[f"results/scaling/{p}/{v}/seed{s}.json" for p, v, s in SC_RUNS],
+    output:
+        scaling=report(
+            "results/scaling.csv",
+            caption="../report/captions/scaling_csv.rst",
+            category="Tables",
+        ),
+        build="results/build_scaling.json",
+    log:
+        "results/logs/aggregate_scaling.log",
+    threads: 1
+    resources:
+        mem_mb=1000,
+        runtime=5,
+    shell:
+        "{PY} {SCRIPTS}/aggregate.py scaling --out-scaling {output.scaling} "
+        "--out-build {output.build} --runs {input.runs} 2> {log}"

@@ -1,0 +1,82 @@
+# Initial states: one per population and seed, made by `hdmd generate`.
+
+
+def population_arg(wildcards):
+    """What `hdmd generate --population` gets: a built-in name or a population file."""
+    if wildcards.population in SC_POPS:
+        return f"results/populations/{wildcards.population}.pop"
+    return wildcards.population
+
+
+def population_inputs(wildcards):
+    inp = {"engine": ENGINE}
+    if wildcards.population in SC_POPS:
+        inp["popfile"] = f"results/populations/{wildcards.population}.pop"
+    return inp
+
+
+def generate_mem_mb(wildcards):
+    n = scaling_family(wildcards.population)[1] if wildcards.population in SC_POPS else 20000
+    return int(200 + n * 2e-3)  # ~2 kB per disk covers the generator and its text output
+
+
+rule population_file:
+    """A population file for the N-scaling study: a Table 1 row's size distribution
+    and area fraction at N disks (format: docs/POPULATIONS.md)."""
+    input:
+        engine=ENGINE,
+    output:
+        "results/populations/{scpop}.pop",
+    params:
+        like=lambda w: scaling_family(w.scpop)[0]["like"],
+        n=lambda w: scaling_family(w.scpop)[1],
+    log:
+        "results/logs/population_file/{scpop}.log",
+    threads: 1
+    resources:
+        mem_mb=500,
+        runtime=5,
+    shell:
+        "{PY} {SCRIPTS}/population_file.py --engine {input.engine} --like {params.like} "
+        "--n {params.n} --name {wildcards.scpop} --out {output} 2> {log}"
+
+
+rule generate:
+    """`hdmd generate`: sizes, placement (compression for the dense row 4), velocities."""
+    input:
+        unpack(population_inputs),
+    output:
+        "results/states/{population}/seed{seed}.xyz",
+    params:
+        population=population_arg,
+    log:
+        "results/logs/generate/{population}_seed{seed}.log",
+    threads: 1
+    resources:
+        mem_mb=generate_mem_mb,
+        runtime=60,
+    shell:
+        "{PY} {SCRIPTS}/timed.py --label 'generate {wildcards.population} seed {wildcards.seed}' "
+        "--log {log} -- {input.engine} generate --population {params.population} "
+        "--seed {wildcards.seed} --out {output}"
+
+
+rule initial_state_figure:
+    """The starting configuration, disks to scale, coloured by diameter."""
+    input:
+        "results/states/{population}/seed{seed}.xyz",
+    output:
+        report(
+            "results/figures/initial/{population}_seed{seed}.png",
+            caption="../report/captions/initial.rst",
+            category="Initial states",
+            labels={"population": "{population}", "seed": "{seed}"},
+        ),
+    log:
+        "results/logs/figures/initial_{population}_seed{seed}.log",
+    threads: 1
+    resources:
+        mem_mb=2000,
+        runtime=10,
+    shell:
+        "{PY} {SCRIPTS}/figures.py initial --state {input} --out {output} 2> {log}"

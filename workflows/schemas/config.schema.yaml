@@ -1,0 +1,258 @@
+$schema: "https://json-schema.org/draft/2020-12/schema"
+title: hdmd workflow configuration
+description: >
+  Settings of the Table 1 reproduction (section `table1`) and of the N-scaling study
+  (section `scaling`).  Every object rejects unknown keys, so a typo is reported by
+  name instead of being silently ignored.  Defaults below are filled in by Snakemake's
+  `validate`.
+type: object
+additionalProperties: false
+$defs:
+  population_name:
+    type: string
+    enum: [mono, mono+1x50, mono+30lin, mono+200lin, lognormal]
+  variant:
+    type: string
+    enum: [standard, generalized-dedup, generalized-recheck]
+  count:
+    description: "a positive collision count (write it as an integer: YAML reads 1e6 as a string)"
+    type: number
+    minimum: 1
+  seed:
+    type: integer
+    minimum: 0
+  collisions_by_method:
+    type: object
+    additionalProperties: false
+    properties:
+      generalized: {$ref: "#/$defs/count"}
+      standard: {$ref: "#/$defs/count"}
+properties:
+  name:
+    description: label of this configuration, printed in the report
+    type: string
+    pattern: "^[A-Za-z0-9_.+ -]+$"
+    default: unnamed
+  engine:
+    type: object
+    additionalProperties: false
+    default: {}
+    properties:
+      binary:
+        description: >
+          use this prebuilt engine instead of building engine/ (path; relative paths
+          are taken from the repository root).  null: build with `make -C engine`.
+        type: [string, "null"]
+        default: null
+      make_args:
+        description: extra arguments to `make -C engine`, e.g. "OPTFLAGS=-O3"
+        type: string
+        default: ""
+  paper:
+    type: object
+    additionalProperties: false
+    default: {}
+    properties:
+      table:
+        description: the paper's Table 1 (CSV), relative to the repository root
+        type: string
+        default: ../shared/paper/table1.csv
+      replication:
+        description: the replication brief whose decisions the report quotes
+        type: string
+        default: ../shared/REPLICATION.md
+  warmup_factor:
+    description: >
+      warm-up collisions before measuring = floor(warmup_factor * N) + 1
+      (the paper: until the collisions exceed the number of disks)
+    type: number
+    minimum: 0
+    default: 1
+  progress_seconds:
+    description: engine progress line every so many wall seconds (0 = off)
+    type: number
+    minimum: 0
+    default: 0
+  figures:
+    type: object
+    additionalProperties: false
+    default: {}
+    properties:
+      fig2_diameter:
+        description: diameter of the disk of the paper's Fig. 2
+        type: number
+        exclusiveMinimum: 0
+        default: 22
+      fig2_r0:
+        description: smallest radius in the system for Fig. 2 (Eq. 1's R0)
+        type: number
+        exclusiveMinimum: 0
+        default: 0.495
+      initial_state_max_n:
+        description: draw initial-state pictures of populations up to this many disks
+        type: integer
+        minimum: 0
+        default: 20000
+  table1:
+    description: the Table 1 reproduction; leave out to skip it
+    type: object
+    additionalProperties: false
+    required: [populations]
+    properties:
+      populations:
+        description: Table 1 rows to run (names of `hdmd generate --population`)
+        type: array
+        minItems: 1
+        uniqueItems: true
+        items: {$ref: "#/$defs/population_name"}
+      multiplicity:
+        description: multiplicity policies of the generalized method to measure (paper sec. 4)
+        type: array
+        minItems: 1
+        uniqueItems: true
+        items: {type: string, enum: [dedup, recheck]}
+        default: [dedup, recheck]
+      primary_multiplicity:
+        description: the policy whose numbers stand in the Table 1 comparison
+        type: string
+        enum: [dedup, recheck]
+        default: dedup
+      sweep:
+        type: object
+        additionalProperties: false
+        default: {}
+        properties:
+          seed:
+            description: seed of the state every sweep run starts from
+            $ref: "#/$defs/seed"
+            default: 1
+          repeats:
+            description: runs per sweep point; the optimum is the best median
+            type: integer
+            minimum: 1
+            default: 3
+          scales:
+            description: scaling factors s of the generalized method
+            type: array
+            minItems: 1
+            uniqueItems: true
+            items: {type: number, exclusiveMinimum: 0}
+            default: [0.5, 0.75, 1, 1.25, 1.5, 2, 2.5, 3]
+          cell_factors:
+            description: standard method's cell side as a multiple (>= 1) of the largest diameter
+            type: array
+            minItems: 1
+            uniqueItems: true
+            items: {type: number, minimum: 1}
+            default: [1, 1.25, 1.5, 2, 3]
+          collisions:
+            description: measured collisions per sweep run, by method
+            $ref: "#/$defs/collisions_by_method"
+            default: {generalized: 2000000, standard: 200000}
+          collisions_by_population:
+            description: per-population overrides of `collisions`
+            type: object
+            propertyNames: {$ref: "#/$defs/population_name"}
+            additionalProperties: {$ref: "#/$defs/collisions_by_method"}
+            default: {}
+          max_wall_seconds:
+            description: cut a sweep run's measurement after so many wall seconds (0 = never)
+            type: number
+            minimum: 0
+            default: 5
+      repeats:
+        type: object
+        additionalProperties: false
+        default: {}
+        properties:
+          seeds:
+            description: one repeat per seed at each population's optimum (distinct seeds)
+            type: array
+            minItems: 1
+            uniqueItems: true
+            items: {$ref: "#/$defs/seed"}
+            default: [101, 102, 103, 104, 105]
+          target_seconds:
+            description: >
+              measured collisions per repeat = the sweep's median rate at the optimum
+              times this many seconds (rounded to 2 significant digits)
+            type: number
+            exclusiveMinimum: 0
+            default: 10
+          min_collisions: {$ref: "#/$defs/count", default: 100000}
+          max_collisions: {$ref: "#/$defs/count", default: 200000000}
+          max_wall_seconds:
+            description: safety limit on a repeat's measurement (0 = none); a cut run is flagged
+            type: number
+            minimum: 0
+            default: 0
+  scaling:
+    description: rate and memory against N at fixed densities; leave out to skip it
+    type: object
+    additionalProperties: false
+    required: [families, n]
+    properties:
+      families:
+        description: >
+          populations grown to N disks at the area fraction of a Table 1 row: the box side
+          is 220 * sqrt(N / N_row), the size distribution that of the row
+        type: array
+        minItems: 1
+        items:
+          type: object
+          additionalProperties: false
+          required: [name, like]
+          properties:
+            name: {type: string, pattern: "^[A-Za-z0-9_]+$"}
+            like:
+              description: the Table 1 row whose size distribution and density are kept
+              type: string
+              enum: [mono, lognormal]
+            scale:
+              description: generalized method's scaling factor
+              type: number
+              exclusiveMinimum: 0
+              default: 1
+            cell_factor:
+              description: standard method's cell factor
+              type: number
+              minimum: 1
+              default: 1
+      n:
+        description: numbers of disks
+        type: array
+        minItems: 1
+        uniqueItems: true
+        items: {type: integer, minimum: 100}
+      variants:
+        description: methods to run, each up to its largest N
+        type: object
+        propertyNames: {$ref: "#/$defs/variant"}
+        additionalProperties:
+          type: object
+          additionalProperties: false
+          properties:
+            max_n: {type: integer, minimum: 100, default: 100000000}
+        default: {generalized-dedup: {}, standard: {}}
+      seeds:
+        type: array
+        minItems: 1
+        uniqueItems: true
+        items: {$ref: "#/$defs/seed"}
+        default: [201, 202, 203]
+      collisions:
+        description: measured collisions per run = max(min, per_disk * N)
+        type: object
+        additionalProperties: false
+        default: {}
+        properties:
+          per_disk: {type: number, exclusiveMinimum: 0, default: 2}
+          min: {$ref: "#/$defs/count", default: 2000000}
+      max_wall_seconds:
+        description: safety limit on a run's measurement (0 = none); a cut run is flagged
+        type: number
+        minimum: 0
+        default: 120
+anyOf:
+  - required: [table1]
+  - required: [scaling]

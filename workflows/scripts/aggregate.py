@@ -1,0 +1,250 @@
+#!/usr/bin/env python3
+"""Collect run summaries into the result tables.
+
+  aggregate.py table1 ...   -> results/table1.csv (one row per population x variant x
+                               repeat, raw counts and wall time), results/sweep.csv
+                               (every sweep run, with the point's median and the chosen
+                               optimum), results/summary.csv (one row per population x
+                               variant: mean, sd, ratios, the paper's numbers beside them),
+                               results/build.json (the engine build that made them)
+  aggregate.py scaling ...  -> results/scaling.csv (one row per N-scaling run)
+"""
+import argparse
+import json
+import math
+import os
+import sys
+
+import numpy as np
+import pandas as pd
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from common import InputError, atomic_write_json, atomic_write_text, die, read_json  # noqa: E402
+
+ROW = {"mono": 1, "mono+1x50": 2, "mono+30lin": 3, "mono+200lin": 4, "lognormal": 5}
+VARIANT_ORDER = {"standard": 0, "generalized-dedup": 1, "generalized-recheck": 2}
+RUN_KEYS = ["n", "scale", "cell_factor", "cells_per_side", "area_fraction", "warmup_collisions",
+            "collisions", "cell_crossings", "events", "pair_checks", "wall_seconds",
+            "collisions_per_minute", "collisions_per_second", "sim_time", "energy_drift_rel",
+            "max_overlap", "kT_kinetic", "peak_rss_bytes", "stopped_by_wall_limit", "seed"]
+
+
+def run_row(path):
+    s = read_json(path)
+    w = s.get("workflow")
+    if not w:
+        raise InputError(f"{path}: no 'workflow' block (not written by run_engine.py)")
+    row = {
+        "row": ROW.get(w["population"]),
+        "population": w["population"],
+        "variant": w["variant"],
+        "method": w["method"],
+        "multiplicity": w["multiplicity"] or "",
+        "knob": w["knob"],
+        "value": float(w["value"]),
+        "rep": w["rep"],
+    }
+    for k in RUN_KEYS:
+        row[k] = s.get(k)
+    if row["collisions_per_second"] is None and row["collisions_per_minute"] is not None:
+        row["collisions_per_second"] = row["collisions_per_minute"] / 60.0
+    row["state_bytes"] = w.get("state_bytes")
+    row["problems"] = "; ".join(w.get("problems") or [])
+    row["summary_file"] = path
+    return row, s.get("build")
+
+
+def frame(paths):
+    rows, builds = [], []
+    for p in paths:
+        r, b = run_row(p)
+        rows.append(r)
+        if b is not None:
+            builds.append(b)
+    df = pd.DataFrame(rows)
+    return df, builds
+
+
+def sort_runs(df, extra=()):
+    if df.empty:
+        return df
+    df = df.assign(_v=df["variant"].map(VARIANT_ORDER))
+    return df.sort_values(["row", "population", "_v", *extra]).drop(columns="_v")
+
+
+def write_csv(df, path):
+    atomic_write_text(path, df.to_csv(index=False, float_format="%.10g"))
+
+
+def build_record(builds, out):
+    uniq = []
+    for b in builds:
+        if b not in uniq:
+            uniq.append(b)
+    rec = {"build": uniq[0] if uniq else None, "distinct_builds": len(uniq)}
+    if len(uniq) > 1:
+        rec["all_builds"] = uniq
+        print(f"warning: the runs come from {len(uniq)} different engine builds", file=sys.stderr)
+    atomic_write_json(out, rec)
+
+
+def read_paper(path):
+    p = pd.read_csv(path)
+    need = {"row", "population", "standard_per_min", "generalized_per_min", "performance_ratio"}
+    missing = need - set(p.columns)
+    if missing:
+        raise InputError(f"{path}: missing column(s) {', '.join(sorted(missing))}")
+    return p.set_index("population")
+
+
+def summarise(rep, paper, primary):
+    out = []
+    for (pop, variant), g in rep.groupby(["population", "variant"], sort=False):
+        rates = g["collisions_per_minute"].astype(float).to_numpy()
+        mean = float(np.mean(rates))
+        sd = float(np.std(rates, ddof=1)) if len(rates) > 1 else float("nan")
+        method = g["method"].iloc[0]
+        mult = g["multiplicity"].iloc[0]
+        coll = g["collisions"].astype(float)
+        out.append({
+            "row": ROW.get(pop), "population": pop, "variant": variant, "method": method,
+            "multiplicity": mult,
+            "in_table1": method == "standard" or mult == primary,
+            "knob": g["knob"].iloc[0], "optimum": float(g["value"].iloc[0]),
+            "repeats": len(rates), "collisions_per_run": float(coll.mean()),
+            "mean_per_min": mean, "sd_per_min": sd, "rel_sd": sd / mean if mean else float("nan"),
+            "min_per_min": float(rates.min()), "max_per_min": float(rates.max()),
+            "mean_per_sec": mean / 60.0,
+            "n": int(g["n"].iloc[0]) if g["n"].notna().all() else None,
+            "area_fraction": float(g["area_fraction"].astype(float).mean()),
+            "cells_per_side": g["cells_per_side"].iloc[0],
+            "pair_checks_per_collision": float((g["pair_checks"].astype(float) / coll).mean()),
+            "events_per_collision": float((g["events"].astype(float) / coll).mean()),
+            "crossings_per_collision": float((g["cell_crossings"].astype(float) / coll).mean()),
+            "peak_rss_bytes": float(g["peak_rss_bytes"].astype(float).max()),
+            "cut_by_wall_limit": int(g["stopped_by_wall_limit"].fillna(False).astype(bool).sum()),
+            "problems": int((g["problems"] != "").sum()),
+        })
+    s = pd.DataFrame(out)
+    if s.empty:
+        return s
+    # ratio to the standard method of the same population, with its propagated error
+    std = s[s["variant"] == "standard"].set_index("population")
+    ratio, ratio_sd, norm, norm_sd = [], [], [], []
+    for _, r in s.iterrows():
+        if r["population"] in std.index:
+            m_s, sd_s = std.loc[r["population"], "mean_per_min"], std.loc[r["population"], "sd_per_min"]
+            q = r["mean_per_min"] / m_s
+            ratio.append(q)
+            ratio_sd.append(q * math.hypot(r["rel_sd"], sd_s / m_s))
+        else:
+            ratio.append(float("nan"))
+            ratio_sd.append(float("nan"))
+        base = s[(s["population"] == "mono") & (s["variant"] == r["variant"])]
+        if len(base):
+            m1, sd1 = base["mean_per_min"].iloc[0], base["sd_per_min"].iloc[0]
+            q = r["mean_per_min"] / m1
+            norm.append(q)
+            norm_sd.append(q * math.hypot(r["rel_sd"], sd1 / m1))
+        else:
+            norm.append(float("nan"))
+            norm_sd.append(float("nan"))
+    s["ratio_to_standard"] = ratio
+    s["ratio_to_standard_sd"] = ratio_sd
+    s["normalised_to_row1"] = norm
+    s["normalised_to_row1_sd"] = norm_sd
+    # the paper's numbers beside ours
+    pp, pn, pr = [], [], []
+    for _, r in s.iterrows():
+        if paper is not None and r["population"] in paper.index:
+            col = "standard_per_min" if r["method"] == "standard" else "generalized_per_min"
+            v = float(paper.loc[r["population"], col])
+            v1 = float(paper.loc["mono", col]) if "mono" in paper.index else float("nan")
+            pp.append(v)
+            pn.append(v / v1)
+            pr.append(1.0 if r["method"] == "standard"
+                      else float(paper.loc[r["population"], "performance_ratio"]))
+        else:
+            pp.append(float("nan"))
+            pn.append(float("nan"))
+            pr.append(float("nan"))
+    s["paper_per_min"] = pp
+    s["paper_normalised_to_row1"] = pn
+    s["paper_ratio"] = pr
+    s["ratio_over_paper_ratio"] = s["ratio_to_standard"] / s["paper_ratio"]
+    s["rate_over_paper_rate"] = s["mean_per_min"] / s["paper_per_min"]
+    return sort_runs(s)
+
+
+def cmd_table1(a):
+    sweep, b1 = frame(a.sweep)
+    rep, b2 = frame(a.repeats)
+    optima = [read_json(p) for p in a.optima]
+    paper = read_paper(a.paper) if a.paper else None
+    # sweep.csv: every run, the median of its point and whether the point was chosen
+    if not sweep.empty:
+        sweep["median_per_min"] = sweep.groupby(["population", "variant", "value"])[
+            "collisions_per_minute"].transform("median")
+        chosen = {(o["population"], o["variant"]): float(o["value"]) for o in optima}
+        sweep["is_optimum"] = [chosen.get((p, v)) == x for p, v, x in
+                               zip(sweep["population"], sweep["variant"], sweep["value"])]
+        sweep = sort_runs(sweep, extra=("value", "rep"))
+    rep = rep.rename(columns={"rep": "repeat_seed"})
+    rep = sort_runs(rep, extra=("repeat_seed",))
+    s = summarise(rep.rename(columns={"repeat_seed": "rep"}), paper, a.primary)
+    write_csv(rep, a.out_table1)
+    write_csv(sweep, a.out_sweep)
+    write_csv(s, a.out_summary)
+    build_record(b1 + b2, a.out_build)
+    print(f"[aggregate] {len(rep)} repeat runs, {len(sweep)} sweep runs, "
+          f"{len(s)} summary rows", flush=True)
+    for _, r in s.iterrows():
+        if r["in_table1"]:
+            print(f"[aggregate] row {r['row']} {r['population']:<12} {r['variant']:<20} "
+                  f"{r['mean_per_min']:.4g}/min +- {100 * r['rel_sd']:.2g}%  "
+                  f"ratio {r['ratio_to_standard']:.3g} (paper {r['paper_ratio']:.3g})", flush=True)
+
+
+def cmd_scaling(a):
+    df, builds = frame(a.runs)
+    if not df.empty:
+        df["family"] = [p.rsplit("-N", 1)[0] for p in df["population"]]
+        df["bytes_per_disk"] = df["peak_rss_bytes"].astype(float) / df["n"].astype(float)
+        df["state_bytes_per_disk"] = df["state_bytes"].astype(float) / df["n"].astype(float)
+        df = df.rename(columns={"rep": "seed_wildcard"})
+        df = df.assign(_v=df["variant"].map(VARIANT_ORDER)).sort_values(
+            ["family", "n", "_v", "seed_wildcard"]).drop(columns="_v")
+    write_csv(df, a.out_scaling)
+    build_record(builds, a.out_build)
+    print(f"[aggregate] {len(df)} scaling runs", flush=True)
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    sub = ap.add_subparsers(dest="cmd", required=True)
+    t = sub.add_parser("table1")
+    t.add_argument("--paper")
+    t.add_argument("--primary", default="dedup")
+    t.add_argument("--out-table1", required=True)
+    t.add_argument("--out-sweep", required=True)
+    t.add_argument("--out-summary", required=True)
+    t.add_argument("--out-build", required=True)
+    t.add_argument("--sweep", nargs="*", default=[])
+    t.add_argument("--repeats", nargs="*", default=[])
+    t.add_argument("--optima", nargs="*", default=[])
+    sc = sub.add_parser("scaling")
+    sc.add_argument("--out-scaling", required=True)
+    sc.add_argument("--out-build", required=True)
+    sc.add_argument("--runs", nargs="*", default=[])
+    a = ap.parse_args(argv)
+    try:
+        (cmd_table1 if a.cmd == "table1" else cmd_scaling)(a)
+    except InputError as e:
+        die(str(e))
+    except (KeyError, json.JSONDecodeError) as e:
+        die(f"malformed run summary: {e}", code=1)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

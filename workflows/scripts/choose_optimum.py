@@ -1,0 +1,78 @@
+#!/usr/bin/env python3
+"""Pick the optimum knob value of one population and variant from its sweep runs.
+
+For each swept value the median collision rate over the sweep repeats is taken
+(one lucky run cannot win); the optimum is the value with the best median.  The
+repeats at the optimum then measure round(median rate * target seconds)
+collisions, to 2 significant digits, clipped to [min, max].
+"""
+import argparse
+import os
+import statistics
+import sys
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from common import InputError, atomic_write_json, die, read_json, round_sig, si  # noqa: E402
+
+
+def choose(summaries, target_seconds, cmin, cmax):
+    by_value = {}
+    for s in summaries:
+        w = s["workflow"]
+        by_value.setdefault(float(w["value"]), []).append(float(s["collisions_per_minute"]))
+    if not by_value:
+        raise InputError("no sweep runs given")
+    points = []
+    for v in sorted(by_value):
+        rates = by_value[v]
+        points.append({"value": v, "median_per_min": statistics.median(rates),
+                       "min_per_min": min(rates), "max_per_min": max(rates),
+                       "runs": len(rates), "rates_per_min": rates})
+    best = max(points, key=lambda p: p["median_per_min"])
+    per_s = best["median_per_min"] / 60.0
+    coll = min(max(round_sig(per_s * target_seconds, 2), int(cmin)), int(cmax))
+    return best, points, coll
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__)
+    ap.add_argument("--population", required=True)
+    ap.add_argument("--variant", required=True)
+    ap.add_argument("--target-seconds", type=float, required=True)
+    ap.add_argument("--min-collisions", type=float, required=True)
+    ap.add_argument("--max-collisions", type=float, required=True)
+    ap.add_argument("--out", required=True)
+    ap.add_argument("sweep", nargs="+", help="sweep run summaries (run_engine.py)")
+    a = ap.parse_args(argv)
+    try:
+        runs = [read_json(p) for p in a.sweep]
+        for p, s in zip(a.sweep, runs):
+            w = s.get("workflow", {})
+            if w.get("variant") != a.variant or w.get("population") != a.population:
+                raise InputError(f"{p}: run of {w.get('population')} {w.get('variant')}, "
+                                 f"not of {a.population} {a.variant}")
+        best, points, coll = choose(runs, a.target_seconds, a.min_collisions, a.max_collisions)
+    except InputError as e:
+        die(str(e))
+    knob = "cell_factor" if a.variant == "standard" else "scale"
+    out = {
+        "population": a.population,
+        "variant": a.variant,
+        "knob": knob,
+        "value": best["value"],
+        "median_per_min": best["median_per_min"],
+        "repeat_collisions": coll,
+        "target_seconds": a.target_seconds,
+        "points": points,
+        "at_edge": best["value"] in (points[0]["value"], points[-1]["value"]) and len(points) > 1,
+    }
+    atomic_write_json(a.out, out)
+    edge = "  (at the edge of the sweep)" if out["at_edge"] else ""
+    print(f"[optimum] {a.population} {a.variant}: {knob}={best['value']:g}, median "
+          f"{si(best['median_per_min'])}/min over {best['runs']} runs; repeats measure "
+          f"{coll} collisions{edge}", flush=True)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

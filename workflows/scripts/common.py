@@ -1,0 +1,100 @@
+"""Small helpers shared by the workflow scripts: atomic writes, errors, formatting."""
+import json
+import os
+import sys
+import tempfile
+
+
+class InputError(Exception):
+    """Bad input to a workflow script: the message names the field and the value."""
+
+
+def die(msg, code=2):
+    print(f"error: {msg}", file=sys.stderr)
+    sys.exit(code)
+
+
+def atomic_write_text(path, text):
+    """Write text to PATH.tmp-XXXX in the same folder, then rename over PATH."""
+    folder = os.path.dirname(os.path.abspath(path))
+    os.makedirs(folder, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(prefix=os.path.basename(path) + ".", suffix=".tmp", dir=folder)
+    try:
+        with os.fdopen(fd, "w") as f:
+            f.write(text)
+        os.replace(tmp, path)
+    except BaseException:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+        raise
+
+
+def atomic_write_json(path, obj):
+    atomic_write_text(path, json.dumps(obj, indent=2, sort_keys=False, default=_json_default) + "\n")
+
+
+def _json_default(o):
+    try:
+        import numpy as np
+
+        if isinstance(o, np.integer):
+            return int(o)
+        if isinstance(o, np.floating):
+            return float(o)
+        if isinstance(o, np.bool_):
+            return bool(o)
+    except ImportError:
+        pass
+    raise TypeError(f"not JSON serialisable: {type(o).__name__}")
+
+
+def atomic_save_figure(fig, path, **kw):
+    """matplotlib savefig through a temporary file (same folder, same suffix)."""
+    folder = os.path.dirname(os.path.abspath(path))
+    os.makedirs(folder, exist_ok=True)
+    root, ext = os.path.splitext(path)
+    tmp = f"{root}.tmp{os.getpid()}{ext}"
+    try:
+        fig.savefig(tmp, **kw)
+        os.replace(tmp, path)
+    finally:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+
+
+def read_json(path):
+    try:
+        with open(path) as f:
+            return json.load(f)
+    except json.JSONDecodeError as e:
+        raise InputError(f"{path}: not valid JSON ({e})") from None
+
+
+def si(x, digits=3):
+    """1234567 -> '1.23 M'."""
+    if x is None:
+        return "n/a"
+    for div, suf in ((1e9, " G"), (1e6, " M"), (1e3, " k")):
+        if abs(x) >= div:
+            return f"{x / div:.{digits}g}{suf}"
+    return f"{x:.{digits}g}"
+
+
+def round_sig(x, sig=2):
+    """Round to `sig` significant digits (for collision counts)."""
+    if x <= 0:
+        return 0
+    from math import floor, log10
+
+    p = sig - 1 - int(floor(log10(x)))
+    return int(round(x, p)) if p < 0 else int(round(x))
+
+
+def state_count(path):
+    """Number of disks: line 1 of an extended XYZ file."""
+    try:
+        with open(path) as f:
+            first = f.readline()
+        return int(first.strip())
+    except (OSError, ValueError) as e:
+        raise InputError(f"state file {path}: cannot read the number of disks ({e})") from None

@@ -1,0 +1,291 @@
+#!/usr/bin/env python3
+"""The report's figures.
+
+  figures.py initial --state S.xyz --out F.png      disks to scale, coloured by diameter
+  figures.py sweep   --sweep sweep.csv --summary summary.csv --out F.png
+  figures.py ratios  --summary summary.csv --out F.png --out-normalised G.png
+  figures.py fig2    --geometry g.json --diameter 22 --out F.png
+  figures.py scaling --scaling scaling.csv --out F.png
+"""
+import argparse
+import os
+import sys
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+import pandas as pd  # noqa: E402
+from matplotlib.collections import EllipseCollection, PatchCollection  # noqa: E402
+from matplotlib.patches import Circle, Rectangle  # noqa: E402
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+sys.path.insert(0, HERE)
+sys.path.insert(0, os.path.join(HERE, "..", "..", "tests", "lib"))
+from common import InputError, atomic_save_figure, die, read_json  # noqa: E402
+
+VARIANT_STYLE = {
+    "standard": dict(color="#c0392b", marker="s", label="standard"),
+    "generalized-dedup": dict(color="#1f618d", marker="o", label="generalized (dedup)"),
+    "generalized-recheck": dict(color="#48c9b0", marker="^", label="generalized (recheck)"),
+}
+ROW_NAME = {1: "mono", 2: "mono+1x50", 3: "mono+30lin", 4: "mono+200lin", 5: "lognormal"}
+
+
+# ---- initial state --------------------------------------------------------------
+def cmd_initial(a):
+    from hdmdio import read_xyz
+
+    st = read_xyz(a.state)
+    lx, ly = st["lx"], st["ly"]
+    x, y, r = np.mod(st["x"], lx), np.mod(st["y"], ly), st["radius"]
+    d = 2 * r
+    # periodic images of disks that cross an edge
+    xs, ys, rs = [x], [y], [r]
+    for sx in (-1, 0, 1):
+        for sy in (-1, 0, 1):
+            if sx == 0 and sy == 0:
+                continue
+            m = np.ones_like(x, dtype=bool)
+            if sx:
+                m &= (x + sx * lx > -r) & (x + sx * lx < lx + r)
+            if sy:
+                m &= (y + sy * ly > -r) & (y + sy * ly < ly + r)
+            xs.append(x[m] + sx * lx)
+            ys.append(y[m] + sy * ly)
+            rs.append(r[m])
+    X, Y, R = np.concatenate(xs), np.concatenate(ys), np.concatenate(rs)
+    fig, ax = plt.subplots(figsize=(7.2, 6.4))
+    dmin, dmax = float(d.min()), float(d.max())
+    norm = matplotlib.colors.LogNorm(dmin, dmax) if dmax > 1.05 * dmin else \
+        matplotlib.colors.Normalize(dmin * 0.9, dmax * 1.1)
+    ec = EllipseCollection(2 * R, 2 * R, np.zeros_like(R), units="xy",
+                           offsets=np.column_stack([X, Y]), offset_transform=ax.transData,
+                           cmap="viridis", norm=norm, linewidths=0)
+    ec.set_array(2 * R)
+    ax.add_collection(ec)
+    ax.add_patch(Rectangle((0, 0), lx, ly, fill=False, lw=0.8, ec="k"))
+    ax.set_xlim(0, lx)
+    ax.set_ylim(0, ly)
+    ax.set_aspect("equal")
+    phi = np.pi * np.sum(r * r) / (lx * ly)
+    pop = st["header"].get("population", os.path.basename(a.state))
+    seed = st["header"].get("seed", "?")
+    ax.set_title(f"{pop} (seed {seed}): N = {st['n']}, box {lx:g} x {ly:g}, "
+                 f"area fraction {phi:.3f}", fontsize=9)
+    cb = fig.colorbar(ec, ax=ax, fraction=0.046, pad=0.03)
+    cb.set_label("diameter")
+    atomic_save_figure(fig, a.out, dpi=150, bbox_inches="tight")
+
+
+# ---- sweep -----------------------------------------------------------------------
+def cmd_sweep(a):
+    sw = pd.read_csv(a.sweep)
+    summ = pd.read_csv(a.summary)
+    if sw.empty:
+        raise InputError(f"{a.sweep}: no sweep runs")
+    pops = list(dict.fromkeys(sw.sort_values("row")["population"]))
+    fig, axes = plt.subplots(len(pops), 2, figsize=(10, 2.6 * len(pops)), squeeze=False)
+    for i, pop in enumerate(pops):
+        for j, (kind, knob) in enumerate((("generalized", "scaling factor s"),
+                                          ("standard", "cell side / largest diameter"))):
+            ax = axes[i][j]
+            sub = sw[(sw["population"] == pop) & (sw["method"] == kind)]
+            for variant, g in sub.groupby("variant"):
+                st = VARIANT_STYLE.get(variant, {})
+                ax.plot(g["value"], g["collisions_per_minute"] / 1e6, ls="none", ms=3,
+                        marker=st.get("marker", "o"), color=st.get("color"), alpha=0.35)
+                med = g.groupby("value")["collisions_per_minute"].median() / 1e6
+                ax.plot(med.index, med.values, "-", marker=st.get("marker", "o"), ms=4,
+                        color=st.get("color"), label=st.get("label", variant))
+                opt = summ[(summ["population"] == pop) & (summ["variant"] == variant)]
+                if len(opt):
+                    xo = float(opt["optimum"].iloc[0])
+                    yo = float(med.get(xo, np.nan))
+                    ax.plot([xo], [yo], marker="*", ms=15, color=st.get("color"), mec="k",
+                            mew=0.7, zorder=5)
+                    ax.annotate(f"opt {xo:g}", (xo, yo), textcoords="offset points",
+                                xytext=(6, 6), fontsize=7)
+            ax.set_xlabel(knob, fontsize=8)
+            ax.set_ylabel("M collisions / min", fontsize=8)
+            ax.set_title(f"{pop}: {kind}", fontsize=9)
+            ax.tick_params(labelsize=7)
+            ax.grid(alpha=0.3)
+            if sub.empty:
+                ax.text(0.5, 0.5, "not run", ha="center", va="center", transform=ax.transAxes)
+            else:
+                ax.set_ylim(0, ax.get_ylim()[1] * 1.18)
+                ax.legend(fontsize=7, loc="lower right")
+    fig.suptitle("Sweep: rate against the cell knob (dots: runs, line: median, star: optimum)",
+                 fontsize=10)
+    fig.tight_layout()
+    atomic_save_figure(fig, a.out, dpi=130)
+
+
+# ---- ratios ----------------------------------------------------------------------
+def cmd_ratios(a):
+    s = pd.read_csv(a.summary)
+    s = s[s["in_table1"].astype(bool)]
+    gen = s[s["method"] == "generalized"].sort_values("row")
+    std = s[s["method"] == "standard"].sort_values("row")
+    rows = list(gen["row"])
+    xs = np.arange(len(rows))
+    labels = [f"{r}\n{ROW_NAME.get(r, '')}" for r in rows]
+
+    fig, ax = plt.subplots(figsize=(7, 4))
+    w = 0.38
+    ax.bar(xs - w / 2, gen["paper_ratio"], w, color="#aab7b8", label="paper")
+    ax.bar(xs + w / 2, gen["ratio_to_standard"], w, yerr=gen["ratio_to_standard_sd"].fillna(0),
+           color="#1f618d", capsize=3, label="ours")
+    for x, p, o in zip(xs, gen["paper_ratio"], gen["ratio_to_standard"]):
+        ax.text(x - w / 2, p, f"{p:.3g}", ha="center", va="bottom", fontsize=7)
+        ax.text(x + w / 2, o, f"{o:.3g}", ha="center", va="bottom", fontsize=7)
+    ax.set_yscale("log")
+    ax.set_xticks(xs, labels, fontsize=8)
+    ax.set_ylabel("performance ratio generalized / standard")
+    ax.set_title("Table 1 performance ratio: paper and ours", fontsize=10)
+    ax.axhline(1, color="k", lw=0.6)
+    ax.legend(fontsize=8)
+    ax.grid(alpha=0.3, axis="y")
+    fig.tight_layout()
+    atomic_save_figure(fig, a.out, dpi=130)
+
+    fig, axes = plt.subplots(1, 2, figsize=(10, 4), sharey=True)
+    for ax, df, title in ((axes[0], gen, "generalized"), (axes[1], std, "standard")):
+        xs2 = np.arange(len(df))
+        ax.bar(xs2 - w / 2, df["paper_normalised_to_row1"], w, color="#aab7b8", label="paper")
+        ax.bar(xs2 + w / 2, df["normalised_to_row1"], w,
+               yerr=df["normalised_to_row1_sd"].fillna(0), capsize=3,
+               color=VARIANT_STYLE["generalized-dedup" if title == "generalized" else "standard"]["color"],
+               label="ours")
+        ax.set_xticks(xs2, [f"{r}\n{ROW_NAME.get(r, '')}" for r in df["row"]], fontsize=8)
+        ax.set_yscale("log")
+        ax.set_title(f"{title}: rate / row 1 rate", fontsize=10)
+        ax.axhline(1, color="k", lw=0.6)
+        ax.grid(alpha=0.3, axis="y")
+        ax.legend(fontsize=8)
+    axes[0].set_ylabel("collision rate normalised to row 1")
+    fig.tight_layout()
+    atomic_save_figure(fig, a.out_normalised, dpi=130)
+
+
+# ---- Fig. 2 ----------------------------------------------------------------------
+def cmd_fig2(a):
+    g = read_json(a.geometry)
+    need = ["neighbour", "host", "interior", "forward_px", "forward_mx", "forward_py", "forward_my"]
+    missing = [k for k in need if k not in g]
+    if missing:
+        raise InputError(f"{a.geometry}: missing key(s) {', '.join(missing)}")
+    cells = {k: [tuple(map(int, c)) for c in g[k]] for k in need}
+    fig, ax = plt.subplots(figsize=(7.5, 7.5))
+
+    def squares(lst, **kw):
+        pc = PatchCollection([Rectangle((dx, dy), 1, 1) for dx, dy in lst], **kw)
+        ax.add_collection(pc)
+
+    squares(cells["interior"], facecolor="#f2f3f4", edgecolor="#d5d8dc", lw=0.4)
+    squares(cells["neighbour"], facecolor="#aed6f1", edgecolor="#5d6d7e", lw=0.4)
+    squares(cells["host"], facecolor="#1f618d", edgecolor="#5d6d7e", lw=0.4)
+    squares(cells["forward_px"], facecolor="none", edgecolor="#e67e22", lw=1.6, hatch="////")
+    squares(cells["forward_mx"], facecolor="none", edgecolor="#27ae60", lw=1.0, hatch="\\\\",
+            linestyle="--")
+    squares([(0, 0)], facecolor="#c0392b", edgecolor="k", lw=0.8)
+    R = a.diameter / 2.0
+    ax.add_patch(Circle((0.5, 0.5), R, fill=False, lw=1.5, ec="k"))
+    allc = np.array(cells["neighbour"] + cells["interior"] + cells["forward_px"] + [(0, 0)])
+    lo, hi = allc.min() - 1, allc.max() + 2
+    ax.set_xlim(lo, hi)
+    ax.set_ylim(lo, hi)
+    ax.set_aspect("equal")
+    from matplotlib.patches import Patch
+
+    handles = [
+        Patch(facecolor="#c0392b", edgecolor="k", label="centre cell"),
+        Patch(facecolor="#aed6f1", edgecolor="#5d6d7e", label=f"neighbour cells ({len(cells['neighbour'])})"),
+        Patch(facecolor="#1f618d", label=f"host cells ({len(cells['host'])})"),
+        Patch(facecolor="#f2f3f4", edgecolor="#d5d8dc", label=f"interior cells ({len(cells['interior'])})"),
+        Patch(facecolor="none", edgecolor="#e67e22", hatch="////",
+              label=f"forward projection +x ({len(cells['forward_px'])})"),
+        Patch(facecolor="none", edgecolor="#27ae60", hatch="\\\\", linestyle="--",
+              label=f"forward projection -x ({len(cells['forward_mx'])})"),
+    ]
+    ax.legend(handles=handles, fontsize=8, loc="upper right", framealpha=0.95)
+    ax.set_title(f"Fig. 2 redrawn from `hdmd geometry`: disk of diameter {a.diameter:g} cells "
+                 f"(centre drawn at the centre-cell middle)", fontsize=9)
+    ax.set_xlabel("cell offset x")
+    ax.set_ylabel("cell offset y")
+    fig.tight_layout()
+    atomic_save_figure(fig, a.out, dpi=130)
+
+
+# ---- N scaling -----------------------------------------------------------------
+def cmd_scaling(a):
+    df = pd.read_csv(a.scaling)
+    if df.empty:
+        raise InputError(f"{a.scaling}: no scaling runs")
+    fig, axes = plt.subplots(1, 3, figsize=(13, 4))
+    for (fam, variant), g in df.groupby(["family", "variant"]):
+        st = VARIANT_STYLE.get(variant, {})
+        agg = g.groupby("n").agg(rate=("collisions_per_second", "mean"),
+                                 sd=("collisions_per_second", "std"),
+                                 mem=("bytes_per_disk", "max"),
+                                 disk=("state_bytes_per_disk", "max")).reset_index()
+        ls = "-" if fam == df["family"].iloc[0] else "--"
+        lab = f"{fam}, {st.get('label', variant)}"
+        axes[0].errorbar(agg["n"], agg["rate"] / 1e6, yerr=agg["sd"].fillna(0) / 1e6, ls=ls,
+                         marker=st.get("marker", "o"), color=st.get("color"), capsize=3, label=lab)
+        axes[1].plot(agg["n"], agg["mem"], ls=ls, marker=st.get("marker", "o"),
+                     color=st.get("color"), label=lab)
+        axes[2].plot(agg["n"], agg["disk"], ls=ls, marker=st.get("marker", "o"),
+                     color=st.get("color"), label=lab)
+    axes[0].set_ylabel("M collisions / s")
+    axes[0].set_ylim(bottom=0)
+    axes[1].set_ylabel("peak resident memory / disk (bytes)")
+    axes[1].axhline(300, color="grey", lw=0.8, ls=":")
+    axes[1].text(df["n"].min(), 300, " 300 B target", fontsize=7, va="bottom", color="grey")
+    axes[2].set_ylabel("state file size / disk (bytes)")
+    for ax, t in zip(axes, ("rate", "memory", "disk")):
+        ax.set_xscale("log")
+        ax.set_xlabel("N (disks)")
+        ax.set_title(f"{t} against N", fontsize=10)
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize=7)
+    axes[1].set_yscale("log")
+    fig.tight_layout()
+    atomic_save_figure(fig, a.out, dpi=130)
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    sub = ap.add_subparsers(dest="cmd", required=True)
+    p = sub.add_parser("initial")
+    p.add_argument("--state", required=True)
+    p.add_argument("--out", required=True)
+    p = sub.add_parser("sweep")
+    p.add_argument("--sweep", required=True)
+    p.add_argument("--summary", required=True)
+    p.add_argument("--out", required=True)
+    p = sub.add_parser("ratios")
+    p.add_argument("--summary", required=True)
+    p.add_argument("--out", required=True)
+    p.add_argument("--out-normalised", required=True)
+    p = sub.add_parser("fig2")
+    p.add_argument("--geometry", required=True)
+    p.add_argument("--diameter", type=float, required=True)
+    p.add_argument("--out", required=True)
+    p = sub.add_parser("scaling")
+    p.add_argument("--scaling", required=True)
+    p.add_argument("--out", required=True)
+    a = ap.parse_args(argv)
+    try:
+        {"initial": cmd_initial, "sweep": cmd_sweep, "ratios": cmd_ratios, "fig2": cmd_fig2,
+         "scaling": cmd_scaling}[a.cmd](a)
+    except InputError as e:
+        die(str(e))
+    print(f"[figure] {a.cmd}: {a.out}", flush=True)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,353 @@
+#!/usr/bin/env python3
+"""Render report/index.html (self-contained: figures inlined) and report/index.md
+(figures copied to report/figures/) from the result tables, with the Jinja2
+templates under report/templates/."""
+import argparse
+import base64
+import datetime
+import math
+import os
+import shutil
+import sys
+
+import jinja2
+import markdown
+import pandas as pd
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from common import InputError, atomic_write_text, die, read_json  # noqa: E402
+
+ROW_NAME = {1: "mono", 2: "mono+1x50", 3: "mono+30lin", 4: "mono+200lin", 5: "lognormal"}
+ROW_AREA_FRACTION = {1: 0.159, 2: 0.200, 3: 0.266, 4: 0.865, 5: 0.213}  # REPLICATION.md sec. 2
+
+
+def finite(x):
+    return x is not None and isinstance(x, (int, float)) and math.isfinite(x)
+
+
+def f_mega(x, digits=4):
+    return f"{x / 1e6:.{digits}g}" if finite(x) else "–"
+
+
+def f_pm(mean, sd, scale=1e6, digits=4):
+    if not finite(mean):
+        return "–"
+    s = f"{mean / scale:.{digits}g}"
+    if finite(sd):
+        s += f" ± {sd / scale:.2g}"
+    return s
+
+
+def f_num(x, digits=3):
+    return f"{x:.{digits}g}" if finite(x) else "–"
+
+
+def f_pct(x):
+    return f"{100 * x:.2g} %" if finite(x) else "–"
+
+
+def f_bytes(b):
+    if not finite(b):
+        return "–"
+    for div, suf in ((2**30, "GiB"), (2**20, "MiB"), (2**10, "KiB")):
+        if b >= div:
+            return f"{b / div:.3g} {suf}"
+    return f"{b:.0f} B"
+
+
+# ---- Table 1 --------------------------------------------------------------------
+def table1_context(summary, paper):
+    s = summary
+    t1 = s[s["in_table1"].astype(bool)]
+    rows = []
+    for r in sorted(t1["row"].dropna().unique()):
+        g = t1[t1["row"] == r]
+        std = g[g["method"] == "standard"]
+        gen = g[g["method"] == "generalized"]
+        std = std.iloc[0] if len(std) else None
+        gen = gen.iloc[0] if len(gen) else None
+        pop = ROW_NAME.get(int(r), "")
+        p = paper.loc[pop] if paper is not None and pop in paper.index else None
+        rows.append({
+            "row": int(r),
+            "population": pop,
+            "paper_std": f_mega(p["standard_per_min"]) if p is not None else "–",
+            "paper_gen": f_mega(p["generalized_per_min"]) if p is not None else "–",
+            "paper_ratio": f_num(float(p["performance_ratio"])) if p is not None else "–",
+            "ours_std": f_pm(std["mean_per_min"], std["sd_per_min"]) if std is not None else "–",
+            "ours_gen": f_pm(gen["mean_per_min"], gen["sd_per_min"]) if gen is not None else "–",
+            "ours_ratio": f_pm(gen["ratio_to_standard"], gen["ratio_to_standard_sd"], 1, 3)
+            if gen is not None else "–",
+            "ratio_over_paper": f_num(gen["ratio_over_paper_ratio"]) if gen is not None else "–",
+            "paper_gen_norm": f_num(gen["paper_normalised_to_row1"]) if gen is not None else "–",
+            "ours_gen_norm": f_pm(gen["normalised_to_row1"], gen["normalised_to_row1_sd"], 1, 3)
+            if gen is not None else "–",
+            "paper_std_norm": f_num(std["paper_normalised_to_row1"]) if std is not None else "–",
+            "ours_std_norm": f_pm(std["normalised_to_row1"], std["normalised_to_row1_sd"], 1, 3)
+            if std is not None else "–",
+            "opt_s": f_num(gen["optimum"]) if gen is not None else "–",
+            "opt_f": f_num(std["optimum"]) if std is not None else "–",
+            "spread_std": f_pct(std["rel_sd"]) if std is not None else "–",
+            "spread_gen": f_pct(gen["rel_sd"]) if gen is not None else "–",
+            "repeats": int(gen["repeats"]) if gen is not None else (int(std["repeats"]) if std is not None else 0),
+            "area_fraction": f_num((gen if gen is not None else std)["area_fraction"], 4),
+        })
+    # every variant, with its work counters
+    variants = []
+    for _, r in s.iterrows():
+        variants.append({
+            "row": int(r["row"]) if finite(r["row"]) else "",
+            "population": r["population"], "variant": r["variant"],
+            "knob": r["knob"], "optimum": f_num(r["optimum"]),
+            "repeats": int(r["repeats"]), "collisions": f"{int(r['collisions_per_run']):,}",
+            "rate": f_pm(r["mean_per_min"], r["sd_per_min"]), "spread": f_pct(r["rel_sd"]),
+            "per_sec": f_mega(r["mean_per_sec"], 3),
+            "checks": f_num(r["pair_checks_per_collision"]),
+            "events": f_num(r["events_per_collision"]),
+            "crossings": f_num(r["crossings_per_collision"]),
+            "rss": f_bytes(r["peak_rss_bytes"]),
+            "cells": r["cells_per_side"] if not pd.isna(r["cells_per_side"]) else "–",
+        })
+    # the two multiplicity policies side by side
+    mult = []
+    d = s[s["variant"] == "generalized-dedup"].set_index("population")
+    c = s[s["variant"] == "generalized-recheck"].set_index("population")
+    for pop in [p for p in d.index if p in c.index]:
+        mult.append({
+            "population": pop, "row": int(d.loc[pop, "row"]),
+            "dedup": f_pm(d.loc[pop, "mean_per_min"], d.loc[pop, "sd_per_min"]),
+            "recheck": f_pm(c.loc[pop, "mean_per_min"], c.loc[pop, "sd_per_min"]),
+            "ratio": f_num(c.loc[pop, "mean_per_min"] / d.loc[pop, "mean_per_min"], 3),
+            "checks_dedup": f_num(d.loc[pop, "pair_checks_per_collision"]),
+            "checks_recheck": f_num(c.loc[pop, "pair_checks_per_collision"]),
+        })
+    return rows, variants, mult
+
+
+def findings(summary, sweep, table1):
+    """What the numbers say where they differ from the paper, or need a caveat."""
+    out = []
+    s = summary
+    t1 = s[s["in_table1"].astype(bool)]
+    gen = t1[t1["method"] == "generalized"].set_index("population")
+    for pop, r in gen.iterrows():
+        q = r["ratio_over_paper_ratio"]
+        if finite(q) and r["row"] != 1 and (q > 1.5 or q < 1 / 1.5):
+            word = "larger" if q > 1 else "smaller"
+            out.append(f"Row {int(r['row'])} ({pop}): our performance ratio "
+                       f"{r['ratio_to_standard']:.3g} is {q:.2g}x the paper's "
+                       f"{r['paper_ratio']:.3g} ({word}).")
+    for pop, r in gen.iterrows():
+        if r["row"] != 1 and finite(r["normalised_to_row1"]) and finite(r["paper_normalised_to_row1"]):
+            out.append(f"Row {int(r['row'])} ({pop}), generalized: rate / row 1 = "
+                       f"{r['normalised_to_row1']:.3g} (paper {r['paper_normalised_to_row1']:.3g}).")
+    std = t1[t1["method"] == "standard"]
+    slow = [int(r["row"]) for _, r in gen.iterrows()
+            if r["row"] != 1 and finite(r["ratio_to_standard"]) and r["ratio_to_standard"] <= 1]
+    if slow:
+        out.append(f"The generalized method is NOT faster than the standard one in row(s) "
+                   f"{', '.join(map(str, slow))}: this contradicts the paper.")
+    spread = s[s["rel_sd"] > 0.01]
+    if len(spread):
+        out.append("Spread above the paper's 1 %: " + ", ".join(
+            f"{r['population']} {r['variant']} ({100 * r['rel_sd']:.2g} %)" for _, r in spread.iterrows())
+            + ". More collisions per repeat (repeats.target_seconds) or a quieter machine "
+              "(`--resources timing=1`) narrow it.")
+    if sweep is not None and len(sweep):
+        edge = []
+        for (pop, var), g in sweep.groupby(["population", "variant"]):
+            vals = sorted(g["value"].unique())
+            opt = g[g["is_optimum"].astype(bool)]["value"]
+            if len(vals) > 1 and len(opt) and float(opt.iloc[0]) in (vals[0], vals[-1]):
+                edge.append(f"{pop} {var} ({float(opt.iloc[0]):g})")
+        if edge:
+            out.append("Optimum at the edge of the swept range (the true optimum may lie "
+                       "outside it): " + ", ".join(edge) + ".")
+    for _, r in s.iterrows():
+        row = int(r["row"]) if finite(r["row"]) else None
+        if row == 4 and r["variant"] == "standard":
+            target = ROW_AREA_FRACTION[4]
+            out.append(f"Row 4 (mono+200lin): achieved area fraction {r['area_fraction']:.4f} "
+                       f"(the paper's population at its stated sizes: {target}).")
+    if table1 is not None and len(table1):
+        prob = table1[table1["problems"].fillna("") != ""]
+        if len(prob):
+            out.append(f"{len(prob)} repeat run(s) reported problems (overlap or energy drift): "
+                       + "; ".join(f"{r['population']} {r['variant']} seed {r['repeat_seed']}: "
+                                   f"{r['problems']}" for _, r in prob.head(10).iterrows()))
+        cut = table1[table1["stopped_by_wall_limit"].fillna(False).astype(bool)]
+        if len(cut):
+            out.append(f"{len(cut)} repeat run(s) were cut by the wall-clock limit.")
+        kt = table1["kT_kinetic"].dropna()
+        if len(kt):
+            out.append(f"Kinetic temperature kT_kin = KE/N = {kt.mean():.4g} (energy unit k_B*300 K): "
+                       "the paper's speed sqrt(3kT/m) in 2D means a kinetic temperature of 1.5 T "
+                       "(REPLICATION.md sec. 3); kept, not corrected.")
+    return out
+
+
+# ---- scaling -----------------------------------------------------------------------
+def scaling_context(df):
+    rows = []
+    for (fam, n, var), g in df.groupby(["family", "n", "variant"]):
+        rate = g["collisions_per_second"].astype(float)
+        rows.append({
+            "family": fam, "n": f"{int(n):,}", "variant": var, "runs": len(g),
+            "rate": f_pm(rate.mean() * 60, rate.std() * 60 if len(g) > 1 else float("nan")),
+            "per_sec": f_mega(rate.mean(), 3),
+            "bytes_per_disk": f_num(g["bytes_per_disk"].max(), 4),
+            "state_bytes_per_disk": f_num(g["state_bytes_per_disk"].max(), 4),
+            "area_fraction": f_num(g["area_fraction"].mean(), 4),
+            "cut": int(g["stopped_by_wall_limit"].fillna(False).astype(bool).sum()),
+        })
+    # rate at the largest N relative to the smallest, per family and variant
+    rel = []
+    for (fam, var), g in df.groupby(["family", "variant"]):
+        m = g.groupby("n")["collisions_per_second"].mean()
+        if len(m) > 1:
+            rel.append(f"{fam} {var}: rate at N = {int(m.index.max()):,} is "
+                       f"{m.iloc[-1] / m.iloc[0]:.3g} x the rate at N = {int(m.index.min()):,}.")
+    return rows, rel
+
+
+# ---- figures -----------------------------------------------------------------------
+def data_uri(path):
+    with open(path, "rb") as f:
+        return "data:image/png;base64," + base64.b64encode(f.read()).decode("ascii")
+
+
+def figure_entry(path, out_figures, caption):
+    name = os.path.basename(path)
+    if "/initial/" in path.replace(os.sep, "/"):
+        name = "initial_" + name
+    shutil.copyfile(path, os.path.join(out_figures, name))
+    return {"uri": data_uri(path), "md": f"figures/{name}", "caption": caption, "name": name}
+
+
+CAPTIONS = {
+    "fig2.png": "The paper's Fig. 2 redrawn from the engine's own offset lists "
+                "(`hdmd geometry`): centre, neighbour, host, interior and x projection cells.",
+    "sweep.png": "Collision rate against the scaling factor s (generalized) and the cell factor "
+                 "(standard) for each population; dots are single runs, lines the medians, "
+                 "stars the chosen optimum.",
+    "ratios.png": "Performance ratio generalized / standard per Table 1 row: paper and ours.",
+    "normalised.png": "Collision rates normalised to row 1 (same method, same machine): paper and ours.",
+    "scaling.png": "Rate, peak memory per disk and state-file size per disk against N.",
+}
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__)
+    ap.add_argument("--templates", required=True)
+    ap.add_argument("--machine", required=True)
+    ap.add_argument("--geometry", required=True)
+    ap.add_argument("--summary")
+    ap.add_argument("--table1")
+    ap.add_argument("--sweep")
+    ap.add_argument("--build")
+    ap.add_argument("--paper")
+    ap.add_argument("--scaling")
+    ap.add_argument("--build-scaling")
+    ap.add_argument("--replication")
+    ap.add_argument("--notes")
+    ap.add_argument("--config-name", default="")
+    ap.add_argument("--repo", default=".")
+    ap.add_argument("--figures", nargs="*", default=[])
+    ap.add_argument("--initial", nargs="*", default=[])
+    ap.add_argument("--out-html", required=True)
+    ap.add_argument("--out-md", required=True)
+    ap.add_argument("--out-figures", required=True)
+    a = ap.parse_args(argv)
+    try:
+        ctx = build_context(a)
+    except InputError as e:
+        die(str(e))
+    env = jinja2.Environment(loader=jinja2.FileSystemLoader(a.templates),
+                             undefined=jinja2.StrictUndefined, autoescape=False,
+                             trim_blocks=True, lstrip_blocks=True)
+    html = env.get_template("report.html.j2").render(**ctx)
+    md = env.get_template("report.md.j2").render(**ctx)
+    atomic_write_text(a.out_html, html)
+    atomic_write_text(a.out_md, md)
+    print(f"[report] {a.out_html} and {a.out_md}", flush=True)
+    return 0
+
+
+def build_context(a):
+    if os.path.isdir(a.out_figures):
+        shutil.rmtree(a.out_figures)
+    os.makedirs(a.out_figures)
+    machine = read_json(a.machine)
+    build = read_json(a.build)["build"] if a.build else None
+    if build is None and a.build_scaling:
+        build = read_json(a.build_scaling)["build"]
+    geometry = read_json(a.geometry)
+    paper = None
+    if a.paper:
+        paper = pd.read_csv(a.paper).set_index("population")
+    ctx = {
+        "config_name": a.config_name,
+        "generated": datetime.datetime.now().astimezone().strftime("%Y-%m-%d %H:%M %Z"),
+        "machine": machine,
+        "build": build or {},
+        "mem": f_bytes(machine.get("memory_bytes")),
+        "geometry_counts": {k: len(v) for k, v in geometry.items() if isinstance(v, list)},
+        "has_table1": bool(a.summary),
+        "has_scaling": bool(a.scaling),
+    }
+    figs = {}
+    for p in a.figures:
+        figs[os.path.basename(p).rsplit(".", 1)[0]] = figure_entry(
+            p, a.out_figures, CAPTIONS.get(os.path.basename(p), ""))
+    ctx["fig"] = figs
+    initial = []
+    for p in a.initial:
+        base = os.path.basename(p).rsplit(".", 1)[0]
+        pop, _, seed = base.rpartition("_seed")
+        initial.append(figure_entry(p, a.out_figures,
+                                    f"{pop}, seed {seed}: the starting configuration, "
+                                    "disks to scale, coloured by diameter."))
+    ctx["initial"] = initial
+    if a.summary:
+        summary = pd.read_csv(a.summary)
+        sweep = pd.read_csv(a.sweep) if a.sweep else None
+        table1 = pd.read_csv(a.table1) if a.table1 else None
+        rows, variants, mult = table1_context(summary, paper)
+        ctx.update(t1_rows=rows, variants=variants, mult=mult,
+                   findings=findings(summary, sweep, table1),
+                   n_runs=len(table1) if table1 is not None else 0,
+                   n_sweep=len(sweep) if sweep is not None else 0)
+    else:
+        ctx.update(t1_rows=[], variants=[], mult=[], findings=[], n_runs=0, n_sweep=0)
+    if a.scaling:
+        sc = pd.read_csv(a.scaling)
+        srows, srel = scaling_context(sc)
+        ctx.update(scaling_rows=srows, scaling_rel=srel)
+    else:
+        ctx.update(scaling_rows=[], scaling_rel=[])
+    # the decisions (REPLICATION.md) and the team's notes, Markdown
+    rep_md, rep_src = "", None
+    if a.replication and os.path.exists(a.replication):
+        with open(a.replication) as f:
+            rep_md, rep_src = f.read(), a.replication
+    else:
+        fallback = os.path.join(a.repo, "report", "paper", "REPLICATION.md")
+        if os.path.exists(fallback):
+            with open(fallback) as f:
+                rep_md, rep_src = f.read(), fallback
+    # demote headings by two levels so they sit under the report's own
+    rep_md_demoted = "\n".join(("##" + l) if l.startswith("#") else l for l in rep_md.splitlines())
+    notes_md = ""
+    if a.notes and os.path.exists(a.notes):
+        with open(a.notes) as f:
+            notes_md = f.read()
+    notes_md_demoted = "\n".join(("#" + l) if l.startswith("#") else l for l in notes_md.splitlines())
+    mdconv = lambda t: markdown.markdown(t, extensions=["tables", "fenced_code"])  # noqa: E731
+    ctx.update(replication_md=rep_md_demoted, replication_html=mdconv(rep_md_demoted),
+               replication_src=os.path.relpath(rep_src, a.repo) if rep_src else None,
+               notes_md=notes_md_demoted, notes_html=mdconv(notes_md_demoted))
+    return ctx
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,145 @@
+#!/usr/bin/env python3
+"""Run one timed `hdmd run` for the workflow and print one line with its rate.
+
+The engine writes its JSON summary (docs/INTERFACE.md); this wrapper adds a
+`workflow` block (phase, population, variant, repeat, the command line) and
+renames the result onto --summary only when everything succeeded.
+
+Variants: standard | generalized-dedup | generalized-recheck.  The knob value
+is the standard method's cell factor or the generalized method's scale, given
+with --value or read from an optimum file (choose_optimum.py) with --optimum,
+which then also gives the measured collisions.
+"""
+import argparse
+import math
+import os
+import shlex
+import subprocess
+import sys
+import time
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from common import InputError, atomic_write_json, die, read_json, si, state_count  # noqa: E402
+
+VARIANTS = ("standard", "generalized-dedup", "generalized-recheck")
+
+
+def parse(argv):
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--engine", required=True)
+    ap.add_argument("--state", required=True)
+    ap.add_argument("--variant", required=True)
+    ap.add_argument("--value", type=float, help="cell factor (standard) or scale (generalized)")
+    ap.add_argument("--optimum", help="optimum JSON giving value and collisions")
+    ap.add_argument("--collisions", type=float, help="measured collisions")
+    ap.add_argument("--warmup-factor", type=float, default=1.0)
+    ap.add_argument("--max-wall", type=float, default=0.0)
+    ap.add_argument("--progress", type=float, default=0.0)
+    ap.add_argument("--phase", default="run")
+    ap.add_argument("--population", default="")
+    ap.add_argument("--rep", default="")
+    ap.add_argument("--summary", required=True)
+    ap.add_argument("--log", required=True)
+    ap.add_argument("--state-bytes", action="store_true", help="record the state file's size")
+    a = ap.parse_args(argv)
+    if a.variant not in VARIANTS:
+        raise InputError(f"--variant: '{a.variant}' is not one of {', '.join(VARIANTS)}")
+    if a.optimum:
+        opt = read_json(a.optimum)
+        if opt.get("variant") != a.variant:
+            raise InputError(f"--optimum {a.optimum}: variant '{opt.get('variant')}' is not '{a.variant}'")
+        if a.value is None:
+            a.value = float(opt["value"])
+        if a.collisions is None:
+            a.collisions = float(opt["repeat_collisions"])
+    if a.value is None or not (a.value > 0) or math.isinf(a.value):
+        raise InputError(f"--value: '{a.value}' must be a positive number (or give --optimum)")
+    if a.collisions is None or not (a.collisions >= 1):
+        raise InputError(f"--collisions: '{a.collisions}' must be >= 1 (or give --optimum)")
+    if a.variant == "standard" and a.value < 1:
+        raise InputError(f"--value: cell factor '{a.value:g}' must be >= 1")
+    return a
+
+
+def main(argv=None):
+    try:
+        a = parse(argv if argv is not None else sys.argv[1:])
+        n = state_count(a.state)
+    except InputError as e:
+        die(str(e))
+    method, _, mult = a.variant.partition("-")
+    warmup = int(math.floor(a.warmup_factor * n)) + 1 if a.warmup_factor > 0 else 0
+    engine_out = a.summary + ".engine.json"
+    cmd = [a.engine, "run", "--state", a.state, "--method", method,
+           "--collisions", str(int(a.collisions)), "--warmup", str(warmup),
+           "--summary", engine_out, "--observe", "none"]
+    if method == "standard":
+        cmd += ["--cell-factor", f"{a.value:g}"]
+    else:
+        cmd += ["--scale", f"{a.value:g}", "--multiplicity", mult]
+    if a.max_wall > 0:
+        cmd += ["--max-wall", f"{a.max_wall:g}"]
+    if a.progress > 0:
+        cmd += ["--progress", f"{a.progress:g}"]
+
+    os.makedirs(os.path.dirname(os.path.abspath(a.log)), exist_ok=True)
+    t0 = time.monotonic()
+    with open(a.log, "w") as log:
+        log.write("$ " + shlex.join(cmd) + "\n")
+        log.flush()
+        proc = subprocess.run(cmd, stdout=log, stderr=subprocess.STDOUT)
+    elapsed = time.monotonic() - t0
+    label = f"[{a.phase}] {a.population} {a.variant} {'f' if method == 'standard' else 's'}={a.value:g}" \
+            + (f" #{a.rep}" if a.rep != "" else "")
+    if proc.returncode != 0:
+        if os.path.exists(engine_out):
+            os.unlink(engine_out)
+        with open(a.log) as f:
+            tail = f.read()[-3000:]
+        print(f"{label}: engine failed (exit {proc.returncode}); log {a.log}:\n{tail}", file=sys.stderr)
+        return proc.returncode
+    try:
+        s = read_json(engine_out)
+    except (OSError, InputError) as e:
+        print(f"{label}: no summary from the engine: {e}", file=sys.stderr)
+        return 1
+    s["workflow"] = {
+        "phase": a.phase,
+        "population": a.population,
+        "variant": a.variant,
+        "method": method,
+        "multiplicity": mult or None,
+        "knob": "cell_factor" if method == "standard" else "scale",
+        "value": a.value,
+        "rep": a.rep,
+        "state": a.state,
+        "state_bytes": os.path.getsize(a.state) if a.state_bytes else None,
+        "n_from_state": n,
+        "requested_collisions": int(a.collisions),
+        "requested_warmup": warmup,
+        "process_seconds": elapsed,
+        "command": shlex.join(cmd),
+    }
+    problems = []
+    rate = s.get("collisions_per_minute")
+    if not isinstance(rate, (int, float)) or not rate > 0:
+        problems.append(f"collisions_per_minute={rate}")
+    ov = s.get("max_overlap")
+    if isinstance(ov, (int, float)) and ov > 1e-9:
+        problems.append(f"max_overlap={ov:.3g} (a missed collision?)")
+    drift = s.get("energy_drift_rel")
+    if isinstance(drift, (int, float)) and abs(drift) > 1e-6:
+        problems.append(f"energy_drift_rel={drift:.3g}")
+    s["workflow"]["problems"] = problems
+    atomic_write_json(a.summary, s)
+    os.unlink(engine_out)
+    cut = " [cut by wall limit]" if s.get("stopped_by_wall_limit") else ""
+    warn = ("  WARNING: " + "; ".join(problems)) if problems else ""
+    per_s = s.get("collisions_per_second") or (rate / 60.0 if rate else 0)
+    print(f"{label}: {si(per_s)} coll/s = {si(rate)}/min "
+          f"({s.get('collisions')} coll in {s.get('wall_seconds', 0):.3g} s){cut}{warn}", flush=True)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
