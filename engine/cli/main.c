@@ -5,13 +5,10 @@
 #include "hdmd.h"
 #include "cli/cli.h"
 
-/* Until engine/populations provides the generator, `generate` says so. */
-__attribute__((weak)) int hdmd_cli_generate(int argc, char **argv)
-{
-    (void)argc; (void)argv;
-    fprintf(stderr, "hdmd generate: this build has no population generator\n");
-    return 1;
-}
+/* hdmd_cli_generate comes from populations/generate.c.  (A weak stub here
+ * used to stand in for it; as libhdmd.a is an archive, the linker never
+ * pulled generate.o in to replace the stub, so it was removed -- populations
+ * engineer, issue 3.) */
 
 static void usage(FILE *out)
 {
