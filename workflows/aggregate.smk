@@ -30,6 +30,7 @@ rule aggregate_table1:
         repeats=all_repeat_runs() if T1 else [],
         optima=all_optima() if T1 else [],
         paper=PAPER_TABLE,
+        script=f"{SCRIPTS}/aggregate.py",
     output:
         table1=report(
             "results/table1.csv",
@@ -62,6 +63,7 @@ rule aggregate_table1:
 rule aggregate_scaling:
     input:
         runs=[f"results/scaling/{p}/{v}/seed{s}.json" for p, v, s in SC_RUNS],
+        script=f"{SCRIPTS}/aggregate.py",
     output:
         scaling=report(
             "results/scaling.csv",

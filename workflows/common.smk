@@ -31,26 +31,34 @@ if not workflow.overwrite_configfiles:
 
 
 def _check_config():
-    """Snakemake's validate(), with the failing key spelled out in the message."""
-    import jsonschema
-
+    """Snakemake's validate(); if it fails, say in one line which key is wrong."""
+    schema_file = os.path.join(REPO, "workflows", "schemas", "config.schema.yaml")
     try:
-        validate(config, schema="schemas/config.schema.yaml")
-    except WorkflowError as e:
-        errs = [a for a in e.args if isinstance(a, jsonschema.ValidationError)]
-        if not errs:
+        validate(config, schema=schema_file)
+    except WorkflowError:
+        import jsonschema
+
+        with open(schema_file) as f:
+            schema = yaml.safe_load(f)
+        err = jsonschema.exceptions.best_match(
+            jsonschema.Draft202012Validator(schema).iter_errors(config)
+        )
+        if err is None:
             raise
-        err = errs[0]
-        where = ".".join(str(p) for p in err.absolute_path) or "(top level)"
+        where = ".".join(str(p) for p in err.absolute_path)
         if err.validator == "additionalProperties":
-            bad = re.findall(r"'([^']+)' (?:was|were) unexpected", err.message)
-            bad = bad[0] if bad else err.message
-            keys = ", ".join(f"'{k}'" for k in re.findall(r"'([^']+)'", bad)) or bad
-            msg = f"unknown config key {keys} in {where}"
-        elif err.validator == "anyOf" and not err.absolute_path:
+            known = set(err.schema.get("properties", {}))
+            bad = [k for k in err.instance if k not in known]
+            key = ", ".join(f"'{'.'.join([where, k]) if where else k}'" for k in bad)
+            msg = f"unknown config key {key}"
+            if known:
+                msg += f" (known keys here: {', '.join(sorted(known))})"
+        elif err.validator == "anyOf" and not where:
             msg = "the config needs a 'table1' or a 'scaling' section (or both)"
+        elif err.validator == "required":
+            msg = f"config key '{where or '(top level)'}': {err.message}"
         else:
-            msg = f"bad config value at key '{where}': {err.message}"
+            msg = f"bad value for config key '{where}': {err.message}"
         raise WorkflowError(f"Invalid configuration: {msg}") from None
 
 

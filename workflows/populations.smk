@@ -64,7 +64,8 @@ rule generate:
 rule initial_state_figure:
     """The starting configuration, disks to scale, coloured by diameter."""
     input:
-        "results/states/{population}/seed{seed}.xyz",
+        state="results/states/{population}/seed{seed}.xyz",
+        script=f"{SCRIPTS}/figures.py",
     output:
         report(
             "results/figures/initial/{population}_seed{seed}.png",
@@ -79,4 +80,4 @@ rule initial_state_figure:
         mem_mb=2000,
         runtime=10,
     shell:
-        "{PY} {SCRIPTS}/figures.py initial --state {input} --out {output} 2> {log}"
+        "{PY} {SCRIPTS}/figures.py initial --state {input.state} --out {output} 2> {log}"

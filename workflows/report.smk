@@ -19,6 +19,7 @@ rule figure_sweep:
     input:
         sweep="results/sweep.csv",
         summary="results/summary.csv",
+        script=f"{SCRIPTS}/figures.py",
     output:
         report(
             "results/figures/sweep.png",
@@ -39,6 +40,7 @@ rule figure_sweep:
 rule figure_ratios:
     input:
         summary="results/summary.csv",
+        script=f"{SCRIPTS}/figures.py",
     output:
         ratios=report(
             "results/figures/ratios.png",
@@ -63,7 +65,8 @@ rule figure_ratios:
 
 rule figure_fig2:
     input:
-        f"results/geometry/d{FIG2_D}.json",
+        geometry=f"results/geometry/d{FIG2_D}.json",
+        script=f"{SCRIPTS}/figures.py",
     output:
         report(
             "results/figures/fig2.png",
@@ -77,13 +80,14 @@ rule figure_fig2:
         mem_mb=1000,
         runtime=5,
     shell:
-        "{PY} {SCRIPTS}/figures.py fig2 --geometry {input} --diameter {FIG2_D} "
+        "{PY} {SCRIPTS}/figures.py fig2 --geometry {input.geometry} --diameter {FIG2_D} "
         "--out {output} 2> {log}"
 
 
 rule figure_scaling:
     input:
-        "results/scaling.csv",
+        scaling="results/scaling.csv",
+        script=f"{SCRIPTS}/figures.py",
     output:
         report(
             "results/figures/scaling.png",
@@ -97,7 +101,7 @@ rule figure_scaling:
         mem_mb=1000,
         runtime=5,
     shell:
-        "{PY} {SCRIPTS}/figures.py scaling --scaling {input} --out {output} 2> {log}"
+        "{PY} {SCRIPTS}/figures.py scaling --scaling {input.scaling} --out {output} 2> {log}"
 
 
 def report_inputs(wildcards):
@@ -106,6 +110,7 @@ def report_inputs(wildcards):
         "fig2": "results/figures/fig2.png",
         "geometry": f"results/geometry/d{FIG2_D}.json",
         "initial": initial_figures(),
+        "script": f"{SCRIPTS}/render_report.py",
         "templates": [
             os.path.join(REPORT_TEMPLATES, "report.html.j2"),
             os.path.join(REPORT_TEMPLATES, "report.md.j2"),

@@ -31,7 +31,7 @@ rule sweep_run:
         "--collisions {params.collisions} --warmup-factor {params.warmup_factor} "
         "--max-wall {params.max_wall} --progress {params.progress} "
         "--phase sweep --population {wildcards.t1pop} --rep {wildcards.rep} "
-        "--summary {output} --log {log}"
+        "--summary {output} --log {log} --allow-failure"
 
 
 def sweep_runs(wildcards):

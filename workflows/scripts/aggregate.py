@@ -50,6 +50,8 @@ def run_row(path):
         row["collisions_per_second"] = row["collisions_per_minute"] / 60.0
     row["state_bytes"] = w.get("state_bytes")
     row["problems"] = "; ".join(w.get("problems") or [])
+    row["failed"] = bool(s.get("failed", False))
+    row["error"] = w.get("error", "") if s.get("failed") else ""
     row["summary_file"] = path
     return row, s.get("build")
 

@@ -17,11 +17,16 @@ from common import InputError, atomic_write_json, die, read_json, round_sig, si 
 
 def choose(summaries, target_seconds, cmin, cmax):
     by_value = {}
+    failed = sorted({float(s["workflow"]["value"]) for s in summaries if s.get("failed")})
     for s in summaries:
+        if s.get("failed"):
+            continue
         w = s["workflow"]
         by_value.setdefault(float(w["value"]), []).append(float(s["collisions_per_minute"]))
     if not by_value:
-        raise InputError("no sweep runs given")
+        raise InputError("no successful sweep run" + (
+            f" (the engine failed at every value: {', '.join(f'{v:g}' for v in failed)})"
+            if failed else " given"))
     points = []
     for v in sorted(by_value):
         rates = by_value[v]
@@ -31,6 +36,10 @@ def choose(summaries, target_seconds, cmin, cmax):
     best = max(points, key=lambda p: p["median_per_min"])
     per_s = best["median_per_min"] / 60.0
     coll = min(max(round_sig(per_s * target_seconds, 2), int(cmin)), int(cmax))
+    for v in failed:
+        if v not in by_value:
+            points.append({"value": v, "median_per_min": None, "runs": 0, "failed": True})
+    points.sort(key=lambda p: p["value"])
     return best, points, coll
 
 
@@ -65,6 +74,7 @@ def main(argv=None):
         "target_seconds": a.target_seconds,
         "points": points,
         "at_edge": best["value"] in (points[0]["value"], points[-1]["value"]) and len(points) > 1,
+        "failed_values": [p["value"] for p in points if p.get("failed")],
     }
     atomic_write_json(a.out, out)
     edge = "  (at the edge of the sweep)" if out["at_edge"] else ""

@@ -97,6 +97,11 @@ def cmd_sweep(a):
                 ax.plot(g["value"], g["collisions_per_minute"] / 1e6, ls="none", ms=3,
                         marker=st.get("marker", "o"), color=st.get("color"), alpha=0.35)
                 med = g.groupby("value")["collisions_per_minute"].median() / 1e6
+                bad = g[g["failed"].astype(bool)] if "failed" in g else g.iloc[:0]
+                if len(bad):
+                    ax.plot(bad["value"], np.zeros(len(bad)), ls="none", marker="x", ms=7,
+                            color=st.get("color"), clip_on=False,
+                            label=f"{st.get('label', variant)}: engine refused")
                 ax.plot(med.index, med.values, "-", marker=st.get("marker", "o"), ms=4,
                         color=st.get("color"), label=st.get("label", variant))
                 opt = summ[(summ["population"] == pop) & (summ["variant"] == variant)]

@@ -22,7 +22,10 @@ ROW_AREA_FRACTION = {1: 0.159, 2: 0.200, 3: 0.266, 4: 0.865, 5: 0.213}  # REPLIC
 
 
 def finite(x):
-    return x is not None and isinstance(x, (int, float)) and math.isfinite(x)
+    try:
+        return x is not None and not isinstance(x, (str, bool)) and math.isfinite(float(x))
+    except (TypeError, ValueError):
+        return False
 
 
 def f_mega(x, digits=4):
@@ -160,6 +163,13 @@ def findings(summary, sweep, table1):
             opt = g[g["is_optimum"].astype(bool)]["value"]
             if len(vals) > 1 and len(opt) and float(opt.iloc[0]) in (vals[0], vals[-1]):
                 edge.append(f"{pop} {var} ({float(opt.iloc[0]):g})")
+        if "failed" in sweep.columns:
+            bad = sweep[sweep["failed"].fillna(False).astype(bool)]
+            if len(bad):
+                out.append(f"{len(bad)} sweep run(s) failed in the engine and were left out of the "
+                           "optimum choice: " + "; ".join(
+                               f"{r['population']} {r['variant']} {r['knob']}={r['value']:g}: {r['error']}"
+                               for _, r in bad.drop_duplicates(["population", "variant", "value"]).head(12).iterrows()))
         if edge:
             out.append("Optimum at the edge of the swept range (the true optimum may lie "
                        "outside it): " + ", ".join(edge) + ".")

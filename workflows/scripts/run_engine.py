@@ -41,6 +41,9 @@ def parse(argv):
     ap.add_argument("--summary", required=True)
     ap.add_argument("--log", required=True)
     ap.add_argument("--state-bytes", action="store_true", help="record the state file's size")
+    ap.add_argument("--allow-failure", action="store_true",
+                    help="an engine error is recorded in the summary (failed: true) instead of "
+                         "failing the job: a sweep point the engine refuses is reported, not fatal")
     a = ap.parse_args(argv)
     if a.variant not in VARIANTS:
         raise InputError(f"--variant: '{a.variant}' is not one of {', '.join(VARIANTS)}")
@@ -91,19 +94,7 @@ def main(argv=None):
     elapsed = time.monotonic() - t0
     label = f"[{a.phase}] {a.population} {a.variant} {'f' if method == 'standard' else 's'}={a.value:g}" \
             + (f" #{a.rep}" if a.rep != "" else "")
-    if proc.returncode != 0:
-        if os.path.exists(engine_out):
-            os.unlink(engine_out)
-        with open(a.log) as f:
-            tail = f.read()[-3000:]
-        print(f"{label}: engine failed (exit {proc.returncode}); log {a.log}:\n{tail}", file=sys.stderr)
-        return proc.returncode
-    try:
-        s = read_json(engine_out)
-    except (OSError, InputError) as e:
-        print(f"{label}: no summary from the engine: {e}", file=sys.stderr)
-        return 1
-    s["workflow"] = {
+    workflow = {
         "phase": a.phase,
         "population": a.population,
         "variant": a.variant,
@@ -120,6 +111,27 @@ def main(argv=None):
         "process_seconds": elapsed,
         "command": shlex.join(cmd),
     }
+    if proc.returncode != 0:
+        if os.path.exists(engine_out):
+            os.unlink(engine_out)
+        with open(a.log) as f:
+            lines = f.read().splitlines()
+        tail = "\n".join(lines[-30:])
+        if a.allow_failure:
+            msg = next((l for l in reversed(lines) if l.strip()), "")
+            workflow.update(failed=True, exit_status=proc.returncode, error=msg, problems=[])
+            atomic_write_json(a.summary, {"failed": True, "n": n, "workflow": workflow})
+            print(f"{label}: FAILED (exit {proc.returncode}), recorded and skipped: {msg}",
+                  flush=True)
+            return 0
+        print(f"{label}: engine failed (exit {proc.returncode}); log {a.log}:\n{tail}", file=sys.stderr)
+        return proc.returncode
+    try:
+        s = read_json(engine_out)
+    except (OSError, InputError) as e:
+        print(f"{label}: no summary from the engine: {e}", file=sys.stderr)
+        return 1
+    s["workflow"] = workflow
     problems = []
     rate = s.get("collisions_per_minute")
     if not isinstance(rate, (int, float)) or not rate > 0:

@@ -1,0 +1,278 @@
+"""The reproduction workflow (Snakefile, workflows/, configs/): dry runs of every
+config, the config schema rejecting bad keys by name, and the quick config end
+to end in a temporary directory.
+
+The end-to-end test is marked `workflow_e2e`; it runs in `make test` (a few
+minutes on 2 cores).  Deselect it with `-m "not workflow_e2e"`.
+"""
+import json
+import math
+import os
+import pathlib
+import shutil
+import subprocess
+import sys
+
+import pytest
+
+ROOT = pathlib.Path(__file__).resolve().parent.parent
+SNAKEFILE = ROOT / "Snakefile"
+CONFIGS = ["table1.yaml", "quick.yaml", "scaling.yaml"]
+VARIANTS = ["standard", "generalized-dedup", "generalized-recheck"]
+POPS = ["mono", "mono+1x50", "mono+30lin", "mono+200lin", "lognormal"]
+
+
+def snakemake_exe():
+    exe = pathlib.Path(sys.executable).parent / "snakemake"
+    if not exe.exists():
+        pytest.skip("snakemake is not installed in this interpreter's environment (make test makes .venv)")
+    return str(exe)
+
+
+def snakemake(workdir, *args, timeout=600):
+    cmd = [snakemake_exe(), "--snakefile", str(SNAKEFILE), "--directory", str(workdir), *map(str, args)]
+    env = dict(os.environ)
+    env.setdefault("XDG_CACHE_HOME", str(pathlib.Path(workdir) / ".cache"))
+    return subprocess.run(cmd, capture_output=True, text=True, timeout=timeout, env=env)
+
+
+# ---- dry runs ---------------------------------------------------------------------
+@pytest.mark.parametrize("config", CONFIGS)
+def test_dry_run(tmp_path, config):
+    p = snakemake(tmp_path, "-n", "--quiet", "rules", "--cores", "2",
+                  "--configfile", ROOT / "configs" / config)
+    assert p.returncode == 0, p.stdout + p.stderr
+    out = p.stdout + p.stderr
+    assert "render_report" in out
+    if config != "scaling.yaml":
+        for rule in ("build_engine", "generate", "sweep_run", "optimum", "repeat_run",
+                     "aggregate_table1", "figure_sweep", "figure_fig2"):
+            assert rule in out, f"{rule} missing from the dry run of {config}"
+    else:
+        for rule in ("population_file", "generate", "scaling_run", "aggregate_scaling"):
+            assert rule in out, f"{rule} missing from the dry run of {config}"
+
+
+def test_dry_run_job_counts(tmp_path):
+    """table1.yaml: 5 repeats x 3 variants x 5 populations, and the full sweep."""
+    import yaml
+
+    cfg = yaml.safe_load(open(ROOT / "configs" / "table1.yaml"))["table1"]
+    p = snakemake(tmp_path, "-n", "--quiet", "rules", "--cores", "2",
+                  "--configfile", ROOT / "configs" / "table1.yaml")
+    assert p.returncode == 0, p.stderr
+    counts = {}
+    for line in (p.stdout + p.stderr).splitlines():
+        parts = line.split()
+        if len(parts) == 2 and parts[1].isdigit():
+            counts[parts[0]] = int(parts[1])
+    npop = len(cfg["populations"])
+    nmult = len(cfg["multiplicity"])
+    assert counts["repeat_run"] == npop * (1 + nmult) * len(cfg["repeats"]["seeds"])
+    assert len(cfg["repeats"]["seeds"]) == len(set(cfg["repeats"]["seeds"])) == 5
+    sw = cfg["sweep"]
+    assert counts["sweep_run"] == npop * sw["repeats"] * (
+        len(sw["cell_factors"]) + nmult * len(sw["scales"]))
+    assert counts["optimum"] == npop * (1 + nmult)
+
+
+def test_default_config_is_table1(tmp_path):
+    """No --configfile: configs/table1.yaml."""
+    a = snakemake(tmp_path, "-n", "--quiet", "rules", "--cores", "2")
+    b = snakemake(tmp_path, "-n", "--quiet", "rules", "--cores", "2",
+                  "--configfile", ROOT / "configs" / "table1.yaml")
+    assert a.returncode == 0 and b.returncode == 0, a.stderr + b.stderr
+    def count(p):
+        return [l for l in (p.stdout + p.stderr).splitlines() if l.strip().startswith("total")]
+    assert count(a) == count(b)
+
+
+def test_slurm_profile_dry_run(tmp_path):
+    p = snakemake(tmp_path, "-n", "--quiet", "rules", "--profile", ROOT / "profiles" / "slurm",
+                  "--configfile", ROOT / "configs" / "quick.yaml")
+    assert p.returncode == 0, p.stdout + p.stderr
+
+
+# ---- the schema -----------------------------------------------------------------------
+def write_config(tmp_path, text):
+    f = tmp_path / "cfg.yaml"
+    f.write_text(text)
+    return f
+
+
+@pytest.mark.parametrize("text,needle", [
+    ("name: x\ntable1:\n  populations: [mono]\n  sweep:\n    scalez: [1, 2]\n", "table1.sweep.scalez"),
+    ("name: x\nbogus_key: 1\ntable1:\n  populations: [mono]\n", "bogus_key"),
+    ("name: x\ntable1:\n  populations: [mono]\n  repeats:\n    seedz: [1]\n", "table1.repeats.seedz"),
+    ("name: x\ntable1:\n  populations: [mono, mono+2x50]\n", "mono+2x50"),
+    ("name: x\ntable1:\n  populations: [mono]\n  sweep:\n    scales: [-1]\n", "table1.sweep.scales"),
+    ("name: x\ntable1:\n  populations: [mono]\n  repeats:\n    seeds: [1, 1]\n", "table1.repeats.seeds"),
+    ("name: x\n", "'table1' or a 'scaling'"),
+    ("name: x\nscaling:\n  families: [{name: a, like: mono, speed: 2}]\n  n: [10000]\n",
+     "scaling.families.0.speed"),
+])
+def test_schema_rejects_bad_config(tmp_path, text, needle):
+    p = snakemake(tmp_path, "-n", "--cores", "1", "--configfile", write_config(tmp_path, text))
+    assert p.returncode != 0
+    out = p.stdout + p.stderr
+    assert "Invalid configuration" in out, out
+    assert needle in out, out
+
+
+def test_schema_accepts_minimal_config(tmp_path):
+    p = snakemake(tmp_path, "-n", "--quiet", "rules", "--cores", "1", "--configfile",
+                  write_config(tmp_path, "table1:\n  populations: [mono]\n"))
+    assert p.returncode == 0, p.stdout + p.stderr
+
+
+# ---- scripts on their own ----------------------------------------------------------
+def test_choose_optimum_takes_the_best_median(tmp_path):
+    sys.path.insert(0, str(ROOT / "workflows" / "scripts"))
+    from choose_optimum import choose
+
+    def run(v, r):
+        return {"workflow": {"value": v}, "collisions_per_minute": r}
+
+    # one lucky run at s=2 must not win against a consistently better s=1
+    runs = [run(1, 100), run(1, 101), run(1, 99), run(2, 150), run(2, 80), run(2, 81)]
+    best, points, coll = choose(runs, target_seconds=6, cmin=10, cmax=10**9)
+    assert best["value"] == 1
+    assert best["median_per_min"] == 100
+    assert coll == 10  # 100/min * 6 s = 10 collisions, at the minimum
+    best, _, coll = choose(runs, target_seconds=6e6, cmin=10, cmax=10**9)
+    assert coll == 10**7
+
+
+def test_run_engine_rejects_bad_variant(tmp_path):
+    p = subprocess.run([sys.executable, str(ROOT / "workflows" / "scripts" / "run_engine.py"),
+                        "--engine", "/bin/false", "--state", str(tmp_path / "s.xyz"),
+                        "--variant", "generalised", "--value", "1", "--collisions", "10",
+                        "--summary", str(tmp_path / "o.json"), "--log", str(tmp_path / "l")],
+                       capture_output=True, text=True)
+    assert p.returncode == 2
+    assert "--variant" in p.stderr and "generalised" in p.stderr
+    assert not (tmp_path / "o.json").exists()
+
+
+# ---- end to end ----------------------------------------------------------------------
+@pytest.fixture(scope="module")
+def quick_run(tmp_path_factory):
+    """configs/quick.yaml end to end in a fresh directory (the engine is built once, by
+    `make test`, in engine/; the workflow pins a copy in its results/)."""
+    wd = tmp_path_factory.mktemp("quick")
+    p = snakemake(wd, "--cores", "2", "--configfile", ROOT / "configs" / "quick.yaml",
+                  "--workflow-profile", ROOT / "profiles" / "local", timeout=1500)
+    if p.returncode != 0:
+        log = "\n".join((p.stdout + p.stderr).splitlines()[-80:])
+        pytest.fail(f"quick workflow failed ({p.returncode}):\n{log}")
+    return wd, p
+
+
+@pytest.mark.workflow_e2e
+def test_quick_files_exist(quick_run):
+    wd, _ = quick_run
+    for f in ["results/table1.csv", "results/sweep.csv", "results/summary.csv",
+              "results/machine.json", "results/build.json", "results/figures/sweep.png",
+              "results/figures/ratios.png", "results/figures/normalised.png",
+              "results/figures/fig2.png", "report/index.html", "report/index.md"]:
+        assert (wd / f).is_file() and (wd / f).stat().st_size > 0, f
+    for pop in POPS:
+        assert (wd / f"results/figures/initial/{pop}_seed1.png").is_file()
+    assert (wd / "report/figures/fig2.png").is_file()
+    html = (wd / "report/index.html").read_text()
+    assert "data:image/png;base64," in html  # self-contained
+    assert "Table 1, side by side" in html
+    md = (wd / "report/index.md").read_text()
+    assert "](figures/" in md
+    for pop in POPS:
+        assert pop in md
+
+
+@pytest.mark.workflow_e2e
+def test_quick_progress_lines(quick_run):
+    _, p = quick_run
+    out = p.stdout + p.stderr
+    assert "[repeat] mono generalized-dedup" in out and "coll/s" in out
+    assert "[optimum]" in out
+
+
+@pytest.mark.workflow_e2e
+def test_quick_tables(quick_run):
+    import pandas as pd
+    import yaml
+
+    wd, _ = quick_run
+    cfg = yaml.safe_load(open(ROOT / "configs" / "quick.yaml"))["table1"]
+    t = pd.read_csv(wd / "results/table1.csv")
+    seeds = cfg["repeats"]["seeds"]
+    assert len(t) == len(POPS) * len(VARIANTS) * len(seeds)
+    for col in ["population", "variant", "method", "repeat_seed", "collisions", "wall_seconds",
+                "collisions_per_minute", "pair_checks", "events", "cell_crossings", "n"]:
+        assert col in t.columns, col
+    assert (t["collisions_per_minute"] > 0).all()
+    assert (t["wall_seconds"] > 0).all()
+    assert set(t["repeat_seed"]) == set(seeds)
+    rate = t["collisions"] / t["wall_seconds"] * 60
+    assert ((rate / t["collisions_per_minute"] - 1).abs() < 1e-6).all()
+
+    sw = pd.read_csv(wd / "results/sweep.csv")
+    sweep_runs = cfg["sweep"]["repeats"] * (
+        len(cfg["sweep"]["cell_factors"]) + 2 * len(cfg["sweep"]["scales"]))
+    assert len(sw) == len(POPS) * sweep_runs
+    assert (sw.groupby(["population", "variant"])["is_optimum"].any()).all()
+
+    s = pd.read_csv(wd / "results/summary.csv")
+    assert len(s) == len(POPS) * len(VARIANTS)
+    for col in ["mean_per_min", "sd_per_min", "ratio_to_standard", "normalised_to_row1",
+                "paper_per_min", "paper_ratio", "optimum"]:
+        assert col in s.columns, col
+    assert (s["mean_per_min"] > 0).all()
+    # the mean is the mean of the repeats
+    for _, r in s.iterrows():
+        g = t[(t["population"] == r["population"]) & (t["variant"] == r["variant"])]
+        assert math.isclose(r["mean_per_min"], g["collisions_per_minute"].mean(), rel_tol=1e-9)
+        assert math.isclose(r["optimum"], g["value"].iloc[0])
+    # ratio columns consistent with the rates
+    std = s[s["variant"] == "standard"].set_index("population")["mean_per_min"]
+    row1 = s[s["population"] == "mono"].set_index("variant")["mean_per_min"]
+    for _, r in s.iterrows():
+        assert math.isclose(r["ratio_to_standard"], r["mean_per_min"] / std[r["population"]],
+                            rel_tol=1e-9)
+        assert math.isclose(r["normalised_to_row1"], r["mean_per_min"] / row1[r["variant"]],
+                            rel_tol=1e-9)
+    # standard slower than generalized for rows 2-5
+    gen = s[(s["method"] == "generalized") & (s["row"] >= 2)]
+    assert len(gen) == 8
+    assert (gen["ratio_to_standard"] > 1).all(), gen[["population", "variant", "ratio_to_standard"]]
+    # the paper's numbers beside ours
+    paper = s[s["variant"] == "generalized-dedup"].set_index("population")
+    assert math.isclose(paper.loc["mono+1x50", "paper_ratio"], 57)
+    assert math.isclose(paper.loc["mono", "paper_per_min"], 6776000)
+
+
+@pytest.mark.workflow_e2e
+def test_quick_machine_record(quick_run):
+    wd, _ = quick_run
+    m = json.loads((wd / "results/machine.json").read_text())
+    assert m["cpu"]["model"] and m["cpu"]["logical_cores"] >= 1
+    b = json.loads((wd / "results/build.json").read_text())["build"]
+    for k in ("compiler", "flags", "revision"):
+        assert k in b
+
+
+@pytest.mark.workflow_e2e
+def test_quick_rerun_is_a_noop(quick_run):
+    wd, _ = quick_run
+    p = snakemake(wd, "-n", "--cores", "2", "--configfile", ROOT / "configs" / "quick.yaml")
+    assert p.returncode == 0, p.stderr
+    assert "Nothing to be done" in p.stdout + p.stderr
+
+
+@pytest.mark.workflow_e2e
+def test_quick_snakemake_report(quick_run):
+    wd, _ = quick_run
+    out = wd / "report" / "snakemake-report.html"
+    p = snakemake(wd, "--cores", "1", "--configfile", ROOT / "configs" / "quick.yaml",
+                  "--report", out, timeout=300)
+    assert p.returncode == 0, p.stdout + p.stderr
+    assert out.is_file() and out.stat().st_size > 10000
