@@ -134,7 +134,10 @@ int hdmd_pop_compress(double lx, double ly, size_t n, const double *r, hdmd_rng 
     const double alpha = 0.45;            /* < 1/2: two neighbours never meet   */
     const double beta = opt->beta > 0 ? opt->beta : 0.02;  /* gentleness: max relative growth per step */
     const double inflate = sizeof(hdmd_real) == sizeof(float) ? 2e-4 : 1e-10;
-    const int64_t per_step = (int64_t)(opt->collisions_per_disk > 0 ? opt->collisions_per_disk * (double)n : (double)n) + 1;
+    /* collisions between growth steps: 0.1 per disk measured fastest for
+     * row 4 (fewer: the gaps have no time to reopen; more: wasted EDMD) */
+    const double per_disk = opt->collisions_per_disk > 0 ? opt->collisions_per_disk : 0.1;
+    const int64_t per_step = (int64_t)(per_disk * (double)n) + 1;
     const int64_t max_coll = opt->max_collisions > 0 ? opt->max_collisions
                                                      : (int64_t)(4000.0 * (double)n) + 10000000;
     /* rebuild the simulation every few steps: each new radius of a large disk

@@ -158,7 +158,9 @@ static char *trim(char *s)
     return s;
 }
 
-/* Keys seen in the current block, to refuse duplicates and find omissions. */
+/* Keys seen in the current block, to refuse duplicates and find omissions;
+ * KB_* are the bit positions (index of the line a key was given on). */
+enum { KB_COUNT = 0, KB_DMAX = 3, KB_SIGMA = 5, KB_NKEYS = 12 };
 enum {
     K_COUNT = 1 << 0, K_DIAMETER = 1 << 1, K_DMIN = 1 << 2, K_DMAX = 1 << 3,
     K_MEDIAN = 1 << 4, K_SIGMA = 1 << 5, K_SAMPLING = 1 << 6,
@@ -171,8 +173,9 @@ static const char *kind_name(hdmd_pop_kind k)
 }
 
 /* Checks of one finished component that need only the component itself.
- * Messages point at the section header line. */
-static int finish_component(ctx *c, const hdmd_pop_component *k, unsigned seen)
+ * Messages point at the line of the offending field (keyline[bit index]),
+ * or at the section header for a missing one. */
+static int finish_component(ctx *c, const hdmd_pop_component *k, unsigned seen, const int *keyline)
 {
     static const struct { unsigned bit; const char *name; } req[3][3] = {
         {{K_COUNT, "count"}, {K_DIAMETER, "diameter"}, {0, 0}},
@@ -189,20 +192,24 @@ static int finish_component(ctx *c, const hdmd_pop_component *k, unsigned seen)
     char v[64];
     if (k->kind == HDMD_POP_LINEAR) {
         if (k->dmin > k->dmax) {
+            c->line = keyline[KB_DMAX];
             snprintf(v, sizeof v, "%.17g", k->dmax);
             return fail(c, "dmax", v, "must not be smaller than dmin");
         }
         if (k->count == 1 && k->dmin != k->dmax) {
+            c->line = keyline[KB_COUNT];
             snprintf(v, sizeof v, "%zu", k->count);
             return fail(c, "count", v, "a linear component of one disk needs dmin = dmax");
         }
     }
     if (k->kind == HDMD_POP_LOGNORMAL) {
         if (k->sigma_g < 1) {
+            c->line = keyline[KB_SIGMA];
             snprintf(v, sizeof v, "%.17g", k->sigma_g);
             return fail(c, "sigma_g", v, "a geometric standard deviation must be >= 1");
         }
         if ((seen & K_DMIN) && (seen & K_DMAX) && !(k->trunc_min < k->trunc_max)) {
+            c->line = keyline[KB_DMAX];
             snprintf(v, sizeof v, "%.17g", k->trunc_max);
             return fail(c, "dmax", v, "truncation needs dmin < dmax");
         }
@@ -261,6 +268,7 @@ int hdmd_pop_parse(const char *text, const char *source, hdmd_pop_spec *spec,
     if (!buf) { snprintf(err, errlen, "out of memory"); return HDMD_ENOMEM; }
     int rc = 0;
     unsigned seen_global = 0, seen = 0;
+    int keyline[KB_NKEYS] = {0};
     size_t cap = 0;
     hdmd_pop_component *cur = NULL;
     /* strtok would merge empty lines and shift the numbering, so split by hand */
@@ -291,7 +299,7 @@ int hdmd_pop_parse(const char *text, const char *source, hdmd_pop_spec *spec,
                          source, c.line, name);
                 rc = HDMD_EINVAL; break;
             }
-            if (cur && (rc = finish_component(&c, cur, seen))) break;
+            if (cur && (rc = finish_component(&c, cur, seen, keyline))) break;
             if (spec->ncomp == cap) {
                 size_t nc = cap ? 2 * cap : 4;
                 hdmd_pop_component *p = realloc(spec->comp, nc * sizeof *p);
@@ -397,9 +405,11 @@ int hdmd_pop_parse(const char *text, const char *source, hdmd_pop_spec *spec,
         }
         if (seen & bit) { snprintf(err, errlen, "%s:%d: [%s] field '%s' given twice", source, c.line, c.section, key); rc = HDMD_EINVAL; break; }
         seen |= bit;
+        for (int q = 0; q < KB_NKEYS; q++)
+            if (bit == 1u << q) keyline[q] = c.line;
     }
     free(buf);
-    if (!rc && cur) rc = finish_component(&c, cur, seen);
+    if (!rc && cur) rc = finish_component(&c, cur, seen, keyline);
     if (!rc && !(seen_global & K_BOX)) {
         snprintf(err, errlen, "%s: field 'box' is missing (box = Lx Ly, before the first section)", source);
         rc = HDMD_EINVAL;
