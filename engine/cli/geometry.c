@@ -13,7 +13,7 @@
 static void geometry_help(FILE *out)
 {
     fputs(
-"usage: hdmd geometry --diameter D [--r0 R0] [--cell H] [--cell-y HY] [--out OUT.json]\n"
+"usage: hdmd geometry --diameter D [--r0 R0] [--cell H] [--cell-y HY] [--hosts dense|sparse] [--out OUT.json]\n"
 "\n"
 "Prints (or writes) the generalized cell method's cell roles around a disk of\n"
 "diameter D whose centre lies in cell (0,0), for cells H by HY (default 1 x 1)\n"
@@ -48,6 +48,7 @@ int hdmd_cli_geometry(int argc, char **argv)
 {
     double D = -1, r0 = 0.495, h = 1, hy = -1;
     const char *out = NULL;
+    hdmd_host_policy hosts = HDMD_HOSTS_DENSE;
     for (int k = 0; k < argc; k++) {
         const char *a = argv[k];
         if (!strcmp(a, "--help") || !strcmp(a, "-h")) { geometry_help(stdout); return 0; }
@@ -58,6 +59,11 @@ int hdmd_cli_geometry(int argc, char **argv)
         else if (!strcmp(a, "--cell")) { if (num(a, v, &h)) return 2; }
         else if (!strcmp(a, "--cell-y")) { if (num(a, v, &hy)) return 2; }
         else if (!strcmp(a, "--out")) out = v;
+        else if (!strcmp(a, "--hosts")) {
+            if (!strcmp(v, "dense")) hosts = HDMD_HOSTS_DENSE;
+            else if (!strcmp(v, "sparse")) hosts = HDMD_HOSTS_SPARSE;
+            else { fprintf(stderr, "hdmd geometry: --hosts = '%s' is not dense or sparse\n", v); return 2; }
+        }
         else { fprintf(stderr, "hdmd geometry: unknown option '%s' (see --help)\n", a); return 2; }
     }
     if (D < 0) { fprintf(stderr, "hdmd geometry: --diameter is required\n"); return 2; }
@@ -65,7 +71,7 @@ int hdmd_cli_geometry(int argc, char **argv)
     if (r0 > D / 2) r0 = D / 2;
     hdmd_geometry g;
     char err[256];
-    if (hdmd_geometry_build(&g, D / 2, r0, h, hy, err, sizeof err)) {
+    if (hdmd_geometry_build(&g, D / 2, r0, h, hy, hosts, err, sizeof err)) {
         fprintf(stderr, "hdmd geometry: %s\n", err);
         return 2;
     }
@@ -89,6 +95,7 @@ int hdmd_cli_geometry(int argc, char **argv)
     hdmd_json_num(&j, "cell", h);
     hdmd_json_num(&j, "cell_y", hy);
     hdmd_json_bool(&j, "small", g.small);
+    hdmd_json_str(&j, "hosts", hosts == HDMD_HOSTS_DENSE ? "dense" : "sparse");
     put_offsets(&j, "neighbour", &g.neighbour);
     put_offsets(&j, "host", &g.host);
     put_offsets(&j, "interior", &g.interior);

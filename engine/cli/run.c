@@ -33,6 +33,8 @@ static void run_help(FILE *out)
 "  --root R              stable (default) or textbook collision-time root\n"
 "  --crossing-scan C     full (default) or forward: what a large disk scans after a crossing\n"
 "  --reset-every N       collisions between time-origin resets (default 0: never)\n"
+"  --hosts H             large-disk host cells: dense (default, safe) or sparse (the paper's)\n"
+"  --queue Q             event calendar: calendar (default, bucketed O(1)) or heap4\n"
 "  --observe LIST        pressure (default) or none\n"
 "  --event-log FILE      CSV time,i,j (file ids, i < j), one row per measured collision\n"
 "  --dump FILE           final state, extended XYZ\n"
@@ -147,7 +149,7 @@ int hdmd_cli_run(int argc, char **argv)
         }
         static const char *known[] = {"--state", "--method", "--collisions", "--warmup", "--scale",
                                       "--cell-factor", "--multiplicity", "--root", "--crossing-scan",
-                                      "--reset-every", "--observe", "--event-log", "--dump",
+                                      "--reset-every", "--queue", "--hosts", "--observe", "--event-log", "--dump",
                                       "--summary", "--progress", "--max-wall", NULL};
         int ok = 0;
         for (int q = 0; known[q]; q++) if (!strcmp(a, known[q])) ok = 1;
@@ -189,6 +191,14 @@ int hdmd_cli_run(int argc, char **argv)
             if (!strcmp(v, "full")) opt.crossing_scan = HDMD_SCAN_FULL;
             else if (!strcmp(v, "forward")) opt.crossing_scan = HDMD_SCAN_FORWARD;
             else { fprintf(stderr, "hdmd run: --crossing-scan = '%s' is not full or forward\n", v); return 2; }
+        } else if (!strcmp(a, "--hosts")) {
+            if (!strcmp(v, "dense")) opt.hosts = HDMD_HOSTS_DENSE;
+            else if (!strcmp(v, "sparse")) opt.hosts = HDMD_HOSTS_SPARSE;
+            else { fprintf(stderr, "hdmd run: --hosts = '%s' is not dense or sparse\n", v); return 2; }
+        } else if (!strcmp(a, "--queue")) {
+            if (!strcmp(v, "calendar")) opt.queue = HDMD_QUEUE_CALENDAR;
+            else if (!strcmp(v, "heap4")) opt.queue = HDMD_QUEUE_HEAP4;
+            else { fprintf(stderr, "hdmd run: --queue = '%s' is not calendar or heap4\n", v); return 2; }
         } else if (!strcmp(a, "--observe")) {
             opt.observe_pressure = 0;
             char buf[256];
@@ -287,6 +297,8 @@ int hdmd_cli_run(int argc, char **argv)
         hdmd_json_str(&j, "multiplicity", opt.multiplicity == HDMD_MULT_DEDUP ? "dedup" : "recheck");
         hdmd_json_str(&j, "root", opt.root == HDMD_ROOT_STABLE ? "stable" : "textbook");
         hdmd_json_str(&j, "crossing_scan", opt.crossing_scan == HDMD_SCAN_FULL ? "full" : "forward");
+        hdmd_json_str(&j, "hosts", opt.hosts == HDMD_HOSTS_DENSE ? "dense" : "sparse");
+        hdmd_json_str(&j, "queue", opt.queue == HDMD_QUEUE_CALENDAR ? "calendar" : "heap4");
         hdmd_json_int(&j, "reset_every", (long long)opt.reset_every);
         hdmd_json_int(&j, "n", (long long)st.n);
         hdmd_json_num(&j, "scale", opt.scale);

@@ -28,11 +28,7 @@
 
 #define INF ((hdmd_real)INFINITY)
 
-static inline uint64_t pair_key(int32_t i, int32_t j)
-{
-    int32_t lo = i < j ? i : j, hi = i < j ? j : i;
-    return ((uint64_t)(uint32_t)(lo + 1) << 32) | (uint32_t)hi;
-}
+static inline uint64_t pair_key(int32_t i, int32_t j) { return hdmd_event_key(i, j); }
 
 static inline hdmd_real wrap(hdmd_real d, hdmd_real l, hdmd_real hl)
 {
@@ -44,7 +40,7 @@ static inline hdmd_real wrap(hdmd_real d, hdmd_real l, hdmd_real hl)
  * lines.  Evaluated at t_ref = the later of their clocks, so the result does
  * not depend on when (or by which method, or from which side) it is asked:
  * swapping p and q negates every difference exactly. */
-static inline hdmd_real predict(const hdmd_sim *s, const hdmd_body *p, const hdmd_body *q)
+static inline __attribute__((always_inline)) hdmd_real predict(const hdmd_sim *s, const hdmd_body *p, const hdmd_body *q)
 {
     hdmd_real tr = p->t > q->t ? p->t : q->t;
     hdmd_real dx = (q->x + q->vx * (tr - q->t)) - (p->x + p->vx * (tr - p->t));
@@ -70,15 +66,36 @@ static inline hdmd_real predict(const hdmd_sim *s, const hdmd_body *p, const hdm
     return tr + dt;
 }
 
+/* The best partner found so far in a scan (kept in registers, written back
+ * once per scan). */
+typedef struct { hdmd_real t; int32_t j; int64_t checks; } best_so_far;
+
 /* Consider k as a collision partner of i; keep it if earlier (ties: key). */
-static inline void consider(hdmd_sim *s, int32_t i, const hdmd_body *bi, int32_t k)
+static inline __attribute__((always_inline)) void consider(const hdmd_sim *s, int32_t i,
+                                                           const hdmd_body *bi, int32_t k,
+                                                           best_so_far *best)
 {
     hdmd_real t = predict(s, bi, &s->b[k]);
-    s->c.pair_checks++;
-    if (t < s->ct[i] || (t == s->ct[i] && t < INF && pair_key(i, k) < pair_key(i, s->cj[i]))) {
-        s->ct[i] = t;
-        s->cj[i] = k;
-        s->ccnt[i] = s->cnt[k];
+    best->checks++;
+    if (t < best->t || (t == best->t && t < INF && pair_key(i, k) < pair_key(i, best->j))) {
+        best->t = t;
+        best->j = k;
+    }
+}
+
+static inline best_so_far best_begin(const hdmd_sim *s, int32_t i)
+{
+    best_so_far b = { s->ct[i], s->cj[i], 0 };
+    return b;
+}
+
+static inline void best_end(hdmd_sim *s, int32_t i, const best_so_far *b)
+{
+    s->c.pair_checks += b->checks;
+    if (b->j != s->cj[i] || b->t != s->ct[i]) {
+        s->ct[i] = b->t;
+        s->cj[i] = b->j;
+        s->ccnt[i] = s->cnt[b->j];
     }
 }
 
@@ -89,24 +106,28 @@ static inline int32_t wrapcell(int32_t c, int32_t n)
     return c;
 }
 
-/* Scan the cells at offsets (dx[k], dy[k]) from i's centre cell. */
-static void scan_offsets(hdmd_sim *s, int32_t i, size_t no, const int32_t *ox, const int32_t *oy,
-                         int dedup_all)
+/* Scan the registrations of the given cells as collision partners of i. */
+/* A new stamp for one scan of disk i (multiplicity dedup). */
+static inline uint32_t scan_begin(hdmd_sim *s, int32_t i)
+{
+    if (s->opt.multiplicity != HDMD_MULT_DEDUP) return 0;
+    if (++s->scan == 0) { memset(s->stamp, 0, s->n * sizeof *s->stamp); s->scan = 1; }
+    s->stamp[i] = s->scan;
+    return s->scan;
+}
+
+static inline __attribute__((always_inline)) void scan_cells(hdmd_sim *s, int32_t i, size_t nc,
+                                                             const int32_t *cells, int dedup_all,
+                                                             uint32_t scan)
 {
     const hdmd_body bi = s->b[i];
-    const int32_t cx = s->cx[i], cy = s->cy[i], ncx = s->ncx, ncy = s->ncy;
     const hdmd_node *node = s->reg.node;
+    const int32_t *head = s->reg.head;
     const int32_t nsmall = (int32_t)s->reg.nsmall;
-    const int dedup = s->opt.multiplicity == HDMD_MULT_DEDUP;
-    uint32_t scan = 0;
-    if (dedup) {
-        if (++s->scan == 0) { memset(s->stamp, 0, s->n * sizeof *s->stamp); s->scan = 1; }
-        scan = s->scan;
-        s->stamp[i] = scan;
-    }
-    for (size_t o = 0; o < no; o++) {
-        int32_t cell = wrapcell(cy + oy[o], ncy) * ncx + wrapcell(cx + ox[o], ncx);
-        for (int32_t k = s->reg.head[cell]; k >= 0; k = node[k].next) {
+    const int dedup = scan != 0;
+    best_so_far best = best_begin(s, i);
+    for (size_t o = 0; o < nc; o++) {
+        for (int32_t k = head[cells[o]]; k >= 0; k = node[k].next) {
             int32_t j = node[k].owner;
             if (j == i) continue;
             /* a small disk's node appears once per scan unless the grid is so
@@ -117,9 +138,38 @@ static void scan_offsets(hdmd_sim *s, int32_t i, size_t no, const int32_t *ox, c
                 if (s->stamp[j] == scan) continue;
                 s->stamp[j] = scan;
             }
-            consider(s, i, &bi, j);
+            consider(s, i, &bi, j, &best);
         }
     }
+    best_end(s, i, &best);
+}
+
+/* Scan the cells at offsets (ox[k], oy[k]) from i's centre cell. */
+static void scan_offsets(hdmd_sim *s, int32_t i, size_t no, const int32_t *ox, const int32_t *oy,
+                         int dedup_all)
+{
+    enum { CHUNK = 256 };
+    int32_t cells[CHUNK];
+    const int32_t cx = s->cx[i], cy = s->cy[i], ncx = s->ncx, ncy = s->ncy;
+    const uint32_t scan = scan_begin(s, i);
+    for (size_t o0 = 0; o0 < no; o0 += CHUNK) {
+        size_t nc = no - o0 < CHUNK ? no - o0 : CHUNK;
+        for (size_t o = 0; o < nc; o++)
+            cells[o] = wrapcell(cy + oy[o0 + o], ncy) * ncx + wrapcell(cx + ox[o0 + o], ncx);
+        scan_cells(s, i, nc, cells, dedup_all, scan);  /* one stamp for all chunks */
+    }
+}
+
+/* The small disk's block (or its forward projection), cells computed from
+ * three wrapped columns and rows. */
+static inline void scan_small(hdmd_sim *s, int32_t i, int nsb, const int32_t *ox, const int32_t *oy)
+{
+    const int32_t cx = s->cx[i], cy = s->cy[i], ncx = s->ncx, ncy = s->ncy;
+    const int32_t col[3] = { cx == 0 ? ncx - 1 : cx - 1, cx, cx + 1 == ncx ? 0 : cx + 1 };
+    const int32_t row[3] = { (cy == 0 ? ncy - 1 : cy - 1) * ncx, cy * ncx, (cy + 1 == ncy ? 0 : cy + 1) * ncx };
+    int32_t cells[9];
+    for (int o = 0; o < nsb; o++) cells[o] = row[oy[o] + 1] + col[ox[o] + 1];
+    scan_cells(s, i, (size_t)nsb, cells, 0, scan_begin(s, i));
 }
 
 /* Next cell crossing of disk i (cell methods), stored in xt/xd. */
@@ -129,14 +179,14 @@ static inline void next_crossing(hdmd_sim *s, int32_t i)
     hdmd_real t = INF;
     uint8_t d = 0;
     if (s->cross_x) {
-        if (bi->vx > 0) { t = bi->t + ((hdmd_real)(s->cxu[i] + 1) * s->hx - bi->x) / bi->vx; d = 0; }
-        else if (bi->vx < 0) { t = bi->t + ((hdmd_real)s->cxu[i] * s->hx - bi->x) / bi->vx; d = 1; }
+        if (bi->vx > 0) { t = bi->t + ((hdmd_real)(s->cxu[i] + 1) * s->hx - bi->x) * bi->ivx; d = 0; }
+        else if (bi->vx < 0) { t = bi->t + ((hdmd_real)s->cxu[i] * s->hx - bi->x) * bi->ivx; d = 1; }
     }
     if (s->cross_y) {
         hdmd_real ty = INF;
         uint8_t dy = 2;
-        if (bi->vy > 0) { ty = bi->t + ((hdmd_real)(s->cyu[i] + 1) * s->hy - bi->y) / bi->vy; dy = 2; }
-        else if (bi->vy < 0) { ty = bi->t + ((hdmd_real)s->cyu[i] * s->hy - bi->y) / bi->vy; dy = 3; }
+        if (bi->vy > 0) { ty = bi->t + ((hdmd_real)(s->cyu[i] + 1) * s->hy - bi->y) * bi->ivy; dy = 2; }
+        else if (bi->vy < 0) { ty = bi->t + ((hdmd_real)s->cyu[i] * s->hy - bi->y) * bi->ivy; dy = 3; }
         if (ty < t) { t = ty; d = dy; }
     }
     if (t < s->now) t = s->now; /* rounding at a boundary: cross now */
@@ -147,22 +197,24 @@ static inline void next_crossing(hdmd_sim *s, int32_t i)
 static inline void schedule(hdmd_sim *s, int32_t i)
 {
     if (s->xt[i] <= s->ct[i])
-        hdmd_queue_update(&s->q, i, s->xt[i], (uint64_t)i);
+        hdmd_queue_update(&s->q, i, s->xt[i], -1);
     else
-        hdmd_queue_update(&s->q, i, s->ct[i], pair_key(i, s->cj[i]));
+        hdmd_queue_update(&s->q, i, s->ct[i], s->cj[i]);
 }
 
 static void scan_full(hdmd_sim *s, int32_t i)
 {
     if (!s->use_cells) {
         const hdmd_body bi = s->b[i];
+        best_so_far best = best_begin(s, i);
         for (int32_t k = 0; k < (int32_t)s->n; k++)
-            if (k != i) consider(s, i, &bi, k);
+            if (k != i) consider(s, i, &bi, k, &best);
+        best_end(s, i, &best);
         return;
     }
     int32_t g = s->geom[i];
     if (g < 0)
-        scan_offsets(s, i, (size_t)s->nsb, s->sbx, s->sby, 0);
+        scan_small(s, i, s->nsb, s->sbx, s->sby);
     else
         scan_offsets(s, i, s->geo[g].neighbour.n, s->geo[g].neighbour.dx,
                      s->geo[g].neighbour.dy, s->geo_alias[g]);
@@ -213,7 +265,7 @@ static void crossing(hdmd_sim *s, int32_t i)
     if (g < 0) {
         hdmd_registry_remove(&s->reg, i);
         hdmd_registry_insert(&s->reg, i, s->cy[i] * s->ncx + s->cx[i]);
-        scan_offsets(s, i, (size_t)s->nsf[d], s->sfx[d], s->sfy[d], 0);
+        scan_small(s, i, s->nsf[d], s->sfx[d], s->sfy[d]);
     } else {
         const hdmd_geometry *ge = &s->geo[g];
         for (size_t k = 0; k < ge->host.n; k++) {
@@ -249,6 +301,8 @@ static int collide(hdmd_sim *s, int32_t i, int32_t j, hdmd_real t)
     hdmd_real f = (hdmd_real)2 * b / ((mi + mj) * d2);
     p->vx += mj * f * dx; p->vy += mj * f * dy;
     q->vx -= mi * f * dx; q->vy -= mi * f * dy;
+    p->ivx = (hdmd_real)1 / p->vx; p->ivy = (hdmd_real)1 / p->vy;
+    q->ivx = (hdmd_real)1 / q->vx; q->ivy = (hdmd_real)1 / q->vy;
     if (s->opt.observe_pressure)
         s->c.virial += 2.0 * (double)mi * (double)mj / ((double)mi + (double)mj) * fabs((double)b);
     s->cnt[i]++;
@@ -276,6 +330,7 @@ static void reset_origin(hdmd_sim *s)
     s->last_time = 0;
     s->since_reset = 0;
     s->c.resets++;
+    hdmd_queue_clear(&s->q, 0, 0);
     hdmd_sim_predict_all(s);
 }
 
@@ -286,7 +341,7 @@ int hdmd_sim_run(hdmd_sim *s, int64_t ncoll, double t_stop, char *err, size_t er
     /* more than this many events without time moving is an endless loop */
     const int64_t same_limit = 64 * (int64_t)s->n + 1000;
     while (s->c.collisions < target) {
-        const hdmd_qentry top = s->q.e[1];
+        const hdmd_qentry top = hdmd_queue_top(&s->q);
         if (!(top.t < INF)) {
             snprintf(err, errlen, "no further events at t = %.17g: nothing can collide or move",
                      s->origin + (double)s->now);
@@ -307,7 +362,7 @@ int hdmd_sim_run(hdmd_sim *s, int64_t ncoll, double t_stop, char *err, size_t er
             s->last_time = top.t;
         }
         if (top.t > s->now) s->now = top.t;
-        if (top.key < ((uint64_t)1 << 32)) {
+        if (top.partner < 0) {
             crossing(s, i);
             continue;
         }

@@ -17,6 +17,8 @@ void hdmd_options_default(hdmd_options *opt)
     opt->multiplicity = HDMD_MULT_DEDUP;
     opt->root = HDMD_ROOT_STABLE;
     opt->crossing_scan = HDMD_SCAN_FULL;
+    opt->queue = HDMD_QUEUE_CALENDAR;
+    opt->hosts = HDMD_HOSTS_DENSE;
     opt->reset_every = 0;
     opt->observe_pressure = 1;
 }
@@ -56,7 +58,7 @@ static int32_t geometry_for(hdmd_sim *s, double r, char *err, size_t errlen)
         s->capgeo = cap;
     }
     hdmd_geometry *g = &s->geo[s->ngeo];
-    if (hdmd_geometry_build(g, r, s->R0, (double)s->hx, (double)s->hy, err, errlen)) return -2;
+    if (hdmd_geometry_build(g, r, s->R0, (double)s->hx, (double)s->hy, s->opt.hosts, err, errlen)) return -2;
     /* does N reach around the periodic box onto itself? */
     int32_t minx = 0, maxx = 0, miny = 0, maxy = 0;
     for (size_t k = 0; k < g->neighbour.n; k++) {
@@ -186,7 +188,10 @@ int hdmd_sim_create(hdmd_sim **out, const hdmd_state *st, const hdmd_options *op
     s->hlx = s->lx / 2; s->hly = s->ly / 2;
     s->origin = st->time;
     s->now = 0;
-    ALLOC(s->b, n); ALLOC(s->m, n); ALLOC(s->cnt, n); ALLOC(s->ct, n); ALLOC(s->cj, n);
+    s->b = aligned_alloc(64, ((n ? n : 1) * sizeof *s->b + 63) / 64 * 64);
+    if (!s->b) goto oom;
+    memset(s->b, 0, (n ? n : 1) * sizeof *s->b);
+     ALLOC(s->m, n); ALLOC(s->cnt, n); ALLOC(s->ct, n); ALLOC(s->cj, n);
     ALLOC(s->ccnt, n); ALLOC(s->xt, n); ALLOC(s->xd, n); ALLOC(s->cx, n); ALLOC(s->cy, n);
     ALLOC(s->cxu, n); ALLOC(s->cyu, n); ALLOC(s->geom, n); ALLOC(s->hostnode, n);
     ALLOC(s->hostcap, n); ALLOC(s->stamp, n);
@@ -200,6 +205,7 @@ int hdmd_sim_create(hdmd_sim **out, const hdmd_state *st, const hdmd_options *op
         if (bi->y < 0) bi->y += s->ly;
         if (bi->y >= s->ly) bi->y = 0;
         bi->vx = st->vx[i]; bi->vy = st->vy[i];
+        bi->ivx = (hdmd_real)1 / bi->vx; bi->ivy = (hdmd_real)1 / bi->vy;
         bi->t = 0; bi->r = st->radius[i];
         s->m[i] = st->mass[i];
         s->cj[i] = -1;
@@ -231,7 +237,7 @@ int hdmd_sim_create(hdmd_sim **out, const hdmd_state *st, const hdmd_options *op
     s->cross_x = s->use_cells && s->ncx >= 3;
     s->cross_y = s->use_cells && s->ncy >= 3;
     small_block(s);
-    if (hdmd_queue_init(&s->q, n)) goto oom;
+    if (hdmd_queue_init(&s->q, n, opt->queue)) goto oom;
     if (s->use_cells && hdmd_registry_init(&s->reg, s->ncx, s->ncy, n)) goto oom;
     for (size_t i = 0; i < n; i++) {
         int32_t cx = (int32_t)floor((double)s->b[i].x / (double)s->hx);
@@ -245,6 +251,7 @@ int hdmd_sim_create(hdmd_sim **out, const hdmd_state *st, const hdmd_options *op
         if ((rc = hdmd_sim_register(s, (int32_t)i, err, errlen))) { hdmd_sim_free(s); return rc; }
     }
     hdmd_sim_predict_all(s);
+    hdmd_queue_tune(&s->q, 0);
     *out = s;
     return HDMD_OK;
 oom:

@@ -25,8 +25,11 @@
 #include "queue/queue.h"
 #include "registry/registry.h"
 
+/* What a prediction reads of a disk, in one 64-byte line (for double).
+ * ivx, ivy = 1/vx, 1/vy (inf for 0) serve the crossing times only, so they
+ * never touch the bits of a collision time. */
 typedef struct hdmd_body {
-    hdmd_real x, y, vx, vy, t, r;
+    hdmd_real x, y, vx, vy, t, r, ivx, ivy;
 } hdmd_body;
 
 struct hdmd_sim {

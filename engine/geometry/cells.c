@@ -15,11 +15,24 @@
  *   H  (host)       a subset of N chosen so that
  *        (immersion) every cell within one cell of a host is in N or I, so a
  *                    small disk that reads a host from its 3x3 block is itself
- *                    in N: small-large discovery is symmetric;
+ *                    in N: small-large discovery is symmetric.  Where no
+ *                    immersed cell can cover part of N (thin annuli: R0 close
+ *                    to half a cell), a non-immersed host is taken and N is
+ *                    extended by the cells around it, which keeps the rule at
+ *                    the price of a slightly larger N; when no small disk can
+ *                    exist (2 R0 >= cell) immersion is moot and not asked;
  *        (covering)  every cell of N is within one cell of some host, so a
  *                    small disk centred anywhere in N finds a host in its 3x3;
- *        (sparse)    as few hosts as a greedy cover finds, so a disk shows up
- *                    few times in another's candidate list;
+ *        (density)   SPARSE: as few hosts as a greedy cover finds, so a disk
+ *                    shows up few times in another's candidate list (the
+ *                    paper's rule); DENSE (default): every immersed cell of N
+ *                    is a host, plus the sparse cover's picks for what they
+ *                    leave uncovered.  SPARSE breaks the large-large
+ *                    invariant below: the host of B that A should read can
+ *                    sit in A's interior I(A) -- for D_A = 2, D_B = 18 at
+ *                    offset (9, 0) it is A's own centre cell -- and A never
+ *                    reads I(A).  DENSE puts a host in every cell of B's band,
+ *                    so one of them always lies in A's band;
  *        (symmetry)  H is a union of orbits of the cell's symmetry group
  *                    (D4 for square cells, reflections for rectangles), so the
  *                    lists have the symmetry of the disk.
@@ -35,7 +48,8 @@
  * two disks A, B that can touch while both keep their centre cells, a host of
  * B lies in N(A) and a host of A lies in N(B) -- follows from immersion and
  * covering when one of them is small.  For two large disks the paper argues it
- * and tests/c/test_geometry.c checks it exhaustively over sizes and offsets.
+ * without proof; tests/c/test_geometry.c checks it exhaustively over sizes
+ * and offsets: it holds for DENSE and fails in rare cases for SPARSE.
  *
  * Why the dynamics still rescans the whole N of a large disk after a crossing
  * by default: the relation "A sees a host of B" is not symmetric for two large
@@ -126,7 +140,7 @@ static int orbit(int m, int n, int square, int *om, int *on)
 }
 
 int hdmd_geometry_build(hdmd_geometry *g, double R, double R0, double hx, double hy,
-                        char *err, size_t errlen)
+                        hdmd_host_policy hosts, char *err, size_t errlen)
 {
     memset(g, 0, sizeof *g);
     g->radius = R;
@@ -180,65 +194,94 @@ int hdmd_geometry_build(hdmd_geometry *g, double R, double R0, double hx, double
             t.cls[(n + K) * t.W + (m + K)] = c;
             nN += (c == CELL_N); nI += (c == CELL_I);
         }
-    if (offsets_alloc(&g->neighbour, nN) || offsets_alloc(&g->interior, nI) ||
-        offsets_alloc(&g->host, nN)) { free(covered); free(candidate); goto fail; }
-    /* row-major order (dy outer, dx inner) so that scans walk memory forward */
+    /* candidate hosts: every N cell; immersed[] marks those whose 3x3 block
+     * lies in N or I (all of N when no small disk can exist) */
+    int small_possible = 2.0 * R0 < h;
     for (int n = -K; n <= K; n++)
         for (int m = -K; m <= K; m++) {
-            unsigned char c = tab_get(&t, m, n);
-            hdmd_offsets *o = c == CELL_N ? &g->neighbour : c == CELL_I ? &g->interior : NULL;
-            if (o) { o->dx[o->n] = m; o->dy[o->n] = n; o->n++; }
-            if (c == CELL_N) {
-                int ok = 1;
-                for (int b = -1; b <= 1 && ok; b++)
-                    for (int a = -1; a <= 1 && ok; a++)
-                        if (tab_get(&t, m + a, n + b) == CELL_OUT) ok = 0;
-                candidate[(n + K) * t.W + (m + K)] = (unsigned char)ok;
-            }
+            if (tab_get(&t, m, n) != CELL_N) continue;
+            int ok = 1;
+            for (int b = -1; b <= 1 && ok; b++)
+                for (int a = -1; a <= 1 && ok; a++)
+                    if (tab_get(&t, m + a, n + b) == CELL_OUT) ok = 0;
+            candidate[(n + K) * t.W + (m + K)] = (unsigned char)(1 + (ok || !small_possible));
         }
-    /* Greedy cover by orbits: take the orbit that covers most uncovered N
-     * cells; ties go to the first in row-major order of the first octant, so
+    /* Greedy cover by orbits: take the immersed orbit that covers most
+     * uncovered N cells, a non-immersed one only when no immersed orbit
+     * helps; ties go to the first in row-major order of the first octant, so
      * the result is deterministic. */
+    size_t nH = 0, hcap = 64;
+    int32_t *hx_ = malloc(hcap * sizeof *hx_), *hy_ = malloc(hcap * sizeof *hy_);
+    if (!hx_ || !hy_) { free(hx_); free(hy_); free(covered); free(candidate); goto fail; }
     size_t uncovered = nN;
+    if (hosts == HDMD_HOSTS_DENSE)
+        for (int n = -K; n <= K; n++)
+            for (int m = -K; m <= K; m++) {
+                if (candidate[(n + K) * t.W + (m + K)] != 2) continue;
+                if (nH == hcap) {
+                    hcap *= 2;
+                    int32_t *a1 = realloc(hx_, hcap * sizeof *a1);
+                    if (a1) hx_ = a1;
+                    int32_t *a2 = realloc(hy_, hcap * sizeof *a2);
+                    if (a2) hy_ = a2;
+                    if (!a1 || !a2) { free(hx_); free(hy_); free(covered); free(candidate); goto fail; }
+                }
+                hx_[nH] = m; hy_[nH] = n; nH++;
+                candidate[(n + K) * t.W + (m + K)] = 0;
+                for (int b = -1; b <= 1; b++)
+                    for (int a = -1; a <= 1; a++) {
+                        int cm = m + a, cn = n + b;
+                        if (tab_get(&t, cm, cn) != CELL_N) continue;
+                        unsigned char *cv = &covered[(cn + K) * t.W + (cm + K)];
+                        if (!*cv) { *cv = 1; uncovered--; }
+                    }
+            }
     while (uncovered > 0) {
         int best_m = 0, best_n = 0;
         long best_gain = 0;
-        for (int n = -K; n <= K; n++)
-            for (int m = -K; m <= K; m++) {
-                if (!candidate[(n + K) * t.W + (m + K)]) continue;
-                if (m < 0 || n < 0 || (square && n > m)) continue; /* orbit representatives */
-                int om[8], on[8], k = orbit(m, n, square, om, on);
-                long gain = 0;
-                /* count each uncovered cell once even if two orbit members share it */
-                for (int e = 0; e < k; e++)
-                    for (int b = -1; b <= 1; b++)
-                        for (int a = -1; a <= 1; a++) {
-                            int cm = om[e] + a, cn = on[e] + b;
-                            if (tab_get(&t, cm, cn) != CELL_N) continue;
-                            unsigned char *cv = &covered[(cn + K) * t.W + (cm + K)];
-                            if (*cv == 0) { gain++; *cv = 2; }
-                        }
-                for (int e = 0; e < k; e++) /* undo the marks */
-                    for (int b = -1; b <= 1; b++)
-                        for (int a = -1; a <= 1; a++) {
-                            int cm = om[e] + a, cn = on[e] + b;
-                            if (tab_get(&t, cm, cn) != CELL_N) continue;
-                            unsigned char *cv = &covered[(cn + K) * t.W + (cm + K)];
-                            if (*cv == 2) *cv = 0;
-                        }
-                if (gain > best_gain) { best_gain = gain; best_m = m; best_n = n; }
-            }
-        if (best_gain == 0) {
-            snprintf(err, errlen,
-                     "geometry: radius %g (cells %g x %g, smallest radius %g): %zu neighbour cells "
-                     "cannot be covered by immersed hosts", R, hx, hy, R0, uncovered);
-            free(covered); free(candidate);
+        for (int pass = 2; pass >= 1 && best_gain == 0; pass--)
+            for (int n = -K; n <= K; n++)
+                for (int m = -K; m <= K; m++) {
+                    if (candidate[(n + K) * t.W + (m + K)] != pass) continue;
+                    if (m < 0 || n < 0 || (square && n > m)) continue; /* orbit representatives */
+                    int om[8], on[8], k = orbit(m, n, square, om, on);
+                    long gain = 0;
+                    /* count each uncovered cell once even if two orbit members share it */
+                    for (int e = 0; e < k; e++)
+                        for (int b = -1; b <= 1; b++)
+                            for (int a = -1; a <= 1; a++) {
+                                int cm = om[e] + a, cn = on[e] + b;
+                                if (tab_get(&t, cm, cn) != CELL_N) continue;
+                                unsigned char *cv = &covered[(cn + K) * t.W + (cm + K)];
+                                if (*cv == 0) { gain++; *cv = 2; }
+                            }
+                    for (int e = 0; e < k; e++) /* undo the marks */
+                        for (int b = -1; b <= 1; b++)
+                            for (int a = -1; a <= 1; a++) {
+                                int cm = om[e] + a, cn = on[e] + b;
+                                if (tab_get(&t, cm, cn) != CELL_N) continue;
+                                unsigned char *cv = &covered[(cn + K) * t.W + (cm + K)];
+                                if (*cv == 2) *cv = 0;
+                            }
+                    if (gain > best_gain) { best_gain = gain; best_m = m; best_n = n; }
+                }
+        if (best_gain == 0) { /* cannot happen: every N cell covers itself */
+            snprintf(err, errlen, "geometry: radius %g: host cover stalled with %zu cells left", R, uncovered);
+            free(hx_); free(hy_); free(covered); free(candidate);
             rc = HDMD_EINVAL;
             goto fail;
         }
         int om[8], on[8], k = orbit(best_m, best_n, square, om, on);
         for (int e = 0; e < k; e++) {
-            g->host.dx[g->host.n] = om[e]; g->host.dy[g->host.n] = on[e]; g->host.n++;
+            if (nH == hcap) {
+                hcap *= 2;
+                int32_t *a1 = realloc(hx_, hcap * sizeof *a1);
+                if (a1) hx_ = a1;
+                int32_t *a2 = realloc(hy_, hcap * sizeof *a2);
+                if (a2) hy_ = a2;
+                if (!a1 || !a2) { free(hx_); free(hy_); free(covered); free(candidate); goto fail; }
+            }
+            hx_[nH] = om[e]; hy_[nH] = on[e]; nH++;
             candidate[(on[e] + K) * t.W + (om[e] + K)] = 0;
             for (int b = -1; b <= 1; b++)
                 for (int a = -1; a <= 1; a++) {
@@ -249,6 +292,27 @@ int hdmd_geometry_build(hdmd_geometry *g, double R, double R0, double hx, double
                 }
         }
     }
+    /* immersion by extension: cells around a non-immersed host join N */
+    if (small_possible)
+        for (size_t e = 0; e < nH; e++)
+            for (int b = -1; b <= 1; b++)
+                for (int a = -1; a <= 1; a++) {
+                    int cm = hx_[e] + a, cn = hy_[e] + b;
+                    if (tab_get(&t, cm, cn) == CELL_OUT) { t.cls[(cn + K) * t.W + (cm + K)] = CELL_N; nN++; }
+                }
+    if (offsets_alloc(&g->neighbour, nN) || offsets_alloc(&g->interior, nI) ||
+        offsets_alloc(&g->host, nH)) { free(hx_); free(hy_); free(covered); free(candidate); goto fail; }
+    /* row-major order (dy outer, dx inner) so that scans walk memory forward */
+    for (int n = -K; n <= K; n++)
+        for (int m = -K; m <= K; m++) {
+            unsigned char c = tab_get(&t, m, n);
+            hdmd_offsets *o = c == CELL_N ? &g->neighbour : c == CELL_I ? &g->interior : NULL;
+            if (o) { o->dx[o->n] = m; o->dy[o->n] = n; o->n++; }
+        }
+    memcpy(g->host.dx, hx_, nH * sizeof *hx_);
+    memcpy(g->host.dy, hy_, nH * sizeof *hy_);
+    g->host.n = nH;
+    free(hx_); free(hy_);
     free(covered); free(candidate);
     if (build_projections(g, &t)) goto fail;
     free(t.cls);

@@ -104,6 +104,13 @@ typedef enum { HDMD_ROOT_STABLE = 0, HDMD_ROOT_TEXTBOOK = 1 } hdmd_root;
  * whole neighbour set (always correct), FORWARD only the forward projection
  * cells (the paper's economy; see geometry/cells.c for when it is unsafe). */
 typedef enum { HDMD_SCAN_FULL = 0, HDMD_SCAN_FORWARD = 1 } hdmd_crossing_scan;
+/* Host cells of a large disk (geometry/cells.c): DENSE registers it in every
+ * immersed neighbour cell (the default: passes the exhaustive invariant
+ * check); SPARSE is the paper's "as sparse as possible" greedy cover, which
+ * fails the invariant for some large-large pairs (docs/ENGINE.md). */
+typedef enum { HDMD_HOSTS_DENSE = 0, HDMD_HOSTS_SPARSE = 1 } hdmd_host_policy;
+/* Event calendar (queue/queue.h): bucketed calendar (default) or 4-ary heap. */
+typedef enum { HDMD_QUEUE_CALENDAR = 0, HDMD_QUEUE_HEAP4 = 1 } hdmd_queue_kind;
 
 typedef struct hdmd_options {
     hdmd_method method;
@@ -112,6 +119,8 @@ typedef struct hdmd_options {
     hdmd_multiplicity multiplicity;
     hdmd_root root;
     hdmd_crossing_scan crossing_scan;
+    hdmd_queue_kind queue;
+    hdmd_host_policy hosts;
     int64_t reset_every;          /* collisions between time-origin resets (0: never) */
     int observe_pressure;         /* accumulate the collisional virial       */
 } hdmd_options;
@@ -185,10 +194,10 @@ typedef struct hdmd_geometry {
 } hdmd_geometry;
 
 /* Build the geometry of a disk of radius R in a grid of cells hx by hy with
- * smallest radius R0 in the system.  Eq. (1) of the paper for N; hosts by a
- * symmetric greedy cover (see geometry/cells.c for the invariants). */
+ * smallest radius R0 in the system.  Eq. (1) of the paper for N; hosts dense
+ * or by a symmetric greedy cover (see geometry/cells.c for the invariants). */
 int hdmd_geometry_build(hdmd_geometry *g, double R, double R0, double hx, double hy,
-                        char *err, size_t errlen);
+                        hdmd_host_policy hosts, char *err, size_t errlen);
 void hdmd_geometry_free(hdmd_geometry *g);
 
 /* ---- an independent overlap grid (check/grid.c) -------------------------- */

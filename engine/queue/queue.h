@@ -1,18 +1,43 @@
-/* queue/queue.h -- the event calendar: a binary min-heap with one entry per
- * disk (internal).
+/* queue/queue.h -- the event calendar: one entry per disk (internal).
  *
  * Each disk holds exactly one entry: its earliest pending event (a collision
  * or a cell crossing), which may be stale (a collision whose partner has
  * moved on since it was predicted).  A stale entry is a lower bound of the
  * disk's true next event, so popping it early is safe: the disk is simply
  * re-predicted.  This is the "one event per particle with lazy invalidation"
- * calendar of Rapaport / Marin et al., chosen over per-pair event lists
- * (Smallenburg's mdSingle.c) because it needs O(N) memory and no deletions.
+ * scheme of Marin, Risso & Cordero (1993); it needs O(N) memory and no
+ * deletions of pair events.
  *
- * Invariants: e[1..n] is a heap ordered by (t, key); pos[id] is the index of
- * disk id's entry in e.  Keys make the order total and independent of the
- * method: a collision of i < j has key ((i + 1) << 32) | j, a crossing of i
- * has key i, so equal-time events come out in the same order in every method.
+ * Ordering is by (t, key), where a collision of i < j has key
+ * ((i + 1) << 32) | j and a crossing of i has key i, so equal-time events come
+ * out in the same order in every method and every structure.  The key is not
+ * stored: an entry keeps the disk and its partner (-1 for a crossing) and the
+ * key is rebuilt on the rare ties.
+ *
+ * Two structures (a speed-only knob, --queue):
+ *
+ *   HEAP4     a 4-ary min-heap of all n entries (depth log4 n; the four
+ *             children of a node share one cache line).
+ *   CALENDAR  (default) G. Paul's O(1) queue (J. Comput. Phys. 221, 615,
+ *             2007), also the heart of Smallenburg's mdSingle.c: time is cut
+ *             into buckets of width w; events of the current bucket `cur`
+ *             live in a small heap (the same 4-ary heap code), events of the
+ *             next nb - 1 buckets in unsorted doubly linked lists, later ones
+ *             (and never-events, t = inf) in an overflow list that is sorted
+ *             out once per nb buckets.  Most updates are O(1) list moves; the
+ *             heap holds only a handful of entries.  w is chosen from the
+ *             measured event rate (about 4 events per bucket) and re-tuned as
+ *             the rate changes.
+ *
+ * Invariants:
+ *   heap:     e[0 .. m-1] is a heap by (t, key): e[(k-1)/4] <= e[k];
+ *             pos[e[k].id] == k for entries in the heap.
+ *   calendar: where[id] says which of heap / list / overflow holds id; an id
+ *             in the list of slot (b mod nb) has floor(t / w) == b, and
+ *             cur < b < cur + nb; an id in the heap has floor(t / w) <= cur;
+ *             an id in overflow has floor(t / w) >= year_end - nb + nb ... i.e.
+ *             it is not due before cur reaches year_end, when overflow is
+ *             sorted out again.
  */
 #ifndef HDMD_QUEUE_H
 #define HDMD_QUEUE_H
@@ -22,22 +47,52 @@
 
 typedef struct hdmd_qentry {
     hdmd_real t;
-    uint64_t key;
     int32_t id;
+    int32_t partner;  /* -1: crossing */
 } hdmd_qentry;
 
 typedef struct hdmd_queue {
+    hdmd_queue_kind kind;
     size_t n;
-    hdmd_qentry *e;   /* 1-based */
+    /* the heap (all entries for HEAP4, the current bucket for CALENDAR) */
+    hdmd_qentry *e;
+    size_t m;
     int32_t *pos;
+    /* the calendar */
+    hdmd_qentry *ev;           /* each disk's event                         */
+    uint8_t *where;            /* 0 heap, 1 list, 2 overflow                */
+    int32_t *next, *prev;      /* list links; slot heads are -(slot+2)...   */
+    int32_t *head;             /* nb slot heads, then the overflow head     */
+    size_t nb;
+    double w, iw;              /* bucket width and its inverse              */
+    int64_t cur, year_end;
+    size_t nlist, nover_finite;
+    int64_t since_tune;
+    double tune_t0;
 } hdmd_queue;
 
-int hdmd_queue_init(hdmd_queue *q, size_t n);
+int hdmd_queue_init(hdmd_queue *q, size_t n, hdmd_queue_kind kind);
 void hdmd_queue_free(hdmd_queue *q);
-void hdmd_queue_update(hdmd_queue *q, int32_t id, hdmd_real t, uint64_t key);
+void hdmd_queue_update(hdmd_queue *q, int32_t id, hdmd_real t, int32_t partner);
+/* The earliest event (t = inf if there is none). */
+hdmd_qentry hdmd_queue_top(hdmd_queue *q);
+/* Forget every entry (all at t = inf) and restart the calendar at time now;
+ * w > 0 sets the bucket width, w = 0 keeps it. */
+void hdmd_queue_clear(hdmd_queue *q, double now, double w);
+/* Choose the bucket width from the entries now held (call after every disk
+ * has been scheduled). */
+void hdmd_queue_tune(hdmd_queue *q, double now);
+
+static inline uint64_t hdmd_event_key(int32_t id, int32_t partner)
+{
+    if (partner < 0) return (uint64_t)(uint32_t)id;
+    int32_t lo = id < partner ? id : partner, hi = id < partner ? partner : id;
+    return ((uint64_t)(uint32_t)(lo + 1) << 32) | (uint32_t)hi;
+}
 
 static inline int hdmd_qless(const hdmd_qentry *a, const hdmd_qentry *b)
 {
-    return a->t < b->t || (a->t == b->t && a->key < b->key);
+    if (a->t != b->t) return a->t < b->t;
+    return hdmd_event_key(a->id, a->partner) < hdmd_event_key(b->id, b->partner);
 }
 #endif

@@ -1,0 +1,263 @@
+/* queue/calendar.c -- the two event calendars of queue.h (invariants there). */
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "queue/queue.h"
+
+enum { IN_HEAP = 0, IN_LIST = 1, IN_OVER = 2 };
+
+/* ---- the 4-ary heap ------------------------------------------------------ */
+
+/* Put x at position k and restore the heap order around it. */
+static inline void heap_place(hdmd_queue *q, size_t k, hdmd_qentry x)
+{
+    hdmd_qentry *e = q->e;
+    int32_t *pos = q->pos;
+    const size_t m = q->m;
+    while (k > 0) {                                        /* up */
+        size_t p = (k - 1) >> 2;
+        if (!hdmd_qless(&x, &e[p])) break;
+        e[k] = e[p];
+        pos[e[k].id] = (int32_t)k;
+        k = p;
+    }
+    for (;;) {                                             /* down */
+        size_t c = 4 * k + 1;
+        if (c >= m) break;
+        size_t best = c, end = c + 4 < m ? c + 4 : m;
+        for (size_t j = c + 1; j < end; j++)
+            if (hdmd_qless(&e[j], &e[best])) best = j;
+        if (!hdmd_qless(&e[best], &x)) break;
+        e[k] = e[best];
+        pos[e[k].id] = (int32_t)k;
+        k = best;
+    }
+    e[k] = x;
+    pos[x.id] = (int32_t)k;
+}
+
+static inline void heap_insert(hdmd_queue *q, hdmd_qentry x)
+{
+    size_t k = q->m++;
+    heap_place(q, k, x);
+}
+
+static inline void heap_remove(hdmd_queue *q, size_t k)
+{
+    hdmd_qentry last = q->e[--q->m];
+    if (k < q->m) heap_place(q, k, last);
+}
+
+/* ---- the calendar's lists ------------------------------------------------ */
+
+static inline int64_t bucket_of(const hdmd_queue *q, hdmd_real t)
+{
+    double b = floor((double)t * q->iw);
+    if (!(b < 9.0e18)) return INT64_MAX;   /* inf, or beyond any calendar */
+    return (int64_t)b;
+}
+
+static inline void link_slot(hdmd_queue *q, int32_t id, size_t slot)
+{
+    int32_t h = q->head[slot];
+    q->next[id] = h;
+    q->prev[id] = -1 - (int32_t)slot;      /* negative: head of this slot */
+    if (h >= 0) q->prev[h] = id;
+    q->head[slot] = id;
+}
+
+static inline void unlink_slot(hdmd_queue *q, int32_t id)
+{
+    int32_t p = q->prev[id], nx = q->next[id];
+    if (p >= 0) q->next[p] = nx;
+    else q->head[-1 - p] = nx;
+    if (nx >= 0) q->prev[nx] = p;
+}
+
+/* Remove id from wherever it is (its old event is still in ev[id]). */
+static inline void take_out(hdmd_queue *q, int32_t id)
+{
+    switch (q->where[id]) {
+    case IN_HEAP: heap_remove(q, (size_t)q->pos[id]); break;
+    case IN_LIST: unlink_slot(q, id); q->nlist--; break;
+    default:
+        unlink_slot(q, id);
+        if (q->ev[id].t < (hdmd_real)INFINITY) q->nover_finite--;
+        break;
+    }
+}
+
+/* File ev[id] (not held anywhere) by its bucket. */
+static inline void file(hdmd_queue *q, int32_t id)
+{
+    int64_t b = bucket_of(q, q->ev[id].t);
+    if (b <= q->cur) {
+        q->where[id] = IN_HEAP;
+        heap_insert(q, q->ev[id]);
+    } else if (b - q->cur < (int64_t)q->nb) {
+        q->where[id] = IN_LIST;
+        link_slot(q, id, (size_t)b & (q->nb - 1));
+        q->nlist++;
+    } else {
+        q->where[id] = IN_OVER;
+        link_slot(q, id, q->nb);
+        if (q->ev[id].t < (hdmd_real)INFINITY) q->nover_finite++;
+    }
+}
+
+void hdmd_queue_update(hdmd_queue *q, int32_t id, hdmd_real t, int32_t partner)
+{
+    hdmd_qentry x = { t, id, partner };
+    if (q->kind == HDMD_QUEUE_HEAP4) { heap_place(q, (size_t)q->pos[id], x); return; }
+    q->since_tune++;
+    if (q->where[id] == IN_HEAP && bucket_of(q, t) <= q->cur) {
+        q->ev[id] = x;                     /* stays in the current bucket */
+        heap_place(q, (size_t)q->pos[id], x);
+        return;
+    }
+    take_out(q, id);
+    q->ev[id] = x;
+    file(q, id);
+}
+
+/* Sort the overflow list out into lists and heap (once per nb buckets). */
+static void sort_overflow(hdmd_queue *q)
+{
+    int32_t id = q->head[q->nb];
+    while (id >= 0) {
+        int32_t nx = q->next[id];
+        int64_t b = bucket_of(q, q->ev[id].t);
+        if (b - q->cur < (int64_t)q->nb) {
+            unlink_slot(q, id);
+            q->nover_finite--;
+            file(q, id);
+        }
+        id = nx;
+    }
+    q->year_end = q->cur + (int64_t)q->nb;
+}
+
+static void advance(hdmd_queue *q)
+{
+    if (q->nlist == 0) {
+        /* nothing in the coming buckets: jump to the earliest overflow event */
+        int64_t bmin = INT64_MAX;
+        for (int32_t id = q->head[q->nb]; id >= 0; id = q->next[id]) {
+            int64_t b = bucket_of(q, q->ev[id].t);
+            if (b < bmin) bmin = b;
+        }
+        q->cur = bmin - 1;
+        q->year_end = q->cur + 1;
+    }
+    q->cur++;
+    if (q->cur >= q->year_end) sort_overflow(q);
+    size_t slot = (size_t)q->cur & (q->nb - 1);
+    int32_t id = q->head[slot];
+    q->head[slot] = -1;
+    while (id >= 0) {
+        int32_t nx = q->next[id];
+        q->nlist--;
+        q->where[id] = IN_HEAP;
+        heap_insert(q, q->ev[id]);
+        id = nx;
+    }
+}
+
+static void rebuild(hdmd_queue *q, double now, double w)
+{
+    q->w = w;
+    q->iw = 1.0 / w;
+    q->m = 0;
+    q->nlist = q->nover_finite = 0;
+    for (size_t k = 0; k <= q->nb; k++) q->head[k] = -1;
+    q->cur = (int64_t)floor(now * q->iw);
+    q->year_end = q->cur + (int64_t)q->nb;
+    for (size_t id = 0; id < q->n; id++) file(q, (int32_t)id);
+    q->since_tune = 0;
+}
+
+/* About four events per bucket: w = 4 * (mean time to the next event) / n. */
+static double choose_width(const hdmd_queue *q, double now)
+{
+    double sum = 0;
+    size_t k = 0;
+    for (size_t id = 0; id < q->n; id++)
+        if (q->ev[id].t < (hdmd_real)INFINITY) { sum += (double)q->ev[id].t - now; k++; }
+    if (k == 0 || !(sum > 0)) return q->w > 0 ? q->w : 1.0;
+    return 4.0 * (sum / (double)k) / (double)k;
+}
+
+void hdmd_queue_tune(hdmd_queue *q, double now)
+{
+    if (q->kind == HDMD_QUEUE_HEAP4) return;
+    rebuild(q, now, choose_width(q, now));
+}
+
+hdmd_qentry hdmd_queue_top(hdmd_queue *q)
+{
+    if (q->kind == HDMD_QUEUE_HEAP4) return q->e[0];
+    while (q->m == 0) {
+        if (q->nlist == 0 && q->nover_finite == 0) {
+            hdmd_qentry none = { (hdmd_real)INFINITY, 0, -1 };
+            return none;
+        }
+        advance(q);
+    }
+    /* re-tune now and then: the event rate changes as a run equilibrates */
+    if (q->since_tune > 32 * (int64_t)q->n + 1024) {
+        double now = (double)q->e[0].t, w = choose_width(q, now);
+        q->since_tune = 0;
+        if (w > 1.5 * q->w || w < q->w / 1.5) {
+            rebuild(q, now, w);
+            while (q->m == 0) advance(q);
+        }
+    }
+    return q->e[0];
+}
+
+void hdmd_queue_clear(hdmd_queue *q, double now, double w)
+{
+    for (size_t id = 0; id < q->n; id++) {
+        q->ev[id].t = (hdmd_real)INFINITY;
+        q->ev[id].id = (int32_t)id;
+        q->ev[id].partner = -1;
+    }
+    if (q->kind == HDMD_QUEUE_HEAP4) {
+        for (size_t k = 0; k < q->n; k++) { q->e[k] = q->ev[k]; q->pos[k] = (int32_t)k; }
+        q->m = q->n;
+        return;
+    }
+    rebuild(q, now, w > 0 ? w : q->w);
+}
+
+int hdmd_queue_init(hdmd_queue *q, size_t n, hdmd_queue_kind kind)
+{
+    memset(q, 0, sizeof *q);
+    q->kind = kind;
+    q->n = n;
+    size_t nb = 16;
+    while (nb < n) nb <<= 1;
+    q->nb = nb;
+    q->e = aligned_alloc(64, ((n + 1) * sizeof *q->e + 63) / 64 * 64);
+    q->pos = malloc((n + 1) * sizeof *q->pos);
+    q->ev = malloc((n + 1) * sizeof *q->ev);
+    if (!q->e || !q->pos || !q->ev) { hdmd_queue_free(q); return -1; }
+    q->e[0].t = (hdmd_real)INFINITY; q->e[0].id = 0; q->e[0].partner = -1;
+    if (kind != HDMD_QUEUE_HEAP4) {
+        q->where = malloc(n + 1);
+        q->next = malloc((n + 1) * sizeof *q->next);
+        q->prev = malloc((n + 1) * sizeof *q->prev);
+        q->head = malloc((nb + 1) * sizeof *q->head);
+        if (!q->where || !q->next || !q->prev || !q->head) { hdmd_queue_free(q); return -1; }
+    }
+    hdmd_queue_clear(q, 0, 1.0);
+    return 0;
+}
+
+void hdmd_queue_free(hdmd_queue *q)
+{
+    free(q->e); free(q->pos); free(q->ev); free(q->where); free(q->next); free(q->prev);
+    free(q->head);
+    q->e = q->ev = NULL; q->pos = q->next = q->prev = q->head = NULL; q->where = NULL;
+}
