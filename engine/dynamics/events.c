@@ -141,6 +141,13 @@ static inline __attribute__((always_inline)) void scan_cells(hdmd_sim *s, int32_
             consider(s, i, &bi, j, &best);
         }
     }
+#ifdef HDMD_SLOW_EXTRA_PASS
+    /* a deliberately wasteful second pass, for showing that the benchmark
+     * gate catches a slower engine (make -C engine EXTRA_CFLAGS=-DHDMD_SLOW_EXTRA_PASS) */
+    for (size_t o = 0; o < nc; o++)
+        for (int32_t k = head[cells[o]]; k >= 0; k = node[k].next)
+            if (node[k].owner != i) consider(s, i, &bi, node[k].owner, &best);
+#endif
     best_end(s, i, &best);
 }
 
