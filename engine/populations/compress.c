@@ -46,11 +46,18 @@ static double now_seconds(void)
     return (double)t.tv_sec + 1e-9 * (double)t.tv_nsec;
 }
 
+/* An overlap beyond max(CONTACT_REL * (r_i + r_j), pos_tol) is a real one,
+ * not the rounding of a contact; pos_tol = 64 ulp of the largest coordinate
+ * in the engine's precision (float builds round positions to ~1e-5). */
+#define CONTACT_REL 1e-9
+#define REAL_EPS (sizeof(hdmd_real) == sizeof(float) ? 1.1920929e-7 : 2.220446049250313e-16)
+
 /* ---- per-disk gaps on the independent grid ------------------------------ */
 typedef struct {
     const hdmd_state *st;
     size_t i;
-    double h, worst;          /* smallest gap, most negative gap (overlap) */
+    double h, worst;          /* smallest gap, worst overlap beyond tolerance */
+    double tol;               /* absolute contact tolerance                  */
     size_t wj;
 } gap_ctx;
 
@@ -64,14 +71,15 @@ static int gap_visit(void *vc, size_t j)
     double s = (double)st->radius[c->i] + (double)st->radius[j];
     double g = sqrt(dx * dx + dy * dy) - s;
     if (g < c->h) c->h = g;
-    if (g / s < c->worst) { c->worst = g / s; c->wj = j; }
+    double tol = CONTACT_REL * s > c->tol ? CONTACT_REL * s : c->tol;
+    if (g < -tol && g / s < c->worst) { c->worst = g / s; c->wj = j; }
     return 0;
 }
 
 /* h[i] = min(cap[i], gaps of i) for every i with cap[i] > 0.  Returns
  * HDMD_ESTATE (message in err) if any pair overlaps by more than rounding. */
 static int disk_gaps(const hdmd_state *st, const double *cap, double *h, double *rtmp,
-                     char *err, size_t errlen)
+                     double pos_tol, char *err, size_t errlen)
 {
     for (size_t i = 0; i < st->n; i++) rtmp[i] = (double)st->radius[i];
     hdmd_grid *g;
@@ -83,13 +91,13 @@ static int disk_gaps(const hdmd_state *st, const double *cap, double *h, double 
             snprintf(err, errlen, "out of memory in the gap grid");
             rc = HDMD_ENOMEM;
         }
-    gap_ctx c = {st, 0, 0, 0, 0};
+    gap_ctx c = {st, 0, 0, 0, 0, 0};
     for (size_t i = 0; i < st->n && !rc; i++) {
         if (!(cap[i] > 0)) continue;
-        c.i = i; c.h = cap[i]; c.worst = 0;
+        c.i = i; c.h = cap[i]; c.worst = 0; c.tol = pos_tol;
         hdmd_grid_query(g, (double)st->x[i], (double)st->y[i], rtmp[i] + cap[i], gap_visit, &c);
         /* contact is exact only to rounding; anything beyond is a real overlap */
-        if (c.worst < -1e-9) {
+        if (c.worst < 0) {
             snprintf(err, errlen, "compression: disks %zu and %zu overlap by %.3g of their radii "
                      "after the engine ran: stopping", i, c.wj, -c.worst);
             rc = HDMD_ESTATE;
@@ -133,7 +141,12 @@ int hdmd_pop_compress(double lx, double ly, size_t n, const double *r, hdmd_rng 
     memset(stats, 0, sizeof *stats);
     const double alpha = 0.45;            /* < 1/2: two neighbours never meet   */
     const double beta = opt->beta > 0 ? opt->beta : 0.02;  /* gentleness: max relative growth per step */
-    const double inflate = sizeof(hdmd_real) == sizeof(float) ? 2e-4 : 1e-10;
+    const double pos_tol = 64.0 * REAL_EPS * (lx > ly ? lx : ly);
+    double rmin = r[0];
+    for (size_t i = 1; i < n; i++) if (r[i] < rmin) rmin = r[i];
+    /* twice the contact tolerance of the smallest pair, and no less than 1e-10 */
+    double inflate = 2.0 * pos_tol / (2.0 * rmin);
+    if (inflate < 1e-10) inflate = 1e-10;
     /* collisions between growth steps: 0.1 per disk measured fastest for
      * row 4 (fewer: the gaps have no time to reopen; more: wasted EDMD) */
     const double per_disk = opt->collisions_per_disk > 0 ? opt->collisions_per_disk : 0.1;
@@ -154,7 +167,8 @@ int hdmd_pop_compress(double lx, double ly, size_t n, const double *r, hdmd_rng 
     int have_state = 0, ret = 0;
     hdmd_sim *sim = NULL;
     if (!rt || !rc || !cap || !h || !rtmp) { snprintf(err, errlen, "out of memory for %zu disks", n); ret = HDMD_ENOMEM; goto done; }
-    for (size_t i = 0; i < n; i++) rt[i] = r[i] * (1.0 + inflate);
+    /* in the stored precision, so that "at target" is an exact comparison */
+    for (size_t i = 0; i < n; i++) rt[i] = (double)(hdmd_real)(r[i] * (1.0 + inflate));
 
     /* 1. insertion of shrunk disks */
     double phi0 = opt->initial_fraction > 0 ? opt->initial_fraction : 0.5 * stats->fraction_target;
@@ -220,7 +234,7 @@ int hdmd_pop_compress(double lx, double ly, size_t n, const double *r, hdmd_rng 
         stats->at_target = at;
         stats->fraction_reached = phi = hdmd_state_area_fraction(&st);
         if (at == n) break;
-        if ((ret = disk_gaps(&st, cap, h, rtmp, err, errlen))) goto done;
+        if ((ret = disk_gaps(&st, cap, h, rtmp, pos_tol, err, errlen))) goto done;
         for (size_t i = 0; i < n; i++) {
             double ri = (double)st.radius[i];
             rc[i] = ri;
@@ -249,7 +263,8 @@ int hdmd_pop_compress(double lx, double ly, size_t n, const double *r, hdmd_rng 
         if (opt->verify) {
             size_t wi, wj;
             double ov = hdmd_sim_max_overlap(sim, &wi, &wj);
-            if (!(ov <= 1e-9 * (rc[wi] + rc[wj]))) {
+            double tol = CONTACT_REL * (rc[wi] + rc[wj]);
+            if (!(ov <= (tol > pos_tol ? tol : pos_tol))) {
                 snprintf(err, errlen, "compression: growth step %lld left disks %zu and %zu overlapping by %.3g",
                          (long long)stats->growth_steps, wi, wj, ov);
                 ret = HDMD_ESTATE;
