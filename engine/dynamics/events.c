@@ -122,18 +122,29 @@ static inline __attribute__((always_inline)) void scan_cells(hdmd_sim *s, int32_
 {
     const hdmd_body bi = s->b[i];
     const hdmd_node *node = s->reg.node;
-    const int32_t *head = s->reg.head;
+    const hdmd_cell *cell = s->reg.cell;
     const int32_t nsmall = (int32_t)s->reg.nsmall;
     const int dedup = scan != 0;
     best_so_far best = best_begin(s, i);
     for (size_t o = 0; o < nc; o++) {
-        for (int32_t k = head[cells[o]]; k >= 0; k = node[k].next) {
+        const hdmd_cell *c = &cell[cells[o]];
+        /* inline slots: small disks, each registered once */
+        for (int k = 0; k < HDMD_CELL_SLOTS; k++) {
+            int32_t j = c->slot[k];
+            if (j < 0) break;
+            if (j == i) continue;
+            if (dedup && dedup_all) {
+                if (s->stamp[j] == scan) continue;
+                s->stamp[j] = scan;
+            }
+            consider(s, i, &bi, j, &best);
+        }
+        /* the list: host registrations of large disks (and overflowing
+         * small disks).  A large disk may appear once per host (paper sec.
+         * 4): dedup skips the repeats, recheck predicts them again. */
+        for (int32_t k = c->list; k >= 0; k = node[k].next) {
             int32_t j = node[k].owner;
             if (j == i) continue;
-            /* a small disk's node appears once per scan unless the grid is so
-             * small that two offsets alias; a large disk may appear once per
-             * host (paper sec. 4): dedup skips the repeats, recheck predicts
-             * them again. */
             if (dedup && (k >= nsmall || dedup_all)) {
                 if (s->stamp[j] == scan) continue;
                 s->stamp[j] = scan;
@@ -144,9 +155,13 @@ static inline __attribute__((always_inline)) void scan_cells(hdmd_sim *s, int32_
 #ifdef HDMD_SLOW_EXTRA_PASS
     /* a deliberately wasteful second pass, for showing that the benchmark
      * gate catches a slower engine (make -C engine EXTRA_CFLAGS=-DHDMD_SLOW_EXTRA_PASS) */
-    for (size_t o = 0; o < nc; o++)
-        for (int32_t k = head[cells[o]]; k >= 0; k = node[k].next)
+    for (size_t o = 0; o < nc; o++) {
+        const hdmd_cell *c = &cell[cells[o]];
+        for (int k = 0; k < HDMD_CELL_SLOTS && c->slot[k] >= 0; k++)
+            if (c->slot[k] != i) consider(s, i, &bi, c->slot[k], &best);
+        for (int32_t k = c->list; k >= 0; k = node[k].next)
             if (node[k].owner != i) consider(s, i, &bi, node[k].owner, &best);
+    }
 #endif
     best_end(s, i, &best);
 }
@@ -261,6 +276,7 @@ void hdmd_sim_advance(hdmd_sim *s, int32_t i, hdmd_real t)
 static void crossing(hdmd_sim *s, int32_t i)
 {
     int d = s->xd[i];
+    const int32_t old_cell = s->cy[i] * s->ncx + s->cx[i];
     s->c.cell_crossings++;
     switch (d) {
     case 0: s->cxu[i]++; s->cx[i] = s->cx[i] + 1 == s->ncx ? 0 : s->cx[i] + 1; break;
@@ -270,15 +286,15 @@ static void crossing(hdmd_sim *s, int32_t i)
     }
     int32_t g = s->geom[i];
     if (g < 0) {
-        hdmd_registry_remove(&s->reg, i);
-        hdmd_registry_insert(&s->reg, i, s->cy[i] * s->ncx + s->cx[i]);
+        hdmd_registry_del_small(&s->reg, i, old_cell);
+        hdmd_registry_add_small(&s->reg, i, s->cy[i] * s->ncx + s->cx[i]);
         scan_small(s, i, s->nsf[d], s->sfx[d], s->sfy[d]);
     } else {
         const hdmd_geometry *ge = &s->geo[g];
         for (size_t k = 0; k < ge->host.n; k++) {
             int32_t nd = s->hostnode[i] + (int32_t)k;
-            hdmd_registry_remove(&s->reg, nd);
-            hdmd_registry_insert(&s->reg, nd, wrapcell(s->cy[i] + ge->host.dy[k], s->ncy) * s->ncx +
+            hdmd_registry_unlink(&s->reg, nd);
+            hdmd_registry_link(&s->reg, nd, wrapcell(s->cy[i] + ge->host.dy[k], s->ncy) * s->ncx +
                                                   wrapcell(s->cx[i] + ge->host.dx[k], s->ncx));
         }
         if (s->opt.crossing_scan == HDMD_SCAN_FULL)

@@ -83,7 +83,7 @@ int hdmd_sim_register(hdmd_sim *s, int32_t i, char *err, size_t errlen)
     if (!s->use_cells) return 0;
     int32_t g = s->geom[i];
     if (g < 0) {
-        hdmd_registry_insert(&s->reg, i, s->cy[i] * s->ncx + s->cx[i]);
+        hdmd_registry_add_small(&s->reg, i, s->cy[i] * s->ncx + s->cx[i]);
         return 0;
     }
     const hdmd_geometry *ge = &s->geo[g];
@@ -94,7 +94,7 @@ int hdmd_sim_register(hdmd_sim *s, int32_t i, char *err, size_t errlen)
         s->hostcap[i] = (int32_t)ge->host.n;
     }
     for (size_t k = 0; k < ge->host.n; k++)
-        hdmd_registry_insert(&s->reg, s->hostnode[i] + (int32_t)k,
+        hdmd_registry_link(&s->reg, s->hostnode[i] + (int32_t)k,
                              wrapc(s->cy[i] + ge->host.dy[k], s->ncy) * s->ncx +
                                  wrapc(s->cx[i] + ge->host.dx[k], s->ncx));
     return 0;
@@ -104,9 +104,9 @@ void hdmd_sim_unregister(hdmd_sim *s, int32_t i)
 {
     if (!s->use_cells) return;
     int32_t g = s->geom[i];
-    if (g < 0) { hdmd_registry_remove(&s->reg, i); return; }
+    if (g < 0) { hdmd_registry_del_small(&s->reg, i, s->cy[i] * s->ncx + s->cx[i]); return; }
     for (size_t k = 0; k < s->geo[g].host.n; k++)
-        hdmd_registry_remove(&s->reg, s->hostnode[i] + (int32_t)k);
+        hdmd_registry_unlink(&s->reg, s->hostnode[i] + (int32_t)k);
 }
 
 void hdmd_sim_free(hdmd_sim *s)

@@ -1,4 +1,5 @@
-/* registry/registry.c -- cell lists of registrations (invariants: registry.h). */
+/* registry/registry.c -- cells with inline slots and lists (invariants:
+ * registry.h). */
 #include <stdlib.h>
 #include <string.h>
 
@@ -9,11 +10,11 @@ int hdmd_registry_init(hdmd_registry *r, int32_t ncx, int32_t ncy, size_t nsmall
     memset(r, 0, sizeof *r);
     r->ncx = ncx; r->ncy = ncy;
     size_t nc = (size_t)ncx * (size_t)ncy;
-    r->head = malloc(nc * sizeof *r->head);
+    r->cell = aligned_alloc(64, (nc * sizeof *r->cell + 63) / 64 * 64);
     r->cap = nsmall + nsmall / 8 + 64;
     r->node = malloc(r->cap * sizeof *r->node);
-    if (!r->head || !r->node) { hdmd_registry_free(r); return -1; }
-    memset(r->head, 0xff, nc * sizeof *r->head);
+    if (!r->cell || !r->node) { hdmd_registry_free(r); return -1; }
+    memset(r->cell, 0xff, nc * sizeof *r->cell);   /* every slot and list -1 */
     r->nsmall = r->nnode = nsmall;
     for (size_t k = 0; k < nsmall; k++) {
         r->node[k].next = r->node[k].prev = r->node[k].cell = -1;
@@ -24,8 +25,8 @@ int hdmd_registry_init(hdmd_registry *r, int32_t ncx, int32_t ncy, size_t nsmall
 
 void hdmd_registry_free(hdmd_registry *r)
 {
-    free(r->head); free(r->node);
-    r->head = NULL; r->node = NULL;
+    free(r->cell); free(r->node);
+    r->cell = NULL; r->node = NULL;
 }
 
 int32_t hdmd_registry_block(hdmd_registry *r, size_t k, int32_t owner)

@@ -1,15 +1,21 @@
 /* registry/registry.h -- who is registered in which cell (internal).
  *
- * Invariants (kept by registry.c):
- *   - every cell c holds a doubly linked list of nodes starting at head[c]
- *     (-1 when empty); node k is in the list of cell node[k].cell, or in no
- *     list when node[k].cell == -1;
- *   - nodes 0 .. nsmall-1 belong to disks 0 .. nsmall-1 (a small disk has
- *     exactly one registration, its centre cell, and its node is its index);
- *     nodes >= nsmall are host registrations of large disks, allocated in
- *     blocks (one block per large disk, reused while big enough);
+ * A cell is 16 bytes: three inline slots for small disks and the head of a
+ * linked list of nodes.  At Table 1 densities a cell holds 0.2 small disks on
+ * average, so the slots almost always suffice and a scan reads one cache
+ * line per three or four cells, with no pointer chasing; host registrations
+ * of large disks, and small disks beyond three in a cell, go to the list.
+ *
+ * Invariants (kept by registry.c and the inline functions below):
+ *   - slot[0 .. k-1] of a cell hold small-disk indices and slot[k ..] are -1
+ *     (filled from the front, no holes);
+ *   - list nodes form a doubly linked list from cell.list (-1: empty); node k
+ *     is in the list of cell node[k].cell, or in none when node[k].cell < 0;
+ *   - nodes 0 .. nsmall-1 belong to disks 0 .. nsmall-1 and are used only
+ *     when a small disk overflows the slots of its cell; nodes >= nsmall are
+ *     host registrations of large disks, in one block per large disk;
  *   - node[k].owner is the disk registered by node k.
- * The order of a list carries no meaning: the event loop breaks ties by
+ * The order within a cell carries no meaning: the event loop breaks ties by
  * (time, ids), never by scan order.
  */
 #ifndef HDMD_REGISTRY_H
@@ -17,13 +23,20 @@
 #include <stdint.h>
 #include <stddef.h>
 
+#define HDMD_CELL_SLOTS 3
+
+typedef struct hdmd_cell {
+    int32_t slot[HDMD_CELL_SLOTS];
+    int32_t list;
+} hdmd_cell;
+
 typedef struct hdmd_node {
     int32_t next, prev, owner, cell;
 } hdmd_node;
 
 typedef struct hdmd_registry {
     int32_t ncx, ncy;
-    int32_t *head;
+    hdmd_cell *cell;
     hdmd_node *node;
     size_t nsmall, nnode, cap;
 } hdmd_registry;
@@ -33,22 +46,46 @@ void hdmd_registry_free(hdmd_registry *r);
 /* Reserve k consecutive nodes for a large disk; returns the first, or -1. */
 int32_t hdmd_registry_block(hdmd_registry *r, size_t k, int32_t owner);
 
-static inline void hdmd_registry_insert(hdmd_registry *r, int32_t k, int32_t cell)
+static inline void hdmd_registry_link(hdmd_registry *r, int32_t k, int32_t c)
 {
     hdmd_node *nd = &r->node[k];
-    int32_t h = r->head[cell];
-    nd->cell = cell; nd->prev = -1; nd->next = h;
+    int32_t h = r->cell[c].list;
+    nd->cell = c; nd->prev = -1; nd->next = h;
     if (h >= 0) r->node[h].prev = k;
-    r->head[cell] = k;
+    r->cell[c].list = k;
 }
 
-static inline void hdmd_registry_remove(hdmd_registry *r, int32_t k)
+static inline void hdmd_registry_unlink(hdmd_registry *r, int32_t k)
 {
     hdmd_node *nd = &r->node[k];
     if (nd->cell < 0) return;
     if (nd->prev >= 0) r->node[nd->prev].next = nd->next;
-    else r->head[nd->cell] = nd->next;
+    else r->cell[nd->cell].list = nd->next;
     if (nd->next >= 0) r->node[nd->next].prev = nd->prev;
     nd->cell = -1; nd->next = nd->prev = -1;
+}
+
+/* Register small disk i in cell c. */
+static inline void hdmd_registry_add_small(hdmd_registry *r, int32_t i, int32_t c)
+{
+    int32_t *sl = r->cell[c].slot;
+    for (int k = 0; k < HDMD_CELL_SLOTS; k++)
+        if (sl[k] < 0) { sl[k] = i; return; }
+    hdmd_registry_link(r, i, c);
+}
+
+/* Remove small disk i from cell c (where it is registered). */
+static inline void hdmd_registry_del_small(hdmd_registry *r, int32_t i, int32_t c)
+{
+    int32_t *sl = r->cell[c].slot;
+    for (int k = 0; k < HDMD_CELL_SLOTS; k++)
+        if (sl[k] == i) {
+            int last = k;
+            while (last + 1 < HDMD_CELL_SLOTS && sl[last + 1] >= 0) last++;
+            sl[k] = sl[last];
+            sl[last] = -1;
+            return;
+        }
+    hdmd_registry_unlink(r, i);
 }
 #endif
