@@ -46,7 +46,8 @@ rule generate:
     input:
         unpack(population_inputs),
     output:
-        "results/states/{population}/seed{seed}.xyz",
+        state="results/states/{population}/seed{seed}.xyz",
+        report="results/states/{population}/seed{seed}.json",
     params:
         population=population_arg,
     log:
@@ -58,7 +59,7 @@ rule generate:
     shell:
         "{PY} {SCRIPTS}/timed.py --label 'generate {wildcards.population} seed {wildcards.seed}' "
         "--log {log} -- {input.engine} generate --population {params.population} "
-        "--seed {wildcards.seed} --out {output}"
+        "--seed {wildcards.seed} --out {output.state} --report {output.report} --progress 30"
 
 
 rule initial_state_figure:

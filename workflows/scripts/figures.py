@@ -147,6 +147,7 @@ def cmd_ratios(a):
         ax.text(x - w / 2, p, f"{p:.3g}", ha="center", va="bottom", fontsize=7)
         ax.text(x + w / 2, o, f"{o:.3g}", ha="center", va="bottom", fontsize=7)
     ax.set_yscale("log")
+    ax.set_ylim(bottom=0.5)
     ax.set_xticks(xs, labels, fontsize=8)
     ax.set_ylabel("performance ratio generalized / standard")
     ax.set_title("Table 1 performance ratio: paper and ours", fontsize=10)
@@ -252,11 +253,13 @@ def cmd_scaling(a):
     axes[2].set_ylabel("state file size / disk (bytes)")
     for ax, t in zip(axes, ("rate", "memory", "disk")):
         ax.set_xscale("log")
+        ax.xaxis.set_minor_formatter(matplotlib.ticker.NullFormatter())
         ax.set_xlabel("N (disks)")
         ax.set_title(f"{t} against N", fontsize=10)
         ax.grid(alpha=0.3)
         ax.legend(fontsize=7)
     axes[1].set_yscale("log")
+    axes[1].yaxis.set_minor_formatter(matplotlib.ticker.NullFormatter())
     fig.tight_layout()
     atomic_save_figure(fig, a.out, dpi=130)
 

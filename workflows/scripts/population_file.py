@@ -1,44 +1,72 @@
 #!/usr/bin/env python3
 """Write a population file for `hdmd generate --population FILE` (docs/POPULATIONS.md):
-a Table 1 row's size distribution at N disks, in a square box grown so that the
-area fraction stays that of the row (box side 220 * sqrt(N / N_row))."""
+a Table 1 row's size distribution grown to N disks at the row's own area fraction.
+
+The row's text comes from the engine (`hdmd generate --population ROW
+--print-population`); every `count` is multiplied by k = N / N_row and the box
+sides by sqrt(k), so the area fraction and the size distribution stay the row's."""
 import argparse
 import math
 import os
+import re
+import subprocess
 import sys
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from common import atomic_write_text, die  # noqa: E402
-
-ROW_N = {"mono": 10000, "lognormal": 10000}
+from common import InputError, atomic_write_text, die  # noqa: E402
 
 
-def population_text(like, n, name):
-    side = 220.0 * math.sqrt(n / ROW_N[like])
-    head = [f"# {name}: Table 1 row '{like}' grown to N = {n} at the same area fraction",
-            f"name = {name}", f"box = {side!r} {side!r}", ""]
-    if like == "mono":
-        body = ["[fixed]", f"count = {n}", "diameter = 0.99"]
-    elif like == "lognormal":
-        body = ["[lognormal]", f"count = {n}", "median = 1", "sigma_g = 1.45"]
-    else:
-        raise ValueError(like)
-    return "\n".join(head + body) + "\n"
+def builtin_text(engine, like):
+    p = subprocess.run([engine, "generate", "--population", like, "--seed", "0",
+                        "--out", os.devnull, "--print-population"],
+                       capture_output=True, text=True)
+    if p.returncode != 0:
+        raise InputError(f"--like: the engine does not know population '{like}': "
+                         f"{p.stderr.strip()}")
+    return p.stdout
+
+
+def grow(text, n, name):
+    """The row's population text with N disks in all: counts x k, box x sqrt(k)."""
+    counts = [int(m) for m in re.findall(r"^\s*count\s*=\s*(\d+)", text, flags=re.M)]
+    if not counts:
+        raise InputError("the population text has no 'count' line")
+    n_row = sum(counts)
+    k = n / n_row
+    out, total = [], 0
+    for line in text.splitlines():
+        key, eq, val = line.partition("=")
+        key = key.strip()
+        if eq and key == "name":
+            line = f"name = {name}"
+        elif eq and key == "box":
+            sides = [float(v) * math.sqrt(k) for v in val.split()]
+            line = "box = " + " ".join(repr(v) for v in sides)
+        elif eq and key == "count":
+            c = int(round(int(val) * k))
+            total += c
+            line = f"count = {c}"
+        out.append(line)
+    head = [f"# {name}: {n_row} -> {total} disks (k = {k:.6g}), same area fraction and sizes"]
+    return "\n".join(head + out) + "\n", total
 
 
 def main(argv=None):
-    ap = argparse.ArgumentParser(description=__doc__)
-    ap.add_argument("--engine", help="unused; the engine the file is written for")
-    ap.add_argument("--like", required=True)
-    ap.add_argument("--n", type=int, required=True)
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--engine", required=True)
+    ap.add_argument("--like", required=True, help="a built-in population (Table 1 row)")
+    ap.add_argument("--n", type=int, required=True, help="number of disks wanted")
     ap.add_argument("--name", required=True)
     ap.add_argument("--out", required=True)
     a = ap.parse_args(argv)
-    if a.like not in ROW_N:
-        die(f"--like: '{a.like}' is not one of {', '.join(ROW_N)}")
     if a.n < 2:
         die(f"--n: '{a.n}' must be at least 2")
-    atomic_write_text(a.out, population_text(a.like, a.n, a.name))
+    try:
+        text, total = grow(builtin_text(a.engine, a.like), a.n, a.name)
+    except InputError as e:
+        die(str(e))
+    atomic_write_text(a.out, text)
+    print(f"[population] {a.name}: {total} disks like {a.like} -> {a.out}", flush=True)
     return 0
 
 
