@@ -160,8 +160,10 @@ def quick_run(tmp_path_factory):
     """configs/quick.yaml end to end in a fresh directory (the engine is built once, by
     `make test`, in engine/; the workflow pins a copy in its results/)."""
     wd = tmp_path_factory.mktemp("quick")
+    # timing=1: one timed run at a time, so the two cores do not disturb each other's rates
     p = snakemake(wd, "--cores", "2", "--configfile", ROOT / "configs" / "quick.yaml",
-                  "--workflow-profile", ROOT / "profiles" / "local", timeout=1500)
+                  "--workflow-profile", ROOT / "profiles" / "local", "--resources", "timing=1",
+                  timeout=1500)
     if p.returncode != 0:
         log = "\n".join((p.stdout + p.stderr).splitlines()[-80:])
         pytest.fail(f"quick workflow failed ({p.returncode}):\n{log}")

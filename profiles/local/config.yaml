@@ -12,3 +12,7 @@ resources:
 default-resources:
   mem_mb: 1000
   runtime: 30
+# Snakemake's progress ("N of M steps (x%) done") and one line per finished run with
+# its rate, without the per-job rule blocks (drop this to see them).
+quiet:
+  - rules

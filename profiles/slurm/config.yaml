@@ -26,14 +26,13 @@ default-resources:
 resources:
   - timing=1000
 groups:
-  - sweep_run=timed
-  - repeat_run=timed
-  - scaling_run=timed_big
+  - sweep_run=sweep
+  - repeat_run=repeats
   - generate=generate
 group-components:
-  - timed=40
-  - timed_big=1
-  - generate=20
+  - sweep=40
+  - repeats=15
+  - generate=10
 set-resources:
   build_engine:
     runtime: 20
