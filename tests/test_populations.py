@@ -185,7 +185,9 @@ def test_row4_compressed_honestly(table1):
     assert c["area_fraction_reached"] == pytest.approx(area_fraction(st), rel=1e-12)
     assert c["area_fraction_target"] == pytest.approx(area_fraction(st), rel=1e-9)
     assert c["collisions"] > 0 and c["growth_steps"] > 0 and c["seconds"] > 0
-    assert c["area_fraction_initial"] < 0.31
+    # insertion alone cannot get there: the start is well below the target
+    assert c["area_fraction_initial"] < area_fraction(st) - 0.1
+    assert c["initial_shrink_length"] > 0
     assert rep["insertion"]["failure"]        # auto tried insertion first, and says why it failed
 
 

@@ -3,8 +3,8 @@
  *
  * Method ("grow at rest points", an honest discrete relative of
  * Lubachevsky-Stillinger):
- *   1. every diameter is shrunk by one common factor until random sequential
- *      insertion places them all;
+ *   1. every radius is shrunk by one common length (at most halving it), the
+ *      least for which random sequential insertion places them all;
  *   2. the engine runs (generalized method, so disks may change size and
  *      cross from the small to the large path at run time) for a fixed
  *      number of collisions, then stops;
@@ -108,25 +108,30 @@ static int disk_gaps(const hdmd_state *st, const double *cap, double *h, double 
     return rc;
 }
 
+static int cmp_double(const void *p, const void *q)
+{
+    double a = *(const double *)p, b = *(const double *)q;
+    return (a > b) - (a < b);
+}
+
+static double median_radius(size_t n, const double *r)
+{
+    double *d = malloc(n * sizeof *d);
+    if (!d) return r[0];
+    memcpy(d, r, n * sizeof *d);
+    qsort(d, n, sizeof *d, cmp_double);
+    double med = d[n / 2];
+    free(d);
+    return med;
+}
+
 /* Cell side of the generalized method during compression: the smallest power
  * of two above the median target diameter, so the common disks take the
  * small (3x3) path and the cell count stays near the disk count (for Table 1,
  * side 1 = scale 1: the paper's cells). */
 static double cell_side(size_t n, const double *r)
 {
-    double *d = malloc(n * sizeof *d);
-    if (!d) return 1.0;
-    for (size_t i = 0; i < n; i++) d[i] = 2.0 * r[i];
-    /* median by partial selection would do; a sort is simple and n log n */
-    for (size_t gap = n / 2; gap > 0; gap /= 2) /* shell sort: no comparator context needed */
-        for (size_t i = gap; i < n; i++) {
-            double t = d[i];
-            size_t j = i;
-            for (; j >= gap && d[j - gap] > t; j -= gap) d[j] = d[j - gap];
-            d[j] = t;
-        }
-    double med = d[n / 2];
-    free(d);
+    double med = 2.0 * median_radius(n, r);
     double c = 1.0;
     while (c <= med) c *= 2.0;
     while (c / 2.0 > med) c /= 2.0;
@@ -153,9 +158,11 @@ int hdmd_pop_compress(double lx, double ly, size_t n, const double *r, hdmd_rng 
     const int64_t per_step = (int64_t)(per_disk * (double)n) + 1;
     const int64_t max_coll = opt->max_collisions > 0 ? opt->max_collisions
                                                      : (int64_t)(4000.0 * (double)n) + 10000000;
-    /* rebuild the simulation every few steps: each new radius of a large disk
-     * adds a geometry to the engine's cache, which is never pruned */
-    const int64_t rebuild_every = 16;
+    /* rebuild the simulation now and then: each new radius of a large disk
+     * adds a geometry to the engine's cache, which is never pruned and is
+     * searched linearly */
+    const int64_t rebuild_after = 2048;   /* large-disk resizes */
+
     const double box = lx * ly;
     double a_target = 0;
     for (size_t i = 0; i < n; i++) a_target += HDMD_POP_PI * r[i] * r[i];
@@ -170,20 +177,30 @@ int hdmd_pop_compress(double lx, double ly, size_t n, const double *r, hdmd_rng 
     /* in the stored precision, so that "at target" is an exact comparison */
     for (size_t i = 0; i < n; i++) rt[i] = (double)(hdmd_real)(r[i] * (1.0 + inflate));
 
-    /* 1. insertion of shrunk disks */
-    double phi0 = opt->initial_fraction > 0 ? opt->initial_fraction : 0.5 * stats->fraction_target;
-    if (phi0 > 0.3) phi0 = 0.3;
-    double f = sqrt(phi0 / stats->fraction_target);
-    if (f > 1) f = 1;
+    /* 1. insertion of shrunk disks.  Every disk loses the same length delta
+     * (but at most half its radius): growth is limited by absolute gaps, so
+     * equal absolute deficits let all sizes arrive together, and large disks,
+     * which random insertion places well, start near their size.  delta
+     * starts at half the median radius and grows until insertion succeeds;
+     * a common factor (the Lubachevsky-Stillinger start) is the last resort. */
+    double delta = 0.5 * median_radius(n, r);
     hdmd_pop_insert_stats is;
-    for (int tries = 0;; tries++) {
+    ret = 1;
+    for (int tries = 0; tries < 12 && ret == 1; tries++, delta *= 1.5) {
+        for (size_t i = 0; i < n; i++) {
+            double v = rt[i] - delta;
+            rc[i] = (double)(hdmd_real)(v > 0.5 * rt[i] ? v : 0.5 * rt[i]);
+        }
+        ret = hdmd_pop_insert(lx, ly, n, rc, rng, 10000, 200 * (uint64_t)n + 1000000, x, y, &is, err, errlen);
+        stats->shrink_delta = delta;
+    }
+    for (double f = 0.5; ret == 1 && f > 0.05; f *= 0.8) {
         for (size_t i = 0; i < n; i++) rc[i] = (double)(hdmd_real)(f * rt[i]);
         ret = hdmd_pop_insert(lx, ly, n, rc, rng, 10000, 200 * (uint64_t)n + 1000000, x, y, &is, err, errlen);
-        if (ret <= 0 || tries == 8) break;
-        f *= 0.8;
+        stats->shrink_delta = 0;
+        stats->shrink = f;
     }
     if (ret) goto done;
-    stats->shrink = f;
 
     /* 2. the working state: positions, shrunk radii, unit masses and speeds */
     if ((ret = hdmd_state_alloc(&st, n, err, errlen))) goto done;
@@ -211,9 +228,9 @@ int hdmd_pop_compress(double lx, double ly, size_t n, const double *r, hdmd_rng 
     /* 3. alternate EDMD and growth */
     double last_print = t0, phi = stats->fraction_initial;
     double phi_hist[8] = {0};
-    int64_t since_rebuild = rebuild_every;
+    int64_t since_rebuild = rebuild_after;
     for (int64_t step = 0;; step++) {
-        if (since_rebuild >= rebuild_every) {
+        if (since_rebuild >= rebuild_after) {
             if (sim) { hdmd_sim_sync(sim, &st); hdmd_sim_free(sim); sim = NULL; }
             st.time = 0;
             if ((ret = hdmd_sim_create(&sim, &st, &o, err, errlen))) goto done;
@@ -252,14 +269,17 @@ int hdmd_pop_compress(double lx, double ly, size_t n, const double *r, hdmd_rng 
         /* few growing disks: resize them one by one (each rescans only
          * itself); many: all at once (one prediction pass for everybody) */
         size_t changed = 0;
-        for (size_t i = 0; i < n; i++) changed += rc[i] != (double)st.radius[i];
+        for (size_t i = 0; i < n; i++)
+            if (rc[i] != (double)st.radius[i]) {
+                changed++;
+                since_rebuild += 2.0 * rc[i] >= cell;
+            }
         if (changed * 8 < n) {
             for (size_t i = 0; i < n; i++)
                 if (rc[i] != (double)st.radius[i] && (ret = hdmd_sim_set_radius(sim, i, rc[i], err, errlen)))
                     goto done;
         } else if ((ret = hdmd_sim_set_radii(sim, rc, err, errlen))) goto done;
         stats->growth_steps++;
-        since_rebuild++;
         if (opt->verify) {
             size_t wi, wj;
             double ov = hdmd_sim_max_overlap(sim, &wi, &wj);

@@ -224,7 +224,8 @@ static int write_report(const char *tmp, const gen_args *a, const hdmd_pop_spec 
         hdmd_json_num(&j, "area_fraction_target", c->fraction_target);
         hdmd_json_num(&j, "area_fraction_reached", c->fraction_reached);
         hdmd_json_num(&j, "area_fraction_initial", c->fraction_initial);
-        hdmd_json_num(&j, "initial_shrink", c->shrink);
+        hdmd_json_num(&j, "initial_shrink_length", c->shrink_delta);
+        hdmd_json_num(&j, "initial_shrink_factor", c->shrink);
         hdmd_json_int(&j, "collisions", (long long)c->collisions);
         hdmd_json_int(&j, "growth_steps", (long long)c->growth_steps);
         hdmd_json_int(&j, "verified_steps", (long long)c->verified_steps);

@@ -114,7 +114,6 @@ int hdmd_pop_min_gap(double lx, double ly, size_t n, const hdmd_real *x, const h
 
 typedef struct hdmd_pop_compress_opts {
     int64_t max_collisions;  /* bound on the effort (0: default)             */
-    double initial_fraction; /* area fraction at which insertion starts (0: default) */
     int verify;              /* check the overlap after every growth step    */
     int quiet;
     double progress_seconds; /* progress line on stderr (0: off)             */
@@ -124,7 +123,9 @@ typedef struct hdmd_pop_compress_opts {
 } hdmd_pop_compress_opts;
 
 typedef struct hdmd_pop_compress_stats {
-    double shrink;           /* initial common diameter factor               */
+    double shrink_delta;     /* initial shrink: every radius minus this (but
+                                at most halved) ...                          */
+    double shrink;           /* ... or, if that failed, a common factor (else 0) */
     double fraction_initial, fraction_reached, fraction_target;
     int64_t collisions;      /* EDMD collisions during compression           */
     int64_t growth_steps;
