@@ -266,8 +266,14 @@ int hdmd_cli_run(int argc, char **argv)
     double ke1 = hdmd_sim_kinetic_energy(s), p1[2];
     hdmd_sim_momentum(s, p1);
     size_t oi = 0, oj = 0;
-    double overlap = hdmd_sim_max_overlap(s, &oi, &oj);
     hdmd_sim_sync(s, &st);
+    size_t cells_x = hdmd_sim_cells_x(s), cells_y = hdmd_sim_cells_y(s);
+    /* the simulation is done: free it before the final overlap check, which
+     * builds its own grid, so that the two never sit in memory together */
+    hdmd_sim_free(s);
+    s = NULL;
+    double overlap = NAN;
+    if (hdmd_state_max_overlap(&st, &overlap, &oi, &oj)) overlap = NAN;
     double kT = ke1 / (double)st.n; /* 2D: KE = N kT */
     double Z = NAN;
     if (opt.observe_pressure && c.sim_time > 0)
@@ -303,9 +309,9 @@ int hdmd_cli_run(int argc, char **argv)
         hdmd_json_int(&j, "n", (long long)st.n);
         hdmd_json_num(&j, "scale", opt.scale);
         hdmd_json_num(&j, "cell_factor", opt.cell_factor);
-        hdmd_json_int(&j, "cells_per_side", (long long)hdmd_sim_cells_x(s));
-        hdmd_json_int(&j, "cells_x", (long long)hdmd_sim_cells_x(s));
-        hdmd_json_int(&j, "cells_y", (long long)hdmd_sim_cells_y(s));
+        hdmd_json_int(&j, "cells_per_side", (long long)cells_x);
+        hdmd_json_int(&j, "cells_x", (long long)cells_x);
+        hdmd_json_int(&j, "cells_y", (long long)cells_y);
         hdmd_json_num(&j, "box_x", st.lx);
         hdmd_json_num(&j, "box_y", st.ly);
         hdmd_json_num(&j, "area_fraction", hdmd_state_area_fraction(&st));
@@ -359,7 +365,7 @@ int hdmd_cli_run(int argc, char **argv)
     if (!quiet)
         fprintf(stderr, "hdmd run: %s n=%zu cells=%zux%zu: %lld collisions in %.3f s = %.4g /s "
                         "(%.4g /min), max overlap %.3g%s\n",
-                hdmd_method_name(opt.method), st.n, hdmd_sim_cells_x(s), hdmd_sim_cells_y(s),
+                hdmd_method_name(opt.method), st.n, cells_x, cells_y,
                 (long long)c.collisions, wall, rate, 60 * rate, overlap, stopped ? " [wall limit]" : "");
     status = 0;
 out:

@@ -28,7 +28,11 @@
 
 #define INF ((hdmd_real)INFINITY)
 
-static inline uint64_t pair_key(int32_t i, int32_t j) { return hdmd_event_key(i, j); }
+/* tie-break key of the pair (i, j) in state indices (queue.h) */
+static inline uint64_t pair_key(const hdmd_sim *s, int32_t i, int32_t j)
+{
+    return hdmd_event_key(s->orig[i], j < 0 ? -1 : s->orig[j]);
+}
 
 static inline hdmd_real wrap(hdmd_real d, hdmd_real l, hdmd_real hl)
 {
@@ -77,7 +81,7 @@ static inline __attribute__((always_inline)) void consider(const hdmd_sim *s, in
 {
     hdmd_real t = predict(s, bi, &s->b[k]);
     best->checks++;
-    if (t < best->t || (t == best->t && t < INF && pair_key(i, k) < pair_key(i, best->j))) {
+    if (t < best->t || (t == best->t && t < INF && pair_key(s, i, k) < pair_key(s, i, best->j))) {
         best->t = t;
         best->j = k;
     }
@@ -110,7 +114,8 @@ static inline int32_t wrapcell(int32_t c, int32_t n)
 /* A new stamp for one scan of disk i (multiplicity dedup). */
 static inline uint32_t scan_begin(hdmd_sim *s, int32_t i)
 {
-    if (s->opt.multiplicity != HDMD_MULT_DEDUP) return 0;
+    /* no stamps without large disks: nothing can then appear twice */
+    if (s->opt.multiplicity != HDMD_MULT_DEDUP || !s->stamp) return 0;
     if (++s->scan == 0) { memset(s->stamp, 0, s->n * sizeof *s->stamp); s->scan = 1; }
     s->stamp[i] = s->scan;
     return s->scan;
@@ -123,7 +128,6 @@ static inline __attribute__((always_inline)) void scan_cells(hdmd_sim *s, int32_
     const hdmd_body bi = s->b[i];
     const hdmd_node *node = s->reg.node;
     const hdmd_cell *cell = s->reg.cell;
-    const int32_t nsmall = (int32_t)s->reg.nsmall;
     const int dedup = scan != 0;
     best_so_far best = best_begin(s, i);
     for (size_t o = 0; o < nc; o++) {
@@ -144,8 +148,10 @@ static inline __attribute__((always_inline)) void scan_cells(hdmd_sim *s, int32_
          * 4): dedup skips the repeats, recheck predicts them again. */
         for (int32_t k = c->list; k >= 0; k = node[k].next) {
             int32_t j = node[k].owner;
+            int large = j < 0;
+            if (large) j = ~j;
             if (j == i) continue;
-            if (dedup && (k >= nsmall || dedup_all)) {
+            if (dedup && (large || dedup_all)) {
                 if (s->stamp[j] == scan) continue;
                 s->stamp[j] = scan;
             }
@@ -159,8 +165,10 @@ static inline __attribute__((always_inline)) void scan_cells(hdmd_sim *s, int32_
         const hdmd_cell *c = &cell[cells[o]];
         for (int k = 0; k < HDMD_CELL_SLOTS && c->slot[k] >= 0; k++)
             if (c->slot[k] != i) consider(s, i, &bi, c->slot[k], &best);
-        for (int32_t k = c->list; k >= 0; k = node[k].next)
-            if (node[k].owner != i) consider(s, i, &bi, node[k].owner, &best);
+        for (int32_t k = c->list; k >= 0; k = node[k].next) {
+            int32_t j = node[k].owner < 0 ? ~node[k].owner : node[k].owner;
+            if (j != i) consider(s, i, &bi, j, &best);
+        }
     }
 #endif
     best_end(s, i, &best);
@@ -287,7 +295,9 @@ static void crossing(hdmd_sim *s, int32_t i)
     int32_t g = s->geom[i];
     if (g < 0) {
         hdmd_registry_del_small(&s->reg, i, old_cell);
-        hdmd_registry_add_small(&s->reg, i, s->cy[i] * s->ncx + s->cx[i]);
+        /* out of memory for an overflow node: the disk stays unregistered
+         * and the error surfaces in hdmd_sim_run */
+        if (hdmd_registry_add_small(&s->reg, i, s->cy[i] * s->ncx + s->cx[i])) s->oom = 1;
         scan_small(s, i, s->nsf[d], s->sfx[d], s->sfy[d]);
     } else {
         const hdmd_geometry *ge = &s->geo[g];
@@ -334,7 +344,7 @@ static int collide(hdmd_sim *s, int32_t i, int32_t j, hdmd_real t)
     if (!isfinite((double)p->vx) || !isfinite((double)p->vy) || !isfinite((double)q->vx) ||
         !isfinite((double)q->vy))
         return -1;
-    if (s->hook) s->hook(s->hook_ctx, s->origin + (double)t, (size_t)i, (size_t)j);
+    if (s->hook) s->hook(s->hook_ctx, s->origin + (double)t, (size_t)s->orig[i], (size_t)s->orig[j]);
     hdmd_sim_rescan(s, i);
     hdmd_sim_rescan(s, j);
     return 0;
@@ -385,6 +395,10 @@ int hdmd_sim_run(hdmd_sim *s, int64_t ncoll, double t_stop, char *err, size_t er
             s->last_time = top.t;
         }
         if (top.t > s->now) s->now = top.t;
+        if (s->oom || s->q.oom) {
+            snprintf(err, errlen, "out of memory for cell registrations");
+            return HDMD_ENOMEM;
+        }
         if (top.partner < 0) {
             crossing(s, i);
             continue;

@@ -83,12 +83,24 @@ int hdmd_sim_register(hdmd_sim *s, int32_t i, char *err, size_t errlen)
     if (!s->use_cells) return 0;
     int32_t g = s->geom[i];
     if (g < 0) {
-        hdmd_registry_add_small(&s->reg, i, s->cy[i] * s->ncx + s->cx[i]);
+        if (hdmd_registry_add_small(&s->reg, i, s->cy[i] * s->ncx + s->cx[i])) {
+            snprintf(err, errlen, "out of memory (cell registrations)");
+            return HDMD_ENOMEM;
+        }
         return 0;
     }
     const hdmd_geometry *ge = &s->geo[g];
+    if (!s->hostnode) { /* the first large disk: host blocks and multiplicity stamps */
+        s->hostnode = calloc(s->n, sizeof *s->hostnode);
+        s->hostcap = calloc(s->n, sizeof *s->hostcap);
+        s->stamp = calloc(s->n, sizeof *s->stamp);
+        if (!s->hostnode || !s->hostcap || !s->stamp) {
+            snprintf(err, errlen, "out of memory (host registrations)");
+            return HDMD_ENOMEM;
+        }
+    }
     if ((size_t)s->hostcap[i] < ge->host.n) {
-        int32_t first = hdmd_registry_block(&s->reg, ge->host.n, i);
+        int32_t first = hdmd_registry_block(&s->reg, ge->host.n, ~i);
         if (first < 0) { snprintf(err, errlen, "out of memory (host registrations)"); return HDMD_ENOMEM; }
         s->hostnode[i] = first;
         s->hostcap[i] = (int32_t)ge->host.n;
@@ -112,6 +124,7 @@ void hdmd_sim_unregister(hdmd_sim *s, int32_t i)
 void hdmd_sim_free(hdmd_sim *s)
 {
     if (!s) return;
+    free(s->orig); free(s->inv);
     free(s->b); free(s->m); free(s->cnt); free(s->ct); free(s->cj); free(s->ccnt);
     free(s->xt); free(s->xd); free(s->cx); free(s->cy); free(s->cxu); free(s->cyu);
     free(s->geom); free(s->hostnode); free(s->hostcap); free(s->stamp);
@@ -193,24 +206,12 @@ int hdmd_sim_create(hdmd_sim **out, const hdmd_state *st, const hdmd_options *op
     memset(s->b, 0, (n ? n : 1) * sizeof *s->b);
      ALLOC(s->m, n); ALLOC(s->cnt, n); ALLOC(s->ct, n); ALLOC(s->cj, n);
     ALLOC(s->ccnt, n); ALLOC(s->xt, n); ALLOC(s->xd, n); ALLOC(s->cx, n); ALLOC(s->cy, n);
-    ALLOC(s->cxu, n); ALLOC(s->cyu, n); ALLOC(s->geom, n); ALLOC(s->hostnode, n);
-    ALLOC(s->hostcap, n); ALLOC(s->stamp, n);
+    ALLOC(s->cxu, n); ALLOC(s->cyu, n); ALLOC(s->geom, n);
+    ALLOC(s->orig, n);
     double rmax = 0, rmin = INFINITY;
     for (size_t i = 0; i < n; i++) {
-        hdmd_body *bi = &s->b[i];
-        bi->x = (hdmd_real)fmod((double)st->x[i], st->lx);
-        if (bi->x < 0) bi->x += s->lx;
-        if (bi->x >= s->lx) bi->x = 0;
-        bi->y = (hdmd_real)fmod((double)st->y[i], st->ly);
-        if (bi->y < 0) bi->y += s->ly;
-        if (bi->y >= s->ly) bi->y = 0;
-        bi->vx = st->vx[i]; bi->vy = st->vy[i];
-        bi->ivx = (hdmd_real)1 / bi->vx; bi->ivy = (hdmd_real)1 / bi->vy;
-        bi->t = 0; bi->r = st->radius[i];
-        s->m[i] = st->mass[i];
-        s->cj[i] = -1;
-        if ((double)bi->r > rmax) rmax = (double)bi->r;
-        if ((double)bi->r < rmin) rmin = (double)bi->r;
+        if ((double)st->radius[i] > rmax) rmax = (double)st->radius[i];
+        if ((double)st->radius[i] < rmin) rmin = (double)st->radius[i];
     }
     s->R0 = n ? rmin : 1;
     /* the grid */
@@ -229,6 +230,45 @@ int hdmd_sim_create(hdmd_sim **out, const hdmd_state *st, const hdmd_options *op
         hdmd_sim_free(s);
         return HDMD_EINVAL;
     }
+    /* wrapped positions, and the order of disks by centre cell (a counting
+     * sort, stable in the state's order) */
+    hdmd_real *wx = malloc((n ? n : 1) * sizeof *wx), *wy = malloc((n ? n : 1) * sizeof *wy);
+    size_t ncell = (size_t)ncx * (size_t)ncy;
+    int32_t *key = malloc((n ? n : 1) * sizeof *key);
+    uint32_t *count = calloc(ncell + 1, sizeof *count);
+    if (!wx || !wy || !key || !count) { free(wx); free(wy); free(key); free(count); goto oom; }
+    hdmd_real lxr = (hdmd_real)st->lx, lyr = (hdmd_real)st->ly;
+    for (size_t i = 0; i < n; i++) {
+        hdmd_real x = (hdmd_real)fmod((double)st->x[i], st->lx);
+        if (x < 0) x += lxr;
+        if (x >= lxr) x = 0;
+        hdmd_real y = (hdmd_real)fmod((double)st->y[i], st->ly);
+        if (y < 0) y += lyr;
+        if (y >= lyr) y = 0;
+        wx[i] = x; wy[i] = y;
+        long cxi = (long)floor((double)x / (st->lx / ncx)), cyi = (long)floor((double)y / (st->ly / ncy));
+        if (cxi >= (long)ncx) cxi = (long)ncx - 1;
+        if (cyi >= (long)ncy) cyi = (long)ncy - 1;
+        key[i] = (int32_t)((size_t)cyi * (size_t)ncx + (size_t)cxi);
+        count[key[i] + 1]++;
+    }
+    for (size_t c = 0; c < ncell; c++) count[c + 1] += count[c];
+    for (size_t i = 0; i < n; i++) {
+        size_t k = count[key[i]]++;
+        s->orig[k] = (int32_t)i;
+    }
+    free(key); free(count);
+    for (size_t k = 0; k < n; k++) {
+        size_t i = (size_t)s->orig[k];
+        hdmd_body *bk = &s->b[k];
+        bk->x = wx[i]; bk->y = wy[i];
+        bk->vx = st->vx[i]; bk->vy = st->vy[i];
+        bk->ivx = (hdmd_real)1 / bk->vx; bk->ivy = (hdmd_real)1 / bk->vy;
+        bk->t = 0; bk->r = st->radius[i];
+        s->m[k] = st->mass[i];
+        s->cj[k] = -1;
+    }
+    free(wx); free(wy);
     s->use_cells = opt->method != HDMD_ALLPAIRS;
     s->ncx = (int32_t)ncx; s->ncy = (int32_t)ncy;
     s->hx = s->lx / (hdmd_real)s->ncx; s->hy = s->ly / (hdmd_real)s->ncy;
@@ -237,8 +277,8 @@ int hdmd_sim_create(hdmd_sim **out, const hdmd_state *st, const hdmd_options *op
     s->cross_x = s->use_cells && s->ncx >= 3;
     s->cross_y = s->use_cells && s->ncy >= 3;
     small_block(s);
-    if (hdmd_queue_init(&s->q, n, opt->queue)) goto oom;
-    if (s->use_cells && hdmd_registry_init(&s->reg, s->ncx, s->ncy, n)) goto oom;
+    if (hdmd_queue_init(&s->q, n, opt->queue, s->orig)) goto oom;
+    if (s->use_cells && hdmd_registry_init(&s->reg, s->ncx, s->ncy)) goto oom;
     for (size_t i = 0; i < n; i++) {
         int32_t cx = (int32_t)floor((double)s->b[i].x / (double)s->hx);
         int32_t cy = (int32_t)floor((double)s->b[i].y / (double)s->hy);
@@ -282,17 +322,26 @@ static int rebuild_geometries(hdmd_sim *s, char *err, size_t errlen)
     return 0;
 }
 
+/* inv[] is needed only by resizes: built on the first one */
+static int make_inverse(hdmd_sim *s, char *err, size_t errlen)
+{
+    s->inv = malloc((s->n ? s->n : 1) * sizeof *s->inv);
+    if (!s->inv) { snprintf(err, errlen, "out of memory"); return -1; }
+    for (size_t k = 0; k < s->n; k++) s->inv[s->orig[k]] = (int32_t)k;
+    return 0;
+}
+
 static int resize_one(hdmd_sim *s, size_t i, double r, char *err, size_t errlen)
 {
     double half = 0.5 * (double)(s->lx < s->ly ? s->lx : s->ly);
     if (!(r > 0) || !isfinite(r) || 2.0 * r >= half) {
-        snprintf(err, errlen, "disk %zu: new radius %g must be positive and narrower than half the box",
-                 i, r);
+        snprintf(err, errlen, "disk %d: new radius %g must be positive and narrower than half the box",
+                 (int)s->orig[i], r);
         return HDMD_EINVAL;
     }
     if (s->opt.method == HDMD_STANDARD && 2.0 * r > (double)(s->hx < s->hy ? s->hx : s->hy)) {
-        snprintf(err, errlen, "disk %zu: new radius %g is wider than the standard method's cells (%g); "
-                 "use the generalized method to grow disks", i, r, (double)s->hx);
+        snprintf(err, errlen, "disk %d: new radius %g is wider than the standard method's cells (%g); "
+                 "use the generalized method to grow disks", (int)s->orig[i], r, (double)s->hx);
         return HDMD_EINVAL;
     }
     /* processed as if it had collided: clock to now, counter bumped (every
@@ -307,9 +356,11 @@ static int resize_one(hdmd_sim *s, size_t i, double r, char *err, size_t errlen)
     return hdmd_sim_register(s, (int32_t)i, err, errlen);
 }
 
-int hdmd_sim_set_radius(hdmd_sim *s, size_t i, double r, char *err, size_t errlen)
+int hdmd_sim_set_radius(hdmd_sim *s, size_t si, double r, char *err, size_t errlen)
 {
-    if (i >= s->n) { snprintf(err, errlen, "disk index %zu out of range (n = %zu)", i, s->n); return HDMD_EINVAL; }
+    if (si >= s->n) { snprintf(err, errlen, "disk index %zu out of range (n = %zu)", si, s->n); return HDMD_EINVAL; }
+    if (!s->inv && make_inverse(s, err, errlen)) return HDMD_ENOMEM;
+    size_t i = (size_t)s->inv[si];
     if (r < s->R0) {
         s->R0 = r;
         int rc = resize_one(s, i, r, err, errlen);
@@ -329,9 +380,10 @@ int hdmd_sim_set_radii(hdmd_sim *s, const double *r, char *err, size_t errlen)
     double rmin = INFINITY;
     for (size_t i = 0; i < s->n; i++) if (r[i] < rmin) rmin = r[i];
     int shrink = rmin < s->R0;
-    for (size_t i = 0; i < s->n; i++) {
-        if ((double)s->b[i].r == r[i]) continue;
-        int rc = resize_one(s, i, r[i], err, errlen);
+    for (size_t k = 0; k < s->n; k++) {              /* r[] is in state order */
+        double rk = r[s->orig[k]];
+        if ((double)s->b[k].r == rk) continue;
+        int rc = resize_one(s, k, rk, err, errlen);
         if (rc) return rc;
     }
     if (shrink) {
@@ -345,8 +397,9 @@ int hdmd_sim_set_radii(hdmd_sim *s, const double *r, char *err, size_t errlen)
 
 void hdmd_sim_sync(const hdmd_sim *s, hdmd_state *st)
 {
-    for (size_t i = 0; i < s->n; i++) {
-        const hdmd_body *bi = &s->b[i];
+    for (size_t k = 0; k < s->n; k++) {
+        const hdmd_body *bi = &s->b[k];
+        size_t i = (size_t)s->orig[k];
         double x = (double)(bi->x + bi->vx * (s->now - bi->t));
         double y = (double)(bi->y + bi->vy * (s->now - bi->t));
         x = fmod(x, st->lx); if (x < 0) x += st->lx;
@@ -355,7 +408,7 @@ void hdmd_sim_sync(const hdmd_sim *s, hdmd_state *st)
         if (y >= st->ly) y = 0;
         st->x[i] = (hdmd_real)x; st->y[i] = (hdmd_real)y;
         st->vx[i] = bi->vx; st->vy[i] = bi->vy;
-        st->radius[i] = bi->r; st->mass[i] = s->m[i];
+        st->radius[i] = bi->r; st->mass[i] = s->m[k];
     }
     st->time = s->origin + (double)s->now;
 }

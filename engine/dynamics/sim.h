@@ -18,6 +18,12 @@
  *      registered in its centre cell (node i); a large disk in its host cells
  *      (nodes hostnode[i] ..), offsets from its geometry.
  *   5. Times are relative to `origin`; absolute time = origin + now.
+ *   6. Disks are renumbered: internal disk k is disk orig[k] of the state and
+ *      inv[orig[k]] == k (inv is built on the first resize).  The cell methods number disks in the order of their
+ *      centre cells at creation, so that disks near in space are near in
+ *      memory (at N = 2e6 a random order costs a cache miss per candidate).
+ *      Everything that leaves the engine (hooks, sync, tie-break keys) speaks
+ *      state indices, so the order never shows, not even in ties.
  */
 #ifndef HDMD_SIM_H
 #define HDMD_SIM_H
@@ -34,6 +40,7 @@ typedef struct hdmd_body {
 
 struct hdmd_sim {
     size_t n;
+    int32_t *orig, *inv;
     hdmd_options opt;
     hdmd_real lx, ly, hlx, hly;
     hdmd_body *b;
@@ -53,7 +60,8 @@ struct hdmd_sim {
     int cross_x, cross_y;          /* crossings tracked along x / y      */
     int32_t *cx, *cy, *cxu, *cyu;
     int32_t *geom;                 /* -1: small (3x3 path)               */
-    int32_t *hostnode, *hostcap;   /* large: first node, block capacity  */
+    int32_t *hostnode, *hostcap;   /* large: first node, block capacity
+                                      (allocated with the first large disk) */
     hdmd_registry reg;
     int nsb;                       /* the small block, distinct mod grid */
     int32_t sbx[9], sby[9];
@@ -73,6 +81,7 @@ struct hdmd_sim {
     int64_t same_time_events;
     hdmd_real last_time;
     hdmd_counters c;
+    int oom;                       /* a registration failed for memory    */
     hdmd_collision_fn hook;
     void *hook_ctx;
 };

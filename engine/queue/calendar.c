@@ -17,7 +17,7 @@ static inline void heap_place(hdmd_queue *q, size_t k, hdmd_qentry x)
     const size_t m = q->m;
     while (k > 0) {                                        /* up */
         size_t p = (k - 1) >> 2;
-        if (!hdmd_qless(&x, &e[p])) break;
+        if (!hdmd_qless(q, &x, &e[p])) break;
         e[k] = e[p];
         pos[e[k].id] = (int32_t)k;
         k = p;
@@ -27,8 +27,8 @@ static inline void heap_place(hdmd_queue *q, size_t k, hdmd_qentry x)
         if (c >= m) break;
         size_t best = c, end = c + 4 < m ? c + 4 : m;
         for (size_t j = c + 1; j < end; j++)
-            if (hdmd_qless(&e[j], &e[best])) best = j;
-        if (!hdmd_qless(&e[best], &x)) break;
+            if (hdmd_qless(q, &e[j], &e[best])) best = j;
+        if (!hdmd_qless(q, &e[best], &x)) break;
         e[k] = e[best];
         pos[e[k].id] = (int32_t)k;
         k = best;
@@ -39,6 +39,13 @@ static inline void heap_place(hdmd_queue *q, size_t k, hdmd_qentry x)
 
 static inline void heap_insert(hdmd_queue *q, hdmd_qentry x)
 {
+    if (q->m == q->ecap) {
+        size_t cap = 2 * q->ecap;
+        hdmd_qentry *ne = realloc(q->e, cap * sizeof *ne);
+        if (!ne) { q->oom = 1; return; } /* reported by the loop; entry lost */
+        q->e = ne;
+        q->ecap = cap;
+    }
     size_t k = q->m++;
     heap_place(q, k, x);
 }
@@ -231,15 +238,17 @@ void hdmd_queue_clear(hdmd_queue *q, double now, double w)
     rebuild(q, now, w > 0 ? w : q->w);
 }
 
-int hdmd_queue_init(hdmd_queue *q, size_t n, hdmd_queue_kind kind)
+int hdmd_queue_init(hdmd_queue *q, size_t n, hdmd_queue_kind kind, const int32_t *orig)
 {
     memset(q, 0, sizeof *q);
     q->kind = kind;
+    q->orig = orig;
     q->n = n;
     size_t nb = 16;
     while (nb < n) nb <<= 1;
     q->nb = nb;
-    q->e = aligned_alloc(64, ((n + 1) * sizeof *q->e + 63) / 64 * 64);
+    q->ecap = kind == HDMD_QUEUE_HEAP4 ? n + 1 : 1024;
+    q->e = malloc(q->ecap * sizeof *q->e);
     q->pos = malloc((n + 1) * sizeof *q->pos);
     q->ev = malloc((n + 1) * sizeof *q->ev);
     if (!q->e || !q->pos || !q->ev) { hdmd_queue_free(q); return -1; }

@@ -9,10 +9,12 @@
  * deletions of pair events.
  *
  * Ordering is by (t, key), where a collision of i < j has key
- * ((i + 1) << 32) | j and a crossing of i has key i, so equal-time events come
- * out in the same order in every method and every structure.  The key is not
- * stored: an entry keeps the disk and its partner (-1 for a crossing) and the
- * key is rebuilt on the rare ties.
+ * ((i + 1) << 32) | j and a crossing of i has key i, i and j being the disks'
+ * indices in the STATE (orig[], since the simulation renumbers disks in cell
+ * order for locality), so equal-time events come out in the same order in
+ * every method and every structure.  The key is not stored: an entry keeps
+ * the disk and its partner (-1 for a crossing) and the key is rebuilt on the
+ * rare ties.
  *
  * Two structures (a speed-only knob, --queue):
  *
@@ -54,9 +56,12 @@ typedef struct hdmd_qentry {
 typedef struct hdmd_queue {
     hdmd_queue_kind kind;
     size_t n;
+    const int32_t *orig;       /* state index of each disk (tie-breaks)     */
     /* the heap (all entries for HEAP4, the current bucket for CALENDAR) */
     hdmd_qentry *e;
-    size_t m;
+    size_t m, ecap;            /* heap size and capacity (the calendar's
+                                  heap grows on demand: it holds one bucket) */
+    int oom;
     int32_t *pos;
     /* the calendar */
     hdmd_qentry *ev;           /* each disk's event                         */
@@ -71,7 +76,7 @@ typedef struct hdmd_queue {
     double tune_t0;
 } hdmd_queue;
 
-int hdmd_queue_init(hdmd_queue *q, size_t n, hdmd_queue_kind kind);
+int hdmd_queue_init(hdmd_queue *q, size_t n, hdmd_queue_kind kind, const int32_t *orig);
 void hdmd_queue_free(hdmd_queue *q);
 void hdmd_queue_update(hdmd_queue *q, int32_t id, hdmd_real t, int32_t partner);
 /* The earliest event (t = inf if there is none). */
@@ -90,9 +95,11 @@ static inline uint64_t hdmd_event_key(int32_t id, int32_t partner)
     return ((uint64_t)(uint32_t)(lo + 1) << 32) | (uint32_t)hi;
 }
 
-static inline int hdmd_qless(const hdmd_qentry *a, const hdmd_qentry *b)
+static inline int hdmd_qless(const hdmd_queue *q, const hdmd_qentry *a, const hdmd_qentry *b)
 {
     if (a->t != b->t) return a->t < b->t;
-    return hdmd_event_key(a->id, a->partner) < hdmd_event_key(b->id, b->partner);
+    const int32_t *o = q->orig;
+    return hdmd_event_key(o[a->id], a->partner < 0 ? -1 : o[a->partner]) <
+           hdmd_event_key(o[b->id], b->partner < 0 ? -1 : o[b->partner]);
 }
 #endif

@@ -5,21 +5,18 @@
 
 #include "registry/registry.h"
 
-int hdmd_registry_init(hdmd_registry *r, int32_t ncx, int32_t ncy, size_t nsmall)
+int hdmd_registry_init(hdmd_registry *r, int32_t ncx, int32_t ncy)
 {
     memset(r, 0, sizeof *r);
     r->ncx = ncx; r->ncy = ncy;
     size_t nc = (size_t)ncx * (size_t)ncy;
     r->cell = aligned_alloc(64, (nc * sizeof *r->cell + 63) / 64 * 64);
-    r->cap = nsmall + nsmall / 8 + 64;
+    r->cap = 64;
     r->node = malloc(r->cap * sizeof *r->node);
     if (!r->cell || !r->node) { hdmd_registry_free(r); return -1; }
     memset(r->cell, 0xff, nc * sizeof *r->cell);   /* every slot and list -1 */
-    r->nsmall = r->nnode = nsmall;
-    for (size_t k = 0; k < nsmall; k++) {
-        r->node[k].next = r->node[k].prev = r->node[k].cell = -1;
-        r->node[k].owner = (int32_t)k;
-    }
+    r->nnode = 0;
+    r->free1 = -1;
     return 0;
 }
 

@@ -1,20 +1,23 @@
 /* registry/registry.h -- who is registered in which cell (internal).
  *
- * A cell is 16 bytes: three inline slots for small disks and the head of a
+ * A cell is 12 bytes: two inline slots for small disks and the head of a
  * linked list of nodes.  At Table 1 densities a cell holds 0.2 small disks on
  * average, so the slots almost always suffice and a scan reads one cache
- * line per three or four cells, with no pointer chasing; host registrations
- * of large disks, and small disks beyond three in a cell, go to the list.
+ * line per five cells, with no pointer chasing (P(more than 2) = 0.1%); host registrations
+ * of large disks, and small disks beyond two in a cell, go to the list.
  *
  * Invariants (kept by registry.c and the inline functions below):
  *   - slot[0 .. k-1] of a cell hold small-disk indices and slot[k ..] are -1
  *     (filled from the front, no holes);
  *   - list nodes form a doubly linked list from cell.list (-1: empty); node k
  *     is in the list of cell node[k].cell, or in none when node[k].cell < 0;
- *   - nodes 0 .. nsmall-1 belong to disks 0 .. nsmall-1 and are used only
- *     when a small disk overflows the slots of its cell; nodes >= nsmall are
- *     host registrations of large disks, in one block per large disk;
- *   - node[k].owner is the disk registered by node k.
+ *   - nodes are host registrations of large disks (one block per large disk)
+ *     or single nodes of small disks that overflow the slots of their cell
+ *     (taken from and returned to a free list, so no memory is spent on
+ *     small disks that fit, which is nearly all of them);
+ *   - node[k].owner is the small disk registered by node k, or ~d (negative)
+ *     for a host of large disk d, so a scan tells the two apart for free; a
+ *     small disk has at most one node, so (cell, owner) finds it.
  * The order within a cell carries no meaning: the event loop breaks ties by
  * (time, ids), never by scan order.
  */
@@ -23,7 +26,7 @@
 #include <stdint.h>
 #include <stddef.h>
 
-#define HDMD_CELL_SLOTS 3
+#define HDMD_CELL_SLOTS 2
 
 typedef struct hdmd_cell {
     int32_t slot[HDMD_CELL_SLOTS];
@@ -38,10 +41,11 @@ typedef struct hdmd_registry {
     int32_t ncx, ncy;
     hdmd_cell *cell;
     hdmd_node *node;
-    size_t nsmall, nnode, cap;
+    size_t nnode, cap;
+    int32_t free1;       /* free single nodes, linked by next */
 } hdmd_registry;
 
-int hdmd_registry_init(hdmd_registry *r, int32_t ncx, int32_t ncy, size_t nsmall);
+int hdmd_registry_init(hdmd_registry *r, int32_t ncx, int32_t ncy);
 void hdmd_registry_free(hdmd_registry *r);
 /* Reserve k consecutive nodes for a large disk; returns the first, or -1. */
 int32_t hdmd_registry_block(hdmd_registry *r, size_t k, int32_t owner);
@@ -65,13 +69,23 @@ static inline void hdmd_registry_unlink(hdmd_registry *r, int32_t k)
     nd->cell = -1; nd->next = nd->prev = -1;
 }
 
-/* Register small disk i in cell c. */
-static inline void hdmd_registry_add_small(hdmd_registry *r, int32_t i, int32_t c)
+/* Register small disk i in cell c.  Returns -1 when out of memory. */
+static inline int hdmd_registry_add_small(hdmd_registry *r, int32_t i, int32_t c)
 {
     int32_t *sl = r->cell[c].slot;
     for (int k = 0; k < HDMD_CELL_SLOTS; k++)
-        if (sl[k] < 0) { sl[k] = i; return; }
-    hdmd_registry_link(r, i, c);
+        if (sl[k] < 0) { sl[k] = i; return 0; }
+    int32_t nd = r->free1;
+    if (nd >= 0) {
+        r->free1 = r->node[nd].next;
+        r->node[nd].owner = i;
+        r->node[nd].cell = -1;
+    } else if ((nd = hdmd_registry_block(r, 1, i)) < 0) {
+        return -1;
+    }
+    r->node[nd].owner = i;
+    hdmd_registry_link(r, nd, c);
+    return 0;
 }
 
 /* Remove small disk i from cell c (where it is registered). */
@@ -86,6 +100,12 @@ static inline void hdmd_registry_del_small(hdmd_registry *r, int32_t i, int32_t 
             sl[last] = -1;
             return;
         }
-    hdmd_registry_unlink(r, i);
+    for (int32_t nd = r->cell[c].list; nd >= 0; nd = r->node[nd].next)
+        if (r->node[nd].owner == i) {
+            hdmd_registry_unlink(r, nd);
+            r->node[nd].next = r->free1;
+            r->free1 = nd;
+            return;
+        }
 }
 #endif
