@@ -374,8 +374,9 @@ int hdmd_cli_generate(int argc, char **argv)
              "kinetic_temperature_2d_K=%.17g placement=%s",
              u.mass_kg, u.time_s, u.energy_J, 1.5 * spec.temperature_K, pr.placement);
 
-    /* the last gate: the engine's own validation and the strict gap check */
-    if ((rc = hdmd_state_validate(&st, 1, 0.0, err, sizeof err))) goto fail;
+    /* the last gate: the engine's validation of the values, then the strict
+     * gap check (stronger than validate's overlap test, so that one is off) */
+    if ((rc = hdmd_state_validate(&st, 0, 0.0, err, sizeof err))) goto fail;
     double gap;
     size_t wi, wj;
     if (hdmd_pop_min_gap(st.lx, st.ly, n, st.x, st.y, st.radius, &gap, &wi, &wj)) {

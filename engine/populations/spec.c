@@ -560,23 +560,38 @@ int hdmd_pop_diameters(const hdmd_pop_spec *spec, hdmd_rng *rng, double *d,
     return 0;
 }
 
+/* The shortest decimal that reads back as the same double ("0.99", not
+ * "0.98999999999999999"). */
+static const char *shortest(char *buf, size_t len, double v)
+{
+    for (int digits = 6; digits <= 17; digits++) {
+        snprintf(buf, len, "%.*g", digits, v);
+        if (strtod(buf, NULL) == v) break;
+    }
+    return buf;
+}
+
 void hdmd_pop_print(FILE *out, const hdmd_pop_spec *spec)
 {
+    char a[32], b[32], c[32];
     double half = 0.5 * (spec->lx < spec->ly ? spec->lx : spec->ly);
-    fprintf(out, "name = %s\nbox = %.17g %.17g\n", spec->name, spec->lx, spec->ly);
-    fprintf(out, "temperature_K = %.17g\ndensity_kg_m3 = %.17g\nunit_length_m = %.17g\n",
-            spec->temperature_K, spec->density_kg_m3, spec->unit_length_m);
-    for (size_t c = 0; c < spec->ncomp; c++) {
-        const hdmd_pop_component *k = &spec->comp[c];
+    fprintf(out, "name = %s\nbox = %s %s\n", spec->name, shortest(a, sizeof a, spec->lx),
+            shortest(b, sizeof b, spec->ly));
+    fprintf(out, "temperature_K = %s\ndensity_kg_m3 = %s\nunit_length_m = %s\n",
+            shortest(a, sizeof a, spec->temperature_K), shortest(b, sizeof b, spec->density_kg_m3),
+            shortest(c, sizeof c, spec->unit_length_m));
+    for (size_t q = 0; q < spec->ncomp; q++) {
+        const hdmd_pop_component *k = &spec->comp[q];
         fprintf(out, "\n[%s]\ncount = %zu\n", kind_name(k->kind), k->count);
-        if (k->kind == HDMD_POP_FIXED) fprintf(out, "diameter = %.17g\n", k->diameter);
-        if (k->kind == HDMD_POP_LINEAR) fprintf(out, "dmin = %.17g\ndmax = %.17g\n", k->dmin, k->dmax);
+        if (k->kind == HDMD_POP_FIXED) fprintf(out, "diameter = %s\n", shortest(a, sizeof a, k->diameter));
+        if (k->kind == HDMD_POP_LINEAR)
+            fprintf(out, "dmin = %s\ndmax = %s\n", shortest(a, sizeof a, k->dmin), shortest(b, sizeof b, k->dmax));
         if (k->kind == HDMD_POP_LOGNORMAL) {
-            fprintf(out, "median = %.17g\nsigma_g = %.17g\nsampling = %s\n", k->median, k->sigma_g,
-                    k->stratified ? "stratified" : "random");
-            if (k->trunc_min > 0) fprintf(out, "dmin = %.17g\n", k->trunc_min);
+            fprintf(out, "median = %s\nsigma_g = %s\nsampling = %s\n", shortest(a, sizeof a, k->median),
+                    shortest(b, sizeof b, k->sigma_g), k->stratified ? "stratified" : "random");
+            if (k->trunc_min > 0) fprintf(out, "dmin = %s\n", shortest(a, sizeof a, k->trunc_min));
             /* the default upper truncation (half the box) is implied, not written */
-            if (k->trunc_max < half) fprintf(out, "dmax = %.17g\n", k->trunc_max);
+            if (k->trunc_max < half) fprintf(out, "dmax = %s\n", shortest(a, sizeof a, k->trunc_max));
         }
     }
 }
