@@ -145,7 +145,7 @@ int hdmd_pop_compress(double lx, double ly, size_t n, const double *r, hdmd_rng 
     const double t0 = now_seconds();
     memset(stats, 0, sizeof *stats);
     const double alpha = 0.45;            /* < 1/2: two neighbours never meet   */
-    const double beta = opt->beta > 0 ? opt->beta : 0.02;  /* gentleness: max relative growth per step */
+    const double beta = 0.02;             /* gentleness: max relative growth per step */
     const double pos_tol = 64.0 * REAL_EPS * (lx > ly ? lx : ly);
     double rmin = r[0];
     for (size_t i = 1; i < n; i++) if (r[i] < rmin) rmin = r[i];
@@ -154,8 +154,7 @@ int hdmd_pop_compress(double lx, double ly, size_t n, const double *r, hdmd_rng 
     if (inflate < 1e-10) inflate = 1e-10;
     /* collisions between growth steps: 0.1 per disk measured fastest for
      * row 4 (fewer: the gaps have no time to reopen; more: wasted EDMD) */
-    const double per_disk = opt->collisions_per_disk > 0 ? opt->collisions_per_disk : 0.1;
-    const int64_t per_step = (int64_t)(per_disk * (double)n) + 1;
+    const int64_t per_step = (int64_t)(0.1 * (double)n) + 1;
     const int64_t max_coll = opt->max_collisions > 0 ? opt->max_collisions
                                                      : (int64_t)(4000.0 * (double)n) + 10000000;
     /* rebuild the simulation now and then: each new radius of a large disk

@@ -67,8 +67,7 @@ typedef struct hdmd_pop_spec {
 
 #define HDMD_POP_MAX_DISKS ((size_t)100000000) /* 1e8: memory, not the method */
 
-/* The text of a built-in population, or NULL.  `list` (may be NULL) gets the
- * names separated by ", ". */
+/* The text of a built-in population, or NULL; all names, ", "-separated. */
 const char *hdmd_pop_builtin(const char *name);
 const char *hdmd_pop_builtin_names(void);
 /* Parse population text; `source` names it in messages ("FILE:LINE: ...").
@@ -117,9 +116,6 @@ typedef struct hdmd_pop_compress_opts {
     int verify;              /* check the overlap after every growth step    */
     int quiet;
     double progress_seconds; /* progress line on stderr (0: off)             */
-    /* tuning (0: defaults, see compress.c) */
-    double beta;             /* largest relative growth of a disk per step   */
-    double collisions_per_disk; /* EDMD collisions between growth steps, / n */
 } hdmd_pop_compress_opts;
 
 typedef struct hdmd_pop_compress_stats {
