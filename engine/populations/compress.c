@@ -35,16 +35,8 @@
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
-#include <time.h>
 
 #include "pop.h"
-
-static double now_seconds(void)
-{
-    struct timespec t;
-    clock_gettime(CLOCK_MONOTONIC, &t);
-    return (double)t.tv_sec + 1e-9 * (double)t.tv_nsec;
-}
 
 /* An overlap beyond max(CONTACT_REL * (r_i + r_j), pos_tol) is a real one,
  * not the rounding of a contact; pos_tol = 64 ulp of the largest coordinate
@@ -108,18 +100,12 @@ static int disk_gaps(const hdmd_state *st, const double *cap, double *h, double 
     return rc;
 }
 
-static int cmp_double(const void *p, const void *q)
-{
-    double a = *(const double *)p, b = *(const double *)q;
-    return (a > b) - (a < b);
-}
-
 static double median_radius(size_t n, const double *r)
 {
     double *d = malloc(n * sizeof *d);
     if (!d) return r[0];
     memcpy(d, r, n * sizeof *d);
-    qsort(d, n, sizeof *d, cmp_double);
+    qsort(d, n, sizeof *d, hdmd_pop_cmp_double);
     double med = d[n / 2];
     free(d);
     return med;
@@ -142,7 +128,7 @@ int hdmd_pop_compress(double lx, double ly, size_t n, const double *r, hdmd_rng 
                       const hdmd_pop_compress_opts *opt, double *x, double *y,
                       hdmd_pop_compress_stats *stats, char *err, size_t errlen)
 {
-    const double t0 = now_seconds();
+    const double t0 = hdmd_pop_seconds();
     memset(stats, 0, sizeof *stats);
     const double alpha = 0.45;            /* < 1/2: two neighbours never meet   */
     const double beta = 0.02;             /* gentleness: max relative growth per step */
@@ -298,7 +284,7 @@ int hdmd_pop_compress(double lx, double ly, size_t n, const double *r, hdmd_rng 
                 snprintf(err, errlen, "compression stalled: area fraction %.6f reached of %.6f "
                          "(%zu of %zu disks at their target size) after %lld collisions, %.1f s",
                          phi, stats->fraction_target, at, n, (long long)stats->collisions,
-                         now_seconds() - t0);
+                         hdmd_pop_seconds() - t0);
                 ret = 1;
                 goto done;
             }
@@ -308,11 +294,11 @@ int hdmd_pop_compress(double lx, double ly, size_t n, const double *r, hdmd_rng 
             snprintf(err, errlen, "compression: area fraction %.6f reached of %.6f "
                      "(%zu of %zu disks at their target size) within the bound of %lld collisions "
                      "(%.1f s); raise --max-compression-collisions", phi, stats->fraction_target,
-                     at, n, (long long)max_coll, now_seconds() - t0);
+                     at, n, (long long)max_coll, hdmd_pop_seconds() - t0);
             ret = 1;
             goto done;
         }
-        double t = now_seconds();
+        double t = hdmd_pop_seconds();
         if (!opt->quiet && opt->progress_seconds > 0 && t - last_print >= opt->progress_seconds) {
             fprintf(stderr, "generate: compression step %lld: area fraction %.6f of %.6f, "
                     "%zu/%zu disks at size, %lld collisions, %.1f s\n",
@@ -343,6 +329,6 @@ done:
     if (sim) hdmd_sim_free(sim);
     if (have_state) hdmd_state_free(&st);
     free(rt); free(rc); free(cap); free(h); free(rtmp);
-    stats->seconds = now_seconds() - t0;
+    stats->seconds = hdmd_pop_seconds() - t0;
     return ret;
 }

@@ -19,7 +19,6 @@
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
-#include <time.h>
 
 #include "hdmd.h"
 #include "cli/cli.h"
@@ -54,13 +53,6 @@ void hdmd_cli_generate_help(FILE *out)
 "\n"
 "Exit status: 0 ok, 2 bad input (the message names the field), 1 other failure;\n"
 "on failure no output file is written.\n", out);
-}
-
-static double now_seconds(void)
-{
-    struct timespec t;
-    clock_gettime(CLOCK_MONOTONIC, &t);
-    return (double)t.tv_sec + 1e-9 * (double)t.tv_nsec;
 }
 
 static int parse_u64(const char *flag, const char *v, uint64_t lo, uint64_t *out)
@@ -147,12 +139,6 @@ static int parse_args(int argc, char **argv, gen_args *a)
     return 0;
 }
 
-static int cmp_double(const void *p, const void *q)
-{
-    double a = *(const double *)p, b = *(const double *)q;
-    return (a > b) - (a < b);
-}
-
 /* Sample statistics of the diameters, for the report. */
 typedef struct { double dmin, dmax, median, geo_mean, sigma_g; } dstats;
 
@@ -161,7 +147,7 @@ static int diameter_stats(size_t n, const double *d, dstats *s)
     double *c = malloc(n * sizeof *c);
     if (!c) return HDMD_ENOMEM;
     memcpy(c, d, n * sizeof *c);
-    qsort(c, n, sizeof *c, cmp_double);
+    qsort(c, n, sizeof *c, hdmd_pop_cmp_double);
     s->dmin = c[0]; s->dmax = c[n - 1];
     s->median = n % 2 ? c[n / 2] : 0.5 * (c[n / 2 - 1] + c[n / 2]);
     double m = 0, v = 0;
@@ -266,7 +252,7 @@ static int exit_of(int rc) { return rc == HDMD_EINVAL || rc == HDMD_EFORMAT ? 2 
 
 int hdmd_cli_generate(int argc, char **argv)
 {
-    const double t0 = now_seconds();
+    const double t0 = hdmd_pop_seconds();
     gen_args a;
     int rc = parse_args(argc, argv, &a);
     if (rc) return rc == 1 ? 0 : rc;
@@ -405,7 +391,7 @@ int hdmd_cli_generate(int argc, char **argv)
         if (!report_tmp) { snprintf(err, sizeof err, "out of memory"); goto fail; }
         memcpy(report_tmp, a.report, len); memcpy(report_tmp + len, ".tmp", 5);
         if (write_report(report_tmp, &a, &spec, &st, &u, &ds, &pr, (double)ke, p,
-                         now_seconds() - t0, err, sizeof err)) {
+                         hdmd_pop_seconds() - t0, err, sizeof err)) {
             free(report_tmp); report_tmp = NULL;
             goto fail;
         }
@@ -422,7 +408,7 @@ int hdmd_cli_generate(int argc, char **argv)
         if (pr.have_comp)
             fprintf(stderr, " (%lld collisions, %lld growth steps, %.1f s)",
                     (long long)pr.comp.collisions, (long long)pr.comp.growth_steps, pr.comp.seconds);
-        fprintf(stderr, ", %.2f s -> %s\n", now_seconds() - t0, a.out);
+        fprintf(stderr, ", %.2f s -> %s\n", hdmd_pop_seconds() - t0, a.out);
     }
     status = 0;
     goto done;

@@ -52,18 +52,24 @@ static int by_size_desc(const void *a, const void *b)
     return (p->i > q->i) - (p->i < q->i);
 }
 
-static double now_seconds(void)
+double hdmd_pop_seconds(void)
 {
     struct timespec t;
     clock_gettime(CLOCK_MONOTONIC, &t);
     return (double)t.tv_sec + 1e-9 * (double)t.tv_nsec;
 }
 
+int hdmd_pop_cmp_double(const void *p, const void *q)
+{
+    double a = *(const double *)p, b = *(const double *)q;
+    return (a > b) - (a < b);
+}
+
 int hdmd_pop_insert(double lx, double ly, size_t n, const double *r, hdmd_rng *rng,
                     uint64_t max_per_disk, uint64_t max_total, double *x, double *y,
                     hdmd_pop_insert_stats *stats, char *err, size_t errlen)
 {
-    double t0 = now_seconds();
+    double t0 = hdmd_pop_seconds();
     memset(stats, 0, sizeof *stats);
     by_size *order = malloc((n ? n : 1) * sizeof *order);
     if (!order) { snprintf(err, errlen, "out of memory for %zu disks", n); return HDMD_ENOMEM; }
@@ -106,7 +112,7 @@ int hdmd_pop_insert(double lx, double ly, size_t n, const double *r, hdmd_rng *r
     }
     hdmd_grid_free(g);
     free(order);
-    stats->seconds = now_seconds() - t0;
+    stats->seconds = hdmd_pop_seconds() - t0;
     return rc;
 }
 

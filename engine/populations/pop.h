@@ -86,6 +86,10 @@ double hdmd_pop_norm_quantile(double p);
 /* The spec as population text that parses back to the same spec. */
 void hdmd_pop_print(FILE *out, const hdmd_pop_spec *spec);
 
+/* ---- small shared helpers (place.c) ------------------------------------- */
+double hdmd_pop_seconds(void);                         /* monotonic clock   */
+int hdmd_pop_cmp_double(const void *p, const void *q); /* qsort, ascending  */
+
 /* ---- placement (place.c, compress.c) ------------------------------------ */
 /* Relative safety gap: every pair written satisfies
  * distance >= (r_i + r_j) * (1 + HDMD_POP_GAP) in the stored precision. */
