@@ -14,6 +14,7 @@
 #include "hdmd.h"
 #include "cli/cli.h"
 #include "io/json.h"
+#include "observe/observe.h"
 
 static void run_help(FILE *out)
 {
@@ -35,7 +36,21 @@ static void run_help(FILE *out)
 "  --reset-every N       collisions between time-origin resets (default 0: never)\n"
 "  --hosts H             large-disk host cells: dense (default, safe) or sparse (the paper's)\n"
 "  --queue Q             event calendar: calendar (default, bucketed O(1)) or heap4\n"
-"  --observe LIST        pressure (default) or none\n"
+"  --observe LIST        comma list of observables (default pressure):\n"
+"                          pressure  collisional virial -> pressure_Z in the summary\n"
+"                          velocity  reduced-speed histogram vs 2D Maxwell-Boltzmann -> PREFIX.velocity.json\n"
+"                          gr        pair correlation g(r), averaged over samples -> PREFIX.gr.json\n"
+"                          overlap   overlaps (count by depth, deepest) at every sample -> PREFIX.overlap.json\n"
+"                          frames    trajectory frames -> PREFIX.frames.xyz or PREFIX.frames.gsd\n"
+"                          events    the event log -> PREFIX.events.csv (or --event-log FILE)\n"
+"                          none      nothing (a pure collision-rate run)\n"
+"  --observe-out PREFIX  where the observables' files go (required by velocity, gr, overlap, frames)\n"
+"  --observe-every K     collisions between samples (default: n); samples are taken at the\n"
+"                        start of the measurement, every K collisions and at its end\n"
+"  --frames-format F     xyz (default: extended XYZ, every frame a state file) or gsd (hoomd schema)\n"
+"  --gr-rmax R           g(r) range (default: 5 mean diameters, at most half the box)\n"
+"  --gr-bins N           g(r) bins (default 200)\n"
+"  --velocity-bins N     speed-histogram bins over u = 0 .. 6 (default 60)\n"
 "  --event-log FILE      CSV time,i,j (file ids, i < j), one row per measured collision\n"
 "  --dump FILE           final state, extended XYZ\n"
 "  --summary FILE        JSON summary (keys in docs/INTERFACE.md)\n"
@@ -51,6 +66,15 @@ static double now_monotonic(void)
 {
     struct timespec ts;
     clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+/* CPU time of this process: a rate that other load on the machine does not
+ * dilute (the summary gives both). */
+static double now_cpu(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
     return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
 }
 
@@ -102,21 +126,219 @@ static char *tmp_name(const char *path)
     return t;
 }
 
-/* Run ncoll collisions in chunks, printing progress and honouring the wall
- * limit.  Returns 0, or the engine's error code. */
+/* ---- observables (engine/observe/) --------------------------------------
+ * Only what --observe names is set up; with none of velocity, gr, overlap,
+ * frames the measurement runs exactly as without this code.  Samples are
+ * taken between calls of hdmd_sim_run (run in chunks), which does not change
+ * the event sequence. */
+enum { OBS_PRESSURE = 1, OBS_VELOCITY = 2, OBS_GR = 4, OBS_OVERLAP = 8, OBS_FRAMES = 16, OBS_EVENTS = 32 };
+#define OBS_SAMPLED (OBS_VELOCITY | OBS_GR | OBS_OVERLAP | OBS_FRAMES)
+
+typedef struct observers {
+    unsigned want;
+    const char *prefix;
+    int64_t every;                  /* 0: n                                  */
+    hdmd_frames_format frames_format;
+    double gr_rmax;
+    int64_t gr_bins, velocity_bins;
+    /* live */
+    hdmd_sim *s;
+    hdmd_state *st;
+    char *path[4];                  /* velocity, gr, overlap, frames         */
+    hdmd_speed_hist vel;
+    hdmd_gr gr;
+    hdmd_overlap_series ov;
+    hdmd_frames fr;
+    int have_vel, have_gr, have_ov, have_fr;
+    int written[4];                 /* files renamed into place              */
+    int64_t samples, last_sample;
+    double seconds, cpu_seconds;    /* wall / CPU time spent sampling        */
+} observers;
+
+static const char *OBS_SUFFIX[4] = { ".velocity.json", ".gr.json", ".overlap.json", ".frames" };
+
+static char *join(const char *a, const char *b, const char *c)
+{
+    size_t la = strlen(a), lb = strlen(b), lc = c ? strlen(c) : 0;
+    char *r = malloc(la + lb + lc + 1);
+    if (r) { memcpy(r, a, la); memcpy(r + la, b, lb); if (c) memcpy(r + la + lb, c, lc); r[la + lb + lc] = 0; }
+    return r;
+}
+
+static int obs_parse(observers *o, const char *v, int *pressure)
+{
+    char buf[256];
+    if (strlen(v) >= sizeof buf) { fprintf(stderr, "hdmd run: --observe: list too long\n"); return -1; }
+    snprintf(buf, sizeof buf, "%s", v);
+    o->want = 0;
+    *pressure = 0;
+    static const struct { const char *name; unsigned bit; } known[] = {
+        {"pressure", OBS_PRESSURE}, {"velocity", OBS_VELOCITY}, {"gr", OBS_GR}, {"overlap", OBS_OVERLAP},
+        {"frames", OBS_FRAMES}, {"events", OBS_EVENTS}, {"none", 0}};
+    char *save = NULL;
+    for (char *t = strtok_r(buf, ",", &save); t; t = strtok_r(NULL, ",", &save)) {
+        int found = 0;
+        for (size_t k = 0; k < sizeof known / sizeof known[0]; k++)
+            if (!strcmp(t, known[k].name)) { o->want |= known[k].bit; found = 1; }
+        if (!found) {
+            fprintf(stderr, "hdmd run: --observe: '%s' is not an observable this engine models "
+                            "(known: pressure, velocity, gr, overlap, frames, events, none)\n", t);
+            return -1;
+        }
+    }
+    *pressure = (o->want & OBS_PRESSURE) != 0;
+    return 0;
+}
+
+static int obs_sample(observers *o, int64_t collisions, char *err, size_t errlen)
+{
+    double t0 = now_monotonic(), c0 = now_cpu();
+    int rc = HDMD_OK;
+    hdmd_sim_sync(o->s, o->st);
+    if (o->have_vel && (rc = hdmd_speed_hist_add(&o->vel, o->st, err, errlen))) goto done;
+    if (o->have_gr && (rc = hdmd_gr_add(&o->gr, o->st, err, errlen))) goto done;
+    if (o->have_ov && (rc = hdmd_overlap_add(&o->ov, o->st, (long long)collisions, err, errlen))) goto done;
+    if (o->have_fr && (rc = hdmd_frames_add(&o->fr, o->st, (long long)collisions, err, errlen))) goto done;
+    o->samples++;
+    o->last_sample = collisions;
+done:
+    o->seconds += now_monotonic() - t0;
+    o->cpu_seconds += now_cpu() - c0;
+    return rc;
+}
+
+/* Set up what was asked for; 0, or the exit status (2: bad input) with the
+ * message already printed. */
+static int obs_open(observers *o, hdmd_sim *s, hdmd_state *st)
+{
+    char err[512];
+    o->s = s;
+    o->st = st;
+    if (o->every <= 0) o->every = st->n > 0 ? (int64_t)st->n : 1;
+    if (!(o->want & OBS_SAMPLED)) return 0;
+    for (int k = 0; k < 4; k++) {
+        if (!(o->want & (OBS_VELOCITY << k))) continue;
+        o->path[k] = join(o->prefix, OBS_SUFFIX[k],
+                          k == 3 ? (o->frames_format == HDMD_FRAMES_GSD ? ".gsd" : ".xyz") : NULL);
+        if (!o->path[k]) { fprintf(stderr, "hdmd run: out of memory\n"); return 1; }
+    }
+    int rc = 0;
+    if ((o->want & OBS_VELOCITY) &&
+        !(rc = hdmd_speed_hist_init(&o->vel, (size_t)o->velocity_bins, 6.0, err, sizeof err)))
+        o->have_vel = 1;
+    if (!rc && (o->want & OBS_GR) &&
+        !(rc = hdmd_gr_init(&o->gr, st, o->gr_rmax, (size_t)o->gr_bins, err, sizeof err)))
+        o->have_gr = 1;
+    if (!rc && (o->want & OBS_OVERLAP)) { hdmd_overlap_init(&o->ov); o->have_ov = 1; }
+    if (!rc && (o->want & OBS_FRAMES) &&
+        !(rc = hdmd_frames_open(&o->fr, o->path[3], o->frames_format, err, sizeof err)))
+        o->have_fr = 1;
+    if (rc) { fprintf(stderr, "hdmd run: --observe: %s\n", err); return rc == HDMD_EINVAL ? 2 : 1; }
+    return 0;
+}
+
+static int obs_finish(observers *o)
+{
+    char err[512];
+    int rc = 0;
+    if (o->have_vel) {
+        if ((rc = hdmd_speed_hist_write(&o->vel, o->path[0], err, sizeof err))) goto fail;
+        o->written[0] = 1;
+    }
+    if (o->have_gr) {
+        if ((rc = hdmd_gr_write(&o->gr, o->path[1], err, sizeof err))) goto fail;
+        o->written[1] = 1;
+    }
+    if (o->have_ov) {
+        if ((rc = hdmd_overlap_write(&o->ov, o->path[2], err, sizeof err))) goto fail;
+        o->written[2] = 1;
+    }
+    if (o->have_fr) {
+        o->have_fr = 0;
+        if ((rc = hdmd_frames_finish(&o->fr, err, sizeof err))) goto fail;
+        o->written[3] = 1;
+    }
+    return 0;
+fail:
+    fprintf(stderr, "hdmd run: --observe: %s\n", err);
+    return -1;
+}
+
+/* Free everything; files this run renamed into place are removed when it
+ * failed later (remove_files), so a failed run leaves no result behind. */
+static void obs_free(observers *o, int remove_files)
+{
+    if (o->have_fr) hdmd_frames_abort(&o->fr);
+    if (o->have_vel) hdmd_speed_hist_free(&o->vel);
+    if (o->have_gr) hdmd_gr_free(&o->gr);
+    if (o->have_ov) hdmd_overlap_free(&o->ov);
+    for (int k = 0; k < 4; k++) {
+        if (remove_files && o->written[k]) remove(o->path[k]);
+        free(o->path[k]);
+        o->path[k] = NULL;
+    }
+    o->have_fr = o->have_vel = o->have_gr = o->have_ov = 0;
+}
+
+static void obs_summary(const observers *o, hdmd_json *j)
+{
+    static const char *names[] = {"pressure", "velocity", "gr", "overlap", "frames", "events"};
+    hdmd_json_open(j, "observe", '[');
+    for (int k = 0; k < 6; k++) if (o->want & (1u << k)) hdmd_json_str(j, NULL, names[k]);
+    hdmd_json_close(j, ']');
+    hdmd_json_int(j, "observe_every", (long long)o->every);
+    hdmd_json_int(j, "observe_samples", (long long)o->samples);
+    hdmd_json_num(j, "observe_seconds", o->seconds);
+    hdmd_json_num(j, "observe_cpu_seconds", o->cpu_seconds);
+    hdmd_json_open(j, "observe_files", '{');
+    static const char *keys[4] = {"velocity", "gr", "overlap", "frames"};
+    for (int k = 0; k < 4; k++) if (o->path[k]) hdmd_json_str(j, keys[k], o->path[k]);
+    hdmd_json_close(j, '}');
+    if (o->have_vel) {
+        hdmd_json_num(j, "velocity_ks_distance", hdmd_speed_hist_ks(&o->vel));
+        double m2 = o->vel.m2 / o->vel.total, m4 = o->vel.m4 / o->vel.total;
+        hdmd_json_num(j, "velocity_kurtosis_ratio", m4 / (m2 * m2));
+    }
+    if (o->have_gr) {
+        double gc = hdmd_gr_contact(&o->gr);
+        hdmd_json_num(j, "gr_contact", gc);
+        hdmd_json_num(j, "gr_pressure_Z", 1.0 + 2.0 * o->gr.area_fraction * gc);
+    }
+    if (o->have_ov) {
+        hdmd_json_num(j, "overlap_max_depth", o->ov.max_depth);
+        hdmd_json_num(j, "overlap_max_depth_rel", o->ov.max_depth_rel);
+        hdmd_json_open(j, "overlap_levels_rel", '[');
+        for (int k = 0; k < HDMD_OVERLAP_LEVELS; k++) hdmd_json_num(j, NULL, hdmd_overlap_level(k));
+        hdmd_json_close(j, ']');
+        hdmd_json_open(j, "overlap_max_pairs", '[');
+        for (int k = 0; k < HDMD_OVERLAP_LEVELS; k++) hdmd_json_int(j, NULL, o->ov.max_pairs[k]);
+        hdmd_json_close(j, ']');
+    }
+    if (o->have_fr || (o->want & OBS_FRAMES)) hdmd_json_int(j, "frames_written", (long long)o->samples);
+}
+
+/* Run ncoll collisions in chunks, printing progress, honouring the wall
+ * limit and sampling the observables (obs may be NULL) every obs->every
+ * collisions.  Returns 0, or the engine's error code. */
 static int run_phase(hdmd_sim *s, const char *phase, int64_t ncoll, double progress, double max_wall,
-                     double t0, int *stopped, char *err, size_t errlen)
+                     double t0, int *stopped, observers *obs, char *err, size_t errlen)
 {
     int64_t done = 0;
     double last = t0;
     hdmd_counters c0;
     hdmd_sim_counters(s, &c0);
+    const int sampling = obs && (obs->want & OBS_SAMPLED);
     while (done < ncoll) {
         int64_t chunk = ncoll - done;
         if ((progress > 0 || max_wall > 0) && chunk > 20000) chunk = 20000;
+        if (sampling) {
+            int64_t to_next = obs->every - done % obs->every;
+            if (chunk > to_next) chunk = to_next;
+        }
         int rc = hdmd_sim_run(s, chunk, 0, err, errlen);
         if (rc) return rc;
         done += chunk;
+        if (sampling && done % obs->every == 0 && (rc = obs_sample(obs, done, err, errlen))) return rc;
         double t = now_monotonic();
         if (progress > 0 && t - last >= progress) {
             hdmd_counters c;
@@ -139,6 +361,12 @@ int hdmd_cli_run(int argc, char **argv)
     int have_method = 0, quiet = 0;
     hdmd_options opt;
     hdmd_options_default(&opt);
+    observers obs;
+    memset(&obs, 0, sizeof obs);
+    obs.want = OBS_PRESSURE;
+    obs.gr_bins = 200;
+    obs.velocity_bins = 60;
+    char *events_path = NULL;
     for (int k = 0; k < argc; k++) {
         const char *a = argv[k];
         if (!strcmp(a, "--help") || !strcmp(a, "-h")) { run_help(stdout); return 0; }
@@ -150,7 +378,8 @@ int hdmd_cli_run(int argc, char **argv)
         static const char *known[] = {"--state", "--method", "--collisions", "--warmup", "--scale",
                                       "--cell-factor", "--multiplicity", "--root", "--crossing-scan",
                                       "--reset-every", "--queue", "--hosts", "--observe", "--event-log", "--dump",
-                                      "--summary", "--progress", "--max-wall", NULL};
+                                      "--summary", "--progress", "--max-wall", "--observe-out", "--observe-every",
+                                      "--frames-format", "--gr-rmax", "--gr-bins", "--velocity-bins", NULL};
         int ok = 0;
         for (int q = 0; known[q]; q++) if (!strcmp(a, known[q])) ok = 1;
         if (!ok) { fprintf(stderr, "hdmd run: unknown option '%s' (see hdmd run --help)\n", a); return 2; }
@@ -200,38 +429,57 @@ int hdmd_cli_run(int argc, char **argv)
             else if (!strcmp(v, "heap4")) opt.queue = HDMD_QUEUE_HEAP4;
             else { fprintf(stderr, "hdmd run: --queue = '%s' is not calendar or heap4\n", v); return 2; }
         } else if (!strcmp(a, "--observe")) {
-            opt.observe_pressure = 0;
-            char buf[256];
-            snprintf(buf, sizeof buf, "%s", v);
-            for (char *t = strtok(buf, ","); t; t = strtok(NULL, ",")) {
-                if (!strcmp(t, "pressure")) opt.observe_pressure = 1;
-                else if (!strcmp(t, "none")) continue;
-                else {
-                    fprintf(stderr, "hdmd run: --observe: '%s' is not an observable this engine models "
-                                    "(known: pressure, none; velocity histograms, pair correlation and "
-                                    "GSD frames are not implemented)\n", t);
-                    return 2;
-                }
+            if (obs_parse(&obs, v, &opt.observe_pressure)) return 2;
+        } else if (!strcmp(a, "--observe-out")) {
+            if (!*v) { fprintf(stderr, "hdmd run: --observe-out needs a non-empty prefix\n"); return 2; }
+            obs.prefix = v;
+        } else if (!strcmp(a, "--observe-every")) { if (parse_i64(a, v, 1, &obs.every)) return 2; }
+        else if (!strcmp(a, "--gr-bins")) { if (parse_i64(a, v, 1, &obs.gr_bins)) return 2; }
+        else if (!strcmp(a, "--velocity-bins")) { if (parse_i64(a, v, 1, &obs.velocity_bins)) return 2; }
+        else if (!strcmp(a, "--gr-rmax")) {
+            if (parse_real(a, v, &obs.gr_rmax) || !(obs.gr_rmax > 0)) {
+                fprintf(stderr, "hdmd run: --gr-rmax = '%s' must be a positive number\n", v);
+                return 2;
             }
+        } else if (!strcmp(a, "--frames-format")) {
+            if (!strcmp(v, "xyz")) obs.frames_format = HDMD_FRAMES_XYZ;
+            else if (!strcmp(v, "gsd")) obs.frames_format = HDMD_FRAMES_GSD;
+            else { fprintf(stderr, "hdmd run: --frames-format = '%s' is not xyz or gsd\n", v); return 2; }
         }
     }
     if (!state_path) { fprintf(stderr, "hdmd run: --state is required (see hdmd run --help)\n"); return 2; }
     if (!have_method) { fprintf(stderr, "hdmd run: --method is required (allpairs, standard, generalized)\n"); return 2; }
     if (ncoll < 0) { fprintf(stderr, "hdmd run: --collisions is required\n"); return 2; }
+    if ((obs.want & OBS_SAMPLED) && !obs.prefix) {
+        fprintf(stderr, "hdmd run: --observe velocity, gr, overlap and frames write files: "
+                        "give --observe-out PREFIX\n");
+        return 2;
+    }
+    if ((obs.want & OBS_EVENTS) && !log_path) {
+        if (!obs.prefix) {
+            fprintf(stderr, "hdmd run: --observe events needs --observe-out PREFIX or --event-log FILE\n");
+            return 2;
+        }
+        if (!(events_path = join(obs.prefix, ".events.csv", NULL))) return 1;
+        log_path = events_path;
+    }
+    if (log_path) obs.want |= OBS_EVENTS;
 
     char err[512];
     hdmd_state st;
     int rc = hdmd_xyz_read(state_path, &st, err, sizeof err);
-    if (rc) { fprintf(stderr, "hdmd run: %s\n", err); return rc == HDMD_EIO ? 1 : 2; }
+    if (rc) { fprintf(stderr, "hdmd run: %s\n", err); free(events_path); return rc == HDMD_EIO ? 1 : 2; }
     if ((rc = hdmd_state_validate(&st, 1, 1e-9, err, sizeof err))) {
         fprintf(stderr, "hdmd run: %s: %s\n", state_path, err);
         hdmd_state_free(&st);
+        free(events_path);
         return 2;
     }
     hdmd_sim *s;
     if ((rc = hdmd_sim_create(&s, &st, &opt, err, sizeof err))) {
         fprintf(stderr, "hdmd run: %s\n", err);
         hdmd_state_free(&st);
+        free(events_path);
         return rc == HDMD_ENOMEM ? 1 : 2;
     }
     int status = 1;
@@ -239,7 +487,7 @@ int hdmd_cli_run(int argc, char **argv)
     event_log elog = { NULL, st.id, 0 };
     double t_start = now_monotonic();
     int stopped = 0;
-    if (warmup > 0 && (rc = run_phase(s, "warm-up", warmup, progress, 0, t_start, &stopped, err, sizeof err))) {
+    if (warmup > 0 && (rc = run_phase(s, "warm-up", warmup, progress, 0, t_start, &stopped, NULL, err, sizeof err))) {
         fprintf(stderr, "hdmd run: warm-up: %s\n", err);
         goto out;
     }
@@ -254,11 +502,21 @@ int hdmd_cli_run(int argc, char **argv)
         fputs("time,i,j\n", elog.f);
         hdmd_sim_set_collision_hook(s, log_collision, &elog);
     }
+    if ((rc = obs_open(&obs, s, &st))) { status = rc; goto out; }
     double ke0 = hdmd_sim_kinetic_energy(s), p0[2];
     hdmd_sim_momentum(s, p0);
-    double t0 = now_monotonic();
-    rc = run_phase(s, "measure", ncoll, progress, max_wall, t0, &stopped, err, sizeof err);
-    double wall = now_monotonic() - t0;
+    double t0 = now_monotonic(), cpu0 = now_cpu();
+    if ((obs.want & OBS_SAMPLED) && (rc = obs_sample(&obs, 0, err, sizeof err))) {
+        fprintf(stderr, "hdmd run: --observe: %s\n", err);
+        goto out;
+    }
+    rc = run_phase(s, "measure", ncoll, progress, max_wall, t0, &stopped, &obs, err, sizeof err);
+    if (!rc && (obs.want & OBS_SAMPLED)) {
+        hdmd_counters cs;
+        hdmd_sim_counters(s, &cs);
+        if (cs.collisions != obs.last_sample) rc = obs_sample(&obs, cs.collisions, err, sizeof err);
+    }
+    double wall = now_monotonic() - t0, cpu = now_cpu() - cpu0;
     if (rc) { fprintf(stderr, "hdmd run: %s\n", err); goto out; }
     hdmd_sim_set_collision_hook(s, NULL, NULL);
     hdmd_counters c;
@@ -285,6 +543,7 @@ int hdmd_cli_run(int argc, char **argv)
         if (fclose(elog.f) || bad) { elog.f = NULL; fprintf(stderr, "hdmd run: --event-log: write failed\n"); goto out; }
         elog.f = NULL;
     }
+    if (obs_finish(&obs)) goto out;
     if (dump_path && (rc = hdmd_xyz_write(dump_path, &st, err, sizeof err))) {
         fprintf(stderr, "hdmd run: --dump: %s\n", err);
         goto out;
@@ -324,6 +583,8 @@ int hdmd_cli_run(int argc, char **argv)
         hdmd_json_num(&j, "wall_seconds", wall);
         hdmd_json_num(&j, "collisions_per_minute", 60.0 * rate);
         hdmd_json_num(&j, "collisions_per_second", rate);
+        hdmd_json_num(&j, "cpu_seconds", cpu);
+        hdmd_json_num(&j, "collisions_per_cpu_second", cpu > 0 ? (double)c.collisions / cpu : NAN);
         hdmd_json_num(&j, "sim_time", c.sim_time);
         hdmd_json_num(&j, "time_final", st.time);
         hdmd_json_num(&j, "kinetic_energy_initial", ke0);
@@ -341,6 +602,7 @@ int hdmd_cli_run(int argc, char **argv)
         hdmd_json_close(&j, ']');
         hdmd_json_num(&j, "kT_kinetic", kT);
         hdmd_json_num(&j, "pressure_Z", Z);
+        obs_summary(&obs, &j);
         if (st.has_seed) hdmd_json_int(&j, "seed", (long long)st.seed); else hdmd_json_null(&j, "seed");
         hdmd_json_str(&j, "population", st.population[0] ? st.population : NULL);
         hdmd_json_str(&j, "state", state_path);
@@ -373,6 +635,8 @@ out:
     if (log_tmp) remove(log_tmp);
     if (sum_tmp) remove(sum_tmp);
     free(log_tmp); free(sum_tmp);
+    obs_free(&obs, status != 0);
+    free(events_path);
     hdmd_sim_free(s);
     hdmd_state_free(&st);
     return status;
