@@ -104,9 +104,18 @@ rule figure_scaling:
         "{PY} {SCRIPTS}/figures.py scaling --scaling {input.scaling} --out {output} 2> {log}"
 
 
+def generation_reports():
+    """`hdmd generate --report` of every state the Table 1 runs start from."""
+    if not T1:
+        return []
+    seeds = sorted({T1["sweep"]["seed"], *T1_REPEAT_SEEDS})
+    return [f"results/states/{p}/seed{s}.json" for p in T1_POPS for s in seeds]
+
+
 def report_inputs(wildcards):
     inp = {
         "machine": "results/machine.json",
+        "generation": generation_reports(),
         "fig2": "results/figures/fig2.png",
         "geometry": f"results/geometry/d{FIG2_D}.json",
         "initial": initial_figures(),
@@ -186,5 +195,5 @@ rule render_report:
         "--machine {input.machine} --geometry {input.geometry} {params.args} "
         "--replication {params.replication} --notes {params.notes} "
         "--config-name '{params.config_name}' --repo {REPO} "
-        "--figures {params.figs} --initial {input.initial} "
+        "--figures {params.figs} --initial {input.initial} --generation {input.generation} "
         "--out-html {output.html} --out-md {output.md} --out-figures {output.figures} 2> {log}"

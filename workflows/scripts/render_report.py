@@ -196,6 +196,36 @@ def findings(summary, sweep, table1):
     return out
 
 
+def generation_context(paths):
+    """One row per population: how its initial states were made (hdmd generate --report)."""
+    by_pop = {}
+    for p in paths:
+        g = read_json(p)
+        by_pop.setdefault(g.get("population", "?"), []).append(g)
+    rows = []
+    for pop, gs in by_pop.items():
+        phi = [g["area_fraction"] for g in gs if finite(g.get("area_fraction"))]
+        comp = [g["compression"] for g in gs if g.get("compression")]
+        secs = [g["seconds"] for g in gs if finite(g.get("seconds"))]
+        d = gs[0].get("diameters") or {}
+        rows.append({
+            "population": pop, "states": len(gs), "n": gs[0].get("n"),
+            "seeds": ", ".join(str(g.get("seed")) for g in gs),
+            "area_fraction": (f"{min(phi):.4f}" if phi and max(phi) - min(phi) < 5e-5
+                              else f"{min(phi):.4f} - {max(phi):.4f}") if phi else "–",
+            "placement": ", ".join(sorted({str(g.get("placement")) for g in gs})),
+            "dmin": f_num(d.get("min"), 3), "dmax": f_num(d.get("max"), 3),
+            "compression": (f"{sum(c['collisions'] for c in comp) / len(comp):,.0f} collisions, "
+                            f"{sum(c['growth_steps'] for c in comp) / len(comp):,.0f} growth steps"
+                            if comp else "–"),
+            "seconds": f"{sum(secs) / len(secs):.3g}" if secs else "–",
+            "kT": f_num(gs[0].get("kT_kinetic"), 4),
+        })
+    order = {n: i for i, n in enumerate(ROW_NAME.values())}
+    rows.sort(key=lambda r: order.get(r["population"], 99))
+    return rows
+
+
 # ---- scaling -----------------------------------------------------------------------
 def scaling_context(df):
     rows = []
@@ -264,6 +294,7 @@ def main(argv=None):
     ap.add_argument("--repo", default=".")
     ap.add_argument("--figures", nargs="*", default=[])
     ap.add_argument("--initial", nargs="*", default=[])
+    ap.add_argument("--generation", nargs="*", default=[], help="hdmd generate --report files")
     ap.add_argument("--out-html", required=True)
     ap.add_argument("--out-md", required=True)
     ap.add_argument("--out-figures", required=True)
@@ -318,6 +349,7 @@ def build_context(a):
                                     f"{pop}, seed {seed}: the starting configuration, "
                                     "disks to scale, coloured by diameter."))
     ctx["initial"] = initial
+    ctx["generation"] = generation_context(a.generation)
     if a.summary:
         summary = pd.read_csv(a.summary)
         sweep = pd.read_csv(a.sweep) if a.sweep else None
