@@ -49,6 +49,8 @@ def run_row(path):
     if row["collisions_per_second"] is None and row["collisions_per_minute"] is not None:
         row["collisions_per_second"] = row["collisions_per_minute"] / 60.0
     row["state_bytes"] = w.get("state_bytes")
+    row["process_seconds"] = w.get("process_seconds")
+    row["cpu_fraction"] = w.get("cpu_fraction")
     row["problems"] = "; ".join(w.get("problems") or [])
     row["failed"] = bool(s.get("failed", False))
     row["error"] = w.get("error", "") if s.get("failed") else ""
@@ -126,6 +128,8 @@ def summarise(rep, paper, primary):
             "peak_rss_bytes": float(g["peak_rss_bytes"].astype(float).max()),
             "cut_by_wall_limit": int(g["stopped_by_wall_limit"].fillna(False).astype(bool).sum()),
             "problems": int((g["problems"] != "").sum()),
+            "min_cpu_fraction": float(g["cpu_fraction"].astype(float).min())
+            if "cpu_fraction" in g and g["cpu_fraction"].notna().any() else float("nan"),
         })
     s = pd.DataFrame(out)
     if s.empty:

@@ -185,6 +185,13 @@ def findings(summary, sweep, table1):
             out.append(f"{len(prob)} repeat run(s) reported problems (overlap or energy drift): "
                        + "; ".join(f"{r['population']} {r['variant']} seed {r['repeat_seed']}: "
                                    f"{r['problems']}" for _, r in prob.head(10).iterrows()))
+        if "cpu_fraction" in table1 and table1["cpu_fraction"].notna().any():
+            busy = table1[table1["cpu_fraction"] < 0.9]
+            if len(busy):
+                out.append(f"{len(busy)} of {len(table1)} repeat runs got less than 90 % of a core "
+                           f"(lowest {table1['cpu_fraction'].min():.0%}): the machine was busy with "
+                           "other work while they were timed, so their rates are too low; rerun on a "
+                           "quiet machine for numbers to quote.")
         cut = table1[table1["stopped_by_wall_limit"].fillna(False).astype(bool)]
         if len(cut):
             out.append(f"{len(cut)} repeat run(s) were cut by the wall-clock limit.")

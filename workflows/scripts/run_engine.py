@@ -12,6 +12,7 @@ which then also gives the measured collisions.
 """
 import argparse
 import math
+import resource
 import os
 import shlex
 import subprocess
@@ -87,11 +88,14 @@ def main(argv=None):
 
     os.makedirs(os.path.dirname(os.path.abspath(a.log)), exist_ok=True)
     t0 = time.monotonic()
+    ru0 = resource.getrusage(resource.RUSAGE_CHILDREN)
     with open(a.log, "w") as log:
         log.write("$ " + shlex.join(cmd) + "\n")
         log.flush()
         proc = subprocess.run(cmd, stdout=log, stderr=subprocess.STDOUT)
     elapsed = time.monotonic() - t0
+    ru1 = resource.getrusage(resource.RUSAGE_CHILDREN)
+    cpu = (ru1.ru_utime - ru0.ru_utime) + (ru1.ru_stime - ru0.ru_stime)
     label = f"[{a.phase}] {a.population} {a.variant} {'f' if method == 'standard' else 's'}={a.value:g}" \
             + (f" #{a.rep}" if a.rep != "" else "")
     workflow = {
@@ -109,6 +113,10 @@ def main(argv=None):
         "requested_collisions": int(a.collisions),
         "requested_warmup": warmup,
         "process_seconds": elapsed,
+        # CPU time of the engine process: well below process_seconds means the machine
+        # was busy with other work while this run was timed
+        "process_cpu_seconds": cpu,
+        "cpu_fraction": cpu / elapsed if elapsed > 0 else None,
         "command": shlex.join(cmd),
     }
     if proc.returncode != 0:
