@@ -11,7 +11,7 @@ figures:
 scaling:
   families:
     - {name: mono, like: mono, scale: 1, cell_factor: 1}
-    - {name: lognormal, like: lognormal, scale: 1, cell_factor: 1}
+    - {name: lognormal, like: lognormal, scale: 0.5, cell_factor: 1}   # Table 1 sweep: best near s = 0.5
   n: [10000, 40000, 160000, 640000, 2000000]
   variants:
     generalized-dedup: {}

@@ -278,3 +278,18 @@ def test_quick_snakemake_report(quick_run):
                   "--report", out, timeout=300)
     assert p.returncode == 0, p.stdout + p.stderr
     assert out.is_file() and out.stat().st_size > 10000
+
+
+def test_population_file_keeps_the_area_fraction():
+    sys.path.insert(0, str(ROOT / "workflows" / "scripts"))
+    from population_file import grow
+
+    row = ("name = lognormal\nbox = 220 220\ntemperature_K = 300\n\n"
+           "[lognormal]\ncount = 10000\nmedian = 1\nsigma_g = 1.45\nsampling = stratified\n")
+    text, total = grow(row, 40000, "lognormal-N40000")
+    assert total == 40000
+    assert "name = lognormal-N40000" in text
+    assert "count = 40000" in text and "sigma_g = 1.45" in text
+    box = [l for l in text.splitlines() if l.startswith("box")][0]
+    sides = [float(v) for v in box.split("=")[1].split()]
+    assert sides == pytest.approx([440.0, 440.0])  # area x 4 for N x 4
