@@ -174,18 +174,24 @@ static inline __attribute__((always_inline)) void scan_cells(hdmd_sim *s, int32_
     best_end(s, i, &best);
 }
 
-/* Scan the cells at offsets (ox[k], oy[k]) from i's centre cell. */
+/* Scan the cells at offsets (ox[k], oy[k]) from i's centre cell, all within
+ * ext[0], ext[1] of it: away from the box edges no wrap is needed. */
 static void scan_offsets(hdmd_sim *s, int32_t i, size_t no, const int32_t *ox, const int32_t *oy,
-                         int dedup_all)
+                         int dedup_all, const int32_t *ext)
 {
     enum { CHUNK = 256 };
     int32_t cells[CHUNK];
     const int32_t cx = s->cx[i], cy = s->cy[i], ncx = s->ncx, ncy = s->ncy;
+    const int inside = cx >= ext[0] && cx + ext[0] < ncx && cy >= ext[1] && cy + ext[1] < ncy;
+    const int32_t base = cy * ncx + cx;
     const uint32_t scan = scan_begin(s, i);
     for (size_t o0 = 0; o0 < no; o0 += CHUNK) {
         size_t nc = no - o0 < CHUNK ? no - o0 : CHUNK;
-        for (size_t o = 0; o < nc; o++)
-            cells[o] = wrapcell(cy + oy[o0 + o], ncy) * ncx + wrapcell(cx + ox[o0 + o], ncx);
+        if (inside)
+            for (size_t o = 0; o < nc; o++) cells[o] = base + oy[o0 + o] * ncx + ox[o0 + o];
+        else
+            for (size_t o = 0; o < nc; o++)
+                cells[o] = wrapcell(cy + oy[o0 + o], ncy) * ncx + wrapcell(cx + ox[o0 + o], ncx);
         scan_cells(s, i, nc, cells, dedup_all, scan);  /* one stamp for all chunks */
     }
 }
@@ -247,7 +253,7 @@ static void scan_full(hdmd_sim *s, int32_t i)
         scan_small(s, i, s->nsb, s->sbx, s->sby);
     else
         scan_offsets(s, i, s->geo[g].neighbour.n, s->geo[g].neighbour.dx,
-                     s->geo[g].neighbour.dy, s->geo_alias[g]);
+                     s->geo[g].neighbour.dy, s->geo_alias[g], &s->geo_ext[2 * g]);
 }
 
 /* Forget i's prediction and predict its next event from scratch. */
@@ -308,9 +314,11 @@ static void crossing(hdmd_sim *s, int32_t i)
                                                   wrapcell(s->cx[i] + ge->host.dx[k], s->ncx));
         }
         if (s->opt.crossing_scan == HDMD_SCAN_FULL)
-            scan_offsets(s, i, ge->neighbour.n, ge->neighbour.dx, ge->neighbour.dy, s->geo_alias[g]);
+            scan_offsets(s, i, ge->neighbour.n, ge->neighbour.dx, ge->neighbour.dy, s->geo_alias[g],
+                         &s->geo_ext[2 * g]);
         else
-            scan_offsets(s, i, ge->forward[d].n, ge->forward[d].dx, ge->forward[d].dy, s->geo_alias[g]);
+            scan_offsets(s, i, ge->forward[d].n, ge->forward[d].dx, ge->forward[d].dy, s->geo_alias[g],
+                         &s->geo_ext[2 * g]);
     }
     next_crossing(s, i);
     schedule(s, i);

@@ -55,6 +55,9 @@ static int32_t geometry_for(hdmd_sim *s, double r, char *err, size_t errlen)
         uint8_t *na = realloc(s->geo_alias, cap);
         if (!na) { snprintf(err, errlen, "out of memory (geometries)"); return -2; }
         s->geo_alias = na;
+        int32_t *ne = realloc(s->geo_ext, 2 * cap * sizeof *ne);
+        if (!ne) { snprintf(err, errlen, "out of memory (geometries)"); return -2; }
+        s->geo_ext = ne;
         s->capgeo = cap;
     }
     hdmd_geometry *g = &s->geo[s->ngeo];
@@ -68,6 +71,8 @@ static int32_t geometry_for(hdmd_sim *s, double r, char *err, size_t errlen)
         if (g->neighbour.dy[k] > maxy) maxy = g->neighbour.dy[k];
     }
     s->geo_alias[s->ngeo] = (maxx - minx + 1 > s->ncx) || (maxy - miny + 1 > s->ncy);
+    s->geo_ext[2 * s->ngeo] = maxx > -minx ? maxx : -minx;
+    s->geo_ext[2 * s->ngeo + 1] = maxy > -miny ? maxy : -miny;
     return (int32_t)s->ngeo++;
 }
 
@@ -131,7 +136,7 @@ void hdmd_sim_free(hdmd_sim *s)
     hdmd_queue_free(&s->q);
     if (s->use_cells) hdmd_registry_free(&s->reg);
     for (size_t k = 0; k < s->ngeo; k++) hdmd_geometry_free(&s->geo[k]);
-    free(s->geo); free(s->geo_alias);
+    free(s->geo); free(s->geo_alias); free(s->geo_ext);
     free(s);
 }
 

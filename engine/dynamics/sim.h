@@ -69,6 +69,7 @@ struct hdmd_sim {
     int32_t sfx[4][3], sfy[4][3];
     hdmd_geometry *geo;            /* cache of large geometries          */
     uint8_t *geo_alias;            /* its N hits a cell twice (tiny box) */
+    int32_t *geo_ext;              /* 2 per geometry: max |dx|, max |dy| of N */
     size_t ngeo, capgeo;
     double R0;                     /* smallest radius the geometries assume */
     /* multiplicity */
