@@ -256,6 +256,52 @@ static void scan_full(hdmd_sim *s, int32_t i)
                      s->geo[g].neighbour.dy, s->geo_alias[g], &s->geo_ext[2 * g]);
 }
 
+/* Deepest overlap r_i + r_k - |r_ik| of disk i with the disks registered in
+ * its neighbour cells (all disks for allpairs), positions at now; 0 if none.
+ * Used to refuse a resize that would overlap. */
+double hdmd_sim_overlap_of(const hdmd_sim *s, int32_t i, int32_t *with)
+{
+    const hdmd_body *bi = &s->b[i];
+    hdmd_real xi = bi->x + bi->vx * (s->now - bi->t), yi = bi->y + bi->vy * (s->now - bi->t);
+    double worst = 0;
+    *with = -1;
+    int32_t cells[256];
+    size_t no, done = 0;
+    const int32_t *ox, *oy;
+    int32_t g = s->use_cells ? s->geom[i] : -1;
+    if (!s->use_cells) { no = s->n; ox = oy = NULL; }
+    else if (g < 0) { no = (size_t)s->nsb; ox = s->sbx; oy = s->sby; }
+    else { no = s->geo[g].neighbour.n; ox = s->geo[g].neighbour.dx; oy = s->geo[g].neighbour.dy; }
+    while (done < no) {
+        size_t nc = no - done < 256 ? no - done : 256;
+        for (size_t o = 0; o < nc; o++) {
+            if (!s->use_cells) { cells[o] = (int32_t)(done + o); continue; }
+            cells[o] = wrapcell(s->cy[i] + oy[done + o], s->ncy) * s->ncx + wrapcell(s->cx[i] + ox[done + o], s->ncx);
+        }
+        for (size_t o = 0; o < nc; o++) {
+            int32_t cand[64], nk = 0;
+            if (!s->use_cells) cand[nk++] = cells[o];
+            else {
+                const hdmd_cell *c = &s->reg.cell[cells[o]];
+                for (int k = 0; k < HDMD_CELL_SLOTS && c->slot[k] >= 0; k++) cand[nk++] = c->slot[k];
+                for (int32_t k = c->list; k >= 0 && nk < 64; k = s->reg.node[k].next)
+                    cand[nk++] = s->reg.node[k].owner < 0 ? ~s->reg.node[k].owner : s->reg.node[k].owner;
+            }
+            for (int32_t q = 0; q < nk; q++) {
+                int32_t k = cand[q];
+                if (k == i) continue;
+                const hdmd_body *bk = &s->b[k];
+                double dx = (double)wrap(bk->x + bk->vx * (s->now - bk->t) - xi, s->lx, s->hlx);
+                double dy = (double)wrap(bk->y + bk->vy * (s->now - bk->t) - yi, s->ly, s->hly);
+                double ov = (double)bi->r + (double)bk->r - sqrt(dx * dx + dy * dy);
+                if (ov > worst) { worst = ov; *with = k; }
+            }
+        }
+        done += nc;
+    }
+    return worst;
+}
+
 /* Forget i's prediction and predict its next event from scratch. */
 void hdmd_sim_rescan(hdmd_sim *s, int32_t i)
 {

@@ -354,11 +354,28 @@ static int resize_one(hdmd_sim *s, size_t i, double r, char *err, size_t errlen)
      * those of the new size, next event predicted afresh */
     hdmd_sim_advance(s, (int32_t)i, s->now);
     hdmd_sim_unregister(s, (int32_t)i);
+    double r_old = (double)s->b[i].r;
+    int32_t g_old = s->geom[i];
     s->b[i].r = (hdmd_real)r;
     s->cnt[i]++;
     s->geom[i] = geometry_for(s, r, err, errlen);
     if (s->geom[i] < -1) return HDMD_ENOMEM;
-    return hdmd_sim_register(s, (int32_t)i, err, errlen);
+    int rc = hdmd_sim_register(s, (int32_t)i, err, errlen);
+    if (rc) return rc;
+    if (r > r_old) { /* growing: refuse an overlap (relative tolerance 1e-9) */
+        int32_t k;
+        double ov = hdmd_sim_overlap_of(s, (int32_t)i, &k);
+        if (ov > 1e-9 * (r + (double)s->b[k].r)) {
+            snprintf(err, errlen, "disk %d: new radius %.17g would overlap disk %d by %.6g",
+                     (int)s->orig[i], r, (int)s->orig[k], ov);
+            hdmd_sim_unregister(s, (int32_t)i);
+            s->b[i].r = (hdmd_real)r_old;
+            s->geom[i] = g_old;
+            if ((rc = hdmd_sim_register(s, (int32_t)i, err + strlen(err), 0))) return rc;
+            return HDMD_ESTATE;
+        }
+    }
+    return 0;
 }
 
 int hdmd_sim_set_radius(hdmd_sim *s, size_t si, double r, char *err, size_t errlen)

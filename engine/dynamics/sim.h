@@ -91,6 +91,7 @@ struct hdmd_sim {
 void hdmd_sim_predict_all(hdmd_sim *s);
 void hdmd_sim_rescan(hdmd_sim *s, int32_t i);
 void hdmd_sim_advance(hdmd_sim *s, int32_t i, hdmd_real t);
+double hdmd_sim_overlap_of(const hdmd_sim *s, int32_t i, int32_t *with);
 /* sim.c */
 int hdmd_sim_register(hdmd_sim *s, int32_t i, char *err, size_t errlen);
 void hdmd_sim_unregister(hdmd_sim *s, int32_t i);

@@ -154,9 +154,12 @@ void hdmd_sim_set_collision_hook(hdmd_sim *s, hdmd_collision_fn fn, void *ctx);
  * simulated time reaches t_stop when t_stop > 0).  Returns 0 or HDMD_ESTATE
  * (message in err) when the dynamics breaks down (NaN, endless zero-time loop). */
 int hdmd_sim_run(hdmd_sim *s, int64_t ncoll, double t_stop, char *err, size_t errlen);
-/* Change the radius of disk i now, without rebuilding the grid.  The disk is
- * processed as if it had collided.  Fails (HDMD_ESTATE) if the new size would
- * overlap a neighbour or exceed half the box. */
+/* Change the radius of disk i (state index) now, without rebuilding the grid.
+ * The disk is processed as if it had collided.  Fails with HDMD_ESTATE if the
+ * grown disk would overlap a disk registered in its neighbour cells (deeper
+ * overlaps than a growth step makes are the caller's to avoid), HDMD_EINVAL
+ * if it would be wider than half the box.  After a failed set_radii some
+ * disks may already have their new size: re-create the simulation. */
 int hdmd_sim_set_radius(hdmd_sim *s, size_t i, double r, char *err, size_t errlen);
 int hdmd_sim_set_radii(hdmd_sim *s, const double *r, char *err, size_t errlen);
 /* Copy positions (brought to the current time, wrapped into the box),
