@@ -112,6 +112,11 @@ def cmd_sweep(a):
                             mew=0.7, zorder=5)
                     ax.annotate(f"opt {xo:g}", (xo, yo), textcoords="offset points",
                                 xytext=(6, 6), fontsize=7)
+            vals = sorted(sub["value"].unique())
+            if len(vals) > 1 and vals[-1] / vals[0] > 3:
+                ax.set_xscale("log")
+                ax.set_xticks(vals, [f"{v:g}" for v in vals])
+                ax.xaxis.set_minor_formatter(matplotlib.ticker.NullFormatter())
             ax.set_xlabel(knob, fontsize=8)
             ax.set_ylabel("M collisions / min", fontsize=8)
             ax.set_title(f"{pop}: {kind}", fontsize=9)
