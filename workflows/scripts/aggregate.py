@@ -26,7 +26,8 @@ VARIANT_ORDER = {"standard": 0, "generalized-dedup": 1, "generalized-recheck": 2
 RUN_KEYS = ["n", "scale", "cell_factor", "cells_per_side", "area_fraction", "warmup_collisions",
             "collisions", "cell_crossings", "events", "pair_checks", "wall_seconds",
             "collisions_per_minute", "collisions_per_second", "sim_time", "energy_drift_rel",
-            "max_overlap", "kT_kinetic", "peak_rss_bytes", "stopped_by_wall_limit", "seed"]
+            "max_overlap", "kT_kinetic", "peak_rss_bytes", "stopped_by_wall_limit", "seed",
+            "cpu_seconds", "collisions_per_cpu_second"]
 
 
 def run_row(path):
@@ -119,6 +120,9 @@ def summarise(rep, paper, primary):
             "mean_per_min": mean, "sd_per_min": sd, "rel_sd": sd / mean if mean else float("nan"),
             "min_per_min": float(rates.min()), "max_per_min": float(rates.max()),
             "mean_per_sec": mean / 60.0,
+            # the same rate over the engine's CPU time (not diluted by other load)
+            "mean_per_cpu_min": float(g["collisions_per_cpu_second"].astype(float).mean() * 60.0)
+            if g["collisions_per_cpu_second"].notna().all() else float("nan"),
             "n": int(g["n"].iloc[0]) if g["n"].notna().all() else None,
             "area_fraction": float(g["area_fraction"].astype(float).mean()),
             "cells_per_side": g["cells_per_side"].iloc[0],
@@ -156,6 +160,11 @@ def summarise(rep, paper, primary):
             norm.append(float("nan"))
             norm_sd.append(float("nan"))
     s["ratio_to_standard"] = ratio
+    std_cpu = std["mean_per_cpu_min"] if "mean_per_cpu_min" in std else None
+    s["ratio_to_standard_cpu"] = [
+        r["mean_per_cpu_min"] / std_cpu[r["population"]]
+        if std_cpu is not None and r["population"] in std_cpu.index else float("nan")
+        for _, r in s.iterrows()]
     s["ratio_to_standard_sd"] = ratio_sd
     s["normalised_to_row1"] = norm
     s["normalised_to_row1_sd"] = norm_sd

@@ -105,6 +105,8 @@ def table1_context(summary, paper):
             "repeats": int(r["repeats"]), "collisions": f"{int(r['collisions_per_run']):,}",
             "rate": f_pm(r["mean_per_min"], r["sd_per_min"]), "spread": f_pct(r["rel_sd"]),
             "per_sec": f_mega(r["mean_per_sec"], 3),
+            "per_cpu_min": f_mega(r.get("mean_per_cpu_min"), 4),
+            "ratio_cpu": f_num(r.get("ratio_to_standard_cpu"), 3),
             "checks": f_num(r["pair_checks_per_collision"]),
             "events": f_num(r["events_per_collision"]),
             "crossings": f_num(r["crossings_per_collision"]),

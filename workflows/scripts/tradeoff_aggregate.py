@@ -1,0 +1,151 @@
+#!/usr/bin/env python3
+"""Collect the trade-off study's runs into tables (results/tradeoff/*.csv).
+
+tradeoff.csv: one row per scene and setting.  Speed is the long run's collisions per CPU
+second of the event loop (CPU time minus the time spent sampling overlaps), relative to
+the baseline setting on the same scene.  Accuracy:
+
+  energy_drift_per_1e6     |KE_end - KE_start| / KE_start per 10^6 collisions
+  momentum_drift_per_1e6   |P_end - P_start| / sqrt(2 M KE) per 10^6 collisions (M total mass)
+  overlap_depth_rel        deepest overlap seen in the long run (sampled and at its end),
+                           relative to the sum of the two radii
+  overlap_pairs_1e-9       most pairs overlapping deeper than 1e-9 (relative) at one sample
+  pressure_err_rel         (Z - Z_Henderson) / Z_Henderson, monodisperse scenes only
+  agree_collisions, ...    the event-log comparison with the reference (tradeoff_compare.py)
+  worst_error              max(overlap_depth_rel, energy_drift_rel, momentum_drift_rel)
+
+observe_cost.csv: the rate with each observable against --observe none.
+scenes.csv: one row per scene (n, area fraction, the all-pairs check of the reference).
+"""
+import argparse
+import math
+import os
+import statistics
+import sys
+
+import pandas as pd
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from tradeoff_common import henderson_z, read_json, read_state  # noqa: E402
+
+KNOBS = ["precision", "root", "reset_every", "queue", "multiplicity", "scale", "hosts", "crossing_scan"]
+
+
+def engine_rate(s):
+    cpu = (s.get("cpu_seconds") or 0) - (s.get("observe_cpu_seconds") or 0)
+    return s["collisions"] / cpu if cpu > 0 else math.nan
+
+
+def scene_row(root, scene):
+    n, lx, ly, c = read_state(f"{root}/scenes/{scene}/start.xyz")
+    r = c["radius"]
+    eta = sum(math.pi * x * x for x in r) / (lx * ly)
+    mono = len(set(r)) == 1
+    ke = sum(0.5 * m * (vx * vx + vy * vy) for m, vx, vy in zip(c["mass"], c["vx"], c["vy"]))
+    ap = read_json(f"{root}/runs/{scene}/allpairs/compare.json")
+    aps = read_json(f"{root}/runs/{scene}/allpairs/sequence.json")
+    return {
+        "scene": scene, "n": n, "box": lx, "area_fraction": eta, "monodisperse": mono,
+        "d_min": 2 * min(r), "d_max": 2 * max(r), "mass_total": sum(c["mass"]), "kinetic_energy": ke,
+        "henderson_Z": henderson_z(eta) if mono else math.nan,
+        "allpairs_collisions": ap.get("ref_collisions"),
+        "allpairs_identical": (not aps.get("failed")) and ap.get("identical_prefix") == ap.get("ref_collisions")
+        and ap.get("identical_prefix_bitwise") == ap.get("ref_collisions"),
+        "allpairs_identical_prefix": ap.get("identical_prefix"),
+        "allpairs_error": aps.get("error"),
+        "allpairs_rate_cpu": (aps["collisions"] / aps["cpu_seconds"]) if not aps.get("failed") and aps.get("cpu_seconds") else math.nan,
+    }
+
+
+def setting_row(root, scene, setting, sc):
+    s = read_json(f"{root}/runs/{scene}/{setting}/long.json")
+    cmp_ = read_json(f"{root}/runs/{scene}/{setting}/compare.json")
+    k = s["setting"]
+    row = {"scene": scene, "setting": setting, "kind": k.get("kind")}
+    row.update({kk: k.get(kk) for kk in KNOBS})
+    row["failed"] = bool(s.get("failed"))
+    row["error"] = s.get("error")
+    if not s.get("failed"):
+        ncoll = s["collisions"]
+        per = 1e6 / ncoll if ncoll else math.nan
+        dE = abs(s["energy_drift_rel"]) if s.get("energy_drift_rel") is not None else math.nan
+        p0, p1 = s["momentum_initial"], s["momentum_final"]
+        pscale = math.sqrt(2 * sc["mass_total"] * s["kinetic_energy_initial"])
+        dP = math.hypot(p1[0] - p0[0], p1[1] - p0[1]) / pscale
+        depth = s.get("overlap_max_depth_rel") or 0.0  # the samples include the end of the run
+        pairs = s.get("overlap_max_pairs") or [0] * 5
+        row.update({
+            "collisions": ncoll, "sim_time": s["sim_time"],
+            "rate_cpu": engine_rate(s), "rate_wall": s["collisions_per_second"],
+            "energy_drift_rel": dE, "energy_drift_per_1e6": dE * per,
+            "momentum_drift_rel": dP, "momentum_drift_per_1e6": dP * per,
+            "overlap_depth_rel": depth, "overlap_depth_final": s.get("max_overlap"),
+            "overlap_pairs_any": pairs[0], "overlap_pairs_1e-12": pairs[1], "overlap_pairs_1e-9": pairs[2],
+            "overlap_pairs_1e-6": pairs[3], "overlap_pairs_1e-3": pairs[4],
+            "pressure_Z": s.get("pressure_Z"),
+            "pressure_err_rel": (s["pressure_Z"] - sc["henderson_Z"]) / sc["henderson_Z"]
+            if sc["monodisperse"] and s.get("pressure_Z") is not None else math.nan,
+            "resets": s.get("resets"),
+        })
+        row["worst_error"] = max(x for x in (depth, dE, dP) if not math.isnan(x))
+    for key in ("identical_prefix", "agree_collisions", "agree_censored", "agree_time", "out_of_order",
+                "diverged_at", "missed", "extra", "dt_max_agree", "dt_before_mismatch", "considered"):
+        row[key] = cmp_.get(key)
+    row["sequence_failed"] = bool(cmp_.get("test_failed"))
+    return row
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--root", required=True)
+    ap.add_argument("--scenes", nargs="+", required=True)
+    ap.add_argument("--settings", nargs="+", required=True)
+    ap.add_argument("--baseline", required=True)
+    ap.add_argument("--reference", required=True)
+    ap.add_argument("--observables", nargs="+", required=True)
+    ap.add_argument("--repeats", type=int, default=1)
+    ap.add_argument("--observe-scene", required=True)
+    ap.add_argument("--out", required=True)
+    ap.add_argument("--out-observe", required=True)
+    ap.add_argument("--out-scenes", required=True)
+    a = ap.parse_args(argv)
+    scenes = {sc: scene_row(a.root, sc) for sc in a.scenes}
+    rows = [setting_row(a.root, sc, st, scenes[sc]) for sc in a.scenes for st in a.settings]
+    df = pd.DataFrame(rows)
+    base = df[df.setting == a.baseline].set_index("scene")["rate_cpu"]
+    df["speed_rel"] = [r.rate_cpu / base.get(r.scene, math.nan) for r in df.itertuples()]
+    # the spread of Z across settings of one scene: the statistical noise floor
+    for sc in a.scenes:
+        z = df[(df.scene == sc) & (~df.failed)]["pressure_Z"].dropna()
+        scenes[sc]["pressure_Z_spread"] = float(z.std()) if len(z) > 1 else math.nan
+        scenes[sc]["baseline_rate_cpu"] = float(base.get(sc, math.nan))
+    os.makedirs(os.path.dirname(os.path.abspath(a.out)), exist_ok=True)
+    df.to_csv(a.out, index=False)
+    pd.DataFrame(list(scenes.values())).to_csv(a.out_scenes, index=False)
+    obs = []
+    for o in a.observables:
+        rates, walls, cpus, samples = [], [], [], []
+        for r in range(a.repeats):
+            s = read_json(f"{a.root}/observe/{o}_r{r}.json")
+            if s.get("failed"):
+                continue
+            rates.append(s["collisions"] / s["cpu_seconds"])
+            walls.append(s["collisions_per_second"])
+            cpus.append(s.get("observe_cpu_seconds") or 0.0)
+            samples.append(s.get("observe_samples") or 0)
+        obs.append({"observable": o, "scene": a.observe_scene, "repeats": len(rates),
+                    "rate_cpu": max(rates) if rates else math.nan,
+                    "rate_cpu_median": statistics.median(rates) if rates else math.nan,
+                    "rate_wall": max(walls) if walls else math.nan,
+                    "samples": samples[0] if samples else 0,
+                    "sampling_cpu_seconds": min(cpus) if cpus else math.nan})
+    od = pd.DataFrame(obs)
+    none = od.loc[od.observable == "none", "rate_cpu"]
+    ref = float(none.iloc[0]) if len(none) else math.nan
+    od["overhead_rel"] = ref / od["rate_cpu"] - 1.0
+    od.to_csv(a.out_observe, index=False)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
