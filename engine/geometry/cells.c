@@ -174,8 +174,15 @@ int hdmd_geometry_build(hdmd_geometry *g, double R, double R0, double hx, double
         return HDMD_OK;
     }
 
-    /* LARGE: classify every cell of a box that surely contains N */
-    int K = (int)ceil((R + rs) / h) + 3;
+    /* LARGE: classify every cell of a box that surely contains N.
+     * R0i: the interior rule Lmax < R + R0 says no disk CENTRE fits there,
+     * but another large disk's HOSTS can; with R0 above half a cell (every
+     * disk large) the interior grows into the band where those hosts sit and
+     * N can even vanish (D = 6 cells, R0 = 3).  So the interior is computed
+     * with R0 capped at half a cell, the largest small radius, for which the
+     * exhaustive check passes; with small disks present this is Eq. (1). */
+    double R0i = R0 < rs ? R0 : rs;
+    int K = (int)ceil((R + rs) / h) + 4; /* N, one dilation, one extension, a margin */
     if (K > 20000) { snprintf(err, errlen, "geometry: radius %g is %g cells: too large", R, R / h); return HDMD_EINVAL; }
     t.K = K; t.W = 2 * K + 1;
     t.cls = calloc((size_t)t.W * (size_t)t.W, 1);
@@ -189,11 +196,29 @@ int hdmd_geometry_build(hdmd_geometry *g, double R, double R0, double hx, double
             double fx = (abs(m) + 1) * hx, fy = (abs(n) + 1) * hy;
             double lmin = sqrt(gx * gx + gy * gy), lmax = sqrt(fx * fx + fy * fy);
             unsigned char c = CELL_OUT;
-            if (lmax < R + R0) c = CELL_I;
+            if (lmax < R + R0i) c = CELL_I;
             else if (lmin < R + rs) c = CELL_N;
             t.cls[(n + K) * t.W + (m + K)] = c;
             nN += (c == CELL_N); nI += (c == CELL_I);
         }
+    /* Rectangular cells (hx != hy): Eq. (1) is tight along the longer side
+     * (two D = 9.1 disks ten rows of 1.01 apart touch, yet N reaches five rows
+     * and immersed hosts four), so N is dilated by one cell: a superset
+     * costs candidates, never collisions. */
+    if (!square) {
+        unsigned char *grow = calloc((size_t)t.W * (size_t)t.W, 1);
+        if (!grow) { free(covered); free(candidate); goto fail; }
+        for (int n = -K + 1; n <= K - 1; n++)
+            for (int m = -K + 1; m <= K - 1; m++) {
+                if (tab_get(&t, m, n) != CELL_OUT) continue;
+                for (int b = -1; b <= 1; b++)
+                    for (int a = -1; a <= 1; a++)
+                        if (tab_get(&t, m + a, n + b) == CELL_N) grow[(n + K) * t.W + (m + K)] = 1;
+            }
+        for (size_t k = 0; k < (size_t)t.W * (size_t)t.W; k++)
+            if (grow[k]) { t.cls[k] = CELL_N; nN++; }
+        free(grow);
+    }
     /* candidate hosts: every N cell; immersed[] marks those whose 3x3 block
      * lies in N or I (all of N when no small disk can exist) */
     int small_possible = 2.0 * R0 < h;

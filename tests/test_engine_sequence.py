@@ -1,0 +1,352 @@
+"""The three candidate searches simulate the same dynamics (issue 2, "How it
+is shown to work", first point).
+
+On one initial state, `standard` and `generalized` (every scale, both
+multiplicity policies, both event calendars) must produce the same leading
+collision sequence as `allpairs`: the same pairs in the same order, the same
+times to 1e-12 relative.  Today they are bit-identical, because a collision
+time is a pure function of the two disks' records (dynamics/sim.h,
+invariant 1).
+
+Each run is also checked on its own: its log is in time order and the
+summary's sim_time is the time of its last collision.  That second check
+matters: with lazy clocks a collision that the cell search finds late (after
+a crossing, say) is still processed at its true, past, time, so the pair and
+the time in the log can be right while the dynamics went backwards in time.
+
+Scenes (tests/lib/states.py, fixed seeds): monodisperse; one huge disk
+(D = 25 among D = 0.49, ratio 51); large disks of D 1..12 grown into clusters
+of touching disks among small ones (zero-time collision chains from t = 0);
+log-normal sizes (median 1, sigma_g 1.45); log-normal in a rectangular box.
+Then hand-placed scenes with known answers.
+"""
+import math
+
+import numpy as np
+import pytest
+
+import enginerun
+import hdmdio
+import states
+
+NCOLL = 5000  # collisions compared per scene (the whole log)
+
+SCENES = {
+    "mono": lambda: states.mono(2000, 0.35, seed=101),
+    "huge": lambda: states.huge(seed=102),          # D 25 among D 0.49, L = 60
+    "touching": lambda: states.touching(seed=103),  # D 1..12 in contact + D 0.5
+    "lognormal": lambda: states.lognormal(2000, seed=104, eta=0.3),
+    "rectangular": lambda: states.lognormal(1500, seed=105, eta=0.35, aspect=1.03),
+}
+
+VARIANTS = {}
+for cf, q in ((1, "calendar"), (1, "heap4"), (1.5, "calendar")):
+    VARIANTS[f"standard-cf{cf}-{q}"] = ("standard", "--cell-factor", cf, "--queue", q)
+SCALES = (0.5, 1, 1.7, 2, 3)
+for sc in SCALES:
+    for mult in ("dedup", "recheck"):
+        for q in ("calendar", "heap4"):
+            VARIANTS[f"generalized-s{sc}-{mult}-{q}"] = (
+                "generalized", "--scale", sc, "--multiplicity", mult, "--queue", q)
+
+# the rectangular-box scene runs a subset (it is there for hx != hy)
+RECT_VARIANTS = {"standard-cf1-calendar"} | {f"generalized-s{sc}-dedup-calendar" for sc in SCALES} \
+    | {"generalized-s3-recheck-heap4"}
+
+
+def variants_of(scene):
+    return RECT_VARIANTS if scene == "rectangular" else set(VARIANTS)
+
+
+CASES = [(sc, v) for sc in SCENES for v in VARIANTS if v in variants_of(sc)]
+
+_cache = {}
+
+
+@pytest.fixture(scope="module")
+def outdir(tmp_path_factory):
+    return tmp_path_factory.mktemp("sequence")
+
+
+def scene_runs(name, hdmd, outdir):
+    """The reference and every variant of one scene (run two at a time)."""
+    if name not in _cache:
+        d = outdir / name
+        d.mkdir()
+        st = SCENES[name]()
+        path = states.write(d / "state.xyz", st)
+        jobs = {"allpairs": (hdmd, path, d, "allpairs", "allpairs", NCOLL)}
+        for v, (method, *opts) in VARIANTS.items():
+            if v in variants_of(name):
+                jobs[v] = (hdmd, path, d, v, method, NCOLL, *opts)
+        _cache[name] = (st, enginerun.run_many(jobs))
+    return _cache[name]
+
+
+@pytest.mark.parametrize("scene", list(SCENES))
+def test_reference_is_consistent(scene, hdmd, outdir):
+    st, runs = scene_runs(scene, hdmd, outdir)
+    ref = enginerun.result(runs, "allpairs")
+    enginerun.check_log_consistency(ref, NCOLL)
+    assert ref.summary["n"] == st["n"]
+    assert ref.summary["max_overlap"] <= 1e-9 * 2 * st["radius"].min()
+
+
+@pytest.mark.parametrize("scene,variant", CASES, ids=[f"{a}-{b}" for a, b in CASES])
+def test_same_sequence_as_allpairs(scene, variant, hdmd, outdir):
+    st, runs = scene_runs(scene, hdmd, outdir)
+    ref = enginerun.result(runs, "allpairs")
+    got = enginerun.result(runs, variant)
+    identical = enginerun.compare_logs(ref.log, got.log)
+    enginerun.check_log_consistency(got, NCOLL)
+    assert got.summary["max_overlap"] <= 1e-9 * 2 * st["radius"].min(), got.summary["max_overlap_pair"]
+    print(f"{scene} {variant}: {NCOLL} collisions agree, {identical} bit-identical times; "
+          f"cells {got.summary['cells_x']}x{got.summary['cells_y']}")
+
+
+def test_scenes_are_what_they_claim():
+    """The scenes exercise what the issue asks for."""
+    h = SCENES["huge"]()
+    d = 2 * h["radius"]
+    assert d.max() / d.min() >= 50
+    t = SCENES["touching"]()
+    big = np.flatnonzero(t["radius"] >= 0.5)
+    close = hdmdio.close_pairs({**t, "radius": t["radius"]}, slack=1 + 1e-9)
+    both_big = [p for p in close if p[0] in set(big) and p[1] in set(big)]
+    assert len(both_big) >= 15, "touching scene: large disks in contact"
+    assert 2 * t["radius"].max() >= 11.9
+    ln = SCENES["lognormal"]()
+    dd = 2 * ln["radius"]
+    assert abs(np.median(dd) - 1) < 0.05 and abs(math.exp(np.std(np.log(dd))) - 1.45) < 0.05
+    r = SCENES["rectangular"]()
+    assert r["lx"] != r["ly"]
+
+
+# ------------------------------------------------------- reset and root ---
+@pytest.mark.parametrize("opts", [("--reset-every", 700), ("--root", "textbook")],
+                         ids=["reset-every", "root-textbook"])
+def test_same_sequence_with_options(opts, hdmd, tmp_path):
+    """Options that change the arithmetic change it the same way in every
+    method: allpairs with the option is the reference."""
+    path = states.write(tmp_path / "s.xyz", states.lognormal(600, seed=106, eta=0.35))
+    runs = {}
+    for k, m in enumerate(["allpairs", "standard", "generalized", "generalized"]):
+        name = m + str(k)
+        extra = list(opts) + (["--scale", 3] if name == "generalized3" else [])
+        runs[name] = enginerun.run(hdmd, path, tmp_path, name, m, 3000, *extra)
+    for name in ("standard1", "generalized2", "generalized3"):
+        enginerun.compare_logs(runs["allpairs0"].log, runs[name].log)
+        enginerun.check_log_consistency(runs[name], 3000)
+    if opts[0] == "--reset-every":
+        assert runs["generalized2"].summary["resets"] == 3000 // 700
+
+
+def test_row_order_and_ids_do_not_matter(hdmd, tmp_path):
+    """The same disks listed in another order with other ids give the same
+    collisions (mapped back through the ids): the engine's internal order is
+    its own business."""
+    st = states.lognormal(800, seed=107, eta=0.35)
+    st["id"] = 1000 + 7 * np.arange(st["n"])
+    a = states.write(tmp_path / "a.xyz", st)
+    perm = np.random.default_rng(5).permutation(st["n"])
+    st2 = {k: (v[perm] if isinstance(v, np.ndarray) else v) for k, v in st.items()}
+    b = states.write(tmp_path / "b.xyz", st2)
+    ra = enginerun.run(hdmd, a, tmp_path, "a", "generalized", 3000)
+    rb = enginerun.run(hdmd, b, tmp_path, "b", "generalized", 3000, dump=True)
+    rc = enginerun.run(hdmd, b, tmp_path, "c", "allpairs", 3000)
+    enginerun.compare_logs(ra.log, rb.log)
+    enginerun.compare_logs(ra.log, rc.log)
+    ids = set(st["id"].tolist())
+    _t, p = ra.events()
+    assert set(p.ravel().tolist()) <= ids
+    d = hdmdio.read_xyz(rb.dump)
+    assert np.array_equal(d["id"], st2["id"]), "the dump keeps the input's rows and ids"
+
+
+# ------------------------------------------------------ hand-placed scenes ---
+ALL = [("allpairs",), ("standard",), ("generalized",), ("generalized", "--scale", 3),
+       ("generalized", "--scale", 0.5)]
+
+
+def run_all(hdmd, tmp_path, st, ncoll, methods=ALL, dump=True):
+    path = states.write(tmp_path / "hand.xyz", st)
+    out = []
+    for k, (m, *opts) in enumerate(methods):
+        # the wall limit ends a run that missed a collision and now flies on
+        # for ever (the summary then says stopped_by_wall_limit)
+        out.append(enginerun.run(hdmd, path, tmp_path, f"r{k}", m, ncoll, *opts, "--max-wall", 10,
+                                 dump=dump))
+        assert not out[-1].summary["stopped_by_wall_limit"], f"{m} {opts}: wall limit reached"
+    return out
+
+
+@pytest.mark.parametrize("d0,d1", [(1.0, 1.0), (1.0, 20.0), (0.5, 25.0), (12.0, 7.0)])
+def test_head_on_collision_time_and_velocities(d0, d1, hdmd, tmp_path):
+    """Two disks approaching along x: contact at gap / closing speed, then the
+    elastic result v0' = ((m0 - m1) v0 + 2 m1 v1) / (m0 + m1)."""
+    L = 60.0
+    r0, r1 = d0 / 2, d1 / 2
+    x0, x1 = 10.25, 10.25 + r0 + r1 + 3.0
+    v0, v1 = 1.0, -0.5
+    m0, m1 = d0 ** 3, d1 ** 3
+    st = states.make_state(L, L, [x0, x1], [20.5, 20.5], [r0, r1], vx=[v0, v1], vy=[0, 0])
+    # a far-away pair that collides later, so that the run can stop after
+    # the head-on collision and one more
+    st = _with_bystanders(st, t_hit=10.0)
+    for r in run_all(hdmd, tmp_path, st, 1):
+        t, p = r.events()
+        assert tuple(p[0]) == (0, 1), r.args
+        assert t[0] == pytest.approx(3.0 / 1.5, rel=1e-14), r.args
+        d = hdmdio.read_xyz(r.dump)
+        assert d["vx"][0] == pytest.approx(((m0 - m1) * v0 + 2 * m1 * v1) / (m0 + m1), rel=1e-13, abs=1e-15)
+        assert d["vx"][1] == pytest.approx(((m1 - m0) * v1 + 2 * m0 * v0) / (m0 + m1), rel=1e-13, abs=1e-15)
+        assert d["vy"][0] == 0 and d["vy"][1] == 0
+        assert d["time"] == t[0]
+
+
+def _with_bystanders(st, t_hit, r=0.25):
+    """Append two disks of radius r far from the rest that meet head-on at
+    t_hit."""
+    L = st["lx"]
+    y = 0.75 * L
+    gap = 2 * t_hit  # closing speed 2
+    xs = [5.0, 5.0 + 2 * r + gap]
+    out = {k: v for k, v in st.items()}
+    for k, add in [("x", xs), ("y", [y, y]), ("vx", [1.0, -1.0]), ("vy", [0.0, 0.0]),
+                   ("radius", [r, r]), ("mass", [(2 * r) ** 3] * 2)]:
+        out[k] = np.concatenate([st[k], add])
+    out["id"] = np.arange(len(out["x"]))
+    out["n"] = len(out["x"])
+    return out
+
+
+@pytest.mark.parametrize("diams", [(1.0, 1.0, 1.0), (1.0, 1.0, 1.0, 1.0, 1.0), (1.0, 9.0, 1.0),
+                                   (0.5, 3.0, 12.0, 3.0)],
+                         ids=["3-equal", "5-equal", "small-large-small", "growing"])
+def test_newtons_cradle_zero_time_collisions(diams, hdmd, tmp_path):
+    """Disks in contact in a row, the first one flying in: the momentum goes
+    down the row in zero-time successive binary collisions (paper sec. 3.1),
+    never as a many-body collision."""
+    L = 80.0
+    r = np.array(diams) / 2
+    xs = [20.0]
+    for k in range(1, len(r)):
+        xs.append(xs[-1] + r[k - 1] + r[k])     # exact contact
+    xs = np.array(xs)
+    xs[0] -= 1.0                               # the first one 1.0 away, at speed 1
+    n = len(r)
+    st = states.make_state(L, L, xs, np.full(n, 30.5), r, vx=[1.0] + [0.0] * (n - 1),
+                           vy=np.zeros(n))
+    ref = None
+    for res in run_all(hdmd, tmp_path, st, n - 1):
+        t, p = res.events()
+        assert [tuple(q) for q in p] == [(k, k + 1) for k in range(n - 1)], res.args
+        assert np.all(t == t[0]) and t[0] == pytest.approx(1.0, rel=1e-14), res.args
+        d = hdmdio.read_xyz(res.dump)
+        m = st["mass"]
+        # equal masses: the last one leaves with everything
+        if len(set(diams)) == 1:
+            assert d["vx"][-1] == pytest.approx(1.0, rel=1e-14)
+            assert np.all(np.abs(d["vx"][:-1]) < 1e-14)
+        p_tot = np.sum(m * d["vx"])
+        assert p_tot == pytest.approx(m[0] * 1.0, rel=1e-13)
+        assert 0.5 * np.sum(m * d["vx"] ** 2) == pytest.approx(0.5 * m[0], rel=1e-13)
+        if ref is None:
+            ref = res
+        else:
+            enginerun.compare_logs(ref.log, res.log)
+
+
+# Was an engine bug (interior swallowing other large disks' hosts when R0 >
+# ~1.5 cells); fixed by capping R0 at half a cell in the interior rule
+# (geometry/cells.c).  Kept as a regression test.
+@pytest.mark.parametrize("case", ["mono-scale5", "cradle-D2-scale3"])
+def test_generalized_when_every_disk_is_large(case, hdmd, tmp_path):
+    """Cells much smaller than the smallest disk (scale factor large enough
+    that every disk takes the large path with R0 > 1.5 cells)."""
+    if case == "mono-scale5":
+        st, n, opts = states.mono(400, 0.35, seed=108), 2000, ("--scale", 5)
+    else:
+        r = np.full(4, 1.0)
+        xs = 20.0 + 2.0 * np.arange(4)
+        xs[0] -= 1.0
+        st = states.make_state(80.0, 80.0, xs, np.full(4, 30.5), r, vx=[1.0, 0, 0, 0], vy=np.zeros(4))
+        st = _with_bystanders(st, t_hit=4.0, r=1.0)  # R0 stays 1 = 3 cells
+        n, opts = 4, ("--scale", 3)
+    res = run_all(hdmd, tmp_path, st, n, methods=[("allpairs",), ("generalized", *opts)], dump=False)
+    enginerun.compare_logs(res[0].log, res[1].log)
+    enginerun.check_log_consistency(res[1], n)
+
+
+def test_contact_at_the_farthest_vertices(hdmd, tmp_path):
+    """Paper eq. (1) takes L_max >= R + R0 (not >): a small disk touching a
+    large one when the sum of radii equals the distance between the farthest
+    vertices of their centre cells.  Large disk (R = 4.505) at the lower-left
+    corner of its cell, small disk (R0 = 0.495) a hair inside the upper-right
+    corner of the cell at offset (2, 3): Lmax = 5 = R + R0.  They approach, so
+    the collision is due at once; every method must process it."""
+    L = 40.0
+    R, r0 = 4.505, 0.495
+    eps = 1e-13
+    xa, ya = 10.0, 10.0
+    xb, yb = 13.0 - eps, 14.0 - eps
+    d = math.hypot(xb - xa, yb - ya)
+    assert d <= R + r0 and (R + r0 - d) / (R + r0) < 1e-12
+    st = states.make_state(L, L, [xa, xb], [ya, yb], [R, r0], vx=[0.3, -1.0], vy=[0.4, -0.2])
+    st = _with_bystanders(st, t_hit=5.0)
+    for res in run_all(hdmd, tmp_path, st, 2):
+        t, p = res.events()
+        assert tuple(p[0]) == (0, 1) and t[0] == 0.0, res.args
+        enginerun.check_log_consistency(res, 2)
+
+
+# Was an engine bug (rectangular cells: Eq. (1) tight along the longer side);
+# fixed by dilating N by one cell for hx != hy (geometry/cells.c).
+def test_rectangular_cells_large_pair(hdmd, tmp_path):
+    """Box 40 x 40.41 at scale 1: cells 1 x 1.01025.  A (D = 9.1) at rest at
+    y = 29.3 (cell row 29), B (D = 9.1) rising from y = 19.5 (row 19) meets it
+    at t = 0.7 while still in row 19; a pair of small disks (R0 = 0.3) meets
+    at t = 0.702 elsewhere.  tests/c/test_geometry.c finds the same failure
+    (D_A = D_B = 9.1, offset (0, -10)) in its rectangular configuration."""
+    st = states.make_state(40.0, 40.41, [20.5, 20.5, 2.5, 4.504], [29.3, 19.5, 5.0, 5.0],
+                           [4.55, 4.55, 0.3, 0.3], vx=[0, 0, 1, -1], vy=[0, 1, 0, 0],
+                           mass=[1, 1, 1, 1])
+    res = run_all(hdmd, tmp_path, st, 2, methods=[("allpairs",), ("generalized",)])
+    enginerun.compare_logs(res[0].log, res[1].log)
+    for r in res:
+        enginerun.check_log_consistency(r, 2)
+
+
+def _sparse_scene():
+    """D_B = 18 at rest; D_A = 2 at rest at centre-cell offset (-9, 0) from B,
+    0.006 from contact; a small disk (R0 = 0.495) knocks A into B at t = 0.5.
+    With the paper's sparse hosts the host of B that A should read is A's own
+    centre cell, in A's interior, which A never scans (geometry/cells.c); B is
+    at rest and never rescans, so the collision (due at t = 0.528) is only
+    found at t = 5.05 when A crosses a cell -- and then processed in the past."""
+    B = np.array([30.98, 30.98])
+    A = np.array([21.02, 30.02])
+    u = (B - A) / np.linalg.norm(B - A)
+    C = A - u * (1.0 + 0.495 + 0.5)
+    return states.make_state(60.0, 60.0, [B[0], A[0], C[0]], [B[1], A[1], C[1]], [9.0, 1.0, 0.495],
+                             vx=[0, 0, u[0]], vy=[0, 0, u[1]])
+
+
+def test_dense_hosts_find_the_sparse_case(hdmd, tmp_path):
+    res = run_all(hdmd, tmp_path, _sparse_scene(), 2,
+                  methods=[("allpairs",), ("generalized",), ("generalized", "--crossing-scan", "forward")])
+    for r in res:
+        enginerun.compare_logs(res[0].log, r.log)
+        enginerun.check_log_consistency(r, 2)
+    t, p = res[0].events()
+    assert [tuple(q) for q in p] == [(1, 2), (0, 1)]
+
+
+@pytest.mark.xfail(strict=True, reason=(
+    "known: the paper's sparse host rule (--hosts sparse) breaks the sec. 1 invariant "
+    "(D_A = 2, D_B = 18, offset (9, 0), R0 = 0.495); the collision is found 4.5 time units late"))
+def test_sparse_hosts_miss_the_documented_case(hdmd, tmp_path):
+    res = run_all(hdmd, tmp_path, _sparse_scene(), 2,
+                  methods=[("allpairs",), ("generalized", "--hosts", "sparse")])
+    enginerun.compare_logs(res[0].log, res[1].log)
+    enginerun.check_log_consistency(res[1], 2)
