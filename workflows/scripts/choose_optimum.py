@@ -4,7 +4,10 @@
 For each swept value the median collision rate over the sweep repeats is taken
 (one lucky run cannot win); the optimum is the value with the best median.  The
 repeats at the optimum then measure round(median rate * target seconds)
-collisions, to 2 significant digits, clipped to [min, max].
+collisions, to 2 significant digits, clipped to [min, max].  That rate is the
+engine's rate per CPU second when the summaries have it (so how much work a
+repeat does does not depend on how busy the machine was during the sweep), else
+the wall-clock rate.
 """
 import argparse
 import os
@@ -16,13 +19,16 @@ from common import InputError, atomic_write_json, die, read_json, round_sig, si 
 
 
 def choose(summaries, target_seconds, cmin, cmax):
-    by_value = {}
+    by_value, by_value_cpu = {}, {}
     failed = sorted({float(s["workflow"]["value"]) for s in summaries if s.get("failed")})
     for s in summaries:
         if s.get("failed"):
             continue
         w = s["workflow"]
         by_value.setdefault(float(w["value"]), []).append(float(s["collisions_per_minute"]))
+        cpu = s.get("collisions_per_cpu_second")
+        if isinstance(cpu, (int, float)) and cpu > 0:
+            by_value_cpu.setdefault(float(w["value"]), []).append(60.0 * float(cpu))
     if not by_value:
         raise InputError("no successful sweep run" + (
             f" (the engine failed at every value: {', '.join(f'{v:g}' for v in failed)})"
@@ -30,11 +36,13 @@ def choose(summaries, target_seconds, cmin, cmax):
     points = []
     for v in sorted(by_value):
         rates = by_value[v]
+        cpu = by_value_cpu.get(v, [])
         points.append({"value": v, "median_per_min": statistics.median(rates),
+                       "median_per_cpu_min": statistics.median(cpu) if len(cpu) == len(rates) else None,
                        "min_per_min": min(rates), "max_per_min": max(rates),
                        "runs": len(rates), "rates_per_min": rates})
     best = max(points, key=lambda p: p["median_per_min"])
-    per_s = best["median_per_min"] / 60.0
+    per_s = (best["median_per_cpu_min"] or best["median_per_min"]) / 60.0
     coll = min(max(round_sig(per_s * target_seconds, 2), int(cmin)), int(cmax))
     for v in failed:
         if v not in by_value:
