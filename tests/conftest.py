@@ -42,3 +42,24 @@ def run_hdmd(hdmd):
                 f"{proc.stderr}")
         return proc
     return _run
+
+
+# ---- engine tests: the `slow` marker (tests/test_engine_*.py) ---------------
+# Tests marked slow (minutes) are skipped unless pytest is given --runslow or
+# selects them explicitly with -m slow.
+def pytest_addoption(parser):
+    parser.addoption("--runslow", action="store_true", default=False,
+                     help="also run tests marked slow (long engine runs)")
+
+
+def pytest_configure(config):
+    config.addinivalue_line("markers", "slow: long engine runs, skipped unless --runslow or -m slow")
+
+
+def pytest_collection_modifyitems(config, items):
+    if config.getoption("--runslow") or "slow" in (config.getoption("-m") or ""):
+        return
+    skip = pytest.mark.skip(reason="slow: run with --runslow (or -m slow)")
+    for item in items:
+        if "slow" in item.keywords:
+            item.add_marker(skip)

@@ -76,25 +76,77 @@ def read_summary(path):
         return json.load(f)
 
 
-def max_overlap(state):
-    """Largest (r_i + r_j - distance) over all pairs, periodic; 0 if none.
-    Independent of the engine: scipy's periodic KD-tree."""
+def close_pairs(state, slack=1.001):
+    """All pairs (i, j), i < j, whose centres are closer than (r_i + r_j) *
+    slack (periodic minimum image), as an int64 array of shape (k, 2).
+
+    Size-aware, independent of the engine (scipy's periodic KD-tree): pairs of
+    two ordinary disks (r <= 2 * median radius) come from one fixed-radius
+    search of radius 2 * threshold; every larger disk is searched on its own
+    with radius r_i + r_max.  So one D = 50 disk among D = 1 disks costs one
+    extra ball query instead of turning the global search radius into 50."""
     from scipy.spatial import cKDTree
     lx, ly = state["lx"], state["ly"]
+    r = np.asarray(state["radius"], dtype=np.float64)
+    n = len(r)
+    if n < 2:
+        return np.zeros((0, 2), dtype=np.int64)
     pts = np.column_stack([np.mod(state["x"], lx), np.mod(state["y"], ly)])
-    pts[:, 0] = np.where(pts[:, 0] >= lx, 0.0, pts[:, 0])
-    pts[:, 1] = np.where(pts[:, 1] >= ly, 0.0, pts[:, 1])
-    r = state["radius"]
+    pts[pts[:, 0] >= lx, 0] = 0.0
+    pts[pts[:, 1] >= ly, 1] = 0.0
     tree = cKDTree(pts, boxsize=[lx, ly])
-    pairs = tree.query_pairs(2.0 * r.max(), output_type="ndarray")
-    if len(pairs) == 0:
-        return 0.0
-    d = pts[pairs[:, 0]] - pts[pairs[:, 1]]
+    thresh = 2.0 * float(np.median(r))
+    big = np.flatnonzero(r > thresh)
+    rmax = float(r.max())
+    parts = [tree.query_pairs(2.0 * thresh * slack, output_type="ndarray").reshape(-1, 2)]
+    for i in big:
+        js = np.asarray(tree.query_ball_point(pts[i], (r[i] + rmax) * slack), dtype=np.int64)
+        js = js[js != i]
+        parts.append(np.column_stack([np.full(len(js), i, dtype=np.int64), js]))
+    p = np.concatenate(parts).astype(np.int64)
+    if len(p) == 0:
+        return p
+    p = np.sort(p, axis=1)
+    p = np.unique(p, axis=0)
+    d = pts[p[:, 0]] - pts[p[:, 1]]
     d[:, 0] -= lx * np.round(d[:, 0] / lx)
     d[:, 1] -= ly * np.round(d[:, 1] / ly)
-    dist = np.hypot(d[:, 0], d[:, 1])
-    ov = r[pairs[:, 0]] + r[pairs[:, 1]] - dist
-    return max(0.0, float(ov.max()))
+    keep = np.hypot(d[:, 0], d[:, 1]) < (r[p[:, 0]] + r[p[:, 1]]) * slack
+    return p[keep]
+
+
+def overlaps(state):
+    """(overlap, relative overlap, pairs) for every pair closer than the sum
+    of radii: overlap = r_i + r_j - distance > 0, relative = overlap /
+    (r_i + r_j).  Empty arrays if there is none."""
+    lx, ly = state["lx"], state["ly"]
+    r = np.asarray(state["radius"], dtype=np.float64)
+    p = close_pairs(state, slack=1.0)
+    if len(p) == 0:
+        return np.zeros(0), np.zeros(0), p
+    x = np.asarray(state["x"], dtype=np.float64)
+    y = np.asarray(state["y"], dtype=np.float64)
+    dx = x[p[:, 0]] - x[p[:, 1]]
+    dy = y[p[:, 0]] - y[p[:, 1]]
+    dx -= lx * np.round(dx / lx)
+    dy -= ly * np.round(dy / ly)
+    s = r[p[:, 0]] + r[p[:, 1]]
+    ov = s - np.hypot(dx, dy)
+    m = ov > 0
+    return ov[m], ov[m] / s[m], p[m]
+
+
+def max_overlap(state):
+    """Largest (r_i + r_j - distance) over all pairs, periodic; 0 if none.
+    Independent of the engine (size-aware KD-tree search, see close_pairs)."""
+    ov, _rel, _p = overlaps(state)
+    return max(0.0, float(ov.max())) if len(ov) else 0.0
+
+
+def max_overlap_rel(state):
+    """Largest (r_i + r_j - distance) / (r_i + r_j) over all pairs; 0 if none."""
+    _ov, rel, _p = overlaps(state)
+    return max(0.0, float(rel.max())) if len(rel) else 0.0
 
 
 def henderson_Z(eta):
