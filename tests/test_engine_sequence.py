@@ -168,15 +168,14 @@ ALL = [("allpairs",), ("standard",), ("generalized",), ("generalized", "--scale"
        ("generalized", "--scale", 0.5)]
 
 
-def run_all(hdmd, tmp_path, st, ncoll, methods=ALL, dump=True):
+def run_all(hdmd, tmp_path, st, ncoll, methods=ALL, dump=True, timeout=60):
     path = states.write(tmp_path / "hand.xyz", st)
     out = []
     for k, (m, *opts) in enumerate(methods):
-        # the wall limit ends a run that missed a collision and now flies on
-        # for ever (the summary then says stopped_by_wall_limit)
-        out.append(enginerun.run(hdmd, path, tmp_path, f"r{k}", m, ncoll, *opts, "--max-wall", 10,
-                                 dump=dump))
-        assert not out[-1].summary["stopped_by_wall_limit"], f"{m} {opts}: wall limit reached"
+        # a run that missed a collision may fly on without colliding for ever
+        # (--max-wall is only looked at between collisions): the timeout ends it
+        out.append(enginerun.run(hdmd, path, tmp_path, f"r{k}", m, ncoll, *opts, dump=dump,
+                                 timeout=timeout))
     return out
 
 
@@ -273,7 +272,8 @@ def test_generalized_when_every_disk_is_large(case, hdmd, tmp_path):
         st = states.make_state(80.0, 80.0, xs, np.full(4, 30.5), r, vx=[1.0, 0, 0, 0], vy=np.zeros(4))
         st = _with_bystanders(st, t_hit=4.0, r=1.0)  # R0 stays 1 = 3 cells
         n, opts = 4, ("--scale", 3)
-    res = run_all(hdmd, tmp_path, st, n, methods=[("allpairs",), ("generalized", *opts)], dump=False)
+    res = run_all(hdmd, tmp_path, st, n, methods=[("allpairs",), ("generalized", *opts)], dump=False,
+                  timeout=15)
     enginerun.compare_logs(res[0].log, res[1].log)
     enginerun.check_log_consistency(res[1], n)
 
