@@ -1,0 +1,303 @@
+/* tests/c/test_geometry.c -- exhaustive checks of the generalized cell
+ * method's cell geometry (engine/geometry/cells.c) against its definitions.
+ *
+ * Built and run by tests/test_engine_geometry.py:
+ *   gcc -std=c11 -O2 -Iengine/include tests/c/test_geometry.c \
+ *       engine/build/double/libhdmd.a -lm -o test_geometry
+ *   ./test_geometry [--quick]
+ *
+ * For every configuration (host policy, smallest radius R0, cell hx x hy) and
+ * every diameter on a grid (all >= 2 R0), it builds hdmd_geometry_build() and
+ * checks, with its own arithmetic:
+ *
+ *   structure  H subset of N; N and I disjoint; I = { Lmax < R + R0 };
+ *              Eq. (1) cells { Lmin < R + rs, Lmax >= R + R0 } all in N;
+ *              covering: every N cell within one cell (Chebyshev) of a host;
+ *              immersion (when a small disk can exist, 2 R0 < min(hx, hy)):
+ *              the 3x3 block around every host lies in N u I;
+ *              forward[d] = { c in N : c + e_d not in N },
+ *              backward[d] = { c in N : c - e_d not in N };
+ *              a small disk (2R < min(hx, hy)) has N = 3x3, H = {(0,0)}.
+ *   invariant  (REPLICATION.md sec. 1) for every pair of diameters (A, B)
+ *              and every offset (m, n) of B's centre cell from A's at which
+ *              they can touch, Lmin(m,n) < R_A + R_B <= Lmax(m,n): some host
+ *              of B shifted by (m, n) is in N(A), and some host of A shifted
+ *              by (-m, -n) is in N(B).
+ *
+ * Output: one line per configuration,
+ *   config policy=P r0=R0 hx=HX hy=HY sizes=S pairs=NP offsets=NO \
+ *          structure_failures=F1 invariant_failures=F2
+ * followed by up to a few "example ..." lines per configuration, then a
+ * "total policy=P invariant_failures=..." line per policy and a line for the
+ * documented case D_A = 2, D_B = 18, offset (9, 0), R0 = 0.495.
+ * Exit status 0 always unless something could not be built (then 1); the
+ * test decides what counts as a failure.
+ */
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "hdmd.h"
+
+typedef struct {
+    double D, R;
+    hdmd_geometry g;
+    int K;                /* N and I lie in [-K, K]^2 */
+    int W;
+    unsigned char *cls;   /* 0 out, 1 N, 2 I, |4 host */
+} geo;
+
+static unsigned char get(const geo *q, int m, int n)
+{
+    if (m < -q->K || m > q->K || n < -q->K || n > q->K) return 0;
+    return q->cls[(n + q->K) * q->W + (m + q->K)];
+}
+static int inN(const geo *q, int m, int n) { return (get(q, m, n) & 3) == 1; }
+static int inI(const geo *q, int m, int n) { return (get(q, m, n) & 3) == 2; }
+static int isH(const geo *q, int m, int n) { return (get(q, m, n) & 4) != 0; }
+
+static void lminmax(int m, int n, double hx, double hy, double *lmin, double *lmax)
+{
+    int am = abs(m), an = abs(n);
+    double gx = (am > 1 ? am - 1 : 0) * hx, gy = (an > 1 ? an - 1 : 0) * hy;
+    double fx = (am + 1) * hx, fy = (an + 1) * hy;
+    *lmin = sqrt(gx * gx + gy * gy);
+    *lmax = sqrt(fx * fx + fy * fy);
+}
+
+static int build(geo *q, double D, double R0, double hx, double hy, hdmd_host_policy pol)
+{
+    char err[256];
+    q->D = D; q->R = 0.5 * D;
+    if (hdmd_geometry_build(&q->g, q->R, R0, hx, hy, pol, err, sizeof err)) {
+        fprintf(stderr, "build D=%g R0=%g hx=%g hy=%g: %s\n", D, R0, hx, hy, err);
+        return -1;
+    }
+    int K = 1;
+    const hdmd_offsets *lists[3] = {&q->g.neighbour, &q->g.interior, &q->g.host};
+    for (int l = 0; l < 3; l++)
+        for (size_t k = 0; k < lists[l]->n; k++) {
+            if (abs(lists[l]->dx[k]) > K) K = abs(lists[l]->dx[k]);
+            if (abs(lists[l]->dy[k]) > K) K = abs(lists[l]->dy[k]);
+        }
+    q->K = K + 2; q->W = 2 * q->K + 1;
+    q->cls = calloc((size_t)q->W * q->W, 1);
+    if (!q->cls) return -1;
+    for (size_t k = 0; k < q->g.neighbour.n; k++)
+        q->cls[(q->g.neighbour.dy[k] + q->K) * q->W + q->g.neighbour.dx[k] + q->K] |= 1;
+    for (size_t k = 0; k < q->g.interior.n; k++)
+        q->cls[(q->g.interior.dy[k] + q->K) * q->W + q->g.interior.dx[k] + q->K] |= 2;
+    for (size_t k = 0; k < q->g.host.n; k++)
+        q->cls[(q->g.host.dy[k] + q->K) * q->W + q->g.host.dx[k] + q->K] |= 4;
+    return 0;
+}
+
+static void drop(geo *q) { hdmd_geometry_free(&q->g); free(q->cls); q->cls = NULL; }
+
+static int nexamples;
+static char exbuf[6][256];
+#define EXAMPLE(...) do { if (nexamples < 6) { snprintf(exbuf[nexamples], sizeof exbuf[0], "example " __VA_ARGS__); nexamples++; } } while (0)
+
+/* Structure checks of one geometry; returns the number of violations. */
+static long structure(const geo *q, double R0, double hx, double hy)
+{
+    long bad = 0;
+    double h = hx < hy ? hx : hy, rs = 0.5 * h, R = q->R;
+    int small_possible = 2.0 * R0 < h;
+    static const int ex[4] = {1, -1, 0, 0}, ey[4] = {0, 0, 1, -1};
+    if (2.0 * R < h) {
+        if (!q->g.small) { bad++; EXAMPLE("D=%g: 2R < cell but not small\n", q->D); }
+        if (q->g.neighbour.n != 9 || q->g.host.n != 1 || q->g.host.dx[0] || q->g.host.dy[0] ||
+            q->g.interior.n) { bad++; EXAMPLE("D=%g: small disk lists are not 3x3 / (0,0)\n", q->D); }
+        for (int n = -1; n <= 1; n++)
+            for (int m = -1; m <= 1; m++)
+                if (!inN(q, m, n)) { bad++; EXAMPLE("D=%g: small N lacks (%d,%d)\n", q->D, m, n); }
+    } else {
+        if (q->g.small) { bad++; EXAMPLE("D=%g: 2R >= cell but small\n", q->D); }
+        /* Eq. (1) and I, over a box that surely holds both.  Soundness, not
+         * one construction: I may only hold cells where no centre of radius
+         * >= R0 fits (Lmax < R + R0); every Eq. (1) cell is in N; N and I are
+         * disjoint; and (economy) an N cell is either within R + max(hx, hy)/2
+         * of a point of the centre cell or next to a host (immersion by
+         * extension). */
+        double hmax = hx > hy ? hx : hy;
+        int L = (int)ceil((R + hmax) / h) + 4;
+        for (int n = -L; n <= L; n++)
+            for (int m = -L; m <= L; m++) {
+                double lmin, lmax;
+                lminmax(m, n, hx, hy, &lmin, &lmax);
+                int eq1 = lmin < R + rs && lmax >= R + R0;
+                if (eq1 && !inN(q, m, n)) { bad++; EXAMPLE("D=%g R0=%g: Eq.(1) cell (%d,%d) not in N\n", q->D, R0, m, n); }
+                if (inI(q, m, n) && !(lmax < R + R0)) { bad++; EXAMPLE("D=%g R0=%g: interior cell (%d,%d) has Lmax %g >= R + R0\n", q->D, R0, m, n, lmax); }
+                if ((get(q, m, n) & 3) == 3) { bad++; EXAMPLE("D=%g: (%d,%d) in both N and I\n", q->D, m, n); }
+                /* the paper's regime (square cells, small disks possible):
+                 * I is exactly { Lmax < R + R0 } */
+                if (hx == hy && R0 < rs && inI(q, m, n) != (lmax < R + R0)) {
+                    bad++; EXAMPLE("D=%g R0=%g: cell (%d,%d) interior %d, expected %d\n", q->D, R0, m, n,
+                                   inI(q, m, n), lmax < R + R0);
+                }
+                if (inN(q, m, n) && !(lmin < R + 0.5 * hmax + 1e-12)) {
+                    int near = 0;
+                    for (int b = -1; b <= 1; b++)
+                        for (int a = -1; a <= 1; a++) near |= isH(q, m + a, n + b);
+                    if (!near) { bad++; EXAMPLE("D=%g: N cell (%d,%d) is far (Lmin %g) and next to no host\n", q->D, m, n, lmin); }
+                }
+            }
+    }
+    for (size_t k = 0; k < q->g.host.n; k++) {
+        int m = q->g.host.dx[k], n = q->g.host.dy[k];
+        if (!inN(q, m, n)) { bad++; EXAMPLE("D=%g: host (%d,%d) not in N\n", q->D, m, n); }
+        if (small_possible && !q->g.small)
+            for (int b = -1; b <= 1; b++)
+                for (int a = -1; a <= 1; a++)
+                    if (!(get(q, m + a, n + b) & 3)) {
+                        bad++; EXAMPLE("D=%g R0=%g: host (%d,%d) not immersed: (%d,%d) outside N u I\n",
+                                       q->D, R0, m, n, m + a, n + b);
+                    }
+    }
+    for (size_t k = 0; k < q->g.neighbour.n; k++) {
+        int m = q->g.neighbour.dx[k], n = q->g.neighbour.dy[k], near = 0;
+        for (int b = -1; b <= 1 && !near; b++)
+            for (int a = -1; a <= 1 && !near; a++) near = isH(q, m + a, n + b);
+        if (!near) { bad++; EXAMPLE("D=%g: N cell (%d,%d) has no host within one cell\n", q->D, m, n); }
+    }
+    for (int d = 0; d < 4; d++) {
+        size_t want_f = 0, want_b = 0;
+        for (size_t k = 0; k < q->g.neighbour.n; k++) {
+            int m = q->g.neighbour.dx[k], n = q->g.neighbour.dy[k];
+            want_f += !inN(q, m + ex[d], n + ey[d]);
+            want_b += !inN(q, m - ex[d], n - ey[d]);
+        }
+        if (q->g.forward[d].n != want_f || q->g.backward[d].n != want_b) {
+            bad++; EXAMPLE("D=%g: projection %d sizes %zu/%zu, expected %zu/%zu\n", q->D, d,
+                           q->g.forward[d].n, q->g.backward[d].n, want_f, want_b);
+        }
+        for (size_t k = 0; k < q->g.forward[d].n; k++) {
+            int m = q->g.forward[d].dx[k], n = q->g.forward[d].dy[k];
+            if (!inN(q, m, n) || inN(q, m + ex[d], n + ey[d])) { bad++; EXAMPLE("D=%g: bad forward[%d] (%d,%d)\n", q->D, d, m, n); }
+        }
+        for (size_t k = 0; k < q->g.backward[d].n; k++) {
+            int m = q->g.backward[d].dx[k], n = q->g.backward[d].dy[k];
+            if (!inN(q, m, n) || inN(q, m - ex[d], n - ey[d])) { bad++; EXAMPLE("D=%g: bad backward[%d] (%d,%d)\n", q->D, d, m, n); }
+        }
+    }
+    return bad;
+}
+
+/* Does some host of `b`, its centre at offset (m, n) from a's, lie in N(a)? */
+static int sees(const geo *a, const geo *b, int m, int n)
+{
+    for (size_t k = 0; k < b->g.host.n; k++)
+        if (inN(a, m + b->g.host.dx[k], n + b->g.host.dy[k])) return 1;
+    return 0;
+}
+
+typedef struct { long pairs, offsets, fail; } tally;
+
+static tally invariant(geo *gs, int ns, double hx, double hy, int report)
+{
+    tally t = {0, 0, 0};
+    for (int i = 0; i < ns; i++)
+        for (int j = i; j < ns; j++) {
+            const geo *A = &gs[i], *B = &gs[j];
+            double sig = A->R + B->R;
+            int Mx = (int)ceil(sig / hx) + 2, My = (int)ceil(sig / hy) + 2;
+            t.pairs++;
+            for (int n = -My; n <= My; n++)
+                for (int m = -Mx; m <= Mx; m++) {
+                    double lmin, lmax;
+                    lminmax(m, n, hx, hy, &lmin, &lmax);
+                    if (!(lmin < sig && sig <= lmax)) continue;
+                    t.offsets++;
+                    int ab = sees(A, B, m, n), ba = sees(B, A, -m, -n);
+                    if (!ab || !ba) {
+                        t.fail++;
+                        if (report)
+                            EXAMPLE("invariant D_A=%g D_B=%g offset=(%d,%d): %s\n", A->D, B->D, m, n,
+                                    !ab && !ba ? "neither sees the other" :
+                                    !ab ? "A sees no host of B" : "B sees no host of A");
+                    }
+                }
+        }
+    return t;
+}
+
+static int make_sizes(double *out, int cap, double R0, double dmax, double step, int with_small)
+{
+    int k = 0;
+    if (with_small) {
+        /* the small path: 2 R0 itself and a grid of D < 1 above it */
+        out[k++] = 2.0 * R0;
+        for (int s = 2; s <= 9; s++) if (s / 10.0 > 2.0 * R0 + 1e-12 && k < cap) out[k++] = s / 10.0;
+        if (0.99 > 2.0 * R0 + 1e-12 && k < cap) out[k++] = 0.99;
+    }
+    int nstep = (int)floor((dmax - 1.0) / step + 1e-9);
+    for (int s = 0; s <= nstep && k < cap; s++) {
+        double d = 1.0 + s * step;
+        if (d >= 2.0 * R0 - 1e-12 && (k == 0 || d > out[k - 1] + 1e-12)) out[k++] = d;
+    }
+    return k;
+}
+
+int main(int argc, char **argv)
+{
+    int quick = argc > 1 && !strcmp(argv[1], "--quick");
+    struct { double r0, hx, hy, dmax, step; } cfg[16] = {
+        {0.1, 1.0, 1.0, 30.0, 0.1},
+        {0.3, 1.0, 1.0, 30.0, 0.1},
+        {0.495, 1.0, 1.0, 30.0, 0.1},
+        {0.75, 1.0, 1.0, 20.0, 0.25},   /* no small disk can exist (2 R0 >= cell) */
+        {2.0, 1.0, 1.0, 16.0, 0.25},    /* every disk large, R0 = 2 cells */
+        {3.0, 1.0, 1.0, 16.0, 0.5},     /* R0 = 3 cells (D = 6: N once vanished) */
+        {0.3, 1.0, 1.25, 12.0, 0.2},    /* rectangular cells */
+        {0.3, 1.0, 1.01025, 12.0, 0.1}, /* rectangular: the D = 9.1 pair ten rows apart */
+        {0.495, 1.0, 1.003, 12.0, 0.2}, /* almost square: D4 broken by a hair */
+    };
+    int ncfg = 9;
+    /* --config R0 HX HY DMAX STEP: that one configuration only */
+    if (argc == 7 && !strcmp(argv[1], "--config")) {
+        cfg[0].r0 = atof(argv[2]); cfg[0].hx = atof(argv[3]); cfg[0].hy = atof(argv[4]);
+        cfg[0].dmax = atof(argv[5]); cfg[0].step = atof(argv[6]);
+        ncfg = 1;
+    }
+    long total[2] = {0, 0}, total_struct[2] = {0, 0};
+    for (int pol = 0; pol < 2; pol++)
+        for (int c = 0; c < ncfg; c++) {
+            double r0 = cfg[c].r0, hx = cfg[c].hx, hy = cfg[c].hy;
+            double step = quick ? cfg[c].step * 5 : cfg[c].step;
+            double sizes[2000];
+            int ns = make_sizes(sizes, 2000, r0, cfg[c].dmax, step, 1);
+            geo *gs = calloc((size_t)ns, sizeof *gs);
+            if (!gs) return 1;
+            nexamples = 0;
+            long sbad = 0;
+            for (int i = 0; i < ns; i++) {
+                if (build(&gs[i], sizes[i], r0, hx, hy, pol ? HDMD_HOSTS_SPARSE : HDMD_HOSTS_DENSE)) return 1;
+                sbad += structure(&gs[i], r0, hx, hy);
+            }
+            tally t = invariant(gs, ns, hx, hy, 1);
+            printf("config policy=%s r0=%g hx=%g hy=%g sizes=%d dmin=%g dmax=%g pairs=%ld offsets=%ld "
+                   "structure_failures=%ld invariant_failures=%ld\n",
+                   pol ? "sparse" : "dense", r0, hx, hy, ns, sizes[0], sizes[ns - 1], t.pairs, t.offsets,
+                   sbad, t.fail);
+            for (int e = 0; e < nexamples; e++) fputs(exbuf[e], stdout);
+            fflush(stdout);
+            total[pol] += t.fail; total_struct[pol] += sbad;
+            for (int i = 0; i < ns; i++) drop(&gs[i]);
+            free(gs);
+        }
+    for (int pol = 0; pol < 2; pol++)
+        printf("total policy=%s structure_failures=%ld invariant_failures=%ld\n",
+               pol ? "sparse" : "dense", total_struct[pol], total[pol]);
+    /* the documented case (geometry/cells.c): D_A = 2, D_B = 18, offset (9, 0), R0 = 0.495 */
+    for (int pol = 0; pol < 2; pol++) {
+        geo g2[2];
+        if (build(&g2[0], 2.0, 0.495, 1, 1, pol ? HDMD_HOSTS_SPARSE : HDMD_HOSTS_DENSE) ||
+            build(&g2[1], 18.0, 0.495, 1, 1, pol ? HDMD_HOSTS_SPARSE : HDMD_HOSTS_DENSE)) return 1;
+        printf("case policy=%s D_A=2 D_B=18 offset=(9,0) r0=0.495 A_sees_B=%d B_sees_A=%d\n",
+               pol ? "sparse" : "dense", sees(&g2[0], &g2[1], 9, 0), sees(&g2[1], &g2[0], -9, 0));
+        drop(&g2[0]); drop(&g2[1]);
+    }
+    return 0;
+}
