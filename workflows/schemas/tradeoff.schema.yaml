@@ -27,6 +27,7 @@ $defs:
     additionalProperties: false
     properties:
       long: {$ref: "#/$defs/count"}
+      speed: {$ref: "#/$defs/count"}
       sequence: {$ref: "#/$defs/count"}
       allpairs: {$ref: "#/$defs/count"}
 required: [scenes]
@@ -66,11 +67,22 @@ properties:
     additionalProperties: false
     default: {}
     properties:
-      warmup_per_disk: {type: number, minimum: 0, default: 5}
-      long: {$ref: "#/$defs/count", default: 2000000}
+      warmup_per_disk:
+        description: collisions per disk before the long and the speed runs measure (not the sequence run)
+        type: number
+        minimum: 0
+        default: 5
+      long: {$ref: "#/$defs/count", default: 1000000}
+      speed: {$ref: "#/$defs/count", default: 500000}
       sequence: {$ref: "#/$defs/count", default: 100000}
       allpairs: {$ref: "#/$defs/count", default: 15000}
       overlap_samples: {type: integer, minimum: 1, default: 20}
+  speed:
+    type: object
+    additionalProperties: false
+    default: {}
+    properties:
+      repeats: {type: integer, minimum: 1, default: 3}
   grid:
     description: the accuracy knobs; every combination is a setting
     type: object

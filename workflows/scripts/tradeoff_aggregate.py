@@ -1,9 +1,9 @@
 #!/usr/bin/env python3
 """Collect the trade-off study's runs into tables (results/tradeoff/*.csv).
 
-tradeoff.csv: one row per scene and setting.  Speed is the long run's collisions per CPU
-second of the event loop (CPU time minus the time spent sampling overlaps), relative to
-the baseline setting on the same scene.  Accuracy:
+tradeoff.csv: one row per scene and setting.  Speed is the best of the speed runs'
+collisions per CPU second (--observe none), relative to the baseline setting on the same
+scene; `speed_spread` is (best - worst) / best over the repeats.  Accuracy:
 
   energy_drift_per_1e6     |KE_end - KE_start| / KE_start per 10^6 collisions
   momentum_drift_per_1e6   |P_end - P_start| / sqrt(2 M KE) per 10^6 collisions (M total mass)
@@ -37,7 +37,7 @@ def engine_rate(s):
 
 
 def scene_row(root, scene):
-    n, lx, ly, c = read_state(f"{root}/scenes/{scene}/start.xyz")
+    n, lx, ly, c = read_state(f"{root}/scenes/{scene}/generated.xyz")
     r = c["radius"]
     eta = sum(math.pi * x * x for x in r) / (lx * ly)
     mono = len(set(r)) == 1
@@ -57,8 +57,13 @@ def scene_row(root, scene):
     }
 
 
-def setting_row(root, scene, setting, sc):
+def setting_row(root, scene, setting, sc, speed_repeats):
     s = read_json(f"{root}/runs/{scene}/{setting}/long.json")
+    rates = []
+    for r in range(speed_repeats):
+        sp = read_json(f"{root}/runs/{scene}/{setting}/speed_r{r}.json")
+        if not sp.get("failed"):
+            rates.append(engine_rate(sp))
     cmp_ = read_json(f"{root}/runs/{scene}/{setting}/compare.json")
     k = s["setting"]
     row = {"scene": scene, "setting": setting, "kind": k.get("kind")}
@@ -76,7 +81,10 @@ def setting_row(root, scene, setting, sc):
         pairs = s.get("overlap_max_pairs") or [0] * 5
         row.update({
             "collisions": ncoll, "sim_time": s["sim_time"],
-            "rate_cpu": engine_rate(s), "rate_wall": s["collisions_per_second"],
+            "rate_cpu": max(rates) if rates else math.nan,
+            "speed_spread": (max(rates) - min(rates)) / max(rates) if rates else math.nan,
+            "speed_repeats": len(rates),
+            "rate_cpu_long": engine_rate(s), "rate_wall_long": s["collisions_per_second"],
             "energy_drift_rel": dE, "energy_drift_per_1e6": dE * per,
             "momentum_drift_rel": dP, "momentum_drift_per_1e6": dP * per,
             "overlap_depth_rel": depth, "overlap_depth_final": s.get("max_overlap"),
@@ -103,14 +111,15 @@ def main(argv=None):
     ap.add_argument("--baseline", required=True)
     ap.add_argument("--reference", required=True)
     ap.add_argument("--observables", nargs="+", required=True)
-    ap.add_argument("--repeats", type=int, default=1)
+    ap.add_argument("--repeats", type=int, default=1, help="observe-cost repeats")
+    ap.add_argument("--speed-repeats", type=int, default=1)
     ap.add_argument("--observe-scene", required=True)
     ap.add_argument("--out", required=True)
     ap.add_argument("--out-observe", required=True)
     ap.add_argument("--out-scenes", required=True)
     a = ap.parse_args(argv)
     scenes = {sc: scene_row(a.root, sc) for sc in a.scenes}
-    rows = [setting_row(a.root, sc, st, scenes[sc]) for sc in a.scenes for st in a.settings]
+    rows = [setting_row(a.root, sc, st, scenes[sc], a.speed_repeats) for sc in a.scenes for st in a.settings]
     df = pd.DataFrame(rows)
     base = df[df.setting == a.baseline].set_index("scene")["rate_cpu"]
     df["speed_rel"] = [r.rate_cpu / base.get(r.scene, math.nan) for r in df.itertuples()]

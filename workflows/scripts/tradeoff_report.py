@@ -172,21 +172,44 @@ def pick(d, **kw):
 def conclusion(df, scenes, sc_rows, baseline, reference):
     out = []
     ok = df[~df.failed]
-    # the recommendation: fastest setting whose worst error stays below 1e-9 on every scene
-    # and that never loses a collision the reference has before the histories part
+    noise = float(ok.speed_spread.median()) if "speed_spread" in ok and ok.speed_spread.notna().any() else 0.0
+    noise = max(noise, 0.05)  # a single run or a quiet machine still varies by a few per cent
+    # the recommendation: the fastest setting whose worst error stays below 1e-9 on every
+    # scene, leaving out the paper's economies (sparse hosts, forward-only crossing scans:
+    # unsafe for some geometries even where this study saw no miss) and scaling factors
+    # (a per-population choice: see the per-scene lines)
     by = ok.groupby("setting")
     cand = []
     for st, d in by:
         if len(d) < len(scenes):
             continue
+        r0 = d.iloc[0]
+        if r0.hosts != "dense" or r0.crossing_scan != "full" or float(r0.scale) != 1.0:
+            continue
         if (d.worst_error > 1e-9).any() or (d["overlap_pairs_1e-9"] > 0).any():
             continue
-        cand.append((d.speed_rel.min(), st))
+        cand.append((float(d.speed_rel.min()), st))
     cand.sort(reverse=True)
     if cand:
-        out.append(f"* **Use `{cand[0][1]}`** when accuracy matters: the fastest setting whose worst error "
-                   f"(overlap depth, energy and momentum drift) stays below 1e-9 on every scene; its slowest "
-                   f"scene runs at {cand[0][0]:.2f}x the baseline `{baseline}`.")
+        best_speed, best = cand[0]
+        if best != baseline and best_speed < 1.0 + 2 * noise:
+            close = ", ".join(f"`{c}`" for v, c in cand if v >= 1.0 - 2 * noise and c != baseline)
+            out.append(f"* **Keep the baseline `{baseline}`**: no accurate setting is faster by more than the "
+                       f"run-to-run noise ({noise * 100:.0f}% median spread of repeated speed runs); within noise "
+                       f"of it: {close or 'none'}. Accurate = worst error (overlap depth, energy and momentum drift) "
+                       "below 1e-9 on every scene.")
+        else:
+            out.append(f"* **Use `{best}`** when accuracy matters: the fastest setting whose worst error "
+                       f"(overlap depth, energy and momentum drift) stays below 1e-9 on every scene; its slowest "
+                       f"scene runs at {best_speed:.2f}x the baseline `{baseline}` (noise {noise * 100:.0f}%).")
+    bad = ok[(ok.worst_error > 1e-9)].groupby("setting").worst_error.max().sort_values(ascending=False)
+    if len(bad):
+        out.append("* **Not for production** (worst error above 1e-9 somewhere): " +
+                   ", ".join(f"`{st}` ({g(v)})" for st, v in bad.items()) + ".")
+    failed = df[df.failed]
+    if len(failed):
+        out.append("* Refused or broke down: " + "; ".join(
+            f"`{r.setting}` on {r.scene}: {r.error}" for r in failed.itertuples()) + ".")
     for sc in scenes:
         d = ok[ok.scene == sc]
         b = pick(d, setting=baseline)
@@ -294,7 +317,7 @@ def main(argv=None):
         "",
         f"Config `{a.config_name}` ({os.path.relpath(a.config_file, a.repo) if a.config_file else ''}), "
         f"repository {rev}, written {datetime.datetime.now().strftime('%Y-%m-%d %H:%M')} on {machine_text()}. "
-        f"{n_set} settings on {len(scenes)} scenes, each from one shared equilibrated state; "
+        f"{n_set} settings on {len(scenes)} scenes, all from one shared start state per scene; "
         "method: docs/TRADEOFF.md. Speed is collisions per CPU second of the event loop, relative to "
         f"the baseline `{a.baseline}` on the same scene; the reference is `{a.reference}`.",
         "",

@@ -40,13 +40,18 @@ def main(argv=None):
     ap.add_argument("--remove-prefix", help="delete PREFIX* after the run (observable files)")
     ap.add_argument("--observe-every-per-disk", type=float,
                     help="--observe-every = ceil(x * n), n read from the --state file")
+    ap.add_argument("--warmup-per-disk", type=float,
+                    help="--warmup = ceil(x * n) + 1 collisions, n read from the --state file")
     a = ap.parse_args(own)
     setting = json.loads(a.setting)
-    if a.observe_every_per_disk:
+    if a.observe_every_per_disk or a.warmup_per_disk:
         state = engine_args[engine_args.index("--state") + 1]
         with open(state) as f:
             n = int(f.readline())
-        engine_args += ["--observe-every", str(max(1, math.ceil(a.observe_every_per_disk * n)))]
+        if a.observe_every_per_disk:
+            engine_args += ["--observe-every", str(max(1, math.ceil(a.observe_every_per_disk * n)))]
+        if a.warmup_per_disk:
+            engine_args += ["--warmup", str(math.ceil(a.warmup_per_disk * n) + 1)]
     engine_summary = a.summary + ".engine.json"
     cmd = [a.engine, *engine_args, "--summary", engine_summary, "--quiet"]
     os.makedirs(os.path.dirname(os.path.abspath(a.log)), exist_ok=True)
