@@ -189,7 +189,7 @@ def cmd_fig2(a):
     if missing:
         raise InputError(f"{a.geometry}: missing key(s) {', '.join(missing)}")
     cells = {k: [tuple(map(int, c)) for c in g[k]] for k in need}
-    fig, ax = plt.subplots(figsize=(7.5, 7.5))
+    fig, ax = plt.subplots(figsize=(7.5, 8.4))
 
     def squares(lst, **kw):
         pc = PatchCollection([Rectangle((dx, dy), 1, 1) for dx, dy in lst], **kw)
@@ -198,13 +198,19 @@ def cmd_fig2(a):
     squares(cells["interior"], facecolor="#f2f3f4", edgecolor="#d5d8dc", lw=0.4)
     squares(cells["neighbour"], facecolor="#aed6f1", edgecolor="#5d6d7e", lw=0.4)
     squares(cells["host"], facecolor="#1f618d", edgecolor="#5d6d7e", lw=0.4)
-    squares(cells["forward_px"], facecolor="none", edgecolor="#e67e22", lw=1.6, hatch="////")
-    squares(cells["forward_mx"], facecolor="none", edgecolor="#27ae60", lw=1.0, hatch="\\\\",
-            linestyle="--")
+    # The engine gives forward[+x] in the frame of the NEW centre cell (after the crossing);
+    # drawn here around the current centre, i.e. shifted by +1 in x: the cells that join the
+    # neighbour set when the centre crosses into the cell at +x.  backward[+x] is already in
+    # the old frame: the cells that leave it.
+    gained = [(dx + 1, dy) for dx, dy in cells["forward_px"]]
+    lost = [tuple(map(int, c)) for c in g.get("backward_px", [])]
+    squares(gained, facecolor="none", edgecolor="#e67e22", lw=1.6, hatch="////")
+    if lost:
+        squares(lost, facecolor="none", edgecolor="#27ae60", lw=1.0, hatch="\\\\", linestyle="--")
     squares([(0, 0)], facecolor="#c0392b", edgecolor="k", lw=0.8)
     R = a.diameter / 2.0
     ax.add_patch(Circle((0.5, 0.5), R, fill=False, lw=1.5, ec="k"))
-    allc = np.array(cells["neighbour"] + cells["interior"] + cells["forward_px"] + [(0, 0)])
+    allc = np.array(cells["neighbour"] + cells["interior"] + gained + [(0, 0)])
     lo, hi = allc.min() - 1, allc.max() + 2
     ax.set_xlim(lo, hi)
     ax.set_ylim(lo, hi)
@@ -217,11 +223,13 @@ def cmd_fig2(a):
         Patch(facecolor="#1f618d", label=f"host cells ({len(cells['host'])})"),
         Patch(facecolor="#f2f3f4", edgecolor="#d5d8dc", label=f"interior cells ({len(cells['interior'])})"),
         Patch(facecolor="none", edgecolor="#e67e22", hatch="////",
-              label=f"forward projection +x ({len(cells['forward_px'])})"),
-        Patch(facecolor="none", edgecolor="#27ae60", hatch="\\\\", linestyle="--",
-              label=f"forward projection -x ({len(cells['forward_mx'])})"),
+              label=f"forward projection +x: joins N on a +x crossing ({len(gained)})"),
     ]
-    ax.legend(handles=handles, fontsize=8, loc="upper right", framealpha=0.95)
+    if lost:
+        handles.append(Patch(facecolor="none", edgecolor="#27ae60", hatch="\\\\", linestyle="--",
+                             label=f"backward projection +x: leaves N ({len(lost)})"))
+    ax.legend(handles=handles, fontsize=8, loc="upper center", bbox_to_anchor=(0.5, -0.08),
+              ncol=2, framealpha=0.95)
     ax.set_title(f"Fig. 2 redrawn from `hdmd geometry`: disk of diameter {a.diameter:g} cells "
                  f"(centre drawn at the centre-cell middle)", fontsize=9)
     ax.set_xlabel("cell offset x")
