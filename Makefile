@@ -56,7 +56,10 @@ reproduce: $(STAMP) engine
 	@echo "        Snakemake's own report: $(REPORT_DIR)/snakemake-report.html)"
 	@echo "Numbers: $(CURDIR)/results/summary.csv, results/table1.csv, results/sweep.csv"
 
-bench-check: $(STAMP) engine
+# bench-check measures the engine as it is built (e.g. `make -C engine
+# OPTFLAGS=-O0` must fail it), so it builds the engine only when it is missing.
+bench-check: $(STAMP)
+	@test -x engine/bin/hdmd || $(MAKE) -C engine
 	@if [ -f benchmarks/check.py ]; then \
 	  $(VPY) benchmarks/check.py; \
 	elif [ -d benchmarks ]; then \
