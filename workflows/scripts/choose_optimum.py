@@ -81,7 +81,9 @@ def main(argv=None):
         "repeat_collisions": coll,
         "target_seconds": a.target_seconds,
         "points": points,
-        "at_edge": best["value"] in (points[0]["value"], points[-1]["value"]) and len(points) > 1,
+        # at an end of the swept range, except the standard method's own bound (factor 1)
+        "at_edge": len(points) > 1 and best["value"] in (points[0]["value"], points[-1]["value"])
+        and not (a.variant == "standard" and best["value"] == 1.0),
         "failed_values": [p["value"] for p in points if p.get("failed")],
     }
     atomic_write_json(a.out, out)

@@ -164,6 +164,8 @@ def findings(summary, sweep, table1):
             vals = sorted(g["value"].unique())
             opt = g[g["is_optimum"].astype(bool)]["value"]
             if len(vals) > 1 and len(opt) and float(opt.iloc[0]) in (vals[0], vals[-1]):
+                if var == "standard" and float(opt.iloc[0]) == 1.0:
+                    continue  # the standard method's own bound: the cell cannot be smaller
                 edge.append(f"{pop} {var} ({float(opt.iloc[0]):g})")
         if "failed" in sweep.columns:
             bad = sweep[sweep["failed"].fillna(False).astype(bool)]
