@@ -25,6 +25,22 @@ include: "workflows/report.smk"      # figures, report/index.html and index.md
 
 report: "report/workflow.rst"
 
+# Quick bookkeeping rules run in the Snakemake process itself, also on a cluster
+# (no queue wait for a table or a figure); timed runs, builds and the machine
+# record are jobs.
+localrules:
+    all,
+    optimum,
+    aggregate_table1,
+    aggregate_scaling,
+    population_file,
+    geometry,
+    figure_sweep,
+    figure_ratios,
+    figure_fig2,
+    figure_scaling,
+    render_report,
+
 
 rule all:
     input:
