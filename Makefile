@@ -5,10 +5,11 @@
 #   make test                              venv + engine + pytest tests
 #   make reproduce [CONFIG=configs/quick.yaml] [CORES=2]   the Table 1 workflow
 #   make bench-check                       benchmarks (benchmarks/check.py if present)
-#   make clean                             remove results, report output, venv stamp
+#   make clean                             remove results and report output (distclean: .venv too)
 #
 # Variables: PYTHON (interpreter that makes the venv), CONFIG, CORES, SNAKEFLAGS
-# (extra Snakemake arguments, e.g. SNAKEFLAGS="--profile profiles/slurm").
+# (extra Snakemake arguments, e.g. SNAKEFLAGS="--resources timing=1" to time one run
+# at a time; for a cluster run Snakemake with --profile profiles/slurm, see README).
 
 PYTHON     ?= python3
 VENV       := .venv
