@@ -1,8 +1,10 @@
 """pytest-benchmark benchmarks of the engine on fixed seeded scenes.
 
 Each benchmark is one scene (population x method).  A round is: the
-reference kernel (pytest-benchmark's untimed setup), one `hdmd run` (timed),
-the reference kernel again (untimed teardown).
+reference kernel (pytest-benchmark's untimed setup; it waits, boundedly, until
+the kernel runs near its best speed of the session, i.e. the machine is not
+in a disturbed episode), one `hdmd run` (timed), the reference kernel again
+(untimed teardown).
 
 What the gate judges, the scene's score, is
 
@@ -35,15 +37,15 @@ KEYS = [k for k, *_ in SCENES["full"]]
 def test_collision_rate(benchmark, scene, bench_profile, bench_rounds, engine, kernel,
                         scene_state, tmp_path):
     key, population, method, collisions = next(s for s in SCENES[bench_profile] if s[0] == scene)
-    kexe, kinfo = kernel
+    waits0 = kernel.waits
     state, sinfo = scene_state(population)
     summaries, kbefore, kafter = [], [], []
 
     def setup():
-        kbefore.append(hdmdbench.run_kernel(kexe))
+        kbefore.append(kernel.run_when_quiet())
 
     def teardown():
-        kafter.append(hdmdbench.run_kernel(kexe))
+        kafter.append(kernel.run())
 
     def measure():
         s = hdmdbench.run_engine(engine, state, method, collisions,
@@ -80,5 +82,6 @@ def test_collision_rate(benchmark, scene, bench_profile, bench_rounds, engine, k
         "best_kernel_rate": max(kcpu),
         # what the gate judges (docs/BENCHMARKS.md): best of the rounds for each
         "score": max(cpu_rates) / max(kcpu),
-        "build": first["build"], "kernel": kinfo, "machine": hdmdbench.machine_note(),
+        "kernel_waits": kernel.waits - waits0, "kernel_session_best": kernel.best,
+        "build": first["build"], "kernel": kernel.info, "machine": hdmdbench.machine_note(),
     })

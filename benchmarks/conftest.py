@@ -42,8 +42,9 @@ def engine():
 
 @pytest.fixture(scope="session")
 def kernel(tmp_path_factory):
-    """The reference kernel, compiled in this session with fixed flags."""
-    return hdmdbench.build_kernel(tmp_path_factory.mktemp("kernel"))
+    """The reference kernel, compiled in this session with fixed flags, and
+    the best rate it has shown in this session (hdmdbench.Kernel)."""
+    return hdmdbench.Kernel(tmp_path_factory.mktemp("kernel"))
 
 
 @pytest.fixture(scope="session")

@@ -14,6 +14,7 @@ import pathlib
 import resource
 import shutil
 import subprocess
+import time
 
 ROOT = pathlib.Path(__file__).resolve().parent.parent
 BENCH = ROOT / "benchmarks"
@@ -113,9 +114,49 @@ def build_kernel(workdir):
 
 
 def run_kernel(exe, steps=KERNEL_STEPS):
-    """One run of the reference kernel: its pair checks per second."""
+    """One run of the reference kernel: its JSON line as a dict."""
     out = json.loads(_run([exe, steps], timeout=300).stdout)
     return out
+
+
+# A round starts only when the machine looks undisturbed: the kernel must run
+# at QUIET x the best rate it has shown in this session, else the round waits
+# (WAIT_SECONDS) and measures again, at most WAIT_TRIES times, then proceeds
+# anyway.  Time-sharing does not slow CPU-time rates; what does (a busy
+# sibling hardware thread on the host, frequency) comes in episodes of a few
+# seconds, and it slows the engine more than the kernel (docs/BENCHMARKS.md).
+QUIET = 0.93
+WAIT_TRIES = 4
+WAIT_SECONDS = 0.5
+
+
+class Kernel:
+    """The reference kernel of one session: compiled once, with the best
+    CPU-time rate seen so far (3 calibration runs at the start)."""
+
+    def __init__(self, workdir, calibrate=3):
+        self.exe, self.info = build_kernel(workdir)
+        self.best = 0.0
+        self.waits = 0
+        for _ in range(calibrate):
+            self.run()
+
+    def run(self):
+        out = run_kernel(self.exe)
+        self.best = max(self.best, out["checks_per_cpu_second"])
+        return out
+
+    def run_when_quiet(self):
+        """Run until the rate is within QUIET of the session's best (or the
+        tries are used up); returns the last run."""
+        out = self.run()
+        for _ in range(WAIT_TRIES):
+            if out["checks_per_cpu_second"] >= QUIET * self.best:
+                break
+            self.waits += 1
+            time.sleep(WAIT_SECONDS)
+            out = self.run()
+        return out
 
 
 def prepare_scene(hdmd, population, workdir):
