@@ -65,9 +65,15 @@ def write_xyz(path, lx, ly, x, y, vx, vy, radius, mass, ids=None, time=0.0, **me
 
 def read_events(path):
     """Event log -> (times float64 array, pairs int64 array of shape (n, 2))."""
-    arr = np.loadtxt(path, delimiter=",", skiprows=1, ndmin=2)
-    if arr.size == 0:
+    with open(path) as f:
+        header = f.readline()
+        body = f.read()
+    if header.strip() != "time,i,j":
+        raise ValueError(f"{path}: header {header.strip()!r} is not 'time,i,j'")
+    if not body.strip():
         return np.zeros(0), np.zeros((0, 2), dtype=np.int64)
+    import io
+    arr = np.loadtxt(io.StringIO(body), delimiter=",", ndmin=2)
     return arr[:, 0], arr[:, 1:3].astype(np.int64)
 
 
