@@ -1,0 +1,218 @@
+"""Observables (`hdmd run --observe`, engine/observe/): what each one writes, that it is
+right, that it changes nothing else, and that asking for something the engine does not
+model is a clear error.
+
+  * an unknown observable: exit 2 naming it and the known ones;
+  * velocity, gr, overlap and frames without --observe-out: exit 2;
+  * sampling does not change the collision sequence (the event loop runs in chunks);
+  * velocity: after a warm-up the reduced speeds follow 2D Maxwell-Boltzmann (mono and
+    log-normal), the generated state's equal speeds do not;
+  * gr: zero inside the core, one far away, and for a monodisperse fluid the contact value
+    gives the same pressure as the collisional virial;
+  * overlap: one sample per interval, none in a sound run;
+  * frames: XYZ frames are state files (the last one equals --dump), GSD frames read back
+    with the format authors' own pure-Python reader (tests/lib/gsd_vendor) and match them;
+  * a failed run leaves no observable files.
+The cost of each observable is measured by the trade-off study (docs/TRADEOFF.md).
+"""
+import io
+import json
+import math
+import os
+import pathlib
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+import hdmdio
+import states
+
+sys.path.insert(0, str(pathlib.Path(__file__).resolve().parent / "lib" / "gsd_vendor"))
+import pygsd  # noqa: E402
+
+
+@pytest.fixture(scope="module")
+def mono_state(tmp_path_factory):
+    st = states.mono(1500, 0.3, seed=7)
+    return st, states.write(tmp_path_factory.mktemp("obs") / "mono.xyz", st)
+
+
+def run(hdmd, *args, check=True, timeout=120):
+    p = subprocess.run([hdmd, "run", "--quiet", *map(str, args)], capture_output=True, text=True,
+                       timeout=timeout)
+    if check:
+        assert p.returncode == 0, p.stderr
+    return p
+
+
+def read_xyz_frames(path):
+    """Split a multi-frame extended XYZ file into state dicts (hdmdio.read_xyz each)."""
+    lines = pathlib.Path(path).read_text().splitlines(keepends=True)
+    out, k = [], 0
+    while k < len(lines):
+        n = int(lines[k])
+        block = "".join(lines[k:k + n + 2])
+        tmp = pathlib.Path(str(path) + f".frame{len(out)}")
+        tmp.write_text(block)
+        out.append(hdmdio.read_xyz(tmp))
+        tmp.unlink()
+        k += n + 2
+    return out
+
+
+def test_unknown_observable_is_a_clear_error(hdmd, mono_state, tmp_path):
+    _, path = mono_state
+    p = run(hdmd, "--state", path, "--method", "generalized", "--collisions", 10,
+            "--observe", "pressure,msd", check=False)
+    assert p.returncode == 2
+    assert "'msd' is not an observable" in p.stderr and "velocity" in p.stderr and "gr" in p.stderr
+
+
+@pytest.mark.parametrize("obs", ["velocity", "gr", "overlap", "frames"])
+def test_file_observables_need_a_prefix(obs, hdmd, mono_state):
+    _, path = mono_state
+    p = run(hdmd, "--state", path, "--method", "generalized", "--collisions", 10, "--observe", obs,
+            check=False)
+    assert p.returncode == 2 and "--observe-out" in p.stderr
+
+
+def test_bad_observe_options(hdmd, mono_state, tmp_path):
+    _, path = mono_state
+    base = ["--state", path, "--method", "generalized", "--collisions", 10, "--observe-out", tmp_path / "x"]
+    for extra, word in [(["--observe", "frames", "--frames-format", "pdb"], "frames-format"),
+                        (["--observe", "gr", "--gr-rmax", "1e6"], "half the shorter box side"),
+                        (["--observe", "gr", "--observe-every", "0"], "observe-every")]:
+        p = run(hdmd, *base, *extra, check=False)
+        assert p.returncode == 2 and word in p.stderr, (extra, p.stderr)
+    assert not list(tmp_path.iterdir()), "a refused run left files behind"
+
+
+def test_sampling_does_not_change_the_run(hdmd, mono_state, tmp_path):
+    _, path = mono_state
+    common = ["--state", path, "--method", "generalized", "--collisions", 30000]
+    run(hdmd, *common, "--observe", "none", "--event-log", tmp_path / "a.csv", "--summary", tmp_path / "a.json")
+    run(hdmd, *common, "--observe", "pressure,velocity,gr,overlap,frames,events", "--observe-out",
+        tmp_path / "b", "--observe-every", 777, "--frames-format", "gsd", "--summary", tmp_path / "b.json")
+    assert (tmp_path / "a.csv").read_bytes() == (tmp_path / "b.events.csv").read_bytes()
+    a, b = (hdmdio.read_summary(tmp_path / f"{k}.json") for k in "ab")
+    assert a["kinetic_energy_final"] == b["kinetic_energy_final"]
+    assert a["pressure_Z"] is None and b["pressure_Z"] is not None
+    assert a["observe"] == ["events"] and b["observe"] == ["pressure", "velocity", "gr", "overlap", "frames", "events"]
+    # samples at 0, 777, 1554, ... and at the end
+    assert b["observe_samples"] == 30000 // 777 + 2
+    assert set(b["observe_files"]) == {"velocity", "gr", "overlap", "frames"}
+    assert a["observe_samples"] == 0 and a["observe_seconds"] == 0
+
+
+@pytest.mark.parametrize("scene", ["mono", "lognormal"])
+def test_velocity_is_maxwell_boltzmann_after_warmup(scene, hdmd, tmp_path):
+    st = states.mono(1500, 0.3, seed=8) if scene == "mono" else states.lognormal(1500, seed=9, eta=0.3)
+    # the generator's set-up: every disk at speed sqrt(3 kT / m), random directions
+    sp = np.sqrt(3.0 / st["mass"])
+    ang = np.random.default_rng(10).uniform(0, 2 * np.pi, st["n"])
+    st["vx"], st["vy"] = sp * np.cos(ang), sp * np.sin(ang)
+    st["vx"] -= np.sum(st["mass"] * st["vx"]) / st["mass"].sum()
+    st["vy"] -= np.sum(st["mass"] * st["vy"]) / st["mass"].sum()
+    path = states.write(tmp_path / "v.xyz", st)
+    run(hdmd, "--state", path, "--method", "generalized", "--collisions", 0, "--observe", "velocity",
+        "--observe-out", tmp_path / "cold", "--summary", tmp_path / "cold.json")
+    cold = json.loads((tmp_path / "cold.velocity.json").read_text())
+    assert cold["ks_distance"] > 0.3, "equal speeds should be far from Maxwell-Boltzmann"
+    run(hdmd, "--state", path, "--method", "generalized", "--warmup", 20 * st["n"], "--collisions",
+        60 * st["n"], "--observe", "velocity", "--observe-out", tmp_path / "warm",
+        "--observe-every", 2 * st["n"], "--summary", tmp_path / "warm.json")
+    h = json.loads((tmp_path / "warm.velocity.json").read_text())
+    s = hdmdio.read_summary(tmp_path / "warm.json")
+    assert h["samples"] == 31 and h["values"] == 31 * st["n"]
+    assert h["ks_distance"] < 0.02, h["ks_distance"]
+    assert h["kurtosis_ratio"] == pytest.approx(2.0, abs=0.06)
+    assert h["mean_u2"] == pytest.approx(2.0, rel=1e-9)  # u^2 sums to 2 N by definition of kT_kin
+    assert s["velocity_ks_distance"] == h["ks_distance"]
+    dens = np.array(h["density"])
+    mb = np.array(h["density_mb"])
+    assert np.sum(dens) * h["bin_width"] == pytest.approx(1.0 - h["beyond_range"] / h["values"])
+    assert np.max(np.abs(dens - mb)) < 0.05
+
+
+def test_gr_and_contact_pressure(hdmd, mono_state, tmp_path):
+    st, path = mono_state
+    run(hdmd, "--state", path, "--method", "generalized", "--warmup", 20000, "--collisions", 300000,
+        "--observe", "pressure,gr", "--observe-out", tmp_path / "g", "--observe-every", 3000,
+        "--gr-bins", 250, "--summary", tmp_path / "g.json")
+    g = json.loads((tmp_path / "g.gr.json").read_text())
+    s = hdmdio.read_summary(tmp_path / "g.json")
+    r, gr = np.array(g["r"]), np.array(g["g"])
+    assert g["sigma"] == pytest.approx(1.0)
+    assert np.all(gr[r + 0.5 * g["bin_width"] < 1.0] == 0), "pairs closer than a diameter"
+    assert np.mean(gr[r > 0.8 * g["r_max"]]) == pytest.approx(1.0, abs=0.03)
+    assert gr.max() == pytest.approx(g["g_contact"], rel=0.1)
+    # Z = 1 + 2 eta g(sigma+) against the collisional virial: two independent routes
+    assert s["gr_pressure_Z"] == pytest.approx(s["pressure_Z"], rel=0.03)
+
+
+def test_overlap_series(hdmd, mono_state, tmp_path):
+    _, path = mono_state
+    run(hdmd, "--state", path, "--method", "generalized", "--collisions", 50000, "--observe", "overlap",
+        "--observe-out", tmp_path / "o", "--observe-every", 10000, "--summary", tmp_path / "o.json")
+    o = json.loads((tmp_path / "o.overlap.json").read_text())
+    assert o["samples"] == 6 and [x["collisions"] for x in o["series"]] == [0, 10000, 20000, 30000, 40000, 50000]
+    assert o["levels_rel"] == [0, 1e-12, 1e-9, 1e-6, 1e-3]
+    assert o["max_depth_rel"] < 1e-12 and o["max_pairs"][1:] == [0, 0, 0, 0]
+    for x in o["series"]:
+        assert x["pairs"] == sorted(x["pairs"], reverse=True)
+
+
+@pytest.mark.parametrize("build", ["hdmd", "hdmd-longdouble"])
+def test_frames_xyz_and_gsd(build, hdmd, tmp_path):
+    root = pathlib.Path(hdmd).parent
+    exe = str(root / build)
+    if not os.path.exists(exe):
+        subprocess.run(["make", "-C", str(root.parent), "all-precisions"], check=True, capture_output=True)
+    st = states.lognormal(300, seed=13, eta=0.3)
+    path = states.write(tmp_path / "f.xyz", st)
+    common = ["--state", path, "--method", "generalized", "--collisions", 5000, "--observe", "frames",
+              "--observe-every", 1000]
+    run(exe, *common, "--observe-out", tmp_path / "x", "--dump", tmp_path / "end.xyz")
+    run(exe, *common, "--observe-out", tmp_path / "g", "--frames-format", "gsd")
+    frames = read_xyz_frames(tmp_path / "x.frames.xyz")
+    assert len(frames) == 6
+    assert [int(f["header"]["collisions"]) for f in frames] == [0, 1000, 2000, 3000, 4000, 5000]
+    np.testing.assert_array_equal(frames[0]["x"], np.mod(st["x"], st["lx"]))
+    end = hdmdio.read_xyz(tmp_path / "end.xyz")
+    for k in ("x", "y", "vx", "vy", "radius"):
+        np.testing.assert_array_equal(frames[-1][k], end[k])
+    assert frames[-1]["time"] == end["time"]
+    with open(tmp_path / "g.frames.gsd", "rb") as fh:
+        g = pygsd.GSDFile(fh)
+        assert g.nframes == 6 and g.schema == "hoomd" and g.gsd_version == (2, 0)
+        assert g.read_chunk(0, "particles/types").tobytes() == b"A\x00"
+        for k, f in enumerate(frames):
+            assert int(g.read_chunk(k, "configuration/step")[0]) == int(f["header"]["collisions"])
+            assert int(g.read_chunk(k, "particles/N")[0]) == st["n"]
+            box = g.read_chunk(k, "configuration/box")
+            assert box[0] == np.float32(st["lx"]) and box[1] == np.float32(st["ly"])
+            pos = g.read_chunk(k, "particles/position")
+            # hoomd's box is centred: [-L/2, L/2)
+            dx = np.mod(pos[:, 0].astype(float) - (f["x"] - st["lx"] / 2) + st["lx"] / 2, st["lx"]) - st["lx"] / 2
+            assert np.max(np.abs(dx)) < 1e-5 * st["lx"]
+            assert np.all(np.abs(pos[:, :2]) <= st["lx"] / 2)
+            np.testing.assert_allclose(g.read_chunk(k, "particles/diameter"), 2 * f["radius"], rtol=1e-7)
+            np.testing.assert_allclose(g.read_chunk(k, "particles/velocity")[:, 0], f["vx"], rtol=1e-6, atol=1e-6)
+            assert g.read_chunk(k, "log/hdmd/time")[0] == f["time"]
+            np.testing.assert_array_equal(g.read_chunk(k, "log/hdmd/id"), f["id"])
+
+
+def test_failed_run_leaves_no_observable_files(hdmd, tmp_path):
+    """An exactly jammed packing ends in the endless-loop error: nothing may be left."""
+    lx, ly, x, y, r = states.lattice(20, 20, 1.0, 0.5, seed=14, kind="triangular")
+    st = states.make_state(lx, ly, x, y, r, seed=15)
+    path = states.write(tmp_path / "jam.xyz", st)
+    out = tmp_path / "out"
+    out.mkdir()
+    p = run(hdmd, "--state", path, "--method", "generalized", "--collisions", 10 ** 6, "--observe",
+            "velocity,gr,overlap,frames,events", "--observe-out", out / "o", "--observe-every", 1000,
+            "--summary", out / "s.json", check=False)
+    assert p.returncode == 1 and "endless loop" in p.stderr
+    assert not list(out.iterdir()), list(out.iterdir())
