@@ -72,3 +72,25 @@ def test_collision_through_the_periodic_boundary(hdmd, tmp_path):
     "small box, pairs fly more than half a box between collisions and meet another image"))
 def test_dilute_gas_in_a_small_box(hdmd, tmp_path):
     compare_with_oracle(hdmd, tmp_path, states.mono(40, 0.05, seed=405), 100, timeout=20)
+
+
+@pytest.mark.parametrize("binary,npairs,tol50", [("hdmd-float", 100, 1e-3), ("hdmd-longdouble", NCOLL, 1e-11)])
+def test_other_precisions_match_the_oracle(binary, npairs, tol50, tmp_path):
+    """The float and long double builds (make -C engine all-precisions) on
+    the same scene: float keeps the oracle's pairs for ~150 collisions here
+    (the state itself is rounded to float on reading, so a collision of a
+    close pair moves by up to ~1e-4 of the mean free time), long double as
+    well as double."""
+    exe = enginerun.pathlib.Path(__file__).resolve().parent.parent / "engine" / "bin" / binary
+    if not exe.exists():
+        pytest.skip(f"{binary} not built (make -C engine all-precisions)")
+    st = SCENES["lognormal"]()
+    t_ref, p_ref, _ = refmd.simulate(st, NCOLL)
+    path = states.write(tmp_path / "s.xyz", st)
+    r = enginerun.run(exe, path, tmp_path, "r", "generalized", NCOLL, timeout=60)
+    assert r.summary["build"]["precision"] == binary.split("-")[1]
+    t, p = r.events()
+    assert np.array_equal(p[:npairs], p_ref[:npairs])
+    err = np.abs(t[:50] - t_ref[:50]) / np.maximum(t_ref[:50], t_ref[-1] / NCOLL)
+    assert err.max() < tol50, err.max()
+    enginerun.check_log_consistency(r, NCOLL)

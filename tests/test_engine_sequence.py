@@ -48,6 +48,10 @@ for sc in SCALES:
         for q in ("calendar", "heap4"):
             VARIANTS[f"generalized-s{sc}-{mult}-{q}"] = (
                 "generalized", "--scale", sc, "--multiplicity", mult, "--queue", q)
+# the paper's economy after a crossing (geometry/cells.c says when it could
+# be unsafe; on these scenes it is not)
+for sc in (1, 3):
+    VARIANTS[f"generalized-s{sc}-forward"] = ("generalized", "--scale", sc, "--crossing-scan", "forward")
 
 # the rectangular-box scene runs a subset (it is there for hx != hy)
 RECT_VARIANTS = {"standard-cf1-calendar"} | {f"generalized-s{sc}-dedup-calendar" for sc in SCALES} \
