@@ -12,6 +12,9 @@ scene; `speed_spread` is (best - worst) / best over the repeats.  Accuracy:
   overlap_pairs_1e-9       most pairs overlapping deeper than 1e-9 (relative) at one sample
   pressure_err_rel         (Z - Z_Henderson) / Z_Henderson, monodisperse scenes only
   agree_collisions, ...    the event-log comparison with the reference (tradeoff_compare.py)
+  first_mismatch           none | gradual (|dt| had grown to near the tolerance: chaos) |
+                           abrupt (the runs still agreed to < 1% of it: a branch between
+                           near-simultaneous collisions, or a collision skipped or late)
   worst_error              max(overlap_depth_rel, energy_drift_rel, momentum_drift_rel)
 
 observe_cost.csv: the rate with each observable against --observe none.
@@ -100,6 +103,16 @@ def setting_row(root, scene, setting, sc, speed_repeats):
                 "diverged_at", "missed", "extra", "dt_max_agree", "dt_before_mismatch", "considered"):
         row[key] = cmp_.get(key)
     row["sequence_failed"] = bool(cmp_.get("test_failed"))
+    # how the histories parted: rounding differences grown by chaos reach the tolerance
+    # gradually (|dt| just before is near tol); an abrupt parting (|dt| still < 1% of it)
+    # is a branch -- two near-simultaneous collisions of one disk taken in the other
+    # order -- or a collision one run skipped or found late
+    dtb, tol = cmp_.get("dt_before_mismatch"), cmp_.get("tol")
+    row["match_tol"] = tol
+    if cmp_.get("agree_censored") or dtb is None or tol is None:
+        row["first_mismatch"] = "none"
+    else:
+        row["first_mismatch"] = "abrupt" if dtb < 1e-2 * tol else "gradual"
     return row
 
 

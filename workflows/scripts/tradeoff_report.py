@@ -206,6 +206,14 @@ def conclusion(df, scenes, sc_rows, baseline, reference):
     if len(bad):
         out.append("* **Not for production** (worst error above 1e-9 somewhere): " +
                    ", ".join(f"`{st}` ({g(v)})" for st, v in bad.items()) + ".")
+    if "first_mismatch" in ok:
+        ab = ok[ok.first_mismatch == "abrupt"]
+        if len(ab):
+            out.append("* Histories that parted abruptly (the runs still agreed to under 1% of the matching "
+                       "tolerance: a branch between near-simultaneous collisions of one disk, or a collision "
+                       "skipped or found late): " + "; ".join(
+                           f"`{r.setting}` on {r.scene} after {g(r.agree_collisions)} collisions (|dt| = "
+                           f"{g(r.dt_before_mismatch)})" for r in ab.itertuples()) + ".")
     failed = df[df.failed]
     if len(failed):
         out.append("* Refused or broke down: " + "; ".join(
