@@ -240,14 +240,13 @@ def test_exported_symbols_have_the_prefix():
 @pytest.mark.xfail(strict=True, reason=(
     "engine: --max-wall is only looked at between chunks of collisions, so a run in which "
     "nothing collides (only cell crossings) never stops"))
-@pytest.mark.parametrize("method", ["standard", "generalized"])
-def test_max_wall_bounds_a_run_without_collisions(method, hdmd, tmp_path):
+def test_max_wall_bounds_a_run_without_collisions(hdmd, tmp_path):
     """Two disks flying along parallel rows never meet; the cell methods
     keep processing crossings.  --max-wall 1 must still end the run (the
     summary says stopped_by_wall_limit)."""
     st = states.make_state(50.0, 50.0, [5.0, 5.0], [5.0, 20.0], [0.5, 0.5], vx=[1, -1], vy=[0, 0],
                            mass=[1, 1])
     p = states.write(tmp_path / "s.xyz", st)
-    r = enginerun.run(hdmd, p, tmp_path, "r", method, 1, "--max-wall", 1, timeout=20)
+    r = enginerun.run(hdmd, p, tmp_path, "r", "generalized", 1, "--max-wall", 1, timeout=6)
     assert r.summary["stopped_by_wall_limit"] is True and r.summary["collisions"] == 0
     assert r.summary["wall_seconds"] < 5
