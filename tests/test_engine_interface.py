@@ -237,9 +237,6 @@ def test_exported_symbols_have_the_prefix():
     assert not bad, f"exported symbols without the hdmd_ prefix: {bad}"
 
 
-@pytest.mark.xfail(strict=True, reason=(
-    "engine: --max-wall is only looked at between chunks of collisions, so a run in which "
-    "nothing collides (only cell crossings) never stops"))
 def test_max_wall_bounds_a_run_without_collisions(hdmd, tmp_path):
     """Two disks flying along parallel rows never meet; the cell methods
     keep processing crossings.  --max-wall 1 must still end the run (the

@@ -335,9 +335,12 @@ static int run_phase(hdmd_sim *s, const char *phase, int64_t ncoll, double progr
             int64_t to_next = obs->every - done % obs->every;
             if (chunk > to_next) chunk = to_next;
         }
+        hdmd_counters cb, ca;
+        hdmd_sim_counters(s, &cb);
         int rc = hdmd_sim_run(s, chunk, 0, err, errlen);
         if (rc) return rc;
-        done += chunk;
+        hdmd_sim_counters(s, &ca);
+        done += ca.collisions - cb.collisions;   /* fewer than chunk if the event limit hit */
         if (sampling && done % obs->every == 0 && (rc = obs_sample(obs, done, err, errlen))) return rc;
         double t = now_monotonic();
         if (progress > 0 && t - last >= progress) {
@@ -482,6 +485,9 @@ int hdmd_cli_run(int argc, char **argv)
         free(events_path);
         return rc == HDMD_ENOMEM ? 1 : 2;
     }
+    /* return to run_phase now and then even when nothing collides, so that
+     * --max-wall and --progress are honoured */
+    hdmd_sim_set_event_limit(s, 1 << 20);
     int status = 1;
     char *log_tmp = NULL, *sum_tmp = NULL;
     event_log elog = { NULL, st.id, 0 };

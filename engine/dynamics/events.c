@@ -427,7 +427,16 @@ int hdmd_sim_run(hdmd_sim *s, int64_t ncoll, double t_stop, char *err, size_t er
     double t_begin = s->origin + (double)s->now;
     /* more than this many events without time moving is an endless loop */
     const int64_t same_limit = 64 * (int64_t)s->n + 1000;
+    /* this many events and no collision: the disks never meet */
+    const int64_t lonely_limit = 1000 * (int64_t)s->n + 100000000;
+    int64_t events_here = 0;
     while (s->c.collisions < target) {
+        if (s->event_limit > 0 && events_here++ >= s->event_limit) break;
+        if (++s->events_since_collision > lonely_limit) {
+            snprintf(err, errlen, "%lld events without a collision at t = %.17g: the disks never meet",
+                     (long long)s->events_since_collision, s->origin + (double)s->now);
+            return HDMD_ESTATE;
+        }
         const hdmd_qentry top = hdmd_queue_top(&s->q);
         if (!(top.t < INF)) {
             snprintf(err, errlen, "no further events at t = %.17g: nothing can collide or move",
@@ -468,6 +477,7 @@ int hdmd_sim_run(hdmd_sim *s, int64_t ncoll, double t_stop, char *err, size_t er
                      (int)lo, (int)hi, s->origin + (double)top.t);
             return HDMD_ESTATE;
         }
+        s->events_since_collision = 0;
         if (s->opt.reset_every > 0 && ++s->since_reset >= s->opt.reset_every) reset_origin(s);
     }
     s->c.sim_time += s->origin + (double)s->now - t_begin;

@@ -305,6 +305,8 @@ oom:
     return HDMD_ENOMEM;
 }
 
+void hdmd_sim_set_event_limit(hdmd_sim *s, int64_t n) { s->event_limit = n > 0 ? n : 0; }
+
 void hdmd_sim_set_collision_hook(hdmd_sim *s, hdmd_collision_fn fn, void *ctx)
 {
     s->hook = fn;

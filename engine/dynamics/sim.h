@@ -80,6 +80,8 @@ struct hdmd_sim {
     hdmd_real now;
     int64_t since_reset;
     int64_t same_time_events;
+    int64_t event_limit;           /* per call of hdmd_sim_run, 0: none   */
+    int64_t events_since_collision;
     hdmd_real last_time;
     hdmd_counters c;
     int oom;                       /* a registration failed for memory    */

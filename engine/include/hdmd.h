@@ -151,9 +151,15 @@ int hdmd_sim_create(hdmd_sim **out, const hdmd_state *st, const hdmd_options *op
 void hdmd_sim_free(hdmd_sim *s);
 void hdmd_sim_set_collision_hook(hdmd_sim *s, hdmd_collision_fn fn, void *ctx);
 /* Process events until `ncoll` more collisions have been processed (or the
- * simulated time reaches t_stop when t_stop > 0).  Returns 0 or HDMD_ESTATE
- * (message in err) when the dynamics breaks down (NaN, endless zero-time loop). */
+ * simulated time reaches t_stop when t_stop > 0, or the event limit is hit).
+ * Returns 0 or HDMD_ESTATE (message in err) when the dynamics breaks down:
+ * NaN, an endless zero-time loop, or 1000 n + 1e8 events without a collision
+ * (disks that never meet). */
 int hdmd_sim_run(hdmd_sim *s, int64_t ncoll, double t_stop, char *err, size_t errlen);
+/* At most n events per call of hdmd_sim_run (0: no limit), so that a caller
+ * can look at the clock even when nothing collides; the call then returns 0
+ * with fewer collisions than asked (see the counters). */
+void hdmd_sim_set_event_limit(hdmd_sim *s, int64_t n);
 /* Change the radius of disk i (state index) now, without rebuilding the grid.
  * The disk is processed as if it had collided.  Fails with HDMD_ESTATE if the
  * grown disk would overlap a disk registered in its neighbour cells (deeper
