@@ -278,6 +278,11 @@ def compare(result, baseline, profile, counter_margin=None, rate_margin=None,
     for key in result:
         if key not in base["scenes"]:
             problems.append(f"scene {key} is not in the baseline")
+    bk = baseline.get("kernel", {}).get("source_sha256")
+    rk = {r.get("kernel", {}).get("source_sha256") for r in result.values()} - {None}
+    if bk and rk and rk != {bk}:
+        problems.append("the reference kernel (benchmarks/reference/kernel.c) is not the "
+                        "baseline's: scores are not comparable; refresh on purpose")
     rels = [row["score"][2] for row in rows if row["score"] is not None]
     overall = None
     if rels:
