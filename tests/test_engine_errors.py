@@ -124,9 +124,6 @@ def test_good_state_runs(run_hdmd, tmp_path):
     assert left == ["d.xyz", "e.csv", "s.json"]
 
 
-@pytest.mark.xfail(strict=True, reason=(
-    "engine: a --state path that does not exist exits 1 (read as an I/O failure), "
-    "not 2 (bad input)"))
 def test_nonexistent_state_file(run_hdmd, tmp_path):
     missing = tmp_path / "no-such-state.xyz"
     proc, left = run_bad(run_hdmd, tmp_path, missing)
@@ -190,9 +187,6 @@ def test_standard_refuses_nothing_it_can_do(hdmd, tmp_path):
 
 
 # ------------------------------------------------- failures after the run ---
-@pytest.mark.xfail(strict=True, reason=(
-    "engine: when --summary cannot be written, the --dump file (renamed into place before the "
-    "summary is opened) is left behind; docs/INTERFACE.md says none is"))
 def test_unwritable_summary_leaves_nothing(run_hdmd, tmp_path):
     state = tmp_path / "ok.xyz"
     state.write_text(state_text())

@@ -52,10 +52,9 @@ def test_engine_matches_the_oracle(scene, hdmd, tmp_path):
     compare_with_oracle(hdmd, tmp_path, SCENES[scene](), NCOLL)
 
 
-@pytest.mark.xfail(strict=True, reason=(
-    "engine bug: predict() minimum-images the separation at t_ref = the later of the two disks' "
-    "clocks, so a contact with another periodic image (relative flight > L/2 - sigma since t_ref) "
-    "is never predicted: allpairs stops with 'no further events', cell methods fly on for ever"))
+# Was an engine bug (contact with another periodic image after a long free
+# flight never predicted); fixed by clock refreshes (dynamics/events.c:
+# next_refresh).  Kept as a regression test.
 def test_collision_through_the_periodic_boundary(hdmd, tmp_path):
     """Box 10: A at rest at (5, 5); B at (5, 1) moving down at speed 1.  The
     minimum image of A seen from B is 4 above and receding; B meets A's
@@ -67,9 +66,7 @@ def test_collision_through_the_periodic_boundary(hdmd, tmp_path):
     compare_with_oracle(hdmd, tmp_path, st, 1, timeout=10)
 
 
-@pytest.mark.xfail(strict=True, reason=(
-    "engine bug (same as test_collision_through_the_periodic_boundary): in a dilute gas in a "
-    "small box, pairs fly more than half a box between collisions and meet another image"))
+# Same bug, a dilute gas in a small box; fixed by the clock refreshes.
 def test_dilute_gas_in_a_small_box(hdmd, tmp_path):
     compare_with_oracle(hdmd, tmp_path, states.mono(40, 0.05, seed=405), 100, timeout=20)
 

@@ -471,7 +471,8 @@ int hdmd_cli_run(int argc, char **argv)
     char err[512];
     hdmd_state st;
     int rc = hdmd_xyz_read(state_path, &st, err, sizeof err);
-    if (rc) { fprintf(stderr, "hdmd run: %s\n", err); free(events_path); return rc == HDMD_EIO ? 1 : 2; }
+    /* a state that cannot be read -- missing, unreadable, malformed -- is bad input */
+    if (rc) { fprintf(stderr, "hdmd run: %s\n", err); free(events_path); return rc == HDMD_ENOMEM ? 1 : 2; }
     if ((rc = hdmd_state_validate(&st, 1, 1e-9, err, sizeof err))) {
         fprintf(stderr, "hdmd run: %s: %s\n", state_path, err);
         hdmd_state_free(&st);
@@ -550,10 +551,6 @@ int hdmd_cli_run(int argc, char **argv)
         elog.f = NULL;
     }
     if (obs_finish(&obs)) goto out;
-    if (dump_path && (rc = hdmd_xyz_write(dump_path, &st, err, sizeof err))) {
-        fprintf(stderr, "hdmd run: --dump: %s\n", err);
-        goto out;
-    }
     if (summary_path) {
         FILE *f;
         if (!(sum_tmp = tmp_name(summary_path)) || !(f = fopen(sum_tmp, "w"))) {
@@ -586,6 +583,7 @@ int hdmd_cli_run(int argc, char **argv)
         hdmd_json_int(&j, "events", (long long)c.events);
         hdmd_json_int(&j, "pair_checks", (long long)c.pair_checks);
         hdmd_json_int(&j, "resets", (long long)c.resets);
+        hdmd_json_int(&j, "refreshes", (long long)c.refreshes);
         hdmd_json_num(&j, "wall_seconds", wall);
         hdmd_json_num(&j, "collisions_per_minute", 60.0 * rate);
         hdmd_json_num(&j, "collisions_per_second", rate);
@@ -624,6 +622,12 @@ int hdmd_cli_run(int argc, char **argv)
         hdmd_json_end(&j);
         int bad = ferror(f);
         if (fclose(f) || bad) { fprintf(stderr, "hdmd run: --summary: write failed\n"); goto out; }
+    }
+    /* the dump last of the files that can fail, so that a failed summary or
+     * log leaves no dump behind (hdmd_xyz_write renames it into place) */
+    if (dump_path && (rc = hdmd_xyz_write(dump_path, &st, err, sizeof err))) {
+        fprintf(stderr, "hdmd run: --dump: %s\n", err);
+        goto out;
     }
     /* everything written: make it visible */
     if (log_tmp && rename(log_tmp, log_path)) { fprintf(stderr, "hdmd run: --event-log: rename failed\n"); goto out; }

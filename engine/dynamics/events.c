@@ -230,12 +230,29 @@ static inline void next_crossing(hdmd_sim *s, int32_t i)
     s->xd[i] = d;
 }
 
+/* The disk's one calendar entry: the earliest of its crossing (partner -1),
+ * its clock refresh (partner -2) and its best collision. */
 static inline void schedule(hdmd_sim *s, int32_t i)
 {
-    if (s->xt[i] <= s->ct[i])
-        hdmd_queue_update(&s->q, i, s->xt[i], -1);
-    else
-        hdmd_queue_update(&s->q, i, s->ct[i], s->cj[i]);
+    hdmd_real t = s->ct[i];
+    int32_t what = s->cj[i];
+    if (s->rt[i] <= t) { t = s->rt[i]; what = -2; }
+    if (s->xt[i] <= t) { t = s->xt[i]; what = -1; }
+    hdmd_queue_update(&s->q, i, t, what);
+}
+
+/* When disk i's clock must be refreshed: after a flight of refresh_len.
+ * Why: a contact time is computed from the nearest periodic image at t_ref,
+ * the later of the two clocks; that is the image that collides only while
+ * neither disk has flown more than (L/2 - D_max)/2 since its clock was set.
+ * A refresh is a collision without a change of velocity (clock to now,
+ * counter bumped, re-predicted), the same in every method, so it keeps the
+ * sequences identical; at Table 1 densities it never happens. */
+static inline void next_refresh(hdmd_sim *s, int32_t i)
+{
+    const hdmd_body *bi = &s->b[i];
+    hdmd_real v = (hdmd_real)sqrt((double)(bi->vx * bi->vx + bi->vy * bi->vy));
+    s->rt[i] = v > 0 ? bi->t + s->refresh_len / v : INF;
 }
 
 static void scan_full(hdmd_sim *s, int32_t i)
@@ -310,6 +327,7 @@ void hdmd_sim_rescan(hdmd_sim *s, int32_t i)
     scan_full(s, i);
     if (s->use_cells) next_crossing(s, i);
     else s->xt[i] = INF;
+    next_refresh(s, i);
     schedule(s, i);
 }
 
@@ -462,8 +480,15 @@ int hdmd_sim_run(hdmd_sim *s, int64_t ncoll, double t_stop, char *err, size_t er
             snprintf(err, errlen, "out of memory for cell registrations");
             return HDMD_ENOMEM;
         }
-        if (top.partner < 0) {
+        if (top.partner == -1) {
             crossing(s, i);
+            continue;
+        }
+        if (top.partner == -2) {                  /* clock refresh */
+            hdmd_sim_advance(s, i, top.t);
+            s->cnt[i]++;
+            s->c.refreshes++;
+            hdmd_sim_rescan(s, i);
             continue;
         }
         int32_t j = s->cj[i];

@@ -131,7 +131,7 @@ void hdmd_sim_free(hdmd_sim *s)
     if (!s) return;
     free(s->orig); free(s->inv);
     free(s->b); free(s->m); free(s->cnt); free(s->ct); free(s->cj); free(s->ccnt);
-    free(s->xt); free(s->xd); free(s->cx); free(s->cy); free(s->cxu); free(s->cyu);
+    free(s->xt); free(s->rt); free(s->xd); free(s->cx); free(s->cy); free(s->cxu); free(s->cyu);
     free(s->geom); free(s->hostnode); free(s->hostcap); free(s->stamp);
     hdmd_queue_free(&s->q);
     if (s->use_cells) hdmd_registry_free(&s->reg);
@@ -210,7 +210,7 @@ int hdmd_sim_create(hdmd_sim **out, const hdmd_state *st, const hdmd_options *op
     if (!s->b) goto oom;
     memset(s->b, 0, (n ? n : 1) * sizeof *s->b);
      ALLOC(s->m, n); ALLOC(s->cnt, n); ALLOC(s->ct, n); ALLOC(s->cj, n);
-    ALLOC(s->ccnt, n); ALLOC(s->xt, n); ALLOC(s->xd, n); ALLOC(s->cx, n); ALLOC(s->cy, n);
+    ALLOC(s->ccnt, n); ALLOC(s->xt, n); ALLOC(s->rt, n); ALLOC(s->xd, n); ALLOC(s->cx, n); ALLOC(s->cy, n);
     ALLOC(s->cxu, n); ALLOC(s->cyu, n); ALLOC(s->geom, n);
     ALLOC(s->orig, n);
     double rmax = 0, rmin = INFINITY;
@@ -219,6 +219,10 @@ int hdmd_sim_create(hdmd_sim **out, const hdmd_state *st, const hdmd_options *op
         if ((double)st->radius[i] < rmin) rmin = (double)st->radius[i];
     }
     s->R0 = n ? rmin : 1;
+    {   /* flight between clock refreshes (events.c: next_refresh) */
+        double lmin = st->lx < st->ly ? st->lx : st->ly;
+        s->refresh_len = (hdmd_real)(0.45 * (0.5 * lmin - 2.0 * rmax));
+    }
     /* the grid */
     double ncx = 1, ncy = 1;
     if (opt->method == HDMD_STANDARD) {
@@ -364,6 +368,11 @@ static int resize_one(hdmd_sim *s, size_t i, double r, char *err, size_t errlen)
     if (s->geom[i] < -1) return HDMD_ENOMEM;
     int rc = hdmd_sim_register(s, (int32_t)i, err, errlen);
     if (rc) return rc;
+    {   /* a larger disk shortens the safe flight between clock refreshes */
+        double lmin = (double)(s->lx < s->ly ? s->lx : s->ly);
+        hdmd_real len = (hdmd_real)(0.45 * (0.5 * lmin - 2.0 * r));
+        if (len < s->refresh_len) s->refresh_len = len;
+    }
     if (r > r_old) { /* growing: refuse an overlap (relative tolerance 1e-9) */
         int32_t k;
         double ov = hdmd_sim_overlap_of(s, (int32_t)i, &k);

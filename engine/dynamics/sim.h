@@ -51,6 +51,8 @@ struct hdmd_sim {
     int32_t *cj;        /* its partner, -1 if none                  */
     uint32_t *ccnt;     /* partner's counter when predicted         */
     hdmd_real *xt;      /* next crossing time                       */
+    hdmd_real *rt;      /* next clock refresh (see next_refresh)    */
+    hdmd_real refresh_len;
     uint8_t *xd;        /* its direction 0..3: +x, -x, +y, -y        */
     hdmd_queue q;
     /* cells */

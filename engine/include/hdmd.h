@@ -139,6 +139,7 @@ typedef struct hdmd_counters {
     int64_t events;          /* events popped from the queue (incl. stale)  */
     int64_t pair_checks;     /* candidate pair predictions computed         */
     int64_t resets;          /* time-origin resets                          */
+    int64_t refreshes;       /* clock refreshes after long free flights     */
     double virial;           /* sum over collisions of sigma_ij * |dp|      */
     double sim_time;         /* simulated time covered                      */
 } hdmd_counters;
