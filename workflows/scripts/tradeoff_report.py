@@ -169,18 +169,41 @@ def pick(d, **kw):
     return m.iloc[0] if len(m) else None
 
 
+def _rng(values, fmt="{:.2f}"):
+    """'a' or 'a-b' for a list of numbers."""
+    v = [x for x in values if x is not None and not (isinstance(x, float) and math.isnan(x))]
+    if not v:
+        return "–"
+    lo, hi = min(v), max(v)
+    return fmt.format(lo) if fmt.format(lo) == fmt.format(hi) else f"{fmt.format(lo)}-{fmt.format(hi)}"
+
+
+def _grng(values):
+    v = [x for x in values if x is not None and not (isinstance(x, float) and math.isnan(x))]
+    if not v:
+        return "–"
+    return g(min(v)) if g(min(v)) == g(max(v)) else f"{g(min(v))} to {g(max(v))}"
+
+
 def conclusion(df, scenes, sc_rows, baseline, reference):
+    """The 'What to do' bullets, every number taken from the table."""
     out = []
     ok = df[~df.failed]
     noise = float(ok.speed_spread.median()) if "speed_spread" in ok and ok.speed_spread.notna().any() else 0.0
     noise = max(noise, 0.05)  # a single run or a quiet machine still varies by a few per cent
-    # the recommendation: the fastest setting whose worst error stays below 1e-9 on every
-    # scene, leaving out the paper's economies (sparse hosts, forward-only crossing scans:
-    # unsafe for some geometries even where this study saw no miss) and scaling factors
-    # (a per-population choice: see the per-scene lines)
-    by = ok.groupby("setting")
+
+    def rows(**kw):
+        m = ok
+        for k, v in kw.items():
+            m = m[m[k] == v]
+        return m
+
+    base = rows(setting=baseline)
+    # 1. the recommendation: fastest accurate setting, leaving out the paper's economies
+    # (unsafe for some geometries even where this study saw no miss) and scaling factors
+    # (a per-population choice, item 4)
     cand = []
-    for st, d in by:
+    for st, d in ok.groupby("setting"):
         if len(d) < len(scenes):
             continue
         r0 = d.iloc[0]
@@ -192,84 +215,120 @@ def conclusion(df, scenes, sc_rows, baseline, reference):
     cand.sort(reverse=True)
     if cand:
         best_speed, best = cand[0]
-        if best != baseline and best_speed < 1.0 + 2 * noise:
-            close = ", ".join(f"`{c}`" for v, c in cand if v >= 1.0 - 2 * noise and c != baseline)
-            out.append(f"* **Keep the baseline `{baseline}`**: no accurate setting is faster by more than the "
-                       f"run-to-run noise ({noise * 100:.0f}% median spread of repeated speed runs); within noise "
-                       f"of it: {close or 'none'}. Accurate = worst error (overlap depth, energy and momentum drift) "
-                       "below 1e-9 on every scene.")
+        close = [c for v, c in cand if v >= 1.0 - 2 * noise and c != baseline]
+        if best == baseline or best_speed < 1.0 + 2 * noise:
+            out.append(f"* **Keep the baseline `{baseline}`** (double, stable root, calendar queue, dedup): no "
+                       f"accurate setting is faster on every scene by more than the run-to-run noise "
+                       f"({noise * 100:.0f}%, the median spread of repeated speed runs); within noise of it: "
+                       + (", ".join(f"`{c}`" for c in close) or "none") + ". Accurate = worst error (overlap "
+                       "depth, energy and momentum drift) below 1e-9 on every scene.")
         else:
-            out.append(f"* **Use `{best}`** when accuracy matters: the fastest setting whose worst error "
-                       f"(overlap depth, energy and momentum drift) stays below 1e-9 on every scene; its slowest "
-                       f"scene runs at {best_speed:.2f}x the baseline `{baseline}` (noise {noise * 100:.0f}%).")
-    bad = ok[(ok.worst_error > 1e-9)].groupby("setting").worst_error.max().sort_values(ascending=False)
-    if len(bad):
-        out.append("* **Not for production** (worst error above 1e-9 somewhere): " +
-                   ", ".join(f"`{st}` ({g(v)})" for st, v in bad.items()) + ".")
-    if "first_mismatch" in ok:
-        ab = ok[ok.first_mismatch == "abrupt"]
-        if len(ab):
-            out.append("* Histories that parted abruptly (the runs still agreed to under 1% of the matching "
-                       "tolerance: a branch between near-simultaneous collisions of one disk, or a collision "
-                       "skipped or found late): " + "; ".join(
-                           f"`{r.setting}` on {r.scene} after {g(r.agree_collisions)} collisions (|dt| = "
-                           f"{g(r.dt_before_mismatch)})" for r in ab.itertuples()) + ".")
-    failed = df[df.failed]
-    if len(failed):
-        out.append("* Refused or broke down: " + "; ".join(
-            f"`{r.setting}` on {r.scene}: {r.error}" for r in failed.itertuples()) + ".")
+            out.append(f"* **Use `{best}`**: the fastest setting whose worst error stays below 1e-9 on every "
+                       f"scene; its slowest scene runs at {best_speed:.2f}x the baseline `{baseline}` "
+                       f"(noise {noise * 100:.0f}%).")
+    # 2. precision
+    ld = rows(setting=reference)
+    fl = rows(precision="float")
+    if len(ld) and len(base):
+        out.append(f"* **Long double** costs {_rng(1 / ld.speed_rel)}x and buys no measurable accuracy at these "
+                   f"run lengths (overlap depth {_grng(ld.overlap_depth_rel)} vs {_grng(base.overlap_depth_rel)} "
+                   f"in double, energy drift {_grng(ld.energy_drift_per_1e6)} vs {_grng(base.energy_drift_per_1e6)} "
+                   f"per 10^6 collisions). It is the reference: double follows it for {_grng(base.agree_collisions)} "
+                   f"collisions before chaos has grown the 1e-16 rounding differences to a different history, and "
+                   f"long double with another root or with resets parts from it in the same way. Use it to make "
+                   f"a reference trajectory, not to measure.")
+    if len(fl):
+        out.append(f"* **Never float**: {_rng(fl.speed_rel)}x the baseline (no faster) with overlaps of {_grng(fl.overlap_depth_rel)} of a sum of radii, "
+                   f"energy drift {_grng(fl.energy_drift_per_1e6)} per 10^6 collisions, and agreement with the "
+                   f"reference over {_grng(fl.agree_collisions)} collisions (double: {_grng(base.agree_collisions)}).")
+    # 3. root
+    tb = rows(precision="double", root="textbook", reset_every=0, kind="grid")
+    if len(tb):
+        out.append(f"* **The root form does not matter in double** here: the textbook root runs at "
+                   f"{_rng(tb.speed_rel)}x with overlaps {_grng(tb.overlap_depth_rel)}; in float it gives the deepest "
+                   f"overlaps ({_grng(rows(precision='float', root='textbook', reset_every=0).overlap_depth_rel)}). "
+                   "Grazing collisions are ill-conditioned in either form (tests/test_extremes.py).")
+    # 4. resets
+    rs = rows(precision="double", root="stable")
+    rs = rs[(rs.reset_every > 0) & (rs.kind == "grid")]
+    if len(rs) and len(base):
+        b = base.set_index("scene")
+        gains = [b.loc[r.scene, "overlap_depth_rel"] / r.overlap_depth_rel for r in rs.itertuples()
+                 if r.overlap_depth_rel > 0]
+        out.append(f"* **Time-origin resets** (every {', '.join(f'{v:,}' for v in sorted(rs.reset_every.unique()))} "
+                   f"collisions) cost {_rng(rs.speed_rel)}x in double and cut the deepest overlap by "
+                   f"{_rng(gains, '{:.1f}')}x; the error they remove grows with simulated time "
+                   f"(tests/test_extremes.py: 4.6e-13 after 10^6 collisions of 200 disks without, 8e-16 with a reset "
+                   f"every 1,000), so turn them on for long runs (`--reset-every` of a few n).")
+    # 5. speed-only knobs, per scene
+    bits = []
     for sc in scenes:
-        d = ok[ok.scene == sc]
-        b = pick(d, setting=baseline)
-        ref = pick(d, setting=reference)
-        if b is None:
+        d = rows(scene=sc)
+        sp = d[(d.kind == "variation") & (d.hosts == "dense") & (d.crossing_scan == "full")]
+        if not len(sp):
             continue
-        bits = [f"**{sc}** (n = {int(sc_rows[sc].n):,}, area fraction {sc_rows[sc].area_fraction:.3f}): "
-                f"baseline {b.rate_cpu / 1e6:.2f} M collisions per CPU second"]
-        if ref is not None:
-            bits.append(f"long double costs {1 / ref.speed_rel:.1f}x")
-        fl = pick(d, precision="float", root="stable", reset_every=0, kind="grid")
-        if fl is not None:
-            bits.append(f"float runs at {fl.speed_rel:.2f}x with overlaps up to {g(fl.overlap_depth_rel)} "
-                        f"(relative), energy drift {g(fl.energy_drift_per_1e6)} per 10^6 collisions and agreement "
-                        f"over {agree_text(fl)} collisions (double: {agree_text(b)})")
-        tb = pick(d, precision="double", root="textbook", reset_every=0)
-        if tb is not None:
-            bits.append(f"the textbook root in double: overlaps {g(tb.overlap_depth_rel)}, agreement {agree_text(tb)}")
-        resets = d[(d.precision == "float") & (d.root == "stable") & (d.reset_every > 0)]
-        for _, r in resets.iterrows():
-            bits.append(f"float with a reset every {r.reset_every:,} collisions: {r.speed_rel:.2f}x, overlaps "
-                        f"{g(r.overlap_depth_rel)}")
-        sp = pick(d, hosts="sparse")
-        if sp is not None:
-            bits.append(f"the paper's sparse hosts: {sp.speed_rel:.2f}x, overlaps {g(sp.overlap_depth_rel)}, "
-                        f"{g(sp['overlap_pairs_1e-3'])} pairs deeper than 1e-3")
-        fw = pick(d, crossing_scan="forward")
-        if fw is not None:
-            bits.append(f"forward-only crossing scans: {fw.speed_rel:.2f}x, overlaps {g(fw.overlap_depth_rel)}")
-        speed_only = d[d.kind == "variation"]
-        speed_only = speed_only[(speed_only.hosts == "dense") & (speed_only.crossing_scan == "full")]
-        if len(speed_only):
-            best = speed_only.sort_values("speed_rel", ascending=False).iloc[0]
-            bits.append(f"of the speed-only knobs `{best.setting}` is fastest at {best.speed_rel:.2f}x "
-                        f"(errors {g(best.worst_error)}: speed-only knobs change the order of arithmetic, not its precision)")
-        if sc_rows[sc].monodisperse and b is not None and not math.isnan(b.pressure_err_rel):
-            spread = sc_rows[sc].pressure_Z_spread
-            bits.append(f"pressure Z = {b.pressure_Z:.4f} vs Henderson {sc_rows[sc].henderson_Z:.4f} "
-                        f"({b.pressure_err_rel * 100:+.2f}%; spread over settings {g(spread)}: precision does not "
-                        f"show in the pressure)")
-        out.append("* " + "; ".join(bits) + ".")
-    aps = [(sc, sc_rows[sc]) for sc in scenes]
-    same = [sc for sc, r in aps if bool(r.allpairs_identical)]
-    diff = [sc for sc, r in aps if not bool(r.allpairs_identical)]
+        best = sp.sort_values("speed_rel", ascending=False).iloc[0]
+        heap = d[d.queue == "heap4"]
+        rec = d[d.multiplicity == "recheck"]
+        lead = (f"{sc}: `{best.setting}` {best.speed_rel:.2f}x" if best.speed_rel > 1 + 2 * noise else
+                f"{sc}: none faster than the baseline (best `{best.setting}` {best.speed_rel:.2f}x)")
+        bits.append(lead
+                    + (f", heap4 {heap.speed_rel.iloc[0]:.2f}x" if len(heap) else "")
+                    + (f", recheck {rec.speed_rel.iloc[0]:.2f}x" if len(rec) else ""))
+    if bits:
+        out.append("* **Speed-only knobs** change the order of the arithmetic, not its precision (errors as the "
+                   "baseline's). The scaling factor is the one that pays, and it is per population (choose it "
+                   "with the Table 1 sweep); the calendar queue and dedup are the right defaults: "
+                   + "; ".join(bits) + ".")
+    # 6. the paper's economies
+    eco = ok[(ok.hosts == "sparse") | (ok.crossing_scan == "forward")]
+    if len(eco):
+        out.append("* **The paper's economies** (sparse hosts, forward-only crossing scans) run at "
+                   + "; ".join(f"`{r.setting}` {r.speed_rel:.2f}x on {r.scene}" for r in eco.itertuples())
+                   + f" with no overlap deeper than {g(eco.overlap_depth_rel.max())} and the baseline's agreement "
+                   "in these scenes, but both are unsafe for some geometries (docs/ENGINE.md: sparse hosts miss "
+                   "certain large-large collisions): use them only on a population checked against `allpairs`.")
+    # 7. pressure
+    for sc in scenes:
+        r = sc_rows[sc]
+        if bool(r.monodisperse):
+            d = rows(scene=sc)
+            out.append(f"* **Pressure** ({sc}): Z = {_rng(d.pressure_Z, '{:.4f}')} over all settings against "
+                       f"Henderson's {r.henderson_Z:.4f} (errors {_grng(list(d.pressure_err_rel * 100))} %, spread "
+                       f"{g(r.pressure_Z_spread)}: the statistics of 10^6 collisions, far above any precision effect).")
+    # 8. the reference
+    same = [sc for sc in scenes if bool(sc_rows[sc].allpairs_identical)]
+    diff = [sc for sc in scenes if not bool(sc_rows[sc].allpairs_identical)]
     if same:
-        out.append("* The reference is exact where checked: `allpairs` in long double produced the identical event "
-                   "log (pairs and times to the last digit) on " +
+        out.append("* **The reference is exact where checked**: `allpairs` in long double produced the identical "
+                   "event log (pairs and times to the last digit) on " +
                    ", ".join(f"{sc} ({int(sc_rows[sc].allpairs_collisions):,} collisions)" for sc in same) + ".")
     if diff:
         out.append("* **The all-pairs check failed** on " + ", ".join(
             f"{sc} (identical for {g(sc_rows[sc].allpairs_identical_prefix)} collisions)" for sc in diff) +
             ": the generalized method does not reproduce the all-pairs sequence there.")
+    # 9. abrupt partings, grouped by where they happened
+    if "first_mismatch" in ok:
+        ab = ok[ok.first_mismatch == "abrupt"]
+        groups = []
+        for (sc, at), d in ab.groupby(["scene", "agree_collisions"]):
+            groups.append(f"{sc}: {len(d)} setting{'s' if len(d) > 1 else ''} at collision {int(at):,} "
+                          f"(|dt| {_grng(d.dt_before_mismatch)}; " +
+                          (", ".join(f"`{x}`" for x in d.setting) if len(d) <= 3 else f"e.g. `{d.setting.iloc[0]}`")
+                          + ")")
+        if groups:
+            out.append("* Some histories parted from the reference abruptly, while still agreeing to under 1% of "
+                       "the matching tolerance: " + "; ".join(groups) + ". Where many settings part at the same "
+                       "collision it is a branch between near-simultaneous collisions that any rounding "
+                       "difference takes the other way, not a collision missed by one knob.")
+    failed = df[df.failed]
+    if len(failed):
+        out.append("* Refused or broke down: " + "; ".join(
+            f"`{r.setting}` on {r.scene}: {r.error}" for r in failed.itertuples()) + ".")
+    bad = ok[(ok.worst_error > 1e-9)].groupby("setting").worst_error.max().sort_values(ascending=False)
+    if len(bad):
+        out.append("* Worst error above 1e-9 somewhere (not for production): " +
+                   ", ".join(f"`{st}` ({g(v)})" for st, v in bad.items()) + ".")
     return "\n".join(out)
 
 
