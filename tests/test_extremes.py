@@ -167,23 +167,23 @@ def test_huge_masses_conserve_energy(hdmd, tmp_path):
     """Masses of 1e200 (velocities O(1), energies ~1e202): the dynamics only ever forms
     m_j / (m_i + m_j) and stays exact."""
     st = states.mono(400, 0.3, seed=31)
-    st["mass"] = np.full(st["n"], 1e200)
+    st["mass"] = np.full(st["n"], 2.0 ** 600)   # ~4e180
     st["vx"], st["vy"] = states.thermal(np.ones(st["n"]), seed=32)
     path = states.write(tmp_path / "big.xyz", st)
     s = ok(run(hdmd, path, tmp_path, "big", "--observe", "none", collisions=20000), "masses 1e200")
     assert_sound(s, st, "masses 1e200")
 
 
-@pytest.mark.xfail(strict=True, reason=(
-    "engine bug: the collisional virial forms 2 m_i m_j / (m_i + m_j) as (2 m_i m_j) / (...), "
-    "which overflows to inf for masses above ~1e154 (dynamics/events.c collide()); pressure_Z "
-    "comes out null although every collision is exact.  Fix: 2 m_i (m_j / (m_i + m_j))."))
+# Was an engine bug: the virial formed (2 m_i m_j) / (m_i + m_j), which
+# overflowed above ~1e154 (fixed: 2 m_i (m_j / (m_i + m_j))).  The mass is a
+# power of two, so that scaling every mass by it changes no bit of the
+# dynamics and Z must agree to rounding.
 def test_huge_masses_pressure_is_finite(hdmd, tmp_path):
     st = states.mono(400, 0.3, seed=31)
-    st["mass"] = np.full(st["n"], 1e200)
+    st["mass"] = np.full(st["n"], 2.0 ** 600)   # ~4e180
     st["vx"], st["vy"] = states.thermal(np.ones(st["n"]), seed=32)
     path = states.write(tmp_path / "big.xyz", st)
-    s = ok(run(hdmd, path, tmp_path, "big", collisions=20000), "masses 1e200")
+    s = ok(run(hdmd, path, tmp_path, "big", collisions=20000), "masses 2^600")
     # Z does not depend on the mass unit: the same state with unit masses
     st["mass"] = np.ones(st["n"])
     path1 = states.write(tmp_path / "one.xyz", st)
@@ -488,13 +488,7 @@ def resize_checks(tmp_path_factory):
 
 
 RESIZE_CHECKS = ["runs", "resize_ok", "no_overlap", "energy", "refuses_overlap", "refuses_half_box",
-                 pytest.param("same_sequence", marks=pytest.mark.xfail(strict=True, reason=(
-                     "engine bug since the clock refreshes (commit 5191021): after a small disk grows "
-                     "(0.3 -> 0.45, still small) generalized and allpairs part in the last bits, e.g. "
-                     "collision 1019 of test_resize.c at t = 12.472259657132303 (allpairs) vs "
-                     "12.4722596571323 (generalized s = 1); no resize, or a shrink below R0 (which "
-                     "re-predicts every disk), keeps them identical.  Growth shortens refresh_len but "
-                     "re-predicts only the grown disk")))]
+                 "same_sequence"]
 
 
 @pytest.mark.parametrize("check", RESIZE_CHECKS)

@@ -331,6 +331,16 @@ void hdmd_sim_rescan(hdmd_sim *s, int32_t i)
     schedule(s, i);
 }
 
+/* refresh_len changed (a disk grew): every refresh time again, from each
+ * disk's own record, so that no method depends on when it last re-predicted */
+void hdmd_sim_reschedule_refreshes(hdmd_sim *s)
+{
+    for (int32_t i = 0; i < (int32_t)s->n; i++) {
+        next_refresh(s, i);
+        schedule(s, i);
+    }
+}
+
 void hdmd_sim_predict_all(hdmd_sim *s)
 {
     for (int32_t i = 0; i < (int32_t)s->n; i++) hdmd_sim_rescan(s, i);
@@ -409,7 +419,8 @@ static int collide(hdmd_sim *s, int32_t i, int32_t j, hdmd_real t)
     p->ivx = (hdmd_real)1 / p->vx; p->ivy = (hdmd_real)1 / p->vy;
     q->ivx = (hdmd_real)1 / q->vx; q->ivy = (hdmd_real)1 / q->vy;
     if (s->opt.observe_pressure)
-        s->c.virial += 2.0 * (double)mi * (double)mj / ((double)mi + (double)mj) * fabs((double)b);
+        /* 2 mi (mj / (mi + mj)): no overflow for huge masses */
+        s->c.virial += 2.0 * (double)mi * ((double)mj / ((double)mi + (double)mj)) * fabs((double)b);
     s->cnt[i]++;
     s->cnt[j]++;
     s->c.collisions++;

@@ -402,9 +402,11 @@ int hdmd_sim_set_radius(hdmd_sim *s, size_t si, double r, char *err, size_t errl
         hdmd_sim_predict_all(s);
         return 0;
     }
+    hdmd_real len0 = s->refresh_len;
     int rc = resize_one(s, i, r, err, errlen);
     if (rc) return rc;
     hdmd_sim_rescan(s, (int32_t)i);
+    if (s->refresh_len != len0) hdmd_sim_reschedule_refreshes(s);
     return 0;
 }
 

@@ -93,6 +93,7 @@ struct hdmd_sim {
 
 /* events.c */
 void hdmd_sim_predict_all(hdmd_sim *s);
+void hdmd_sim_reschedule_refreshes(hdmd_sim *s);
 void hdmd_sim_rescan(hdmd_sim *s, int32_t i);
 void hdmd_sim_advance(hdmd_sim *s, int32_t i, hdmd_real t);
 double hdmd_sim_overlap_of(const hdmd_sim *s, int32_t i, int32_t *with);
