@@ -265,7 +265,7 @@ static void scan_full(hdmd_sim *s, int32_t i)
         best_end(s, i, &best);
         return;
     }
-    int32_t g = s->geom[i];
+    int32_t g = hdmd_geom_of(s, i);
     if (g < 0)
         scan_small(s, i, s->nsb, s->sbx, s->sby);
     else
@@ -285,7 +285,7 @@ double hdmd_sim_overlap_of(const hdmd_sim *s, int32_t i, int32_t *with)
     int32_t cells[256];
     size_t no, done = 0;
     const int32_t *ox, *oy;
-    int32_t g = s->use_cells ? s->geom[i] : -1;
+    int32_t g = s->use_cells ? hdmd_geom_of(s, i) : -1;
     if (!s->use_cells) { no = s->n; ox = oy = NULL; }
     else if (g < 0) { no = (size_t)s->nsb; ox = s->sbx; oy = s->sby; }
     else { no = s->geo[g].neighbour.n; ox = s->geo[g].neighbour.dx; oy = s->geo[g].neighbour.dy; }
@@ -372,7 +372,7 @@ static void crossing(hdmd_sim *s, int32_t i)
     case 2: s->cyu[i]++; s->cy[i] = s->cy[i] + 1 == s->ncy ? 0 : s->cy[i] + 1; break;
     default: s->cyu[i]--; s->cy[i] = s->cy[i] == 0 ? s->ncy - 1 : s->cy[i] - 1; break;
     }
-    int32_t g = s->geom[i];
+    int32_t g = hdmd_geom_of(s, i);
     if (g < 0) {
         hdmd_registry_del_small(&s->reg, i, old_cell);
         /* out of memory for an overflow node: the disk stays unregistered

@@ -76,6 +76,20 @@ static int32_t geometry_for(hdmd_sim *s, double r, char *err, size_t errlen)
     return (int32_t)s->ngeo++;
 }
 
+/* Record disk i's geometry g (>= -1), allocating the array on the first
+ * large disk.  Returns 0, or -1 when out of memory. */
+static int set_geom(hdmd_sim *s, size_t i, int32_t g)
+{
+    if (!s->geom) {
+        if (g < 0) return 0;
+        s->geom = malloc((s->n ? s->n : 1) * sizeof *s->geom);
+        if (!s->geom) return -1;
+        for (size_t k = 0; k < s->n; k++) s->geom[k] = -1;
+    }
+    s->geom[i] = g;
+    return 0;
+}
+
 static inline int32_t wrapc(int32_t c, int32_t n)
 {
     while (c < 0) c += n;
@@ -86,7 +100,7 @@ static inline int32_t wrapc(int32_t c, int32_t n)
 int hdmd_sim_register(hdmd_sim *s, int32_t i, char *err, size_t errlen)
 {
     if (!s->use_cells) return 0;
-    int32_t g = s->geom[i];
+    int32_t g = hdmd_geom_of(s, i);
     if (g < 0) {
         if (hdmd_registry_add_small(&s->reg, i, s->cy[i] * s->ncx + s->cx[i])) {
             snprintf(err, errlen, "out of memory (cell registrations)");
@@ -120,7 +134,7 @@ int hdmd_sim_register(hdmd_sim *s, int32_t i, char *err, size_t errlen)
 void hdmd_sim_unregister(hdmd_sim *s, int32_t i)
 {
     if (!s->use_cells) return;
-    int32_t g = s->geom[i];
+    int32_t g = hdmd_geom_of(s, i);
     if (g < 0) { hdmd_registry_del_small(&s->reg, i, s->cy[i] * s->ncx + s->cx[i]); return; }
     for (size_t k = 0; k < s->geo[g].host.n; k++)
         hdmd_registry_unlink(&s->reg, s->hostnode[i] + (int32_t)k);
@@ -211,7 +225,7 @@ int hdmd_sim_create(hdmd_sim **out, const hdmd_state *st, const hdmd_options *op
     memset(s->b, 0, (n ? n : 1) * sizeof *s->b);
      ALLOC(s->m, n); ALLOC(s->cnt, n); ALLOC(s->ct, n); ALLOC(s->cj, n);
     ALLOC(s->ccnt, n); ALLOC(s->xt, n); ALLOC(s->rt, n); ALLOC(s->xd, n); ALLOC(s->cx, n); ALLOC(s->cy, n);
-    ALLOC(s->cxu, n); ALLOC(s->cyu, n); ALLOC(s->geom, n);
+    ALLOC(s->cxu, n); ALLOC(s->cyu, n);
     ALLOC(s->orig, n);
     double rmax = 0, rmin = INFINITY;
     for (size_t i = 0; i < n; i++) {
@@ -295,8 +309,8 @@ int hdmd_sim_create(hdmd_sim **out, const hdmd_state *st, const hdmd_options *op
         if (cy >= s->ncy) cy = s->ncy - 1;
         s->cx[i] = s->cxu[i] = cx;
         s->cy[i] = s->cyu[i] = cy;
-        s->geom[i] = geometry_for(s, (double)s->b[i].r, err, errlen);
-        if (s->geom[i] < -1) { hdmd_sim_free(s); return HDMD_ENOMEM; }
+        int32_t g = geometry_for(s, (double)s->b[i].r, err, errlen);
+        if (g < -1 || set_geom(s, i, g)) { hdmd_sim_free(s); return HDMD_ENOMEM; }
         if ((rc = hdmd_sim_register(s, (int32_t)i, err, errlen))) { hdmd_sim_free(s); return rc; }
     }
     hdmd_sim_predict_all(s);
@@ -325,8 +339,8 @@ static int rebuild_geometries(hdmd_sim *s, char *err, size_t errlen)
     for (size_t k = 0; k < s->ngeo; k++) hdmd_geometry_free(&s->geo[k]);
     s->ngeo = 0;
     for (size_t i = 0; i < s->n; i++) {
-        s->geom[i] = geometry_for(s, (double)s->b[i].r, err, errlen);
-        if (s->geom[i] < -1) return HDMD_ENOMEM;
+        int32_t g = geometry_for(s, (double)s->b[i].r, err, errlen);
+        if (g < -1 || set_geom(s, i, g)) return HDMD_ENOMEM;
         int rc = hdmd_sim_register(s, (int32_t)i, err, errlen);
         if (rc) return rc;
     }
@@ -361,11 +375,11 @@ static int resize_one(hdmd_sim *s, size_t i, double r, char *err, size_t errlen)
     hdmd_sim_advance(s, (int32_t)i, s->now);
     hdmd_sim_unregister(s, (int32_t)i);
     double r_old = (double)s->b[i].r;
-    int32_t g_old = s->geom[i];
+    int32_t g_old = hdmd_geom_of(s, (int32_t)i);
     s->b[i].r = (hdmd_real)r;
     s->cnt[i]++;
-    s->geom[i] = geometry_for(s, r, err, errlen);
-    if (s->geom[i] < -1) return HDMD_ENOMEM;
+    int32_t g_new = geometry_for(s, r, err, errlen);
+    if (g_new < -1 || set_geom(s, i, g_new)) return HDMD_ENOMEM;
     int rc = hdmd_sim_register(s, (int32_t)i, err, errlen);
     if (rc) return rc;
     {   /* a larger disk shortens the safe flight between clock refreshes */
@@ -381,7 +395,7 @@ static int resize_one(hdmd_sim *s, size_t i, double r, char *err, size_t errlen)
                      (int)s->orig[i], r, (int)s->orig[k], ov);
             hdmd_sim_unregister(s, (int32_t)i);
             s->b[i].r = (hdmd_real)r_old;
-            s->geom[i] = g_old;
+            set_geom(s, i, g_old); /* the array exists: cannot fail */
             if ((rc = hdmd_sim_register(s, (int32_t)i, err + strlen(err), 0))) return rc;
             return HDMD_ESTATE;
         }

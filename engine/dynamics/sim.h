@@ -61,7 +61,7 @@ struct hdmd_sim {
     hdmd_real hx, hy;
     int cross_x, cross_y;          /* crossings tracked along x / y      */
     int32_t *cx, *cy, *cxu, *cyu;
-    int32_t *geom;                 /* -1: small (3x3 path)               */
+    int32_t *geom;                 /* -1: small (3x3 path); NULL: all small */
     int32_t *hostnode, *hostcap;   /* large: first node, block capacity
                                       (allocated with the first large disk) */
     hdmd_registry reg;
@@ -90,6 +90,10 @@ struct hdmd_sim {
     hdmd_collision_fn hook;
     void *hook_ctx;
 };
+
+/* The geometry of disk i: -1 (small, the 3x3 path) when no disk is large,
+ * in which case the array is not even allocated (4 bytes a disk). */
+static inline int32_t hdmd_geom_of(const hdmd_sim *s, int32_t i) { return s->geom ? s->geom[i] : -1; }
 
 /* events.c */
 void hdmd_sim_predict_all(hdmd_sim *s);

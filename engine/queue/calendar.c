@@ -249,16 +249,21 @@ int hdmd_queue_init(hdmd_queue *q, size_t n, hdmd_queue_kind kind, const int32_t
     q->nb = nb;
     q->ecap = kind == HDMD_QUEUE_HEAP4 ? n + 1 : 1024;
     q->e = malloc(q->ecap * sizeof *q->e);
-    q->pos = malloc((n + 1) * sizeof *q->pos);
     q->ev = malloc((n + 1) * sizeof *q->ev);
+    if (kind == HDMD_QUEUE_HEAP4) q->pos = malloc((n + 1) * sizeof *q->pos);
+    else {
+        /* a disk is either in the heap (needs pos) or in a list (needs prev),
+         * never both: the two share one array (4 bytes a disk at N = 2e6) */
+        q->prev = malloc((n + 1) * sizeof *q->prev);
+        q->pos = q->prev;
+    }
     if (!q->e || !q->pos || !q->ev) { hdmd_queue_free(q); return -1; }
     q->e[0].t = (hdmd_real)INFINITY; q->e[0].id = 0; q->e[0].partner = -1;
     if (kind != HDMD_QUEUE_HEAP4) {
         q->where = malloc(n + 1);
         q->next = malloc((n + 1) * sizeof *q->next);
-        q->prev = malloc((n + 1) * sizeof *q->prev);
         q->head = malloc((nb + 1) * sizeof *q->head);
-        if (!q->where || !q->next || !q->prev || !q->head) { hdmd_queue_free(q); return -1; }
+        if (!q->where || !q->next || !q->head) { hdmd_queue_free(q); return -1; }
     }
     hdmd_queue_clear(q, 0, 1.0);
     return 0;
@@ -266,7 +271,8 @@ int hdmd_queue_init(hdmd_queue *q, size_t n, hdmd_queue_kind kind, const int32_t
 
 void hdmd_queue_free(hdmd_queue *q)
 {
-    free(q->e); free(q->pos); free(q->ev); free(q->where); free(q->next); free(q->prev);
+    if (q->pos != q->prev) free(q->pos);
+    free(q->e); free(q->ev); free(q->where); free(q->next); free(q->prev);
     free(q->head);
     q->e = q->ev = NULL; q->pos = q->next = q->prev = q->head = NULL; q->where = NULL;
 }

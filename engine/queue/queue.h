@@ -34,7 +34,9 @@
  * Invariants:
  *   heap:     e[0 .. m-1] is a heap by (t, key): e[(k-1)/4] <= e[k];
  *             pos[e[k].id] == k for entries in the heap.
- *   calendar: where[id] says which of heap / list / overflow holds id; an id
+ *   calendar: pos and prev are one array: pos[id] while id is in the heap,
+ *             prev[id] while it is in a list;
+ *             where[id] says which of heap / list / overflow holds id; an id
  *             in the list of slot (b mod nb) has floor(t / w) == b, and
  *             cur < b < cur + nb; an id in the heap has floor(t / w) <= cur;
  *             an id in overflow has floor(t / w) >= year_end - nb + nb ... i.e.
