@@ -142,7 +142,13 @@ int hdmd_xyz_read(const char *path, hdmd_state *st, char *err, size_t errlen)
             if (se == val || *se || errno) { snprintf(err, errlen, "%s: header: seed=%s is not a non-negative integer", path, val); goto done; }
             st->seed = sd; st->has_seed = 1;
         } else if (!strcmp(key, "population")) {
-            snprintf(st->population, sizeof st->population, "%s", val);
+            size_t len = strlen(val);
+            if (len >= sizeof st->population) {
+                snprintf(err, errlen, "%s: header: population=\"%.40s...\" is longer than %zu characters",
+                         path, val, sizeof st->population - 1);
+                goto done;
+            }
+            memcpy(st->population, val, len + 1);
         } else if (!strcmp(key, "unit_length_m") || !strcmp(key, "temperature_K") ||
                    !strcmp(key, "density_kg_m3") || !strcmp(key, "kT")) {
             double v;
