@@ -125,6 +125,22 @@ static int build_projections(hdmd_geometry *g, const table *t)
     return 0;
 }
 
+/* Make cell (m, n) a host: record it, take it off the candidates, and mark
+ * the N cells of its 3x3 block covered. */
+static void take_host(const table *t, unsigned char *covered, unsigned char *candidate, int m, int n,
+                      int32_t *hx, int32_t *hy, size_t *nH, size_t *uncovered)
+{
+    const int K = t->K;
+    hx[*nH] = m; hy[*nH] = n; (*nH)++;
+    candidate[(n + K) * t->W + (m + K)] = 0;
+    for (int b = -1; b <= 1; b++)
+        for (int a = -1; a <= 1; a++) {
+            if (tab_get(t, m + a, n + b) != CELL_N) continue;
+            unsigned char *cv = &covered[(n + b + K) * t->W + (m + a + K)];
+            if (!*cv) { *cv = 1; (*uncovered)--; }
+        }
+}
+
 /* The orbit of (m, n) under the symmetry group of the cell, deduplicated. */
 static int orbit(int m, int n, int square, int *om, int *on)
 {
@@ -235,31 +251,15 @@ int hdmd_geometry_build(hdmd_geometry *g, double R, double R0, double hx, double
      * uncovered N cells, a non-immersed one only when no immersed orbit
      * helps; ties go to the first in row-major order of the first octant, so
      * the result is deterministic. */
-    size_t nH = 0, hcap = 64;
-    int32_t *hx_ = malloc(hcap * sizeof *hx_), *hy_ = malloc(hcap * sizeof *hy_);
+    size_t nH = 0;   /* hosts are distinct cells of N: at most nN of them */
+    int32_t *hx_ = malloc((nN + 1) * sizeof *hx_), *hy_ = malloc((nN + 1) * sizeof *hy_);
     if (!hx_ || !hy_) { free(hx_); free(hy_); free(covered); free(candidate); goto fail; }
     size_t uncovered = nN;
     if (hosts == HDMD_HOSTS_DENSE)
         for (int n = -K; n <= K; n++)
             for (int m = -K; m <= K; m++) {
                 if (candidate[(n + K) * t.W + (m + K)] != 2) continue;
-                if (nH == hcap) {
-                    hcap *= 2;
-                    int32_t *a1 = realloc(hx_, hcap * sizeof *a1);
-                    if (a1) hx_ = a1;
-                    int32_t *a2 = realloc(hy_, hcap * sizeof *a2);
-                    if (a2) hy_ = a2;
-                    if (!a1 || !a2) { free(hx_); free(hy_); free(covered); free(candidate); goto fail; }
-                }
-                hx_[nH] = m; hy_[nH] = n; nH++;
-                candidate[(n + K) * t.W + (m + K)] = 0;
-                for (int b = -1; b <= 1; b++)
-                    for (int a = -1; a <= 1; a++) {
-                        int cm = m + a, cn = n + b;
-                        if (tab_get(&t, cm, cn) != CELL_N) continue;
-                        unsigned char *cv = &covered[(cn + K) * t.W + (cm + K)];
-                        if (!*cv) { *cv = 1; uncovered--; }
-                    }
+                take_host(&t, covered, candidate, m, n, hx_, hy_, &nH, &uncovered);
             }
     while (uncovered > 0) {
         int best_m = 0, best_n = 0;
@@ -297,25 +297,8 @@ int hdmd_geometry_build(hdmd_geometry *g, double R, double R0, double hx, double
             goto fail;
         }
         int om[8], on[8], k = orbit(best_m, best_n, square, om, on);
-        for (int e = 0; e < k; e++) {
-            if (nH == hcap) {
-                hcap *= 2;
-                int32_t *a1 = realloc(hx_, hcap * sizeof *a1);
-                if (a1) hx_ = a1;
-                int32_t *a2 = realloc(hy_, hcap * sizeof *a2);
-                if (a2) hy_ = a2;
-                if (!a1 || !a2) { free(hx_); free(hy_); free(covered); free(candidate); goto fail; }
-            }
-            hx_[nH] = om[e]; hy_[nH] = on[e]; nH++;
-            candidate[(on[e] + K) * t.W + (om[e] + K)] = 0;
-            for (int b = -1; b <= 1; b++)
-                for (int a = -1; a <= 1; a++) {
-                    int cm = om[e] + a, cn = on[e] + b;
-                    if (tab_get(&t, cm, cn) != CELL_N) continue;
-                    unsigned char *cv = &covered[(cn + K) * t.W + (cm + K)];
-                    if (!*cv) { *cv = 1; uncovered--; }
-                }
-        }
+        for (int e = 0; e < k; e++)
+            take_host(&t, covered, candidate, om[e], on[e], hx_, hy_, &nH, &uncovered);
     }
     /* immersion by extension: cells around a non-immersed host join N */
     if (small_possible)
