@@ -1,27 +1,13 @@
 """Helpers of the trade-off study's scripts (workflows/tradeoff.smk): atomic writes,
 reading the engine's files.  Kept apart from common.py so the two workflows can
-change independently."""
+change independently; only the atomic writer is shared."""
 import json
 import math
 import os
-import tempfile
 
 
-def atomic_write_text(path, text):
-    folder = os.path.dirname(os.path.abspath(path))
-    os.makedirs(folder, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=os.path.basename(path) + ".", suffix=".tmp", dir=folder)
-    try:
-        with os.fdopen(fd, "w") as f:
-            f.write(text)
-        umask = os.umask(0)
-        os.umask(umask)
-        os.chmod(tmp, 0o666 & ~umask)
-        os.replace(tmp, path)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-        raise
+# one atomic writer for both workflows (common.py is stdlib-only)
+from common import atomic_write_text  # noqa: E402,F401
 
 
 def _clean(o):
