@@ -91,6 +91,10 @@ int hdmd_state_max_overlap(const hdmd_state *st, double *worst, size_t *wi, size
 /* Extended XYZ I/O (io/xyz.c).  Writing goes to PATH.tmp, then rename(). */
 int hdmd_xyz_read(const char *path, hdmd_state *st, char *err, size_t errlen);
 int hdmd_xyz_write(const char *path, const hdmd_state *st, char *err, size_t errlen);
+/* One state block (count line, header, rows) to an open stream; `more` adds
+ * key=value pairs to the header (NULL: none).  Used by hdmd_xyz_write and by
+ * trajectory frames. */
+void hdmd_xyz_fprint(FILE *f, const hdmd_state *st, const char *more);
 
 /* ---- options of a run --------------------------------------------------- */
 typedef enum { HDMD_ALLPAIRS = 0, HDMD_STANDARD = 1, HDMD_GENERALIZED = 2 } hdmd_method;

@@ -221,14 +221,8 @@ done:
     return rc;
 }
 
-int hdmd_xyz_write(const char *path, const hdmd_state *st, char *err, size_t errlen)
+void hdmd_xyz_fprint(FILE *f, const hdmd_state *st, const char *more)
 {
-    size_t len = strlen(path);
-    char *tmp = malloc(len + 5);
-    if (!tmp) { snprintf(err, errlen, "out of memory"); return HDMD_ENOMEM; }
-    memcpy(tmp, path, len); memcpy(tmp + len, ".tmp", 5);
-    FILE *f = fopen(tmp, "w");
-    if (!f) { snprintf(err, errlen, "%s: cannot write: %s", tmp, strerror(errno)); free(tmp); return HDMD_EIO; }
     fprintf(f, "%zu\n", st->n);
     fprintf(f, "Lattice=\"%.17g 0 0 0 %.17g 0 0 0 1\" "
                "Properties=id:I:1:pos:R:3:velo:R:3:radius:R:1:mass:R:1 Time=%.17g pbc=\"T T F\"",
@@ -240,11 +234,23 @@ int hdmd_xyz_write(const char *path, const hdmd_state *st, char *err, size_t err
     if (st->density_kg_m3 > 0) fprintf(f, " density_kg_m3=%.17g", st->density_kg_m3);
     if (st->kT > 0) fprintf(f, " kT=%.17g", st->kT);
     if (st->extra[0]) fprintf(f, " %s", st->extra);
+    if (more && more[0]) fprintf(f, " %s", more);
     fprintf(f, " precision=%s\n", HDMD_PRECISION_NAME);
     for (size_t i = 0; i < st->n; i++)
         fprintf(f, "%lld " XYZ_FMT " " XYZ_FMT " 0 " XYZ_FMT " " XYZ_FMT " 0 " XYZ_FMT " " XYZ_FMT "\n",
                 (long long)st->id[i], st->x[i], st->y[i], st->vx[i], st->vy[i],
                 st->radius[i], st->mass[i]);
+}
+
+int hdmd_xyz_write(const char *path, const hdmd_state *st, char *err, size_t errlen)
+{
+    size_t len = strlen(path);
+    char *tmp = malloc(len + 5);
+    if (!tmp) { snprintf(err, errlen, "out of memory"); return HDMD_ENOMEM; }
+    memcpy(tmp, path, len); memcpy(tmp + len, ".tmp", 5);
+    FILE *f = fopen(tmp, "w");
+    if (!f) { snprintf(err, errlen, "%s: cannot write: %s", tmp, strerror(errno)); free(tmp); return HDMD_EIO; }
+    hdmd_xyz_fprint(f, st, NULL);
     int bad = ferror(f);
     if (fclose(f) || bad) {
         snprintf(err, errlen, "%s: write failed: %s", tmp, strerror(errno));

@@ -14,11 +14,6 @@
 
 #include "observe/observe.h"
 
-#if defined(HDMD_PRECISION_LONGDOUBLE)
-#define FR_FMT "%.21Lg"
-#else
-#define FR_FMT "%.17g"
-#endif
 
 int hdmd_frames_open(hdmd_frames *fr, const char *path, hdmd_frames_format format,
                      char *err, size_t errlen)
@@ -50,20 +45,10 @@ int hdmd_frames_open(hdmd_frames *fr, const char *path, hdmd_frames_format forma
 
 static int xyz_frame(hdmd_frames *fr, const hdmd_state *st, long long collisions)
 {
+    char more[96];
+    snprintf(more, sizeof more, "frame=%zu collisions=%lld", fr->frames, collisions);
+    hdmd_xyz_fprint(fr->xyz, st, more);
     FILE *f = fr->xyz;
-    fprintf(f, "%zu\n", st->n);
-    fprintf(f, "Lattice=\"%.17g 0 0 0 %.17g 0 0 0 1\" "
-               "Properties=id:I:1:pos:R:3:velo:R:3:radius:R:1:mass:R:1 Time=%.17g pbc=\"T T F\"",
-            st->lx, st->ly, st->time);
-    if (st->has_seed) fprintf(f, " seed=%llu", (unsigned long long)st->seed);
-    if (st->population[0]) fprintf(f, " population=\"%s\"", st->population);
-    if (st->unit_length_m > 0) fprintf(f, " unit_length_m=%.17g", st->unit_length_m);
-    if (st->kT > 0) fprintf(f, " kT=%.17g", st->kT);
-    fprintf(f, " frame=%zu collisions=%lld precision=%s\n", fr->frames, collisions, HDMD_PRECISION_NAME);
-    for (size_t i = 0; i < st->n; i++)
-        fprintf(f, "%lld " FR_FMT " " FR_FMT " 0 " FR_FMT " " FR_FMT " 0 " FR_FMT " " FR_FMT "\n",
-                (long long)st->id[i], st->x[i], st->y[i], st->vx[i], st->vy[i],
-                st->radius[i], st->mass[i]);
     return ferror(f) ? HDMD_EIO : HDMD_OK;
 }
 
