@@ -23,7 +23,7 @@ WARN     := -Wall -Wextra -Werror -Wshadow -Wstrict-prototypes -Wmissing-prototy
 CFLAGS_ALL = $(CSTD) $(WARN) $(OPTFLAGS) $(FPFLAGS) -Iinclude -I. $(EXTRA_CFLAGS)
 LDLIBS   := -lm
 
-ROOMS    := geometry registry queue dynamics io check populations observe
+ROOMS    := memory geometry registry queue dynamics io check populations observe
 LIBSRC   := $(foreach r,$(ROOMS),$(wildcard $(r)/*.c))
 CLISRC   := $(wildcard cli/*.c)
 HEADERS  := $(wildcard include/*.h */*.h)

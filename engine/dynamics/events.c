@@ -89,17 +89,17 @@ static inline __attribute__((always_inline)) void consider(const hdmd_sim *s, in
 
 static inline best_so_far best_begin(const hdmd_sim *s, int32_t i)
 {
-    best_so_far b = { s->ct[i], s->cj[i], 0 };
+    best_so_far b = { s->d[i].ct, s->d[i].cj, 0 };
     return b;
 }
 
 static inline void best_end(hdmd_sim *s, int32_t i, const best_so_far *b)
 {
     s->c.pair_checks += b->checks;
-    if (b->j != s->cj[i] || b->t != s->ct[i]) {
-        s->ct[i] = b->t;
-        s->cj[i] = b->j;
-        s->ccnt[i] = s->cnt[b->j];
+    if (b->j != s->d[i].cj || b->t != s->d[i].ct) {
+        s->d[i].ct = b->t;
+        s->d[i].cj = b->j;
+        s->d[i].ccnt = s->d[b->j].cnt;
     }
 }
 
@@ -181,7 +181,7 @@ static void scan_offsets(hdmd_sim *s, int32_t i, size_t no, const int32_t *ox, c
 {
     enum { CHUNK = 256 };
     int32_t cells[CHUNK];
-    const int32_t cx = s->cx[i], cy = s->cy[i], ncx = s->ncx, ncy = s->ncy;
+    const int32_t cx = s->d[i].cx, cy = s->d[i].cy, ncx = s->ncx, ncy = s->ncy;
     const int inside = cx >= ext[0] && cx + ext[0] < ncx && cy >= ext[1] && cy + ext[1] < ncy;
     const int32_t base = cy * ncx + cx;
     const uint32_t scan = scan_begin(s, i);
@@ -200,7 +200,7 @@ static void scan_offsets(hdmd_sim *s, int32_t i, size_t no, const int32_t *ox, c
  * three wrapped columns and rows. */
 static inline void scan_small(hdmd_sim *s, int32_t i, int nsb, const int32_t *ox, const int32_t *oy)
 {
-    const int32_t cx = s->cx[i], cy = s->cy[i], ncx = s->ncx, ncy = s->ncy;
+    const int32_t cx = s->d[i].cx, cy = s->d[i].cy, ncx = s->ncx, ncy = s->ncy;
     const int32_t col[3] = { cx == 0 ? ncx - 1 : cx - 1, cx, cx + 1 == ncx ? 0 : cx + 1 };
     const int32_t row[3] = { (cy == 0 ? ncy - 1 : cy - 1) * ncx, cy * ncx, (cy + 1 == ncy ? 0 : cy + 1) * ncx };
     int32_t cells[9];
@@ -215,29 +215,29 @@ static inline void next_crossing(hdmd_sim *s, int32_t i)
     hdmd_real t = INF;
     uint8_t d = 0;
     if (s->cross_x) {
-        if (bi->vx > 0) { t = bi->t + ((hdmd_real)(s->cxu[i] + 1) * s->hx - bi->x) * bi->ivx; d = 0; }
-        else if (bi->vx < 0) { t = bi->t + ((hdmd_real)s->cxu[i] * s->hx - bi->x) * bi->ivx; d = 1; }
+        if (bi->vx > 0) { t = bi->t + ((hdmd_real)(hdmd_cxu(s, i) + 1) * s->hx - bi->x) * bi->ivx; d = 0; }
+        else if (bi->vx < 0) { t = bi->t + ((hdmd_real)hdmd_cxu(s, i) * s->hx - bi->x) * bi->ivx; d = 1; }
     }
     if (s->cross_y) {
         hdmd_real ty = INF;
         uint8_t dy = 2;
-        if (bi->vy > 0) { ty = bi->t + ((hdmd_real)(s->cyu[i] + 1) * s->hy - bi->y) * bi->ivy; dy = 2; }
-        else if (bi->vy < 0) { ty = bi->t + ((hdmd_real)s->cyu[i] * s->hy - bi->y) * bi->ivy; dy = 3; }
+        if (bi->vy > 0) { ty = bi->t + ((hdmd_real)(hdmd_cyu(s, i) + 1) * s->hy - bi->y) * bi->ivy; dy = 2; }
+        else if (bi->vy < 0) { ty = bi->t + ((hdmd_real)hdmd_cyu(s, i) * s->hy - bi->y) * bi->ivy; dy = 3; }
         if (ty < t) { t = ty; d = dy; }
     }
     if (t < s->now) t = s->now; /* rounding at a boundary: cross now */
-    s->xt[i] = t;
-    s->xd[i] = d;
+    s->d[i].xt = t;
+    s->d[i].xd = d;
 }
 
 /* The disk's one calendar entry: the earliest of its crossing (partner -1),
  * its clock refresh (partner -2) and its best collision. */
 static inline void schedule(hdmd_sim *s, int32_t i)
 {
-    hdmd_real t = s->ct[i];
-    int32_t what = s->cj[i];
-    if (s->rt[i] <= t) { t = s->rt[i]; what = -2; }
-    if (s->xt[i] <= t) { t = s->xt[i]; what = -1; }
+    hdmd_real t = s->d[i].ct;
+    int32_t what = s->d[i].cj;
+    if (s->d[i].rt <= t) { t = s->d[i].rt; what = -2; }
+    if (s->d[i].xt <= t) { t = s->d[i].xt; what = -1; }
     hdmd_queue_update(&s->q, i, t, what);
 }
 
@@ -252,7 +252,7 @@ static inline void next_refresh(hdmd_sim *s, int32_t i)
 {
     const hdmd_body *bi = &s->b[i];
     hdmd_real v = (hdmd_real)sqrt((double)(bi->vx * bi->vx + bi->vy * bi->vy));
-    s->rt[i] = v > 0 ? bi->t + s->refresh_len / v : INF;
+    s->d[i].rt = v > 0 ? bi->t + s->refresh_len / v : INF;
 }
 
 static void scan_full(hdmd_sim *s, int32_t i)
@@ -293,7 +293,7 @@ double hdmd_sim_overlap_of(const hdmd_sim *s, int32_t i, int32_t *with)
         size_t nc = no - done < 256 ? no - done : 256;
         for (size_t o = 0; o < nc; o++) {
             if (!s->use_cells) { cells[o] = (int32_t)(done + o); continue; }
-            cells[o] = wrapcell(s->cy[i] + oy[done + o], s->ncy) * s->ncx + wrapcell(s->cx[i] + ox[done + o], s->ncx);
+            cells[o] = wrapcell(s->d[i].cy + oy[done + o], s->ncy) * s->ncx + wrapcell(s->d[i].cx + ox[done + o], s->ncx);
         }
         for (size_t o = 0; o < nc; o++) {
             int32_t cand[64], nk = 0;
@@ -322,11 +322,11 @@ double hdmd_sim_overlap_of(const hdmd_sim *s, int32_t i, int32_t *with)
 /* Forget i's prediction and predict its next event from scratch. */
 void hdmd_sim_rescan(hdmd_sim *s, int32_t i)
 {
-    s->ct[i] = INF;
-    s->cj[i] = -1;
+    s->d[i].ct = INF;
+    s->d[i].cj = -1;
     scan_full(s, i);
     if (s->use_cells) next_crossing(s, i);
-    else s->xt[i] = INF;
+    else s->d[i].xt = INF;
     next_refresh(s, i);
     schedule(s, i);
 }
@@ -353,39 +353,40 @@ void hdmd_sim_advance(hdmd_sim *s, int32_t i, hdmd_real t)
     bi->x += bi->vx * (t - bi->t);
     bi->y += bi->vy * (t - bi->t);
     bi->t = t;
-    while (bi->x >= s->lx) { bi->x -= s->lx; s->cxu[i] -= s->ncx; }
-    while (bi->x < 0) { bi->x += s->lx; s->cxu[i] += s->ncx; }
+    while (bi->x >= s->lx) { bi->x -= s->lx; s->d[i].kx--; }
+    while (bi->x < 0) { bi->x += s->lx; s->d[i].kx++; }
     if (bi->x >= s->lx) bi->x = 0; /* -tiny + L rounded up to L */
-    while (bi->y >= s->ly) { bi->y -= s->ly; s->cyu[i] -= s->ncy; }
-    while (bi->y < 0) { bi->y += s->ly; s->cyu[i] += s->ncy; }
+    while (bi->y >= s->ly) { bi->y -= s->ly; s->d[i].ky--; }
+    while (bi->y < 0) { bi->y += s->ly; s->d[i].ky++; }
     if (bi->y >= s->ly) bi->y = 0;
 }
 
 static void crossing(hdmd_sim *s, int32_t i)
 {
-    int d = s->xd[i];
-    const int32_t old_cell = s->cy[i] * s->ncx + s->cx[i];
+    int d = s->d[i].xd;
+    const int32_t old_cell = s->d[i].cy * s->ncx + s->d[i].cx;
     s->c.cell_crossings++;
-    switch (d) {
-    case 0: s->cxu[i]++; s->cx[i] = s->cx[i] + 1 == s->ncx ? 0 : s->cx[i] + 1; break;
-    case 1: s->cxu[i]--; s->cx[i] = s->cx[i] == 0 ? s->ncx - 1 : s->cx[i] - 1; break;
-    case 2: s->cyu[i]++; s->cy[i] = s->cy[i] + 1 == s->ncy ? 0 : s->cy[i] + 1; break;
-    default: s->cyu[i]--; s->cy[i] = s->cy[i] == 0 ? s->ncy - 1 : s->cy[i] - 1; break;
+    hdmd_disk *di = &s->d[i];
+    switch (d) {   /* the unwrapped cell moves by one (invariant 4) */
+    case 0: if (++di->cx == s->ncx) { di->cx = 0; di->kx++; } break;
+    case 1: if (di->cx-- == 0) { di->cx = s->ncx - 1; di->kx--; } break;
+    case 2: if (++di->cy == s->ncy) { di->cy = 0; di->ky++; } break;
+    default: if (di->cy-- == 0) { di->cy = s->ncy - 1; di->ky--; } break;
     }
     int32_t g = hdmd_geom_of(s, i);
     if (g < 0) {
         hdmd_registry_del_small(&s->reg, i, old_cell);
         /* out of memory for an overflow node: the disk stays unregistered
          * and the error surfaces in hdmd_sim_run */
-        if (hdmd_registry_add_small(&s->reg, i, s->cy[i] * s->ncx + s->cx[i])) s->oom = 1;
+        if (hdmd_registry_add_small(&s->reg, i, s->d[i].cy * s->ncx + s->d[i].cx)) s->oom = 1;
         scan_small(s, i, s->nsf[d], s->sfx[d], s->sfy[d]);
     } else {
         const hdmd_geometry *ge = &s->geo[g];
         for (size_t k = 0; k < ge->host.n; k++) {
             int32_t nd = s->hostnode[i] + (int32_t)k;
             hdmd_registry_unlink(&s->reg, nd);
-            hdmd_registry_link(&s->reg, nd, wrapcell(s->cy[i] + ge->host.dy[k], s->ncy) * s->ncx +
-                                                  wrapcell(s->cx[i] + ge->host.dx[k], s->ncx));
+            hdmd_registry_link(&s->reg, nd, wrapcell(s->d[i].cy + ge->host.dy[k], s->ncy) * s->ncx +
+                                                  wrapcell(s->d[i].cx + ge->host.dx[k], s->ncx));
         }
         if (s->opt.crossing_scan == HDMD_SCAN_FULL)
             scan_offsets(s, i, ge->neighbour.n, ge->neighbour.dx, ge->neighbour.dy, s->geo_alias[g],
@@ -409,7 +410,7 @@ static int collide(hdmd_sim *s, int32_t i, int32_t j, hdmd_real t)
     hdmd_real dvx = q->vx - p->vx, dvy = q->vy - p->vy;
     hdmd_real b = dx * dvx + dy * dvy;
     hdmd_real d2 = dx * dx + dy * dy;
-    hdmd_real mi = s->m[i], mj = s->m[j];
+    hdmd_real mi = s->d[i].m, mj = s->d[j].m;
     /* impulse along the line of centres; |dr|^2 rather than sigma^2 so that
      * the normal component is reversed exactly even if rounding moved the
      * disks off contact */
@@ -421,8 +422,8 @@ static int collide(hdmd_sim *s, int32_t i, int32_t j, hdmd_real t)
     if (s->opt.observe_pressure)
         /* 2 mi (mj / (mi + mj)): no overflow for huge masses */
         s->c.virial += 2.0 * (double)mi * ((double)mj / ((double)mi + (double)mj)) * fabs((double)b);
-    s->cnt[i]++;
-    s->cnt[j]++;
+    s->d[i].cnt++;
+    s->d[j].cnt++;
     s->c.collisions++;
     if (!isfinite((double)p->vx) || !isfinite((double)p->vy) || !isfinite((double)q->vx) ||
         !isfinite((double)q->vy))
@@ -450,6 +451,20 @@ static void reset_origin(hdmd_sim *s)
     hdmd_sim_predict_all(s);
 }
 
+/* Start loading the records of the disks whose events come next while this
+ * one is processed: at N = 2e6 each is a cache miss, and misses that overlap
+ * cost one latency instead of several.  Touches no state. */
+static inline void prefetch_soon(const hdmd_sim *s)
+{
+    int32_t ids[4];
+    size_t k = hdmd_queue_soon(&s->q, ids, 4);
+    for (size_t j = 0; j < k; j++) {
+        __builtin_prefetch(&s->d[ids[j]], 1);
+        __builtin_prefetch(&s->b[ids[j]], 1);
+        __builtin_prefetch(&s->q.nd[ids[j]], 1);
+    }
+}
+
 int hdmd_sim_run(hdmd_sim *s, int64_t ncoll, double t_stop, char *err, size_t errlen)
 {
     int64_t target = s->c.collisions + ncoll;
@@ -467,6 +482,7 @@ int hdmd_sim_run(hdmd_sim *s, int64_t ncoll, double t_stop, char *err, size_t er
             return HDMD_ESTATE;
         }
         const hdmd_qentry top = hdmd_queue_top(&s->q);
+        prefetch_soon(s);
         if (!(top.t < INF)) {
             snprintf(err, errlen, "no further events at t = %.17g: nothing can collide or move",
                      s->origin + (double)s->now);
@@ -497,13 +513,13 @@ int hdmd_sim_run(hdmd_sim *s, int64_t ncoll, double t_stop, char *err, size_t er
         }
         if (top.partner == -2) {                  /* clock refresh */
             hdmd_sim_advance(s, i, top.t);
-            s->cnt[i]++;
+            s->d[i].cnt++;
             s->c.refreshes++;
             hdmd_sim_rescan(s, i);
             continue;
         }
-        int32_t j = s->cj[i];
-        if (s->cnt[j] != s->ccnt[i]) {            /* stale: predict again */
+        int32_t j = s->d[i].cj;
+        if (s->d[j].cnt != s->d[i].ccnt) {            /* stale: predict again */
             hdmd_sim_rescan(s, i);
             continue;
         }

@@ -7,6 +7,7 @@
 #include <stdio.h>
 
 #include "dynamics/sim.h"
+#include "memory/bigalloc.h"
 
 void hdmd_options_default(hdmd_options *opt)
 {
@@ -76,17 +77,11 @@ static int32_t geometry_for(hdmd_sim *s, double r, char *err, size_t errlen)
     return (int32_t)s->ngeo++;
 }
 
-/* Record disk i's geometry g (>= -1), allocating the array on the first
- * large disk.  Returns 0, or -1 when out of memory. */
+/* Record disk i's geometry g (>= -1).  Returns 0 (kept as a function so the
+ * callers read the same as when the array was allocated lazily). */
 static int set_geom(hdmd_sim *s, size_t i, int32_t g)
 {
-    if (!s->geom) {
-        if (g < 0) return 0;
-        s->geom = malloc((s->n ? s->n : 1) * sizeof *s->geom);
-        if (!s->geom) return -1;
-        for (size_t k = 0; k < s->n; k++) s->geom[k] = -1;
-    }
-    s->geom[i] = g;
+    s->d[i].geom = g;
     return 0;
 }
 
@@ -102,7 +97,7 @@ int hdmd_sim_register(hdmd_sim *s, int32_t i, char *err, size_t errlen)
     if (!s->use_cells) return 0;
     int32_t g = hdmd_geom_of(s, i);
     if (g < 0) {
-        if (hdmd_registry_add_small(&s->reg, i, s->cy[i] * s->ncx + s->cx[i])) {
+        if (hdmd_registry_add_small(&s->reg, i, s->d[i].cy * s->ncx + s->d[i].cx)) {
             snprintf(err, errlen, "out of memory (cell registrations)");
             return HDMD_ENOMEM;
         }
@@ -126,8 +121,8 @@ int hdmd_sim_register(hdmd_sim *s, int32_t i, char *err, size_t errlen)
     }
     for (size_t k = 0; k < ge->host.n; k++)
         hdmd_registry_link(&s->reg, s->hostnode[i] + (int32_t)k,
-                             wrapc(s->cy[i] + ge->host.dy[k], s->ncy) * s->ncx +
-                                 wrapc(s->cx[i] + ge->host.dx[k], s->ncx));
+                             wrapc(s->d[i].cy + ge->host.dy[k], s->ncy) * s->ncx +
+                                 wrapc(s->d[i].cx + ge->host.dx[k], s->ncx));
     return 0;
 }
 
@@ -135,7 +130,7 @@ void hdmd_sim_unregister(hdmd_sim *s, int32_t i)
 {
     if (!s->use_cells) return;
     int32_t g = hdmd_geom_of(s, i);
-    if (g < 0) { hdmd_registry_del_small(&s->reg, i, s->cy[i] * s->ncx + s->cx[i]); return; }
+    if (g < 0) { hdmd_registry_del_small(&s->reg, i, s->d[i].cy * s->ncx + s->d[i].cx); return; }
     for (size_t k = 0; k < s->geo[g].host.n; k++)
         hdmd_registry_unlink(&s->reg, s->hostnode[i] + (int32_t)k);
 }
@@ -144,9 +139,8 @@ void hdmd_sim_free(hdmd_sim *s)
 {
     if (!s) return;
     free(s->orig); free(s->inv);
-    free(s->b); free(s->m); free(s->cnt); free(s->ct); free(s->cj); free(s->ccnt);
-    free(s->xt); free(s->rt); free(s->xd); free(s->cx); free(s->cy); free(s->cxu); free(s->cyu);
-    free(s->geom); free(s->hostnode); free(s->hostcap); free(s->stamp);
+    hdmd_big_free(s->b); hdmd_big_free(s->d);
+    free(s->hostnode); free(s->hostcap); free(s->stamp);
     hdmd_queue_free(&s->q);
     if (s->use_cells) hdmd_registry_free(&s->reg);
     for (size_t k = 0; k < s->ngeo; k++) hdmd_geometry_free(&s->geo[k]);
@@ -220,12 +214,9 @@ int hdmd_sim_create(hdmd_sim **out, const hdmd_state *st, const hdmd_options *op
     s->hlx = s->lx / 2; s->hly = s->ly / 2;
     s->origin = st->time;
     s->now = 0;
-    s->b = aligned_alloc(64, ((n ? n : 1) * sizeof *s->b + 63) / 64 * 64);
-    if (!s->b) goto oom;
-    memset(s->b, 0, (n ? n : 1) * sizeof *s->b);
-     ALLOC(s->m, n); ALLOC(s->cnt, n); ALLOC(s->ct, n); ALLOC(s->cj, n);
-    ALLOC(s->ccnt, n); ALLOC(s->xt, n); ALLOC(s->rt, n); ALLOC(s->xd, n); ALLOC(s->cx, n); ALLOC(s->cy, n);
-    ALLOC(s->cxu, n); ALLOC(s->cyu, n);
+    s->b = hdmd_big_alloc((n ? n : 1) * sizeof *s->b);
+    s->d = hdmd_big_alloc((n ? n : 1) * sizeof *s->d);
+    if (!s->b || !s->d) goto oom;
     ALLOC(s->orig, n);
     double rmax = 0, rmin = INFINITY;
     for (size_t i = 0; i < n; i++) {
@@ -288,8 +279,8 @@ int hdmd_sim_create(hdmd_sim **out, const hdmd_state *st, const hdmd_options *op
         bk->vx = st->vx[i]; bk->vy = st->vy[i];
         bk->ivx = (hdmd_real)1 / bk->vx; bk->ivy = (hdmd_real)1 / bk->vy;
         bk->t = 0; bk->r = st->radius[i];
-        s->m[k] = st->mass[i];
-        s->cj[k] = -1;
+        s->d[k].m = st->mass[i];
+        s->d[k].cj = -1;
     }
     free(wx); free(wy);
     s->use_cells = opt->method != HDMD_ALLPAIRS;
@@ -307,8 +298,8 @@ int hdmd_sim_create(hdmd_sim **out, const hdmd_state *st, const hdmd_options *op
         int32_t cy = (int32_t)floor((double)s->b[i].y / (double)s->hy);
         if (cx >= s->ncx) cx = s->ncx - 1;
         if (cy >= s->ncy) cy = s->ncy - 1;
-        s->cx[i] = s->cxu[i] = cx;
-        s->cy[i] = s->cyu[i] = cy;
+        s->d[i].cx = cx;
+        s->d[i].cy = cy;
         int32_t g = geometry_for(s, (double)s->b[i].r, err, errlen);
         if (g < -1 || set_geom(s, i, g)) { hdmd_sim_free(s); return HDMD_ENOMEM; }
         if ((rc = hdmd_sim_register(s, (int32_t)i, err, errlen))) { hdmd_sim_free(s); return rc; }
@@ -377,7 +368,7 @@ static int resize_one(hdmd_sim *s, size_t i, double r, char *err, size_t errlen)
     double r_old = (double)s->b[i].r;
     int32_t g_old = hdmd_geom_of(s, (int32_t)i);
     s->b[i].r = (hdmd_real)r;
-    s->cnt[i]++;
+    s->d[i].cnt++;
     int32_t g_new = geometry_for(s, r, err, errlen);
     if (g_new < -1 || set_geom(s, i, g_new)) return HDMD_ENOMEM;
     int rc = hdmd_sim_register(s, (int32_t)i, err, errlen);
@@ -457,7 +448,7 @@ void hdmd_sim_sync(const hdmd_sim *s, hdmd_state *st)
         if (y >= st->ly) y = 0;
         st->x[i] = (hdmd_real)x; st->y[i] = (hdmd_real)y;
         st->vx[i] = bi->vx; st->vy[i] = bi->vy;
-        st->radius[i] = bi->r; st->mass[i] = s->m[k];
+        st->radius[i] = bi->r; st->mass[i] = s->d[k].m;
     }
     st->time = s->origin + (double)s->now;
 }
@@ -477,7 +468,7 @@ double hdmd_sim_kinetic_energy(const hdmd_sim *s)
 {
     double e = 0;
     for (size_t i = 0; i < s->n; i++)
-        e += 0.5 * (double)s->m[i] *
+        e += 0.5 * (double)s->d[i].m *
              ((double)s->b[i].vx * (double)s->b[i].vx + (double)s->b[i].vy * (double)s->b[i].vy);
     return e;
 }
@@ -486,8 +477,8 @@ void hdmd_sim_momentum(const hdmd_sim *s, double p[2])
 {
     p[0] = p[1] = 0;
     for (size_t i = 0; i < s->n; i++) {
-        p[0] += (double)s->m[i] * (double)s->b[i].vx;
-        p[1] += (double)s->m[i] * (double)s->b[i].vy;
+        p[0] += (double)s->d[i].m * (double)s->b[i].vx;
+        p[1] += (double)s->d[i].m * (double)s->b[i].vy;
     }
 }
 

@@ -12,11 +12,12 @@
  *      best predicted collision (ct, cj) and its next cell crossing (xt, xd);
  *      a stale collision is a lower bound of the disk's true next event.
  *   4. Cells (standard, generalized).  The centre cell of disk i is
- *      (cx[i], cy[i]); cxu[i] = cx[i] + k ncx for the integer k that keeps
+ *      (d[i].cx, d[i].cy); its unwrapped column cxu = cx + kx ncx keeps
  *      b[i].x within [cxu hx, (cxu + 1) hx] (b[i].x is wrapped into [0, Lx)
- *      at every velocity change, and cxu moves with it).  A small disk is
- *      registered in its centre cell (node i); a large disk in its host cells
- *      (nodes hostnode[i] ..), offsets from its geometry.
+ *      at every velocity change, and kx moves with it; |kx| stays tiny
+ *      because no disk flies farther than refresh_len < L/2 unrefreshed).
+ *      A small disk is registered in its centre cell (node i); a large disk
+ *      in its host cells (nodes hostnode[i] ..), offsets from its geometry.
  *   5. Times are relative to `origin`; absolute time = origin + now.
  *   6. Disks are renumbered: internal disk k is disk orig[k] of the state and
  *      inv[orig[k]] == k (inv is built on the first resize).  The cell methods number disks in the order of their
@@ -38,30 +39,38 @@ typedef struct hdmd_body {
     hdmd_real x, y, vx, vy, t, r, ivx, ivy;
 } hdmd_body;
 
+/* Everything else an event of disk i reads or writes, in one more 64-byte
+ * line (for double): at N = 2e6 every event starts with a cache miss on its
+ * disk, and a dozen separate arrays meant a dozen misses.  Candidates read
+ * only the body; the stale test reads the partner's cnt. */
+typedef struct hdmd_disk {
+    hdmd_real ct;       /* best collision time (INFINITY: none)          */
+    hdmd_real xt;       /* next crossing time                            */
+    hdmd_real rt;       /* next clock refresh (events.c: next_refresh)   */
+    hdmd_real m;        /* mass                                          */
+    int32_t cj;         /* partner of ct, -1 if none                     */
+    uint32_t ccnt;      /* partner's counter when predicted              */
+    uint32_t cnt;       /* this disk's counter (invariant 2)             */
+    int32_t geom;       /* index into geo[], -1: small (the 3x3 path)    */
+    int32_t cx, cy;     /* centre cell (invariant 4)                     */
+    int16_t kx, ky;     /* unwrapped cell = cx + kx ncx (invariant 4)    */
+    uint8_t xd;         /* next crossing's direction 0..3: +x, -x, +y, -y */
+} hdmd_disk;
+
 struct hdmd_sim {
     size_t n;
     int32_t *orig, *inv;
     hdmd_options opt;
     hdmd_real lx, ly, hlx, hly;
     hdmd_body *b;
-    hdmd_real *m;
-    uint32_t *cnt;
-    /* events */
-    hdmd_real *ct;      /* best collision time (INFINITY: none)      */
-    int32_t *cj;        /* its partner, -1 if none                  */
-    uint32_t *ccnt;     /* partner's counter when predicted         */
-    hdmd_real *xt;      /* next crossing time                       */
-    hdmd_real *rt;      /* next clock refresh (see next_refresh)    */
+    hdmd_disk *d;
     hdmd_real refresh_len;
-    uint8_t *xd;        /* its direction 0..3: +x, -x, +y, -y        */
     hdmd_queue q;
     /* cells */
     int use_cells;
     int32_t ncx, ncy;
     hdmd_real hx, hy;
     int cross_x, cross_y;          /* crossings tracked along x / y      */
-    int32_t *cx, *cy, *cxu, *cyu;
-    int32_t *geom;                 /* -1: small (3x3 path); NULL: all small */
     int32_t *hostnode, *hostcap;   /* large: first node, block capacity
                                       (allocated with the first large disk) */
     hdmd_registry reg;
@@ -91,9 +100,10 @@ struct hdmd_sim {
     void *hook_ctx;
 };
 
-/* The geometry of disk i: -1 (small, the 3x3 path) when no disk is large,
- * in which case the array is not even allocated (4 bytes a disk). */
-static inline int32_t hdmd_geom_of(const hdmd_sim *s, int32_t i) { return s->geom ? s->geom[i] : -1; }
+static inline int32_t hdmd_geom_of(const hdmd_sim *s, int32_t i) { return s->d[i].geom; }
+/* Unwrapped centre cell (invariant 4). */
+static inline int32_t hdmd_cxu(const hdmd_sim *s, int32_t i) { return s->d[i].cx + s->d[i].kx * s->ncx; }
+static inline int32_t hdmd_cyu(const hdmd_sim *s, int32_t i) { return s->d[i].cy + s->d[i].ky * s->ncy; }
 
 /* events.c */
 void hdmd_sim_predict_all(hdmd_sim *s);

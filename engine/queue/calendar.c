@@ -4,6 +4,7 @@
 #include <string.h>
 
 #include "queue/queue.h"
+#include "memory/bigalloc.h"
 
 enum { IN_HEAP = 0, IN_LIST = 1, IN_OVER = 2 };
 
@@ -13,13 +14,13 @@ enum { IN_HEAP = 0, IN_LIST = 1, IN_OVER = 2 };
 static inline void heap_place(hdmd_queue *q, size_t k, hdmd_qentry x)
 {
     hdmd_qentry *e = q->e;
-    int32_t *pos = q->pos;
+    hdmd_qnode *nd = q->nd;
     const size_t m = q->m;
     while (k > 0) {                                        /* up */
         size_t p = (k - 1) >> 2;
         if (!hdmd_qless(q, &x, &e[p])) break;
         e[k] = e[p];
-        pos[e[k].id] = (int32_t)k;
+        nd[e[k].id].prev = (int32_t)k;
         k = p;
     }
     for (;;) {                                             /* down */
@@ -30,11 +31,11 @@ static inline void heap_place(hdmd_queue *q, size_t k, hdmd_qentry x)
             if (hdmd_qless(q, &e[j], &e[best])) best = j;
         if (!hdmd_qless(q, &e[best], &x)) break;
         e[k] = e[best];
-        pos[e[k].id] = (int32_t)k;
+        nd[e[k].id].prev = (int32_t)k;
         k = best;
     }
     e[k] = x;
-    pos[x.id] = (int32_t)k;
+    nd[x.id].prev = (int32_t)k;
 }
 
 static inline void heap_insert(hdmd_queue *q, hdmd_qentry x)
@@ -68,63 +69,72 @@ static inline int64_t bucket_of(const hdmd_queue *q, hdmd_real t)
 static inline void link_slot(hdmd_queue *q, int32_t id, size_t slot)
 {
     int32_t h = q->head[slot];
-    q->next[id] = h;
-    q->prev[id] = -1 - (int32_t)slot;      /* negative: head of this slot */
-    if (h >= 0) q->prev[h] = id;
+    q->nd[id].next = h;
+    q->nd[id].prev = -1 - (int32_t)slot;      /* negative: head of this slot */
+    if (h >= 0) q->nd[h].prev = id;
     q->head[slot] = id;
 }
 
 static inline void unlink_slot(hdmd_queue *q, int32_t id)
 {
-    int32_t p = q->prev[id], nx = q->next[id];
-    if (p >= 0) q->next[p] = nx;
+    int32_t p = q->nd[id].prev, nx = q->nd[id].next;
+    if (p >= 0) q->nd[p].next = nx;
     else q->head[-1 - p] = nx;
-    if (nx >= 0) q->prev[nx] = p;
+    if (nx >= 0) q->nd[nx].prev = p;
 }
 
-/* Remove id from wherever it is (its old event is still in ev[id]). */
+/* The heap entry of id's event. */
+static inline hdmd_qentry entry_of(const hdmd_queue *q, int32_t id)
+{
+    hdmd_qentry x = { q->nd[id].t, id, q->nd[id].partner };
+    return x;
+}
+
+/* Remove id from wherever it is (its old event is still in nd[id]). */
 static inline void take_out(hdmd_queue *q, int32_t id)
 {
-    switch (q->where[id]) {
-    case IN_HEAP: heap_remove(q, (size_t)q->pos[id]); break;
+    switch (q->nd[id].where) {
+    case IN_HEAP: heap_remove(q, (size_t)q->nd[id].prev); break;
     case IN_LIST: unlink_slot(q, id); q->nlist--; break;
     default:
         unlink_slot(q, id);
-        if (q->ev[id].t < (hdmd_real)INFINITY) q->nover_finite--;
+        if (q->nd[id].t < (hdmd_real)INFINITY) q->nover_finite--;
         break;
     }
 }
 
-/* File ev[id] (not held anywhere) by its bucket. */
+/* File nd[id]'s event (not held anywhere) by its bucket. */
 static inline void file(hdmd_queue *q, int32_t id)
 {
-    int64_t b = bucket_of(q, q->ev[id].t);
+    int64_t b = bucket_of(q, q->nd[id].t);
     if (b <= q->cur) {
-        q->where[id] = IN_HEAP;
-        heap_insert(q, q->ev[id]);
+        q->nd[id].where = IN_HEAP;
+        heap_insert(q, entry_of(q, id));
     } else if (b - q->cur < (int64_t)q->nb) {
-        q->where[id] = IN_LIST;
+        q->nd[id].where = IN_LIST;
         link_slot(q, id, (size_t)b & (q->nb - 1));
         q->nlist++;
     } else {
-        q->where[id] = IN_OVER;
+        q->nd[id].where = IN_OVER;
         link_slot(q, id, q->nb);
-        if (q->ev[id].t < (hdmd_real)INFINITY) q->nover_finite++;
+        if (q->nd[id].t < (hdmd_real)INFINITY) q->nover_finite++;
     }
 }
 
 void hdmd_queue_update(hdmd_queue *q, int32_t id, hdmd_real t, int32_t partner)
 {
     hdmd_qentry x = { t, id, partner };
-    if (q->kind == HDMD_QUEUE_HEAP4) { heap_place(q, (size_t)q->pos[id], x); return; }
+    if (q->kind == HDMD_QUEUE_HEAP4) { heap_place(q, (size_t)q->nd[id].prev, x); return; }
     q->since_tune++;
-    if (q->where[id] == IN_HEAP && bucket_of(q, t) <= q->cur) {
-        q->ev[id] = x;                     /* stays in the current bucket */
-        heap_place(q, (size_t)q->pos[id], x);
+    if (q->nd[id].where == IN_HEAP && bucket_of(q, t) <= q->cur) {
+        q->nd[id].t = t;                   /* stays in the current bucket */
+        q->nd[id].partner = partner;
+        heap_place(q, (size_t)q->nd[id].prev, x);
         return;
     }
     take_out(q, id);
-    q->ev[id] = x;
+    q->nd[id].t = t;
+    q->nd[id].partner = partner;
     file(q, id);
 }
 
@@ -133,8 +143,8 @@ static void sort_overflow(hdmd_queue *q)
 {
     int32_t id = q->head[q->nb];
     while (id >= 0) {
-        int32_t nx = q->next[id];
-        int64_t b = bucket_of(q, q->ev[id].t);
+        int32_t nx = q->nd[id].next;
+        int64_t b = bucket_of(q, q->nd[id].t);
         if (b - q->cur < (int64_t)q->nb) {
             unlink_slot(q, id);
             q->nover_finite--;
@@ -150,8 +160,8 @@ static void advance(hdmd_queue *q)
     if (q->nlist == 0) {
         /* nothing in the coming buckets: jump to the earliest overflow event */
         int64_t bmin = INT64_MAX;
-        for (int32_t id = q->head[q->nb]; id >= 0; id = q->next[id]) {
-            int64_t b = bucket_of(q, q->ev[id].t);
+        for (int32_t id = q->head[q->nb]; id >= 0; id = q->nd[id].next) {
+            int64_t b = bucket_of(q, q->nd[id].t);
             if (b < bmin) bmin = b;
         }
         q->cur = bmin - 1;
@@ -163,10 +173,10 @@ static void advance(hdmd_queue *q)
     int32_t id = q->head[slot];
     q->head[slot] = -1;
     while (id >= 0) {
-        int32_t nx = q->next[id];
+        int32_t nx = q->nd[id].next;
         q->nlist--;
-        q->where[id] = IN_HEAP;
-        heap_insert(q, q->ev[id]);
+        q->nd[id].where = IN_HEAP;
+        heap_insert(q, entry_of(q, id));
         id = nx;
     }
 }
@@ -190,7 +200,7 @@ static double choose_width(const hdmd_queue *q, double now)
     double sum = 0;
     size_t k = 0;
     for (size_t id = 0; id < q->n; id++)
-        if (q->ev[id].t < (hdmd_real)INFINITY) { sum += (double)q->ev[id].t - now; k++; }
+        if (q->nd[id].t < (hdmd_real)INFINITY) { sum += (double)q->nd[id].t - now; k++; }
     if (k == 0 || !(sum > 0)) return q->w > 0 ? q->w : 1.0;
     return 4.0 * (sum / (double)k) / (double)k;
 }
@@ -226,12 +236,11 @@ hdmd_qentry hdmd_queue_top(hdmd_queue *q)
 void hdmd_queue_clear(hdmd_queue *q, double now, double w)
 {
     for (size_t id = 0; id < q->n; id++) {
-        q->ev[id].t = (hdmd_real)INFINITY;
-        q->ev[id].id = (int32_t)id;
-        q->ev[id].partner = -1;
+        q->nd[id].t = (hdmd_real)INFINITY;
+        q->nd[id].partner = -1;
     }
     if (q->kind == HDMD_QUEUE_HEAP4) {
-        for (size_t k = 0; k < q->n; k++) { q->e[k] = q->ev[k]; q->pos[k] = (int32_t)k; }
+        for (size_t k = 0; k < q->n; k++) { q->e[k] = entry_of(q, (int32_t)k); q->nd[k].prev = (int32_t)k; }
         q->m = q->n;
         return;
     }
@@ -249,21 +258,12 @@ int hdmd_queue_init(hdmd_queue *q, size_t n, hdmd_queue_kind kind, const int32_t
     q->nb = nb;
     q->ecap = kind == HDMD_QUEUE_HEAP4 ? n + 1 : 1024;
     q->e = malloc(q->ecap * sizeof *q->e);
-    q->ev = malloc((n + 1) * sizeof *q->ev);
-    if (kind == HDMD_QUEUE_HEAP4) q->pos = malloc((n + 1) * sizeof *q->pos);
-    else {
-        /* a disk is either in the heap (needs pos) or in a list (needs prev),
-         * never both: the two share one array (4 bytes a disk at N = 2e6) */
-        q->prev = malloc((n + 1) * sizeof *q->prev);
-        q->pos = q->prev;
-    }
-    if (!q->e || !q->pos || !q->ev) { hdmd_queue_free(q); return -1; }
+    q->nd = hdmd_big_alloc((n + 1) * sizeof *q->nd);
+    if (!q->e || !q->nd) { hdmd_queue_free(q); return -1; }
     q->e[0].t = (hdmd_real)INFINITY; q->e[0].id = 0; q->e[0].partner = -1;
     if (kind != HDMD_QUEUE_HEAP4) {
-        q->where = malloc(n + 1);
-        q->next = malloc((n + 1) * sizeof *q->next);
-        q->head = malloc((nb + 1) * sizeof *q->head);
-        if (!q->where || !q->next || !q->head) { hdmd_queue_free(q); return -1; }
+        q->head = hdmd_big_alloc((nb + 1) * sizeof *q->head);
+        if (!q->head) { hdmd_queue_free(q); return -1; }
     }
     hdmd_queue_clear(q, 0, 1.0);
     return 0;
@@ -271,8 +271,8 @@ int hdmd_queue_init(hdmd_queue *q, size_t n, hdmd_queue_kind kind, const int32_t
 
 void hdmd_queue_free(hdmd_queue *q)
 {
-    if (q->pos != q->prev) free(q->pos);
-    free(q->e); free(q->ev); free(q->where); free(q->next); free(q->prev);
-    free(q->head);
-    q->e = q->ev = NULL; q->pos = q->next = q->prev = q->head = NULL; q->where = NULL;
+    free(q->e);
+    hdmd_big_free(q->nd);
+    hdmd_big_free(q->head);
+    q->e = NULL; q->nd = NULL; q->head = NULL;
 }

@@ -32,11 +32,14 @@
  *             the rate changes.
  *
  * Invariants:
+ *   nodes:    nd[id] holds disk id's event (t, partner) and its place: one
+ *             24-byte record a disk, so that filing an event touches one
+ *             cache line, not four (at N = 2e6 each is a miss);
  *   heap:     e[0 .. m-1] is a heap by (t, key): e[(k-1)/4] <= e[k];
- *             pos[e[k].id] == k for entries in the heap.
- *   calendar: pos and prev are one array: pos[id] while id is in the heap,
- *             prev[id] while it is in a list;
- *             where[id] says which of heap / list / overflow holds id; an id
+ *             nd[e[k].id].prev == k for entries in the heap (the position
+ *             and the list link share the field: an id is in the heap or in
+ *             a list, never both);
+ *   calendar: nd[id].where says which of heap / list / overflow holds id; an id
  *             in the list of slot (b mod nb) has floor(t / w) == b, and
  *             cur < b < cur + nb; an id in the heap has floor(t / w) <= cur;
  *             an id in overflow has floor(t / w) >= year_end - nb + nb ... i.e.
@@ -55,6 +58,15 @@ typedef struct hdmd_qentry {
     int32_t partner;  /* -1: crossing */
 } hdmd_qentry;
 
+/* Disk id's event and its place in the calendar (see the invariants). */
+typedef struct hdmd_qnode {
+    hdmd_real t;
+    int32_t partner;           /* as in hdmd_qentry                         */
+    int32_t next, prev;        /* list links (slot heads: -(slot+1)); prev
+                                  is the heap position while in the heap    */
+    uint8_t where;             /* 0 heap, 1 list, 2 overflow                */
+} hdmd_qnode;
+
 typedef struct hdmd_queue {
     hdmd_queue_kind kind;
     size_t n;
@@ -64,11 +76,8 @@ typedef struct hdmd_queue {
     size_t m, ecap;            /* heap size and capacity (the calendar's
                                   heap grows on demand: it holds one bucket) */
     int oom;
-    int32_t *pos;
+    hdmd_qnode *nd;            /* one per disk                              */
     /* the calendar */
-    hdmd_qentry *ev;           /* each disk's event                         */
-    uint8_t *where;            /* 0 heap, 1 list, 2 overflow                */
-    int32_t *next, *prev;      /* list links; slot heads are -(slot+2)...   */
     int32_t *head;             /* nb slot heads, then the overflow head     */
     size_t nb;
     double w, iw;              /* bucket width and its inverse              */
@@ -83,6 +92,16 @@ void hdmd_queue_free(hdmd_queue *q);
 void hdmd_queue_update(hdmd_queue *q, int32_t id, hdmd_real t, int32_t partner);
 /* The earliest event (t = inf if there is none). */
 hdmd_qentry hdmd_queue_top(hdmd_queue *q);
+/* Up to k disks whose events are due soon after the top (the top's heap
+ * children): ids[] gets them, the count is returned.  For prefetching only:
+ * the answer carries no ordering promise. */
+static inline size_t hdmd_queue_soon(const hdmd_queue *q, int32_t *ids, size_t k)
+{
+    size_t m = q->m < k + 1 ? q->m : k + 1, c = 0;
+    for (size_t j = 1; j < m; j++) ids[c++] = q->e[j].id;
+    return c;
+}
+
 /* Forget every entry (all at t = inf) and restart the calendar at time now;
  * w > 0 sets the bucket width, w = 0 keeps it. */
 void hdmd_queue_clear(hdmd_queue *q, double now, double w);
