@@ -36,6 +36,9 @@ static void run_help(FILE *out)
 "  --reset-every N       collisions between time-origin resets (default 0: never)\n"
 "  --hosts H             large-disk host cells: dense (default, safe) or sparse (the paper's)\n"
 "  --queue Q             event calendar: calendar (default, bucketed O(1)) or heap4\n"
+"  --kernel K            candidate kernel: auto (default: the widest this CPU runs), scalar, avx2\n"
+"                        or avx512;\n"
+"                        speed only, every kernel gives the same bits\n"
 "  --observe LIST        comma list of observables (default pressure):\n"
 "                          pressure  collisional virial -> pressure_Z in the summary\n"
 "                          velocity  reduced-speed histogram vs 2D Maxwell-Boltzmann -> PREFIX.velocity.json\n"
@@ -380,7 +383,7 @@ int hdmd_cli_run(int argc, char **argv)
         }
         static const char *known[] = {"--state", "--method", "--collisions", "--warmup", "--scale",
                                       "--cell-factor", "--multiplicity", "--root", "--crossing-scan",
-                                      "--reset-every", "--queue", "--hosts", "--observe", "--event-log", "--dump",
+                                      "--reset-every", "--queue", "--kernel", "--hosts", "--observe", "--event-log", "--dump",
                                       "--summary", "--progress", "--max-wall", "--observe-out", "--observe-every",
                                       "--frames-format", "--gr-rmax", "--gr-bins", "--velocity-bins", NULL};
         int ok = 0;
@@ -427,6 +430,11 @@ int hdmd_cli_run(int argc, char **argv)
             if (!strcmp(v, "dense")) opt.hosts = HDMD_HOSTS_DENSE;
             else if (!strcmp(v, "sparse")) opt.hosts = HDMD_HOSTS_SPARSE;
             else { fprintf(stderr, "hdmd run: --hosts = '%s' is not dense or sparse\n", v); return 2; }
+        } else if (!strcmp(a, "--kernel")) {
+            if (hdmd_kernel_parse(v, &opt.kernel)) {
+                fprintf(stderr, "hdmd run: --kernel = '%s' is not auto, scalar, avx2 or avx512\n", v);
+                return 2;
+            }
         } else if (!strcmp(a, "--queue")) {
             if (!strcmp(v, "calendar")) opt.queue = HDMD_QUEUE_CALENDAR;
             else if (!strcmp(v, "heap4")) opt.queue = HDMD_QUEUE_HEAP4;
@@ -486,6 +494,7 @@ int hdmd_cli_run(int argc, char **argv)
         free(events_path);
         return rc == HDMD_ENOMEM ? 1 : 2;
     }
+    opt.kernel = hdmd_sim_kernel(s); /* the summary names the kernel that ran */
     /* return to run_phase now and then even when nothing collides, so that
      * --max-wall and --progress are honoured */
     hdmd_sim_set_event_limit(s, 1 << 20);
@@ -567,6 +576,7 @@ int hdmd_cli_run(int argc, char **argv)
         hdmd_json_str(&j, "crossing_scan", opt.crossing_scan == HDMD_SCAN_FULL ? "full" : "forward");
         hdmd_json_str(&j, "hosts", opt.hosts == HDMD_HOSTS_DENSE ? "dense" : "sparse");
         hdmd_json_str(&j, "queue", opt.queue == HDMD_QUEUE_CALENDAR ? "calendar" : "heap4");
+        hdmd_json_str(&j, "kernel", hdmd_kernel_name(opt.kernel));
         hdmd_json_int(&j, "reset_every", (long long)opt.reset_every);
         hdmd_json_int(&j, "n", (long long)st.n);
         hdmd_json_num(&j, "scale", opt.scale);

@@ -25,6 +25,7 @@
 #include <stdio.h>
 
 #include "dynamics/sim.h"
+#include "dynamics/kernel.h"
 
 #define INF ((hdmd_real)INFINITY)
 
@@ -34,72 +35,120 @@ static inline uint64_t pair_key(const hdmd_sim *s, int32_t i, int32_t j)
     return hdmd_event_key(s->orig[i], j < 0 ? -1 : s->orig[j]);
 }
 
-static inline hdmd_real wrap(hdmd_real d, hdmd_real l, hdmd_real hl)
+static inline hdmd_real wrap(hdmd_real d, hdmd_real l, hdmd_real hl) { return hdmd_kwrap(d, l, hl); }
+
+static inline hdmd_kparams kparams(const hdmd_sim *s)
 {
-    if (d > hl || d < -hl) d -= l * (hdmd_real)rint((double)(d / l));
-    return d;
+    hdmd_kparams k = { s->lx, s->ly, s->hlx, s->hly, s->opt.root == HDMD_ROOT_TEXTBOOK };
+    return k;
 }
 
-/* Contact time of bodies p and q, INF if they never touch on their current
- * lines.  Evaluated at t_ref = the later of their clocks, so the result does
- * not depend on when (or by which method, or from which side) it is asked:
- * swapping p and q negates every difference exactly. */
-static inline __attribute__((always_inline)) hdmd_real predict(const hdmd_sim *s, const hdmd_body *p, const hdmd_body *q)
+/* A scan of disk i: candidates are gathered from the cells into a buffer
+ * (the disk itself and dedup repeats left out), their contact times computed
+ * by the kernel in batches, and the earliest kept, ties broken by the pair
+ * key -- the minimum of a total order, so neither the order of the cells nor
+ * the batching can change the result.  The best starts as i's current
+ * prediction (a crossing keeps what it had). */
+enum { SCAN_CAP = 256 };
+typedef struct {
+    hdmd_kparams kp;
+    hdmd_body bi;
+    hdmd_real t;          /* best so far */
+    int32_t j;
+    int64_t checks;
+    size_t n;             /* candidates waiting in cand[] */
+    int32_t cand[SCAN_CAP + HDMD_KERNEL_PAD];
+} scan_state;
+
+/* The direct scan of a small disk: its 3x3 block holds about two candidates,
+ * too few for a batch to pay (measured: 0.84 of the direct rate on row 1),
+ * so each is predicted as it is found and the best kept in registers.  The
+ * same hdmd_predict, the same selection: the same bits. */
+typedef struct {
+    hdmd_kparams kp;
+    hdmd_body bi;
+    hdmd_real t;
+    int32_t j;
+    int64_t checks;
+} scan_direct;
+
+static inline void scan_begin_best(const hdmd_sim *s, int32_t i, scan_state *sc)
 {
-    hdmd_real tr = p->t > q->t ? p->t : q->t;
-    hdmd_real dx = (q->x + q->vx * (tr - q->t)) - (p->x + p->vx * (tr - p->t));
-    hdmd_real dy = (q->y + q->vy * (tr - q->t)) - (p->y + p->vy * (tr - p->t));
-    dx = wrap(dx, s->lx, s->hlx);
-    dy = wrap(dy, s->ly, s->hly);
-    hdmd_real dvx = q->vx - p->vx, dvy = q->vy - p->vy;
-    hdmd_real b = dx * dvx + dy * dvy;
-    if (b >= 0) return INF;                       /* receding or parallel */
-    hdmd_real sig = p->r + q->r;
-    hdmd_real c = dx * dx + dy * dy - sig * sig;
-    if (c <= 0) return tr;                        /* touching (or rounded into
-                                                     overlap) and approaching */
-    hdmd_real a = dvx * dvx + dvy * dvy;
-    hdmd_real disc = b * b - a * c;
-    if (disc < 0) return INF;                     /* they miss */
-    hdmd_real dt;
-    if (s->opt.root == HDMD_ROOT_STABLE)
-        dt = c / (-b + (hdmd_real)sqrt(disc));     /* no cancellation */
-    else
-        dt = (-b - (hdmd_real)sqrt(disc)) / a;     /* textbook: cancels near contact */
-    if (dt < 0) dt = 0;
-    return tr + dt;
+    sc->kp = kparams(s);
+    sc->bi = s->b[i];
+    sc->t = s->d[i].ct;
+    sc->j = s->d[i].cj;
+    sc->checks = 0;
+    sc->n = 0;
 }
 
-/* The best partner found so far in a scan (kept in registers, written back
- * once per scan). */
-typedef struct { hdmd_real t; int32_t j; int64_t checks; } best_so_far;
-
-/* Consider k as a collision partner of i; keep it if earlier (ties: key). */
-static inline __attribute__((always_inline)) void consider(const hdmd_sim *s, int32_t i,
-                                                           const hdmd_body *bi, int32_t k,
-                                                           best_so_far *best)
+/* Keep the earliest of the n candidates cand[] with times t[]. */
+static inline void scan_select(const hdmd_sim *s, int32_t i, scan_state *sc, const int32_t *cand,
+                               const hdmd_real *t, size_t n)
 {
-    hdmd_real t = predict(s, bi, &s->b[k]);
-    best->checks++;
-    if (t < best->t || (t == best->t && t < INF && pair_key(s, i, k) < pair_key(s, i, best->j))) {
-        best->t = t;
-        best->j = k;
+    for (size_t q = 0; q < n; q++)
+        if (t[q] < sc->t || (t[q] == sc->t && t[q] < INF && pair_key(s, i, cand[q]) < pair_key(s, i, sc->j))) {
+            sc->t = t[q];
+            sc->j = cand[q];
+        }
+}
+
+/* Predict the waiting candidates and keep the best. */
+static void scan_flush(const hdmd_sim *s, int32_t i, scan_state *sc)
+{
+    size_t n = sc->n;
+    if (!n) return;
+    hdmd_real t[SCAN_CAP + HDMD_KERNEL_PAD];
+    for (size_t q = n; q % HDMD_KERNEL_PAD; q++) sc->cand[q] = i;   /* the self pair: INFINITY */
+    hdmd_kernel_times(s->kernel, &sc->kp, s->b, &sc->bi, sc->cand, n, t);
+    scan_select(s, i, sc, sc->cand, t, n);
+    sc->checks += (int64_t)n;
+    sc->n = 0;
+}
+
+/* A crowded cell (registry.h): the kernel reads the cell's own array, in
+ * pieces of SCAN_CAP; i itself, if there, predicts INFINITY and is not
+ * counted as a check. */
+static void scan_crowd(hdmd_sim *s, int32_t i, hdmd_crowd *cr, scan_state *sc)
+{
+    hdmd_real t[SCAN_CAP + HDMD_KERNEL_PAD];
+    int self = 0;
+    for (int32_t off = 0; off < cr->n; off += SCAN_CAP) {
+        size_t n = (size_t)(cr->n - off < SCAN_CAP ? cr->n - off : SCAN_CAP);
+        /* the read-ahead past the last member: the self pair (room: cap) */
+        for (size_t q = n; q % HDMD_KERNEL_PAD; q++) cr->m[off + (int32_t)q] = i;
+        hdmd_kernel_times(s->kernel, &sc->kp, s->b, &sc->bi, cr->m + off, n, t);
+        scan_select(s, i, sc, cr->m + off, t, n);
+        for (size_t q = 0; q < n; q++) self += cr->m[off + (int32_t)q] == i;
+    }
+    sc->checks += cr->n - self;
+}
+
+static inline __attribute__((always_inline)) void direct_take(const hdmd_sim *s, int32_t i, scan_direct *sd,
+                                                               int32_t j)
+{
+    hdmd_real t = hdmd_predict(&sd->kp, &sd->bi, &s->b[j]);
+    sd->checks++;
+    if (t < sd->t || (t == sd->t && t < INF && pair_key(s, i, j) < pair_key(s, i, sd->j))) {
+        sd->t = t;
+        sd->j = j;
     }
 }
 
-static inline best_so_far best_begin(const hdmd_sim *s, int32_t i)
+static inline void scan_push(const hdmd_sim *s, int32_t i, scan_state *sc, int32_t j)
 {
-    best_so_far b = { s->d[i].ct, s->d[i].cj, 0 };
-    return b;
+    if (sc->n >= SCAN_CAP) scan_flush(s, i, sc);   /* n never exceeds SCAN_CAP */
+    sc->cand[sc->n++] = j;
 }
 
-static inline void best_end(hdmd_sim *s, int32_t i, const best_so_far *b)
+static inline void scan_end(hdmd_sim *s, int32_t i, scan_state *sc)
 {
-    s->c.pair_checks += b->checks;
-    if (b->j != s->d[i].cj || b->t != s->d[i].ct) {
-        s->d[i].ct = b->t;
-        s->d[i].cj = b->j;
-        s->d[i].ccnt = s->d[b->j].cnt;
+    scan_flush(s, i, sc);
+    s->c.pair_checks += sc->checks;
+    if (sc->j != s->d[i].cj || sc->t != s->d[i].ct) {
+        s->d[i].ct = sc->t;
+        s->d[i].cj = sc->j;
+        s->d[i].ccnt = s->d[sc->j].cnt;
     }
 }
 
@@ -121,27 +170,45 @@ static inline uint32_t scan_begin(hdmd_sim *s, int32_t i)
     return s->scan;
 }
 
+/* Gather the candidates registered in the given cells (i itself and dedup
+ * repeats left out) into the batch sc, or predict each at once into sd
+ * (exactly one of the two is given; the choice is a constant at every call,
+ * so each caller gets its own loop). */
+#define TAKE(j) do { if (sd) direct_take(s, i, sd, (j)); else scan_push(s, i, sc, (j)); } while (0)
 static inline __attribute__((always_inline)) void scan_cells(hdmd_sim *s, int32_t i, size_t nc,
                                                              const int32_t *cells, int dedup_all,
-                                                             uint32_t scan)
+                                                             uint32_t scan, scan_state *sc, scan_direct *sd)
 {
-    const hdmd_body bi = s->b[i];
     const hdmd_node *node = s->reg.node;
     const hdmd_cell *cell = s->reg.cell;
     const int dedup = scan != 0;
-    best_so_far best = best_begin(s, i);
+    if (s->reg.crowd) {   /* crowded cells always go as a batch (scan_small) */
+        for (size_t o = 0; o < nc; o++) scan_crowd(s, i, &s->reg.crowd[cells[o]], sc);
+        return;
+    }
     for (size_t o = 0; o < nc; o++) {
         const hdmd_cell *c = &cell[cells[o]];
-        /* inline slots: small disks, each registered once */
-        for (int k = 0; k < HDMD_CELL_SLOTS; k++) {
-            int32_t j = c->slot[k];
-            if (j < 0) break;
-            if (j == i) continue;
-            if (dedup && dedup_all) {
-                if (s->stamp[j] == scan) continue;
-                s->stamp[j] = scan;
+        if (!sd && !(dedup && dedup_all)) {
+            /* inline slots: small disks, each registered once, filled from
+             * the front; written unconditionally and counted only when they
+             * are a disk other than i (no branch to mispredict) */
+            if (sc->n + HDMD_CELL_SLOTS > SCAN_CAP) scan_flush(s, i, sc);
+            for (int k = 0; k < HDMD_CELL_SLOTS; k++) {
+                int32_t j = c->slot[k];
+                sc->cand[sc->n] = j;
+                sc->n += (j >= 0) & (j != i);
             }
-            consider(s, i, &bi, j, &best);
+        } else {
+            for (int k = 0; k < HDMD_CELL_SLOTS; k++) {
+                int32_t j = c->slot[k];
+                if (j < 0) break;
+                if (j == i) continue;
+                if (dedup && dedup_all) {
+                    if (s->stamp[j] == scan) continue;
+                    s->stamp[j] = scan;
+                }
+                TAKE(j);
+            }
         }
         /* the list: host registrations of large disks (and overflowing
          * small disks).  A large disk may appear once per host (paper sec.
@@ -155,7 +222,7 @@ static inline __attribute__((always_inline)) void scan_cells(hdmd_sim *s, int32_
                 if (s->stamp[j] == scan) continue;
                 s->stamp[j] = scan;
             }
-            consider(s, i, &bi, j, &best);
+            TAKE(j);
         }
     }
 #ifdef HDMD_SLOW_EXTRA_PASS
@@ -164,15 +231,15 @@ static inline __attribute__((always_inline)) void scan_cells(hdmd_sim *s, int32_
     for (size_t o = 0; o < nc; o++) {
         const hdmd_cell *c = &cell[cells[o]];
         for (int k = 0; k < HDMD_CELL_SLOTS && c->slot[k] >= 0; k++)
-            if (c->slot[k] != i) consider(s, i, &bi, c->slot[k], &best);
+            if (c->slot[k] != i) TAKE(c->slot[k]);
         for (int32_t k = c->list; k >= 0; k = node[k].next) {
             int32_t j = node[k].owner < 0 ? ~node[k].owner : node[k].owner;
-            if (j != i) consider(s, i, &bi, j, &best);
+            if (j != i) TAKE(j);
         }
     }
 #endif
-    best_end(s, i, &best);
 }
+#undef TAKE
 
 /* Scan the cells at offsets (ox[k], oy[k]) from i's centre cell, all within
  * ext[0], ext[1] of it: away from the box edges no wrap is needed. */
@@ -185,6 +252,8 @@ static void scan_offsets(hdmd_sim *s, int32_t i, size_t no, const int32_t *ox, c
     const int inside = cx >= ext[0] && cx + ext[0] < ncx && cy >= ext[1] && cy + ext[1] < ncy;
     const int32_t base = cy * ncx + cx;
     const uint32_t scan = scan_begin(s, i);
+    scan_state sc;
+    scan_begin_best(s, i, &sc);
     for (size_t o0 = 0; o0 < no; o0 += CHUNK) {
         size_t nc = no - o0 < CHUNK ? no - o0 : CHUNK;
         if (inside)
@@ -192,8 +261,9 @@ static void scan_offsets(hdmd_sim *s, int32_t i, size_t no, const int32_t *ox, c
         else
             for (size_t o = 0; o < nc; o++)
                 cells[o] = wrapcell(cy + oy[o0 + o], ncy) * ncx + wrapcell(cx + ox[o0 + o], ncx);
-        scan_cells(s, i, nc, cells, dedup_all, scan);  /* one stamp for all chunks */
+        scan_cells(s, i, nc, cells, dedup_all, scan, &sc, NULL);  /* one stamp for all chunks */
     }
+    scan_end(s, i, &sc);
 }
 
 /* The small disk's block (or its forward projection), cells computed from
@@ -205,7 +275,22 @@ static inline void scan_small(hdmd_sim *s, int32_t i, int nsb, const int32_t *ox
     const int32_t row[3] = { (cy == 0 ? ncy - 1 : cy - 1) * ncx, cy * ncx, (cy + 1 == ncy ? 0 : cy + 1) * ncx };
     int32_t cells[9];
     for (int o = 0; o < nsb; o++) cells[o] = row[oy[o] + 1] + col[ox[o] + 1];
-    scan_cells(s, i, (size_t)nsb, cells, 0, scan_begin(s, i));
+    const uint32_t scan = scan_begin(s, i);
+    if (s->reg.crowd) {   /* the standard method's crowded cells: batches pay */
+        scan_state sc;
+        scan_begin_best(s, i, &sc);
+        scan_cells(s, i, (size_t)nsb, cells, 0, scan, &sc, NULL);
+        scan_end(s, i, &sc);
+        return;
+    }
+    scan_direct sd = { kparams(s), s->b[i], s->d[i].ct, s->d[i].cj, 0 };
+    scan_cells(s, i, (size_t)nsb, cells, 0, scan, NULL, &sd);
+    s->c.pair_checks += sd.checks;
+    if (sd.j != s->d[i].cj || sd.t != s->d[i].ct) {
+        s->d[i].ct = sd.t;
+        s->d[i].cj = sd.j;
+        s->d[i].ccnt = s->d[sd.j].cnt;
+    }
 }
 
 /* Next cell crossing of disk i (cell methods), stored in xt/xd. */
@@ -258,11 +343,11 @@ static inline void next_refresh(hdmd_sim *s, int32_t i)
 static void scan_full(hdmd_sim *s, int32_t i)
 {
     if (!s->use_cells) {
-        const hdmd_body bi = s->b[i];
-        best_so_far best = best_begin(s, i);
+        scan_state sc;
+        scan_begin_best(s, i, &sc);
         for (int32_t k = 0; k < (int32_t)s->n; k++)
-            if (k != i) consider(s, i, &bi, k, &best);
-        best_end(s, i, &best);
+            if (k != i) scan_push(s, i, &sc, k);
+        scan_end(s, i, &sc);
         return;
     }
     int32_t g = hdmd_geom_of(s, i);
@@ -273,48 +358,47 @@ static void scan_full(hdmd_sim *s, int32_t i)
                      s->geo[g].neighbour.dy, s->geo_alias[g], &s->geo_ext[2 * g]);
 }
 
-/* Deepest overlap r_i + r_k - |r_ik| of disk i with the disks registered in
- * its neighbour cells (all disks for allpairs), positions at now; 0 if none.
- * Used to refuse a resize that would overlap. */
+/* The overlap r_i + r_k - |r_ik| of disks i and k at now, kept if deepest. */
+static inline void overlap_with(const hdmd_sim *s, int32_t i, int32_t k, double *worst, int32_t *with)
+{
+    if (k == i) return;
+    const hdmd_body *bi = &s->b[i], *bk = &s->b[k];
+    hdmd_real xi = bi->x + bi->vx * (s->now - bi->t), yi = bi->y + bi->vy * (s->now - bi->t);
+    double dx = (double)wrap(bk->x + bk->vx * (s->now - bk->t) - xi, s->lx, s->hlx);
+    double dy = (double)wrap(bk->y + bk->vy * (s->now - bk->t) - yi, s->ly, s->hly);
+    double ov = (double)bi->r + (double)bk->r - sqrt(dx * dx + dy * dy);
+    if (ov > *worst) { *worst = ov; *with = k; }
+}
+
+/* Deepest overlap of disk i with the disks registered in its neighbour
+ * cells (all disks for allpairs), positions at now; 0 if none.  Used to
+ * refuse a resize that would overlap. */
 double hdmd_sim_overlap_of(const hdmd_sim *s, int32_t i, int32_t *with)
 {
-    const hdmd_body *bi = &s->b[i];
-    hdmd_real xi = bi->x + bi->vx * (s->now - bi->t), yi = bi->y + bi->vy * (s->now - bi->t);
     double worst = 0;
     *with = -1;
-    int32_t cells[256];
-    size_t no, done = 0;
+    if (!s->use_cells) {
+        for (int32_t k = 0; k < (int32_t)s->n; k++) overlap_with(s, i, k, &worst, with);
+        return worst;
+    }
+    size_t no;
     const int32_t *ox, *oy;
-    int32_t g = s->use_cells ? hdmd_geom_of(s, i) : -1;
-    if (!s->use_cells) { no = s->n; ox = oy = NULL; }
-    else if (g < 0) { no = (size_t)s->nsb; ox = s->sbx; oy = s->sby; }
+    int32_t g = hdmd_geom_of(s, i);
+    if (g < 0) { no = (size_t)s->nsb; ox = s->sbx; oy = s->sby; }
     else { no = s->geo[g].neighbour.n; ox = s->geo[g].neighbour.dx; oy = s->geo[g].neighbour.dy; }
-    while (done < no) {
-        size_t nc = no - done < 256 ? no - done : 256;
-        for (size_t o = 0; o < nc; o++) {
-            if (!s->use_cells) { cells[o] = (int32_t)(done + o); continue; }
-            cells[o] = wrapcell(s->d[i].cy + oy[done + o], s->ncy) * s->ncx + wrapcell(s->d[i].cx + ox[done + o], s->ncx);
+    for (size_t o = 0; o < no; o++) {
+        int32_t c = wrapcell(s->d[i].cy + oy[o], s->ncy) * s->ncx + wrapcell(s->d[i].cx + ox[o], s->ncx);
+        if (s->reg.crowd) {
+            const hdmd_crowd *cr = &s->reg.crowd[c];
+            for (int32_t k = 0; k < cr->n; k++) overlap_with(s, i, cr->m[k], &worst, with);
+            continue;
         }
-        for (size_t o = 0; o < nc; o++) {
-            int32_t cand[64], nk = 0;
-            if (!s->use_cells) cand[nk++] = cells[o];
-            else {
-                const hdmd_cell *c = &s->reg.cell[cells[o]];
-                for (int k = 0; k < HDMD_CELL_SLOTS && c->slot[k] >= 0; k++) cand[nk++] = c->slot[k];
-                for (int32_t k = c->list; k >= 0 && nk < 64; k = s->reg.node[k].next)
-                    cand[nk++] = s->reg.node[k].owner < 0 ? ~s->reg.node[k].owner : s->reg.node[k].owner;
-            }
-            for (int32_t q = 0; q < nk; q++) {
-                int32_t k = cand[q];
-                if (k == i) continue;
-                const hdmd_body *bk = &s->b[k];
-                double dx = (double)wrap(bk->x + bk->vx * (s->now - bk->t) - xi, s->lx, s->hlx);
-                double dy = (double)wrap(bk->y + bk->vy * (s->now - bk->t) - yi, s->ly, s->hly);
-                double ov = (double)bi->r + (double)bk->r - sqrt(dx * dx + dy * dy);
-                if (ov > worst) { worst = ov; *with = k; }
-            }
+        const hdmd_cell *cl = &s->reg.cell[c];
+        for (int k = 0; k < HDMD_CELL_SLOTS && cl->slot[k] >= 0; k++) overlap_with(s, i, cl->slot[k], &worst, with);
+        for (int32_t k = cl->list; k >= 0; k = s->reg.node[k].next) {
+            int32_t j = s->reg.node[k].owner;
+            overlap_with(s, i, j < 0 ? ~j : j, &worst, with);
         }
-        done += nc;
     }
     return worst;
 }

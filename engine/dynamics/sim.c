@@ -8,6 +8,7 @@
 
 #include "dynamics/sim.h"
 #include "memory/bigalloc.h"
+#include "dynamics/kernel.h"
 
 void hdmd_options_default(hdmd_options *opt)
 {
@@ -205,8 +206,16 @@ int hdmd_sim_create(hdmd_sim **out, const hdmd_state *st, const hdmd_options *op
         snprintf(err, errlen, "reset-every = %lld must be >= 0", (long long)opt->reset_every);
         return HDMD_EINVAL;
     }
+    hdmd_kernel kernel = opt->kernel == HDMD_KERNEL_AUTO ? hdmd_kernel_auto() : opt->kernel;
+    if (kernel < HDMD_KERNEL_SCALAR || kernel > HDMD_KERNEL_AVX512 ||
+        !((hdmd_kernels_available() >> kernel) & 1)) {
+        snprintf(err, errlen, "kernel = %s is not available in this build on this CPU (scalar always is)",
+                 hdmd_kernel_name(opt->kernel));
+        return HDMD_EINVAL;
+    }
     hdmd_sim *s = calloc(1, sizeof *s);
     if (!s) goto oom;
+    s->kernel = kernel;
     size_t n = st->n;
     s->n = n;
     s->opt = *opt;
@@ -292,7 +301,10 @@ int hdmd_sim_create(hdmd_sim **out, const hdmd_state *st, const hdmd_options *op
     s->cross_y = s->use_cells && s->ncy >= 3;
     small_block(s);
     if (hdmd_queue_init(&s->q, n, opt->queue, s->orig)) goto oom;
-    if (s->use_cells && hdmd_registry_init(&s->reg, s->ncx, s->ncy)) goto oom;
+    /* crowded cells (registry.h) when the standard method's cells hold many
+     * disks each: a speed-only choice, the candidates are the same */
+    int crowded = opt->method == HDMD_STANDARD && (double)n > 4.0 * (double)s->ncx * (double)s->ncy;
+    if (s->use_cells && hdmd_registry_init(&s->reg, s->ncx, s->ncy, n, crowded)) goto oom;
     for (size_t i = 0; i < n; i++) {
         int32_t cx = (int32_t)floor((double)s->b[i].x / (double)s->hx);
         int32_t cy = (int32_t)floor((double)s->b[i].y / (double)s->hy);
@@ -461,6 +473,7 @@ void hdmd_sim_reset_counters(hdmd_sim *s)
 }
 
 double hdmd_sim_time(const hdmd_sim *s) { return s->origin + (double)s->now; }
+hdmd_kernel hdmd_sim_kernel(const hdmd_sim *s) { return s->kernel; }
 size_t hdmd_sim_cells_x(const hdmd_sim *s) { return (size_t)s->ncx; }
 size_t hdmd_sim_cells_y(const hdmd_sim *s) { return (size_t)s->ncy; }
 

@@ -62,6 +62,7 @@ struct hdmd_sim {
     int32_t *orig, *inv;
     hdmd_options opt;
     hdmd_real lx, ly, hlx, hly;
+    hdmd_kernel kernel;            /* resolved: never AUTO               */
     hdmd_body *b;
     hdmd_disk *d;
     hdmd_real refresh_len;

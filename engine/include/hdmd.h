@@ -116,6 +116,13 @@ typedef enum { HDMD_HOSTS_DENSE = 0, HDMD_HOSTS_SPARSE = 1 } hdmd_host_policy;
 /* Event calendar (queue/queue.h): bucketed calendar (default) or 4-ary heap. */
 typedef enum { HDMD_QUEUE_CALENDAR = 0, HDMD_QUEUE_HEAP4 = 1 } hdmd_queue_kind;
 
+/* The candidate kernel (dynamics/kernel.h), a speed-only knob: AUTO picks
+ * the widest the CPU runs; every kernel gives the same bits. */
+typedef enum { HDMD_KERNEL_AUTO = 0, HDMD_KERNEL_SCALAR = 1, HDMD_KERNEL_AVX2 = 2, HDMD_KERNEL_AVX512 = 3 } hdmd_kernel;
+const char *hdmd_kernel_name(hdmd_kernel k);
+/* 0 and *k set, or -1 when str names no kernel. */
+int hdmd_kernel_parse(const char *str, hdmd_kernel *k);
+
 typedef struct hdmd_options {
     hdmd_method method;
     double scale;                 /* generalized: cells per state length unit */
@@ -127,6 +134,7 @@ typedef struct hdmd_options {
     hdmd_host_policy hosts;
     int64_t reset_every;          /* collisions between time-origin resets (0: never) */
     int observe_pressure;         /* accumulate the collisional virial       */
+    hdmd_kernel kernel;           /* candidate kernel (speed only)           */
 } hdmd_options;
 
 void hdmd_options_default(hdmd_options *opt);
@@ -180,6 +188,9 @@ void hdmd_sim_counters(const hdmd_sim *s, hdmd_counters *c);
 void hdmd_sim_reset_counters(hdmd_sim *s);
 double hdmd_sim_time(const hdmd_sim *s);
 size_t hdmd_sim_cells_x(const hdmd_sim *s);
+/* The kernel the simulation runs (AUTO resolved).  hdmd_sim_create refuses
+ * (HDMD_EINVAL) a kernel that this build or CPU cannot run. */
+hdmd_kernel hdmd_sim_kernel(const hdmd_sim *s);
 size_t hdmd_sim_cells_y(const hdmd_sim *s);
 /* Diagnostics, O(N log N) with an independent grid: largest overlap
  * (sum of radii minus distance, 0 if none) among all pairs now. */

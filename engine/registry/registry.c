@@ -5,7 +5,7 @@
 
 #include "registry/registry.h"
 
-int hdmd_registry_init(hdmd_registry *r, int32_t ncx, int32_t ncy)
+int hdmd_registry_init(hdmd_registry *r, int32_t ncx, int32_t ncy, size_t n, int crowded)
 {
     memset(r, 0, sizeof *r);
     r->ncx = ncx; r->ncy = ncy;
@@ -17,13 +17,36 @@ int hdmd_registry_init(hdmd_registry *r, int32_t ncx, int32_t ncy)
     memset(r->cell, 0xff, nc * sizeof *r->cell);   /* every slot and list -1 */
     r->nnode = 0;
     r->free1 = -1;
+    if (crowded) {
+        r->crowd = calloc(nc, sizeof *r->crowd);
+        r->at = malloc((n ? n : 1) * sizeof *r->at);
+        if (!r->crowd || !r->at) { hdmd_registry_free(r); return -1; }
+    }
+    return 0;
+}
+
+int hdmd_registry_crowd_add(hdmd_registry *r, int32_t i, int32_t c)
+{
+    hdmd_crowd *cr = &r->crowd[c];
+    if (cr->n + HDMD_CROWD_PAD >= cr->cap) {
+        int32_t cap = cr->cap ? 2 * cr->cap : 16;
+        int32_t *m = realloc(cr->m, (size_t)cap * sizeof *m);
+        if (!m) return -1;
+        cr->m = m;
+        cr->cap = cap;
+    }
+    r->at[i] = cr->n;
+    cr->m[cr->n++] = i;
     return 0;
 }
 
 void hdmd_registry_free(hdmd_registry *r)
 {
+    if (r->crowd)
+        for (size_t c = 0; c < (size_t)r->ncx * (size_t)r->ncy; c++) free(r->crowd[c].m);
+    free(r->crowd); free(r->at);
     free(r->cell); free(r->node);
-    r->cell = NULL; r->node = NULL;
+    r->cell = NULL; r->node = NULL; r->crowd = NULL; r->at = NULL;
 }
 
 int32_t hdmd_registry_block(hdmd_registry *r, size_t k, int32_t owner)

@@ -20,6 +20,16 @@
  *     small disk has at most one node, so (cell, owner) finds it.
  * The order within a cell carries no meaning: the event loop breaks ties by
  * (time, ids), never by scan order.
+ *
+ * Crowded mode (crowd != NULL): the standard method with cells much larger
+ * than the disks (row 2: 16 cells of ~625 disks) keeps each cell's disks in
+ * one array instead, because following a list of 600 nodes is a chain of
+ * dependent loads that no kernel can hide, while an array of indices hands
+ * the kernel independent loads.  Invariants: crowd[c].m[0 .. n-1] are the
+ * (small) disks registered in cell c, each once, and at[i] is i's position
+ * there; cap >= n + HDMD_CROWD_PAD so a kernel may read past the end (the
+ * slots and lists are then unused; large disks do not exist in the
+ * standard method).
  */
 #ifndef HDMD_REGISTRY_H
 #define HDMD_REGISTRY_H
@@ -27,6 +37,7 @@
 #include <stddef.h>
 
 #define HDMD_CELL_SLOTS 2
+#define HDMD_CROWD_PAD 8   /* >= the kernels' read-ahead (dynamics/kernel.h) */
 
 typedef struct hdmd_cell {
     int32_t slot[HDMD_CELL_SLOTS];
@@ -37,15 +48,32 @@ typedef struct hdmd_node {
     int32_t next, prev, owner, cell;
 } hdmd_node;
 
+typedef struct hdmd_crowd {
+    int32_t *m;
+    int32_t n, cap;
+} hdmd_crowd;
+
 typedef struct hdmd_registry {
     int32_t ncx, ncy;
     hdmd_cell *cell;
+    hdmd_crowd *crowd;   /* crowded mode, else NULL            */
+    int32_t *at;         /* crowded mode: position in its cell */
     hdmd_node *node;
     size_t nnode, cap;
     int32_t free1;       /* free single nodes, linked by next */
 } hdmd_registry;
 
-int hdmd_registry_init(hdmd_registry *r, int32_t ncx, int32_t ncy);
+/* crowded != 0: crowded mode for n disks (see above). */
+int hdmd_registry_init(hdmd_registry *r, int32_t ncx, int32_t ncy, size_t n, int crowded);
+/* Crowded mode: append i to cell c (-1 when out of memory) / remove it. */
+int hdmd_registry_crowd_add(hdmd_registry *r, int32_t i, int32_t c);
+static inline void hdmd_registry_crowd_del(hdmd_registry *r, int32_t i, int32_t c)
+{
+    hdmd_crowd *cr = &r->crowd[c];
+    int32_t k = r->at[i], last = cr->m[--cr->n];
+    cr->m[k] = last;
+    r->at[last] = k;
+}
 void hdmd_registry_free(hdmd_registry *r);
 /* Reserve k consecutive nodes for a large disk; returns the first, or -1. */
 int32_t hdmd_registry_block(hdmd_registry *r, size_t k, int32_t owner);
@@ -72,6 +100,7 @@ static inline void hdmd_registry_unlink(hdmd_registry *r, int32_t k)
 /* Register small disk i in cell c.  Returns -1 when out of memory. */
 static inline int hdmd_registry_add_small(hdmd_registry *r, int32_t i, int32_t c)
 {
+    if (r->crowd) return hdmd_registry_crowd_add(r, i, c);
     int32_t *sl = r->cell[c].slot;
     for (int k = 0; k < HDMD_CELL_SLOTS; k++)
         if (sl[k] < 0) { sl[k] = i; return 0; }
@@ -91,6 +120,7 @@ static inline int hdmd_registry_add_small(hdmd_registry *r, int32_t i, int32_t c
 /* Remove small disk i from cell c (where it is registered). */
 static inline void hdmd_registry_del_small(hdmd_registry *r, int32_t i, int32_t c)
 {
+    if (r->crowd) { hdmd_registry_crowd_del(r, i, c); return; }
     int32_t *sl = r->cell[c].slot;
     for (int k = 0; k < HDMD_CELL_SLOTS; k++)
         if (sl[k] == i) {

@@ -1,0 +1,193 @@
+/* dynamics/kernel.c -- the batched contact-time kernels (contract:
+ * kernel.h).  The AVX2 kernel is hdmd_predict() written four pairs wide;
+ * read the two side by side: each vector line is the scalar line above it
+ * in kernel.h, and the three early returns become blends applied in the
+ * reverse order, so the first test that fires wins, as in the scalar code. */
+#include <math.h>
+#include <string.h>
+
+#include "dynamics/kernel.h"
+
+#if defined(__x86_64__) && !defined(HDMD_PRECISION_FLOAT) && !defined(HDMD_PRECISION_LONGDOUBLE) && \
+    !defined(HDMD_NO_VECTOR_KERNELS)
+#define HAVE_AVX2_KERNEL 1
+#include <immintrin.h>
+#endif
+
+static const char *kernel_names[] = {"auto", "scalar", "avx2", "avx512"};
+
+const char *hdmd_kernel_name(hdmd_kernel k)
+{
+    return (k >= HDMD_KERNEL_AUTO && k <= HDMD_KERNEL_AVX512) ? kernel_names[k] : "unknown";
+}
+
+int hdmd_kernel_parse(const char *str, hdmd_kernel *k)
+{
+    for (int q = 0; q < 4; q++)
+        if (!strcmp(str, kernel_names[q])) { *k = (hdmd_kernel)q; return 0; }
+    return -1;
+}
+
+unsigned hdmd_kernels_available(void)
+{
+    unsigned m = 1u << HDMD_KERNEL_SCALAR;
+#ifdef HAVE_AVX2_KERNEL
+    __builtin_cpu_init();
+    if (__builtin_cpu_supports("avx2")) m |= 1u << HDMD_KERNEL_AVX2;
+    if (__builtin_cpu_supports("avx512f")) m |= 1u << HDMD_KERNEL_AVX512;
+#endif
+    return m;
+}
+
+hdmd_kernel hdmd_kernel_auto(void)
+{
+    unsigned m = hdmd_kernels_available();
+    for (int k = HDMD_KERNEL_AVX512; k > HDMD_KERNEL_SCALAR; k--)
+        if ((m >> k) & 1) return (hdmd_kernel)k;
+    return HDMD_KERNEL_SCALAR;
+}
+
+static void times_scalar(const hdmd_kparams *k, const hdmd_body *b, const hdmd_body *bi, const int32_t *cand,
+                         size_t n, hdmd_real *t)
+{
+    for (size_t q = 0; q < n; q++) t[q] = hdmd_predict(k, bi, &b[cand[q]]);
+}
+
+#ifdef HAVE_AVX2_KERNEL
+/* d -= l rint(d / l) where |d| > hl (hdmd_kwrap) */
+__attribute__((target("avx2"))) static inline __m256d wrap4(__m256d d, __m256d l, __m256d hl, __m256d mhl)
+{
+    __m256d far = _mm256_or_pd(_mm256_cmp_pd(d, hl, _CMP_GT_OQ), _mm256_cmp_pd(d, mhl, _CMP_LT_OQ));
+    if (!_mm256_movemask_pd(far)) return d;   /* nearly always: the division is the dearest step */
+    __m256d r = _mm256_round_pd(_mm256_div_pd(d, l), _MM_FROUND_TO_NEAREST_INT | _MM_FROUND_NO_EXC);
+    return _mm256_blendv_pd(d, _mm256_sub_pd(d, _mm256_mul_pd(l, r)), far);
+}
+
+__attribute__((target("avx2"))) static void times_avx2(const hdmd_kparams *k, const hdmd_body *b,
+                                                       const hdmd_body *bi, const int32_t *cand, size_t n,
+                                                       double *t)
+{
+    const __m256d px = _mm256_set1_pd(bi->x), py = _mm256_set1_pd(bi->y);
+    const __m256d pvx = _mm256_set1_pd(bi->vx), pvy = _mm256_set1_pd(bi->vy);
+    const __m256d pt = _mm256_set1_pd(bi->t), pr = _mm256_set1_pd(bi->r);
+    const __m256d lx = _mm256_set1_pd(k->lx), hlx = _mm256_set1_pd(k->hlx), mhlx = _mm256_set1_pd(-k->hlx);
+    const __m256d ly = _mm256_set1_pd(k->ly), hly = _mm256_set1_pd(k->hly), mhly = _mm256_set1_pd(-k->hly);
+    const __m256d zero = _mm256_setzero_pd(), inf = _mm256_set1_pd(INFINITY);
+    const __m256d sign = _mm256_set1_pd(-0.0);
+    for (size_t q = 0; q < n; q += 4) {
+        /* four bodies, one 64-byte line each: (x, y, vx, vy) and (t, r, ivx, ivy) */
+        const hdmd_body *b0 = &b[cand[q]], *b1 = &b[cand[q + 1]], *b2 = &b[cand[q + 2]], *b3 = &b[cand[q + 3]];
+        __m256d a0 = _mm256_load_pd(&b0->x), a1 = _mm256_load_pd(&b1->x);
+        __m256d a2 = _mm256_load_pd(&b2->x), a3 = _mm256_load_pd(&b3->x);
+        __m256d h0 = _mm256_load_pd(&b0->t), h1 = _mm256_load_pd(&b1->t);
+        __m256d h2 = _mm256_load_pd(&b2->t), h3 = _mm256_load_pd(&b3->t);
+        __m256d s0 = _mm256_unpacklo_pd(a0, a1), s1 = _mm256_unpackhi_pd(a0, a1);
+        __m256d s2 = _mm256_unpacklo_pd(a2, a3), s3 = _mm256_unpackhi_pd(a2, a3);
+        __m256d qx = _mm256_permute2f128_pd(s0, s2, 0x20), qvx = _mm256_permute2f128_pd(s0, s2, 0x31);
+        __m256d qy = _mm256_permute2f128_pd(s1, s3, 0x20), qvy = _mm256_permute2f128_pd(s1, s3, 0x31);
+        __m256d u0 = _mm256_unpacklo_pd(h0, h1), u1 = _mm256_unpackhi_pd(h0, h1);
+        __m256d u2 = _mm256_unpacklo_pd(h2, h3), u3 = _mm256_unpackhi_pd(h2, h3);
+        __m256d qt = _mm256_permute2f128_pd(u0, u2, 0x20), qr = _mm256_permute2f128_pd(u1, u3, 0x20);
+
+        __m256d tr = _mm256_max_pd(pt, qt); /* pt > qt ? pt : qt */
+        __m256d dx = _mm256_sub_pd(_mm256_add_pd(qx, _mm256_mul_pd(qvx, _mm256_sub_pd(tr, qt))),
+                                   _mm256_add_pd(px, _mm256_mul_pd(pvx, _mm256_sub_pd(tr, pt))));
+        __m256d dy = _mm256_sub_pd(_mm256_add_pd(qy, _mm256_mul_pd(qvy, _mm256_sub_pd(tr, qt))),
+                                   _mm256_add_pd(py, _mm256_mul_pd(pvy, _mm256_sub_pd(tr, pt))));
+        dx = wrap4(dx, lx, hlx, mhlx);
+        dy = wrap4(dy, ly, hly, mhly);
+        __m256d dvx = _mm256_sub_pd(qvx, pvx), dvy = _mm256_sub_pd(qvy, pvy);
+        __m256d bb = _mm256_add_pd(_mm256_mul_pd(dx, dvx), _mm256_mul_pd(dy, dvy));
+        __m256d sig = _mm256_add_pd(pr, qr);
+        __m256d c = _mm256_sub_pd(_mm256_add_pd(_mm256_mul_pd(dx, dx), _mm256_mul_pd(dy, dy)),
+                                  _mm256_mul_pd(sig, sig));
+        __m256d a = _mm256_add_pd(_mm256_mul_pd(dvx, dvx), _mm256_mul_pd(dvy, dvy));
+        __m256d disc = _mm256_sub_pd(_mm256_mul_pd(bb, bb), _mm256_mul_pd(a, c));
+        /* the blends in reverse order of the scalar tests: the first that
+         * fires there is applied last here */
+        __m256d res = inf;                                          /* disc < 0 */
+        __m256d root = _mm256_cmp_pd(disc, zero, _CMP_GE_OQ);
+        if (_mm256_movemask_pd(root)) {   /* most candidates miss: skip sqrt and division */
+            __m256d mb = _mm256_xor_pd(bb, sign); /* -b, exactly */
+            __m256d sq = _mm256_sqrt_pd(disc);
+            __m256d dt = k->textbook ? _mm256_div_pd(_mm256_sub_pd(mb, sq), a)
+                                     : _mm256_div_pd(c, _mm256_add_pd(mb, sq));
+            dt = _mm256_blendv_pd(dt, zero, _mm256_cmp_pd(dt, zero, _CMP_LT_OQ));
+            res = _mm256_blendv_pd(res, _mm256_add_pd(tr, dt), root);
+        }
+        res = _mm256_blendv_pd(res, tr, _mm256_cmp_pd(c, zero, _CMP_LE_OQ));
+        res = _mm256_blendv_pd(res, inf, _mm256_cmp_pd(bb, zero, _CMP_GE_OQ));
+        _mm256_storeu_pd(&t[q], res);
+    }
+}
+
+/* The same, eight pairs a step; bodies gathered field by field (a body is
+ * one 64-byte line, so the eight gathers of a step touch eight lines). */
+__attribute__((target("avx512f,avx2"))) static inline __m512d wrap8(__m512d d, __m512d l, __m512d hl, __m512d mhl)
+{
+    __mmask8 far = _mm512_cmp_pd_mask(d, hl, _CMP_GT_OQ) | _mm512_cmp_pd_mask(d, mhl, _CMP_LT_OQ);
+    if (!far) return d;
+    __m512d r = _mm512_roundscale_pd(_mm512_div_pd(d, l), _MM_FROUND_TO_NEAREST_INT | _MM_FROUND_NO_EXC);
+    return _mm512_mask_blend_pd(far, d, _mm512_sub_pd(d, _mm512_mul_pd(l, r)));
+}
+
+__attribute__((target("avx512f,avx2"))) static void times_avx512(const hdmd_kparams *k, const hdmd_body *b,
+                                                                 const hdmd_body *bi, const int32_t *cand,
+                                                                 size_t n, double *t)
+{
+    const __m512d px = _mm512_set1_pd(bi->x), py = _mm512_set1_pd(bi->y);
+    const __m512d pvx = _mm512_set1_pd(bi->vx), pvy = _mm512_set1_pd(bi->vy);
+    const __m512d pt = _mm512_set1_pd(bi->t), pr = _mm512_set1_pd(bi->r);
+    const __m512d lx = _mm512_set1_pd(k->lx), hlx = _mm512_set1_pd(k->hlx), mhlx = _mm512_set1_pd(-k->hlx);
+    const __m512d ly = _mm512_set1_pd(k->ly), hly = _mm512_set1_pd(k->hly), mhly = _mm512_set1_pd(-k->hly);
+    const __m512d zero = _mm512_setzero_pd(), inf = _mm512_set1_pd(INFINITY);
+    const __m512i sign = _mm512_set1_epi64((long long)0x8000000000000000ULL);
+    const double *base = (const double *)b;
+    for (size_t q = 0; q < n; q += 8) {
+        /* element index of each body's x: cand * 8 doubles */
+        __m512i ix = _mm512_slli_epi64(_mm512_cvtepi32_epi64(_mm256_loadu_si256((const __m256i *)&cand[q])), 3);
+        __m512d qx = _mm512_i64gather_pd(ix, base + 0, 8), qy = _mm512_i64gather_pd(ix, base + 1, 8);
+        __m512d qvx = _mm512_i64gather_pd(ix, base + 2, 8), qvy = _mm512_i64gather_pd(ix, base + 3, 8);
+        __m512d qt = _mm512_i64gather_pd(ix, base + 4, 8), qr = _mm512_i64gather_pd(ix, base + 5, 8);
+
+        __m512d tr = _mm512_max_pd(pt, qt); /* pt > qt ? pt : qt */
+        __m512d dx = _mm512_sub_pd(_mm512_add_pd(qx, _mm512_mul_pd(qvx, _mm512_sub_pd(tr, qt))),
+                                   _mm512_add_pd(px, _mm512_mul_pd(pvx, _mm512_sub_pd(tr, pt))));
+        __m512d dy = _mm512_sub_pd(_mm512_add_pd(qy, _mm512_mul_pd(qvy, _mm512_sub_pd(tr, qt))),
+                                   _mm512_add_pd(py, _mm512_mul_pd(pvy, _mm512_sub_pd(tr, pt))));
+        dx = wrap8(dx, lx, hlx, mhlx);
+        dy = wrap8(dy, ly, hly, mhly);
+        __m512d dvx = _mm512_sub_pd(qvx, pvx), dvy = _mm512_sub_pd(qvy, pvy);
+        __m512d bb = _mm512_add_pd(_mm512_mul_pd(dx, dvx), _mm512_mul_pd(dy, dvy));
+        __m512d sig = _mm512_add_pd(pr, qr);
+        __m512d c = _mm512_sub_pd(_mm512_add_pd(_mm512_mul_pd(dx, dx), _mm512_mul_pd(dy, dy)),
+                                  _mm512_mul_pd(sig, sig));
+        __m512d a = _mm512_add_pd(_mm512_mul_pd(dvx, dvx), _mm512_mul_pd(dvy, dvy));
+        __m512d disc = _mm512_sub_pd(_mm512_mul_pd(bb, bb), _mm512_mul_pd(a, c));
+        __m512d res = inf;                                          /* disc < 0 */
+        __mmask8 root = _mm512_cmp_pd_mask(disc, zero, _CMP_GE_OQ);
+        if (root) {
+            __m512d mb = _mm512_castsi512_pd(_mm512_xor_si512(_mm512_castpd_si512(bb), sign)); /* -b */
+            __m512d sq = _mm512_sqrt_pd(disc);
+            __m512d dt = k->textbook ? _mm512_div_pd(_mm512_sub_pd(mb, sq), a)
+                                     : _mm512_div_pd(c, _mm512_add_pd(mb, sq));
+            dt = _mm512_mask_blend_pd(_mm512_cmp_pd_mask(dt, zero, _CMP_LT_OQ), dt, zero);
+            res = _mm512_mask_blend_pd(root, res, _mm512_add_pd(tr, dt));
+        }
+        res = _mm512_mask_blend_pd(_mm512_cmp_pd_mask(c, zero, _CMP_LE_OQ), res, tr);
+        res = _mm512_mask_blend_pd(_mm512_cmp_pd_mask(bb, zero, _CMP_GE_OQ), res, inf);
+        _mm512_storeu_pd(&t[q], res);
+    }
+}
+#endif
+
+void hdmd_kernel_times(hdmd_kernel kind, const hdmd_kparams *k, const hdmd_body *b, const hdmd_body *bi,
+                       const int32_t *cand, size_t n, hdmd_real *t)
+{
+#ifdef HAVE_AVX2_KERNEL
+    if (kind == HDMD_KERNEL_AVX2) { times_avx2(k, b, bi, cand, n, t); return; }
+    if (kind == HDMD_KERNEL_AVX512) { times_avx512(k, b, bi, cand, n, t); return; }
+#endif
+    (void)kind;
+    times_scalar(k, b, bi, cand, n, t);
+}

@@ -1,0 +1,80 @@
+/* dynamics/kernel.h -- contact times of one disk against a batch of
+ * candidates: the arithmetic every method's scans spend their time in
+ * (internal).
+ *
+ * Contract: hdmd_kernel_times(k, b, bi, cand, n, t) sets t[q] to the contact
+ * time of body *bi with body b[cand[q]] for q < n, exactly as the scalar
+ * hdmd_predict() below computes it: the same operations in the same order,
+ * no FMA (-ffp-contract=off; the vector code uses separate mul and add), no
+ * reassociation, IEEE sqrt and division, rint as round-to-nearest-even.
+ * So every kernel gives the same bits and the event log never depends on
+ * which one ran (tests/test_engine_sequence.py compares them).  cand[] must
+ * have room for n rounded up to HDMD_KERNEL_PAD: the vector kernels read
+ * that far, and the caller pads with the disk itself (the self pair is
+ * never approaching, so it predicts INFINITY and is never chosen).
+ *
+ * Kernels: SCALAR (the plain loop, always there, and the only one for the
+ * float and long double builds), AVX2 (4 pairs a step) and AVX512 (8 pairs
+ * a step), chosen at run time where the CPU has them; the default build
+ * stays x86-64-v2 (the vector code is compiled for its target only inside
+ * those functions).
+ */
+#ifndef HDMD_KERNEL_H
+#define HDMD_KERNEL_H
+#include <math.h>
+#include "hdmd.h"
+#include "dynamics/sim.h"
+
+#define HDMD_KERNEL_PAD 8
+_Static_assert(HDMD_CROWD_PAD >= HDMD_KERNEL_PAD, "crowded cells must have room for the kernels' read-ahead");
+
+/* What the arithmetic needs besides the two bodies. */
+typedef struct hdmd_kparams {
+    hdmd_real lx, ly, hlx, hly;
+    int textbook;       /* HDMD_ROOT_TEXTBOOK */
+} hdmd_kparams;
+
+static inline hdmd_real hdmd_kwrap(hdmd_real d, hdmd_real l, hdmd_real hl)
+{
+    if (d > hl || d < -hl) d -= l * (hdmd_real)rint((double)(d / l));
+    return d;
+}
+
+/* Contact time of bodies p and q, INFINITY if they never touch on their
+ * current lines.  Evaluated at t_ref = the later of their clocks, so the
+ * result does not depend on when (or by which method, or from which side)
+ * it is asked: swapping p and q negates every difference exactly. */
+static inline __attribute__((always_inline)) hdmd_real hdmd_predict(const hdmd_kparams *k, const hdmd_body *p,
+                                                                    const hdmd_body *q)
+{
+    hdmd_real tr = p->t > q->t ? p->t : q->t;
+    hdmd_real dx = (q->x + q->vx * (tr - q->t)) - (p->x + p->vx * (tr - p->t));
+    hdmd_real dy = (q->y + q->vy * (tr - q->t)) - (p->y + p->vy * (tr - p->t));
+    dx = hdmd_kwrap(dx, k->lx, k->hlx);
+    dy = hdmd_kwrap(dy, k->ly, k->hly);
+    hdmd_real dvx = q->vx - p->vx, dvy = q->vy - p->vy;
+    hdmd_real b = dx * dvx + dy * dvy;
+    if (b >= 0) return (hdmd_real)INFINITY;      /* receding or parallel */
+    hdmd_real sig = p->r + q->r;
+    hdmd_real c = dx * dx + dy * dy - sig * sig;
+    if (c <= 0) return tr;                        /* touching (or rounded into
+                                                     overlap) and approaching */
+    hdmd_real a = dvx * dvx + dvy * dvy;
+    hdmd_real disc = b * b - a * c;
+    if (disc < 0) return (hdmd_real)INFINITY;    /* they miss */
+    hdmd_real dt;
+    if (!k->textbook)
+        dt = c / (-b + (hdmd_real)sqrt(disc));     /* no cancellation */
+    else
+        dt = (-b - (hdmd_real)sqrt(disc)) / a;     /* textbook: cancels near contact */
+    if (dt < 0) dt = 0;
+    return tr + dt;
+}
+
+/* Which kernels this build and CPU can run (bit k set: hdmd_kernel k). */
+unsigned hdmd_kernels_available(void);
+/* The kernel `auto` means here: the widest available. */
+hdmd_kernel hdmd_kernel_auto(void);
+void hdmd_kernel_times(hdmd_kernel kind, const hdmd_kparams *k, const hdmd_body *b, const hdmd_body *bi,
+                       const int32_t *cand, size_t n, hdmd_real *t);
+#endif

@@ -1,0 +1,87 @@
+"""Every candidate kernel gives the same bits (issue 9).
+
+`--kernel scalar|avx2|avx512` is a speed-only knob (engine/dynamics/kernel.h):
+the vector kernels compute the scalar hdmd_predict four or eight pairs at a
+time with the same operations in the same order.  On the same state every
+kernel the machine can run must write the same event log byte for byte and
+the same work counters, for every method, in both the small-disk path, the
+large-disk annulus scans, the standard method's crowded cells (rows of
+hundreds of disks per cell) and allpairs.  A kernel the CPU cannot run is
+refused with exit 2 naming it (so the test skips it, and says so).
+
+What would fail here: an FMA or a reassociation in a vector kernel (times
+differ in the last bit, the logs part after a few hundred collisions), a lane
+mask applied in the wrong order (INFINITY where the scalar code has t_ref),
+a wrong read-ahead pad (a neighbour's body predicted as a candidate).
+"""
+import subprocess
+
+import pytest
+
+import enginerun
+import states
+
+KERNELS = ("scalar", "avx2", "avx512")
+NCOLL = 4000
+
+SCENES = {
+    "mono": (lambda: states.mono(2000, 0.35, seed=201), [("generalized", "--scale", 1)]),
+    "huge": (lambda: states.huge(seed=202),
+             [("generalized", "--scale", 1), ("generalized", "--scale", 2, "--multiplicity", "recheck"),
+              ("standard",)]),          # standard: 2 x 2 cells of ~1000 disks, the crowded registry
+    "lognormal": (lambda: states.lognormal(2000, seed=203, eta=0.3),
+                  [("generalized", "--scale", 0.5), ("standard", "--cell-factor", 1.5),
+                   ("allpairs",)]),
+    "touching": (lambda: states.touching(seed=204), [("generalized", "--scale", 3)]),
+}
+CASES = [(sc, m) for sc, (_, ms) in SCENES.items() for m in ms]
+
+
+@pytest.fixture(scope="module")
+def available(hdmd, tmp_path_factory):
+    """The kernels this CPU runs (the engine refuses the others with exit 2)."""
+    d = tmp_path_factory.mktemp("kernels")
+    path = states.write(d / "tiny.xyz", states.mono(50, 0.2, seed=1))
+    out = []
+    for k in KERNELS:
+        p = subprocess.run([hdmd, "run", "--state", str(path), "--method", "generalized",
+                            "--collisions", "10", "--kernel", k, "--quiet"], capture_output=True, text=True)
+        if p.returncode == 0:
+            out.append(k)
+        else:
+            assert p.returncode == 2 and "kernel = " + k in p.stderr, p.stderr
+    assert "scalar" in out
+    return out
+
+
+@pytest.mark.parametrize("scene,method", CASES, ids=[f"{s}-{'-'.join(map(str, m))}" for s, m in CASES])
+def test_kernels_give_the_same_bits(scene, method, available, hdmd, tmp_path):
+    if len(available) < 2:
+        pytest.skip(f"only {available} on this CPU: nothing to compare")
+    path = states.write(tmp_path / "state.xyz", SCENES[scene][0]())
+    jobs = {k: (hdmd, path, tmp_path, k, method[0], NCOLL, *method[1:], "--kernel", k) for k in available}
+    runs = enginerun.run_many(jobs)
+    ref = enginerun.result(runs, "scalar")
+    ref_log = ref.log.read_bytes()
+    assert ref_log.count(b"\n") == NCOLL + 1
+    for k in available[1:]:
+        got = enginerun.result(runs, k)
+        assert got.summary["kernel"] == k
+        assert got.log.read_bytes() == ref_log, f"{k} parts from scalar on {scene} {method}"
+        for key in ("events", "pair_checks", "cell_crossings", "time_final"):
+            assert got.summary[key] == ref.summary[key], key
+
+
+def test_auto_names_the_kernel_that_ran(available, hdmd, tmp_path):
+    path = states.write(tmp_path / "state.xyz", states.mono(200, 0.3, seed=5))
+    r = enginerun.run(hdmd, path, tmp_path, "auto", "generalized", 100, log=False)
+    assert r.summary["kernel"] == available[-1]   # the widest this CPU runs
+
+
+def test_unknown_kernel_is_refused(run_hdmd, tmp_path):
+    path = states.write(tmp_path / "state.xyz", states.mono(50, 0.2, seed=1))
+    p = run_hdmd("run", "--state", path, "--method", "generalized", "--collisions", 10,
+                 "--kernel", "avx9", "--summary", tmp_path / "s.json", check=False)
+    assert p.returncode == 2
+    assert "--kernel" in p.stderr and "avx9" in p.stderr
+    assert not (tmp_path / "s.json").exists()
