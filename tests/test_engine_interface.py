@@ -84,7 +84,7 @@ def flag_value(flag, tmp):
             "--frames-format": "xyz", "--gr-rmax": "3", "--gr-bins": "50", "--velocity-bins": "30",
             "--event-log": str(tmp / "e.csv"), "--dump": str(tmp / "d.xyz"),
             "--summary": str(tmp / "s.json"), "--progress": "0", "--max-wall": "0",
-            "--hosts": "sparse", "--queue": "heap4"}.get(flag)
+            "--hosts": "sparse", "--queue": "heap4", "--kernel": "scalar"}.get(flag)
 
 
 @pytest.mark.parametrize("flag", [f for f in documented_flags()

@@ -104,6 +104,7 @@ def test_long_run(name, hdmd, tmp_path_factory):
     rad = dict(zip(st0["id"].tolist(), st0["radius"].tolist()))
     i, j = s["max_overlap_pair"]
     sig = rad[i] + rad[j] if s["max_overlap"] > 0 else 1.0
+    assert s["late_collisions"] == 0, f"{s['late_collisions']} collisions found late by up to {s['late_collision_max']}"
     assert s["max_overlap"] <= 1e-9 * sig, f"engine: overlap {s['max_overlap']} of ids {i}, {j}"
     # ... and an independent one on the dump
     d = hdmdio.read_xyz(r.dump)

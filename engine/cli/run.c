@@ -594,6 +594,8 @@ int hdmd_cli_run(int argc, char **argv)
         hdmd_json_int(&j, "pair_checks", (long long)c.pair_checks);
         hdmd_json_int(&j, "resets", (long long)c.resets);
         hdmd_json_int(&j, "refreshes", (long long)c.refreshes);
+        hdmd_json_int(&j, "late_collisions", (long long)c.late_collisions);
+        hdmd_json_num(&j, "late_collision_max", c.late_max);
         hdmd_json_num(&j, "wall_seconds", wall);
         hdmd_json_num(&j, "collisions_per_minute", 60.0 * rate);
         hdmd_json_num(&j, "collisions_per_second", rate);
@@ -649,6 +651,11 @@ int hdmd_cli_run(int argc, char **argv)
                         "(%.4g /min), max overlap %.3g%s\n",
                 hdmd_method_name(opt.method), st.n, cells_x, cells_y,
                 (long long)c.collisions, wall, rate, 60 * rate, overlap, stopped ? " [wall limit]" : "");
+    if (c.late_collisions + cw.late_collisions > 0)   /* the engine's own check: a candidate was missed */
+        fprintf(stderr, "hdmd run: warning: %lld collisions were found too late (latest by %.3g time units): "
+                        "the candidate search missed a pair\n",
+                (long long)(c.late_collisions + cw.late_collisions),
+                c.late_max > cw.late_max ? c.late_max : cw.late_max);
     status = 0;
 out:
     if (elog.f) fclose(elog.f);

@@ -463,6 +463,11 @@ static void crossing(hdmd_sim *s, int32_t i)
         /* out of memory for an overflow node: the disk stays unregistered
          * and the error surfaces in hdmd_sim_run */
         if (hdmd_registry_add_small(&s->reg, i, s->d[i].cy * s->ncx + s->d[i].cx)) s->oom = 1;
+#ifdef HDMD_MUTANT_SKIP_SCANS
+        /* a deliberate bug, for showing that the late-collision check catches
+         * a missed candidate (tests/test_engine_late.py builds it) */
+        if (s->c.cell_crossings % 1000 != 0)
+#endif
         scan_small(s, i, s->nsf[d], s->sfx[d], s->sfy[d]);
     } else {
         const hdmd_geometry *ge = &s->geo[g];
@@ -606,6 +611,10 @@ int hdmd_sim_run(hdmd_sim *s, int64_t ncoll, double t_stop, char *err, size_t er
         if (s->d[j].cnt != s->d[i].ccnt) {            /* stale: predict again */
             hdmd_sim_rescan(s, i);
             continue;
+        }
+        if (top.t < s->now) {   /* found too late: the dynamics went back in time */
+            s->c.late_collisions++;
+            if ((double)(s->now - top.t) > s->c.late_max) s->c.late_max = (double)(s->now - top.t);
         }
         int32_t lo = i < j ? i : j, hi = i < j ? j : i;
         if (collide(s, lo, hi, top.t)) {

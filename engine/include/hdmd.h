@@ -152,6 +152,10 @@ typedef struct hdmd_counters {
     int64_t pair_checks;     /* candidate pair predictions computed         */
     int64_t resets;          /* time-origin resets                          */
     int64_t refreshes;       /* clock refreshes after long free flights     */
+    int64_t late_collisions; /* collisions processed at a time already behind
+                                the clock (found too late: a missed
+                                candidate); 0 in a correct run             */
+    double late_max;         /* the largest such lateness (time units)      */
     double virial;           /* sum over collisions of sigma_ij * |dp|      */
     double sim_time;         /* simulated time covered                      */
 } hdmd_counters;
