@@ -4,6 +4,7 @@
 #   make OPTFLAGS=-O0         the same source, slow (for checks of the benchmark gate)
 #   make all-precisions       bin/hdmd, bin/hdmd-float, bin/hdmd-longdouble
 #   make lib                  build/libhdmd.a (for C unit tests)
+#   make debug                bin/hdmd-debug: checks sim.h's invariants at every event
 #
 # Every engine/<room>/*.c is compiled; rooms are the folders: geometry (cells),
 # registry (who is registered where), queue (event calendar), dynamics (the
@@ -35,7 +36,7 @@ CC_VER   := $(shell $(CC) --version 2>/dev/null | head -n1)
 # rewritten only when they change, so that changing OPTFLAGS rebuilds
 # everything and a new commit rebuilds only io/buildinfo.c.
 
-.PHONY: all lib all-precisions clean FORCE
+.PHONY: all lib all-precisions debug clean FORCE
 all: bin/hdmd
 FORCE:
 
@@ -64,9 +65,12 @@ endef
 $(eval $(call PRECISION_RULES,double,,hdmd))
 $(eval $(call PRECISION_RULES,float,-DHDMD_PRECISION_FLOAT,hdmd-float))
 $(eval $(call PRECISION_RULES,longdouble,-DHDMD_PRECISION_LONGDOUBLE,hdmd-longdouble))
+# the debug build: sim.h's invariants checked at every event (dynamics/invariants.c)
+$(eval $(call PRECISION_RULES,debug,-O1 -g -DHDMD_DEBUG,hdmd-debug))
 
 lib: build/double/libhdmd.a
 all-precisions: bin/hdmd bin/hdmd-float bin/hdmd-longdouble
+debug: bin/hdmd-debug
 
 clean:
 	rm -rf build bin

@@ -596,6 +596,12 @@ int hdmd_sim_run(hdmd_sim *s, int64_t ncoll, double t_stop, char *err, size_t er
             snprintf(err, errlen, "out of memory for cell registrations");
             return HDMD_ENOMEM;
         }
+#ifdef HDMD_DEBUG
+        /* the debug build checks sim.h's invariants at every event (the
+         * disk popped, before it is processed) and for all disks now and then */
+        hdmd_sim_check_disk(s, i);
+        if (s->c.events % (int64_t)(s->n + 1) == 0) hdmd_sim_check_all(s);
+#endif
         if (top.partner == -1) {
             crossing(s, i);
             continue;

@@ -112,6 +112,9 @@ void hdmd_sim_reschedule_refreshes(hdmd_sim *s);
 void hdmd_sim_rescan(hdmd_sim *s, int32_t i);
 void hdmd_sim_advance(hdmd_sim *s, int32_t i, hdmd_real t);
 double hdmd_sim_overlap_of(const hdmd_sim *s, int32_t i, int32_t *with);
+/* invariants.c: abort with a message at the first broken invariant (debug build) */
+void hdmd_sim_check_disk(const hdmd_sim *s, int32_t i);
+void hdmd_sim_check_all(const hdmd_sim *s);
 /* sim.c */
 int hdmd_sim_register(hdmd_sim *s, int32_t i, char *err, size_t errlen);
 void hdmd_sim_unregister(hdmd_sim *s, int32_t i);
