@@ -26,7 +26,7 @@ all: test
 
 # The venv is (re)made when requirements.txt is newer than the stamp.  If the
 # interpreter lacks the venv module (Debian without python3-venv), install it.
-$(STAMP): requirements.txt
+$(STAMP): requirements.txt pyproject.toml
 	@if [ ! -x $(VPY) ] || ! $(VPY) -c 'import sys' 2>/dev/null; then \
 	  rm -rf $(VENV); \
 	  $(PYTHON) -m venv $(VENV) 2>/dev/null || { \

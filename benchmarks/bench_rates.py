@@ -27,9 +27,9 @@ Run it through benchmarks/check.py (the gate) or directly:
 """
 import pytest
 
-import hdmdbench
+from hdmdpy import bench
 
-SCENES = {p: hdmdbench.scenes(p) for p in hdmdbench.PROFILES}
+SCENES = {p: bench.scenes(p) for p in bench.PROFILES}
 KEYS = [k for k, *_ in SCENES["full"]]
 
 
@@ -48,7 +48,7 @@ def test_collision_rate(benchmark, scene, bench_profile, bench_rounds, engine, k
         kafter.append(kernel.run())
 
     def measure():
-        s = hdmdbench.run_engine(engine, state, method, collisions,
+        s = bench.run_engine(engine, state, method, collisions,
                                  tmp_path / f"round{len(summaries)}.json")
         summaries.append(s)
 
@@ -56,7 +56,7 @@ def test_collision_rate(benchmark, scene, bench_profile, bench_rounds, engine, k
                        warmup_rounds=0)
 
     first = summaries[0]
-    counts = {k: first[k] for k in ("collisions", *hdmdbench.COUNTERS)}
+    counts = {k: first[k] for k in ("collisions", *bench.COUNTERS)}
     for s in summaries[1:]:
         again = {k: s[k] for k in counts}
         assert again == counts, f"{key}: counters differ between rounds: {counts} vs {again}"
@@ -68,10 +68,10 @@ def test_collision_rate(benchmark, scene, bench_profile, bench_rounds, engine, k
     round_scores = [r / k for r, k in zip(cpu_rates, kcpu)]
     benchmark.extra_info.update({
         "scene": key, "profile": bench_profile, "population": population, "method": method,
-        "table1_row": hdmdbench.POPULATIONS[population],
-        "options": hdmdbench.METHOD_ARGS[method], **sinfo,
+        "table1_row": bench.POPULATIONS[population],
+        "options": bench.METHOD_ARGS[method], **sinfo,
         "collisions": collisions, "counts": counts,
-        "per_collision": hdmdbench.per_collision(first),
+        "per_collision": bench.per_collision(first),
         "rounds": bench_rounds,
         "rates": rates, "cpu_rates": cpu_rates,
         "kernel_rates": kwall, "kernel_cpu_rates": kcpu,
@@ -83,5 +83,5 @@ def test_collision_rate(benchmark, scene, bench_profile, bench_rounds, engine, k
         # what the gate judges (docs/BENCHMARKS.md): best of the rounds for each
         "score": max(cpu_rates) / max(kcpu),
         "kernel_waits": kernel.waits - waits0, "kernel_session_best": kernel.best,
-        "build": first["build"], "kernel": kernel.info, "machine": hdmdbench.machine_note(),
+        "build": first["build"], "kernel": kernel.info, "machine": bench.machine_note(),
     })

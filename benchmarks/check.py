@@ -21,19 +21,18 @@ import subprocess
 import sys
 import tempfile
 
-sys.path.insert(0, str(pathlib.Path(__file__).resolve().parent))
-import hdmdbench  # noqa: E402
+from hdmdpy import bench
 
 
 def run_benchmarks(profile, rounds, out_json, python=None):
     """Run the pytest-benchmark session; returns pytest's exit status (its
     output is shown only when it fails)."""
-    cmd = [python or sys.executable, "-m", "pytest", str(hdmdbench.BENCH / "bench_rates.py"),
+    cmd = [python or sys.executable, "-m", "pytest", str(bench.BENCH / "bench_rates.py"),
            "-p", "no:cacheprovider", "-q", "--benchmark-quiet",
            f"--benchmark-json={out_json}", f"--bench-profile={profile}"]
     if rounds:
         cmd.append(f"--bench-rounds={rounds}")
-    proc = subprocess.run(cmd, cwd=hdmdbench.ROOT, capture_output=True, text=True)
+    proc = subprocess.run(cmd, cwd=bench.ROOT, capture_output=True, text=True)
     if proc.returncode != 0:
         sys.stdout.write(proc.stdout[-6000:])
         sys.stderr.write(proc.stderr[-6000:])
@@ -44,10 +43,10 @@ def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0],
                                  formatter_class=argparse.RawDescriptionHelpFormatter,
                                  epilog=__doc__.split("\n\n", 1)[1])
-    ap.add_argument("--profile", choices=sorted(hdmdbench.PROFILES),
+    ap.add_argument("--profile", choices=sorted(bench.PROFILES),
                     default=os.environ.get("HDMD_BENCH_PROFILE", "full"))
     ap.add_argument("--rounds", type=int, default=0, help="rounds per scene (default: profile's)")
-    ap.add_argument("--baseline", default=str(hdmdbench.BASELINE))
+    ap.add_argument("--baseline", default=str(bench.BASELINE))
     ap.add_argument("--result", help="compare this pytest-benchmark JSON, do not run")
     ap.add_argument("--save", help="keep the pytest-benchmark JSON of this run here")
     ap.add_argument("--counter-margin", type=float, help="override the baseline's (fraction)")
@@ -66,7 +65,7 @@ def main(argv=None):
         result_path = args.result
     else:
         try:
-            exe = hdmdbench.engine_path()
+            exe = bench.engine_path()
         except RuntimeError as e:
             print(f"bench-check: {e}")
             return 2
@@ -79,7 +78,7 @@ def main(argv=None):
             print(f"bench-check: the benchmarks failed to run (pytest exit {rc})")
             return 2
     try:
-        result, profile = hdmdbench.load_result(result_path)
+        result, profile = bench.load_result(result_path)
     except (OSError, ValueError) as e:
         print(f"bench-check: cannot read the result {result_path}: {e}")
         return 2
@@ -87,9 +86,9 @@ def main(argv=None):
         print(f"bench-check: {result_path} holds no hdmd benchmark")
         return 2
     margins = (args.counter_margin, args.rate_margin, args.overall_margin)
-    rows, overall, problems = hdmdbench.compare(result, baseline, profile, *margins)
+    rows, overall, problems = bench.compare(result, baseline, profile, *margins)
     print()
-    for line in hdmdbench.table(rows, overall, result, baseline, profile, *margins):
+    for line in bench.table(rows, overall, result, baseline, profile, *margins):
         print(line)
     failed = [r for r in rows if r["problems"]]
     print()

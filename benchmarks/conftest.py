@@ -12,14 +12,13 @@ import pathlib
 
 import pytest
 
-sys.path.insert(0, str(pathlib.Path(__file__).resolve().parent))
-import hdmdbench  # noqa: E402
+from hdmdpy import bench
 
 
 def pytest_addoption(parser):
     g = parser.getgroup("hdmd benchmark gate")
     g.addoption("--bench-profile", default=os.environ.get("HDMD_BENCH_PROFILE", "full"),
-                choices=sorted(hdmdbench.PROFILES), help="scene sizes and rounds")
+                choices=sorted(bench.PROFILES), help="scene sizes and rounds")
     g.addoption("--bench-rounds", type=int, default=int(os.environ.get("HDMD_BENCH_ROUNDS", 0)),
                 help="rounds per scene (default: the profile's)")
 
@@ -32,19 +31,19 @@ def bench_profile(request):
 @pytest.fixture(scope="session")
 def bench_rounds(request, bench_profile):
     r = request.config.getoption("--bench-rounds")
-    return r if r > 0 else hdmdbench.PROFILES[bench_profile]["rounds"]
+    return r if r > 0 else bench.PROFILES[bench_profile]["rounds"]
 
 
 @pytest.fixture(scope="session")
 def engine():
-    return hdmdbench.engine_path()
+    return bench.engine_path()
 
 
 @pytest.fixture(scope="session")
 def kernel(tmp_path_factory):
     """The reference kernel, compiled in this session with fixed flags, and
-    the best rate it has shown in this session (hdmdbench.Kernel)."""
-    return hdmdbench.Kernel(tmp_path_factory.mktemp("kernel"))
+    the best rate it has shown in this session (bench.Kernel)."""
+    return bench.Kernel(tmp_path_factory.mktemp("kernel"))
 
 
 @pytest.fixture(scope="session")
@@ -55,6 +54,6 @@ def scene_state(engine, tmp_path_factory):
 
     def get(population):
         if population not in cache:
-            cache[population] = hdmdbench.prepare_scene(engine, population, workdir)
+            cache[population] = bench.prepare_scene(engine, population, workdir)
         return cache[population]
     return get

@@ -24,13 +24,12 @@ import statistics
 import sys
 import tempfile
 
-sys.path.insert(0, str(pathlib.Path(__file__).resolve().parent))
-import hdmdbench  # noqa: E402
+from hdmdpy import bench
 from check import run_benchmarks  # noqa: E402
 
 
 def default_optflags():
-    text = (hdmdbench.ROOT / "engine" / "Makefile").read_text()
+    text = (bench.ROOT / "engine" / "Makefile").read_text()
     m = re.search(r"^OPTFLAGS\s*\?=\s*(.*)$", text, re.M)
     return m.group(1).strip() if m else None
 
@@ -41,13 +40,13 @@ def main(argv=None):
                                  epilog=__doc__.split("\n\n", 1)[1])
     ap.add_argument("--profiles", default="ci,full", help="comma list (default ci,full)")
     ap.add_argument("--sessions", type=int, default=5, help="sessions per profile (default 5)")
-    ap.add_argument("--out", default=str(hdmdbench.BASELINE))
+    ap.add_argument("--out", default=str(bench.BASELINE))
     ap.add_argument("--allow-any-build", action="store_true",
                     help="accept an engine not built with the Makefile's default flags")
     args = ap.parse_args(argv)
     profiles = [p for p in args.profiles.split(",") if p]
     for p in profiles:
-        if p not in hdmdbench.PROFILES:
+        if p not in bench.PROFILES:
             ap.error(f"unknown profile '{p}'")
 
     try:
@@ -58,9 +57,9 @@ def main(argv=None):
         "about": "Baseline of the benchmark gate (benchmarks/check.py, docs/BENCHMARKS.md). "
                  "Written by benchmarks/refresh.py; do not edit by hand.",
         "created": datetime.datetime.now(datetime.timezone.utc).strftime("%Y-%m-%dT%H:%M:%SZ"),
-        "gate": {"counter_margin": hdmdbench.COUNTER_MARGIN, "rate_margin": hdmdbench.RATE_MARGIN,
-                 "overall_margin": hdmdbench.OVERALL_MARGIN},
-        "machine": hdmdbench.machine_note(),
+        "gate": {"counter_margin": bench.COUNTER_MARGIN, "rate_margin": bench.RATE_MARGIN,
+                 "overall_margin": bench.OVERALL_MARGIN},
+        "machine": bench.machine_note(),
         "profiles": dict(old.get("profiles", {})),
     }
     tmp = pathlib.Path(tempfile.mkdtemp(prefix="hdmd-refresh-"))
@@ -72,7 +71,7 @@ def main(argv=None):
             if run_benchmarks(prof, 0, out) != 0:
                 print("refresh: the benchmarks failed; baseline unchanged")
                 return 2
-            sessions.append(hdmdbench.load_result(out)[0])
+            sessions.append(bench.load_result(out)[0])
         first = sessions[0]
         build = next(iter(first.values()))["build"]
         want = default_optflags()
@@ -103,7 +102,7 @@ def main(argv=None):
             spread = max(scores) / min(scores) - 1
             print(f"  {key:<24} score {statistics.median(scores):.4g}  sessions "
                   f"{', '.join(f'{x:.4g}' for x in scores)}  (spread {100 * spread:.1f}%)")
-        new["profiles"][prof] = {"rounds": hdmdbench.PROFILES[prof]["rounds"],
+        new["profiles"][prof] = {"rounds": bench.PROFILES[prof]["rounds"],
                                  "sessions": args.sessions, "scenes": scenes}
         new["engine_build"] = build
         new["kernel"] = next(iter(first.values()))["kernel"]

@@ -4,16 +4,24 @@ Every test that runs the engine takes the `hdmd` fixture (path to the binary).
 `make test` builds the engine before pytest starts; the fixture only checks
 that the binary is there, or builds it with the default flags when missing.
 """
-import os
+import importlib.util
 import pathlib
 import subprocess
-import sys
 
 import pytest
 
 ROOT = pathlib.Path(__file__).resolve().parent.parent
 ENGINE = ROOT / "engine"
-sys.path.insert(0, str(ROOT / "tests" / "lib"))
+
+
+def script_module(name):
+    """workflows/scripts/NAME.py imported as a module, for testing its functions on their
+    own (the scripts are programs, not a package; what they share is in hdmdpy)."""
+    path = ROOT / "workflows" / "scripts" / f"{name}.py"
+    spec = importlib.util.spec_from_file_location(f"workflow_script_{name}", path)
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    return mod
 
 
 @pytest.fixture(scope="session")

@@ -18,8 +18,7 @@ import pytest
 
 from conftest import ROOT
 
-sys.path.insert(0, str(ROOT / "benchmarks"))
-import hdmdbench  # noqa: E402
+from hdmdpy import bench
 
 CHECK = ROOT / "benchmarks" / "check.py"
 
@@ -31,7 +30,7 @@ def check(*args, timeout=900, env=None):
 
 @pytest.fixture(scope="module")
 def baseline():
-    with open(hdmdbench.BASELINE) as f:
+    with open(bench.BASELINE) as f:
         return json.load(f)
 
 
@@ -98,7 +97,7 @@ def test_checker_passes_matching_result(baseline, tmp_path):
     assert "bench-check: PASS" in proc.stdout
 
 
-@pytest.mark.parametrize("counter", hdmdbench.COUNTERS)
+@pytest.mark.parametrize("counter", bench.COUNTERS)
 def test_checker_fails_when_work_per_collision_rises(baseline, tmp_path, counter):
     recs = synthetic(baseline)
     recs[2]["per_collision"][counter] *= 1.01          # +1 %: above the 0.5 % margin

@@ -12,8 +12,8 @@ import pathlib
 import numpy as np
 import pytest
 
-import enginerun
-import states
+from hdmdpy import enginerun
+from hdmdpy import states
 
 HEADER = ('Lattice="10 0 0 0 10 0 0 0 1" '
           'Properties=id:I:1:pos:R:3:velo:R:3:radius:R:1:mass:R:1 Time=0')

@@ -13,9 +13,9 @@ import subprocess
 import numpy as np
 import pytest
 
-import enginerun
-import hdmdio
-import states
+from hdmdpy import enginerun
+from hdmdpy import formats
+from hdmdpy import states
 
 ROOT = pathlib.Path(__file__).resolve().parent.parent
 DOC = (ROOT / "docs" / "INTERFACE.md").read_text()
@@ -154,7 +154,7 @@ def test_state_round_trips_bit_exactly(hdmd, tmp_path):
     p = states.write(tmp_path / "in.xyz", st, seed=7, population="custom", unit_length_m=1e-08,
                      temperature_K=300, density_kg_m3=1000, kT=1, note="kept")
     r = enginerun.run(hdmd, p, tmp_path, "rt", "generalized", 0, dump=True, log=True)
-    a, b = hdmdio.read_xyz(p), hdmdio.read_xyz(r.dump)
+    a, b = formats.read_xyz(p), formats.read_xyz(r.dump)
     for k in ("id", "x", "y", "vx", "vy", "radius", "mass"):
         assert np.array_equal(a[k], b[k]), f"column {k} changed"
         if a[k].dtype.kind == "f":
@@ -183,7 +183,7 @@ def test_two_component_columns_are_read(hdmd, tmp_path):
     r2 = enginerun.run(hdmd, p, tmp_path, "two", "generalized", 300, dump=True)
     r3 = enginerun.run(hdmd, q, tmp_path, "three", "generalized", 300)
     enginerun.compare_logs(r3.log, r2.log)
-    assert np.array_equal(hdmdio.read_xyz(r2.dump)["id"], np.arange(st["n"]))
+    assert np.array_equal(formats.read_xyz(r2.dump)["id"], np.arange(st["n"]))
 
 
 def test_event_log_format(hdmd, small_state, tmp_path):

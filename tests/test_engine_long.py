@@ -4,7 +4,7 @@ A missed collision shows up as an overlap: two disks fly into each other.
 Each run here goes 10^5..10^6 collisions and is then checked twice, by the
 engine's own final check (summary max_overlap, relative to the pair's sum of
 radii) and independently in Python on the --dump file (size-aware KD-tree,
-tests/lib/hdmdio.py).  The same runs carry the conservation checks (issue 2:
+hdmdpy/formats.py).  The same runs carry the conservation checks (issue 2:
 energy and momentum to near machine precision over 10^6 collisions, for mono
 and polydisperse scenes, generalized and standard): relative kinetic-energy
 drift < 1e-10 and |P_final - P_initial| < 1e-10 * sqrt(sum (m v)^2), the size
@@ -16,9 +16,9 @@ Longer ones (standard on the huge-disk scenes, allpairs 10^6) are marked slow.
 import numpy as np
 import pytest
 
-import enginerun
-import hdmdio
-import states
+from hdmdpy import enginerun
+from hdmdpy import formats
+from hdmdpy import states
 
 SCENES = {
     "mono": lambda: states.mono(2000, 0.35, seed=201),
@@ -106,9 +106,9 @@ def test_long_run(name, hdmd, tmp_path_factory):
     sig = rad[i] + rad[j] if s["max_overlap"] > 0 else 1.0
     assert s["max_overlap"] <= 1e-9 * sig, f"engine: overlap {s['max_overlap']} of ids {i}, {j}"
     # ... and an independent one on the dump
-    d = hdmdio.read_xyz(r.dump)
+    d = formats.read_xyz(r.dump)
     assert np.array_equal(d["id"], st0["id"]) and np.array_equal(d["radius"], st0["radius"])
-    ov, rel, pairs = hdmdio.overlaps(d)
+    ov, rel, pairs = formats.overlaps(d)
     worst = float(rel.max()) if len(rel) else 0.0
     assert worst <= 1e-9, (f"dump: {len(rel)} overlapping pairs, worst relative overlap {worst:.3g} "
                            f"(ids {d['id'][pairs[np.argmax(rel)]]})")

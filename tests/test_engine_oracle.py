@@ -1,4 +1,4 @@
-"""The engine against an independent event-driven MD (tests/lib/refmd.py).
+"""The engine against an independent event-driven MD (hdmdpy/refmd.py).
 
 The sequence tests show that the three candidate searches agree with each
 other; they share the engine's collision prediction, so they cannot show
@@ -13,9 +13,9 @@ O(1)).
 import numpy as np
 import pytest
 
-import enginerun
-import refmd
-import states
+from hdmdpy import enginerun
+from hdmdpy import refmd
+from hdmdpy import states
 
 NCOLL = 250
 

@@ -14,9 +14,9 @@ import math
 import numpy as np
 import pytest
 
-import enginerun
-import hdmdio
-import states
+from hdmdpy import enginerun
+from hdmdpy import formats
+from hdmdpy import states
 
 NX, NY = 60, 60
 SEEDS = (301, 302, 303, 304)
@@ -44,7 +44,7 @@ def test_pressure_matches_henderson(eta, measure, hdmd, tmp_path):
         assert s["area_fraction"] == pytest.approx(eta, rel=1e-12)
         z.append(s["pressure_Z"])
     z = np.array(z)
-    zh = hdmdio.henderson_Z(eta)
+    zh = formats.henderson_Z(eta)
     sem = z.std(ddof=1) / math.sqrt(len(z))
     print(f"eta={eta}: Z = {z.mean():.5f} +- {sem:.5f} (seeds {np.round(z, 5).tolist()}), "
           f"Henderson {zh:.5f}, difference {(z.mean() - zh) / zh * 100:+.3f}%")

@@ -14,7 +14,7 @@ matters: with lazy clocks a collision that the cell search finds late (after
 a crossing, say) is still processed at its true, past, time, so the pair and
 the time in the log can be right while the dynamics went backwards in time.
 
-Scenes (tests/lib/states.py, fixed seeds): monodisperse; one huge disk
+Scenes (hdmdpy/states.py, fixed seeds): monodisperse; one huge disk
 (D = 25 among D = 0.49, ratio 51); large disks of D 1..12 grown into clusters
 of touching disks among small ones (zero-time collision chains from t = 0);
 log-normal sizes (median 1, sigma_g 1.45); log-normal in a rectangular box.
@@ -25,9 +25,9 @@ import math
 import numpy as np
 import pytest
 
-import enginerun
-import hdmdio
-import states
+from hdmdpy import enginerun
+from hdmdpy import formats
+from hdmdpy import states
 
 NCOLL = 5000  # collisions compared per scene (the whole log)
 
@@ -115,7 +115,7 @@ def test_scenes_are_what_they_claim():
     assert d.max() / d.min() >= 50
     t = SCENES["touching"]()
     big = np.flatnonzero(t["radius"] >= 0.5)
-    close = hdmdio.close_pairs({**t, "radius": t["radius"]}, slack=1 + 1e-9)
+    close = formats.close_pairs({**t, "radius": t["radius"]}, slack=1 + 1e-9)
     both_big = [p for p in close if p[0] in set(big) and p[1] in set(big)]
     assert len(both_big) >= 15, "touching scene: large disks in contact"
     assert 2 * t["radius"].max() >= 11.9
@@ -163,7 +163,7 @@ def test_row_order_and_ids_do_not_matter(hdmd, tmp_path):
     ids = set(st["id"].tolist())
     _t, p = ra.events()
     assert set(p.ravel().tolist()) <= ids
-    d = hdmdio.read_xyz(rb.dump)
+    d = formats.read_xyz(rb.dump)
     assert np.array_equal(d["id"], st2["id"]), "the dump keeps the input's rows and ids"
 
 
@@ -200,7 +200,7 @@ def test_head_on_collision_time_and_velocities(d0, d1, hdmd, tmp_path):
         t, p = r.events()
         assert tuple(p[0]) == (0, 1), r.args
         assert t[0] == pytest.approx(3.0 / 1.5, rel=1e-14), r.args
-        d = hdmdio.read_xyz(r.dump)
+        d = formats.read_xyz(r.dump)
         assert d["vx"][0] == pytest.approx(((m0 - m1) * v0 + 2 * m1 * v1) / (m0 + m1), rel=1e-13, abs=1e-15)
         assert d["vx"][1] == pytest.approx(((m1 - m0) * v1 + 2 * m0 * v0) / (m0 + m1), rel=1e-13, abs=1e-15)
         assert d["vy"][0] == 0 and d["vy"][1] == 0
@@ -245,7 +245,7 @@ def test_newtons_cradle_zero_time_collisions(diams, hdmd, tmp_path):
         t, p = res.events()
         assert [tuple(q) for q in p] == [(k, k + 1) for k in range(n - 1)], res.args
         assert np.all(t == t[0]) and t[0] == pytest.approx(1.0, rel=1e-14), res.args
-        d = hdmdio.read_xyz(res.dump)
+        d = formats.read_xyz(res.dump)
         m = st["mass"]
         # equal masses: the last one leaves with everything
         if len(set(diams)) == 1:

@@ -31,8 +31,8 @@ import time
 import numpy as np
 import pytest
 
-import hdmdio
-import states
+from hdmdpy import formats
+from hdmdpy import states
 
 ROOT = pathlib.Path(__file__).resolve().parent.parent
 OVERLAP_TOL = 1e-9
@@ -57,7 +57,7 @@ def run(hdmd, state, tmp_path, tag, *args, collisions=10000, method="generalized
     except subprocess.TimeoutExpired:
         return None, None, f"timeout after {timeout} s", timeout, {"log": logp, "dump": dumpp}
     wall = time.monotonic() - t0
-    s = hdmdio.read_summary(summ) if p.returncode == 0 else None
+    s = formats.read_summary(summ) if p.returncode == 0 else None
     return p.returncode, s, p.stderr, wall, {"log": logp, "dump": dumpp}
 
 
@@ -91,8 +91,8 @@ def assert_sound(s, st, what, overlap_tol=OVERLAP_TOL, energy_tol=ENERGY_TOL):
 
 
 def same_logs(a, b, what):
-    ta, pa = hdmdio.read_events(a)
-    tb, pb = hdmdio.read_events(b)
+    ta, pa = formats.read_events(a)
+    tb, pb = formats.read_events(b)
     assert len(ta) == len(tb), f"{what}: {len(ta)} vs {len(tb)} collisions"
     bad = np.flatnonzero(np.any(pa != pb, axis=1) | (ta != tb))
     assert len(bad) == 0, f"{what}: first difference at collision {bad[0]}: {ta[bad[0]]} {pa[bad[0]]} vs " \
@@ -117,7 +117,7 @@ def test_size_ratio_1_to_1000(hdmd, tmp_path):
         assert_sound(s, st, f"size 1:1000 s = {scale}")
     same_logs(res[1][4]["log"], res[2][4]["log"], "s = 1 vs s = 2")
     # the big disk is hit: its collisions are in the log
-    t, p = hdmdio.read_events(res[1][4]["log"])
+    t, p = formats.read_events(res[1][4]["log"])
     assert np.sum(p == 0) > 100, "the D = 100 disk hardly collided"
 
 
@@ -153,9 +153,9 @@ def test_head_on_mass_ratio_1e9(hdmd, tmp_path):
                            vy=[0.0, 0.0, 0.0, 0.0], mass=[1.0, 1e9, 1.0, 1.0])
     path = states.write(tmp_path / "h.xyz", st)
     s = ok(run(hdmd, path, tmp_path, "h", collisions=1, log=True, dump=True), "head-on")
-    t, p = hdmdio.read_events(tmp_path / "h.csv")
+    t, p = formats.read_events(tmp_path / "h.csv")
     assert tuple(p[0]) == (0, 1) and t[0] == pytest.approx(1.0 / 1.001, rel=1e-15)
-    d = hdmdio.read_xyz(tmp_path / "h.dump.xyz")
+    d = formats.read_xyz(tmp_path / "h.dump.xyz")
     m0, m1, v0, v1 = 1.0, 1e9, 1.0, -1e-3
     assert d["vx"][0] == pytest.approx(((m0 - m1) * v0 + 2 * m1 * v1) / (m0 + m1), rel=1e-14)
     assert d["vx"][1] == pytest.approx(((m1 - m0) * v1 + 2 * m0 * v0) / (m0 + m1), rel=1e-14)
@@ -217,7 +217,7 @@ def test_near_jamming_polydisperse(hdmd, tmp_path):
     state = tmp_path / "bi.xyz"
     subprocess.run([hdmd, "generate", "--population", str(pop), "--seed", "1", "--out", str(state),
                     "--quiet"], check=True, timeout=120)
-    st = hdmdio.read_xyz(state)
+    st = formats.read_xyz(state)
     assert states.area_fraction(st) == pytest.approx(0.80, abs=0.005)
     for m in ("generalized", "standard"):
         s = ok(run(hdmd, state, tmp_path, m, method=m, collisions=200000, timeout=120), m)
@@ -254,7 +254,7 @@ def test_touching_chains_at_start(hdmd, tmp_path):
     for r_, name in ((a, "generalized"), (b, "allpairs")):
         assert_sound(ok(r_, name), st, f"touching rows {name}")
     same_logs(a[4]["log"], b[4]["log"], "touching rows")
-    t, _ = hdmdio.read_events(a[4]["log"])
+    t, _ = formats.read_events(a[4]["log"])
     assert np.sum(t == 0) >= 100, f"only {np.sum(t == 0)} collisions at t = 0"
 
 
@@ -281,14 +281,14 @@ def test_grazing_collision(eps, root, hdmd, tmp_path, record_property):
     st = _grazing_state(b)
     path = states.write(tmp_path / "g.xyz", st)
     s = ok(run(hdmd, path, tmp_path, "g", "--root", root, collisions=1, log=True, dump=True), "grazing")
-    t, p = hdmdio.read_events(tmp_path / "g.csv")
+    t, p = formats.read_events(tmp_path / "g.csv")
     assert tuple(p[0]) == (0, 1)
     t_exact = 5.0 - math.sqrt(1.0 - b * b)
     err = abs(t[0] - t_exact)
     record_property("time_error", err)
     bound = 10 * 1.1e-16 * 25.0 / math.sqrt(1.0 - b * b) + 1e-14 * t_exact
     assert err <= bound, (t[0], t_exact, err, bound)
-    d = hdmdio.read_xyz(tmp_path / "g.dump.xyz")
+    d = formats.read_xyz(tmp_path / "g.dump.xyz")
     ke = 0.5 * (d["vx"][:2] ** 2 + d["vy"][:2] ** 2).sum()
     assert ke == pytest.approx(0.5, rel=1e-14)
     assert np.all(np.isfinite(d["vx"])) and np.all(np.isfinite(d["vy"]))
@@ -303,8 +303,8 @@ def test_grazing_miss_or_touch(b, hdmd, tmp_path):
     st = _grazing_state(b)
     path = states.write(tmp_path / "m.xyz", st)
     s = ok(run(hdmd, path, tmp_path, "m", collisions=1, log=True, dump=True), "grazing miss")
-    t, p = hdmdio.read_events(tmp_path / "m.csv")
-    d = hdmdio.read_xyz(tmp_path / "m.dump.xyz")
+    t, p = formats.read_events(tmp_path / "m.csv")
+    d = formats.read_xyz(tmp_path / "m.dump.xyz")
     if tuple(p[0]) == (0, 1):
         assert b == 1.0 and t[0] == pytest.approx(5.0, rel=1e-15)
         assert abs(d["vx"][0] - 1.0) <= 1e-15 and abs(d["vy"][1]) <= 1e-15
@@ -329,11 +329,11 @@ def test_lattice_simultaneous_collisions(hdmd, tmp_path):
     for m in ("generalized", "standard"):
         s = ok(run(hdmd, path, tmp_path, m, method=m, collisions=ncoll, log=True, dump=True), m)
         assert s["energy_drift_rel"] == 0.0
-        t, p = hdmdio.read_events(tmp_path / f"{m}.csv")
+        t, p = formats.read_events(tmp_path / f"{m}.csv")
         times, counts = np.unique(t, return_counts=True)
         assert list(times) == [0.5, 1.5, 2.5, 3.5, 4.5], times
         assert np.all(counts == n * n // 2)
-        d = hdmdio.read_xyz(tmp_path / f"{m}.dump.xyz")
+        d = formats.read_xyz(tmp_path / f"{m}.dump.xyz")
         assert set(np.abs(d["vx"])) == {1.0} and np.all(d["vy"] == 0.0)
         assert s["max_overlap"] <= 1e-12
 
@@ -344,15 +344,15 @@ def test_large_time_origin(hdmd, tmp_path):
     so the dynamics keeps full precision; the log reports absolute times."""
     st = states.mono(500, 0.3, seed=81)
     path = tmp_path / "t.xyz"
-    hdmdio.write_xyz(path, st["lx"], st["ly"], st["x"], st["y"], st["vx"], st["vy"], st["radius"],
+    formats.write_xyz(path, st["lx"], st["ly"], st["x"], st["y"], st["vx"], st["vy"], st["radius"],
                      st["mass"], time=1e12)
     path0 = states.write(tmp_path / "t0.xyz", st)
     a = run(hdmd, path, tmp_path, "big", collisions=50000, log=True)
     b = run(hdmd, path0, tmp_path, "zero", collisions=50000, log=True)
     sa, sb = ok(a, "t0 = 1e12"), ok(b, "t0 = 0")
     assert_sound(sa, st, "t0 = 1e12")
-    ta, pa = hdmdio.read_events(a[4]["log"])
-    tb, pb = hdmdio.read_events(b[4]["log"])
+    ta, pa = formats.read_events(a[4]["log"])
+    tb, pb = formats.read_events(b[4]["log"])
     assert np.array_equal(pa, pb), "the time origin changed the collision sequence"
     assert ta[0] > 1e12 and sa["time_final"] == pytest.approx(1e12 + sb["sim_time"], rel=1e-15)
 
@@ -519,7 +519,7 @@ def test_periodic_image_collision(method, hdmd, tmp_path):
     rc, s, err, wall, paths = run(hdmd, path, tmp_path, "two", method=method, collisions=3, log=True,
                                   timeout=5)
     assert rc == 0, f"exit {rc}: {err}"
-    t, p = hdmdio.read_events(paths["log"])
+    t, p = formats.read_events(paths["log"])
     assert list(t) == [1.5, 5.5, 9.5]
 
 

@@ -11,7 +11,7 @@ model is a clear error.
     gives the same pressure as the collisional virial;
   * overlap: one sample per interval, none in a sound run;
   * frames: XYZ frames are state files (the last one equals --dump), GSD frames read back
-    with the format authors' own pure-Python reader (tests/lib/gsd_vendor) and match them;
+    with the `gsd` package from PyPI (pinned in requirements.txt) and match them;
   * a failed run leaves no observable files.
 The cost of each observable is measured by the trade-off study (docs/TRADEOFF.md).
 """
@@ -26,11 +26,10 @@ import sys
 import numpy as np
 import pytest
 
-import hdmdio
-import states
+from hdmdpy import formats
+from hdmdpy import states
 
-sys.path.insert(0, str(pathlib.Path(__file__).resolve().parent / "lib" / "gsd_vendor"))
-import pygsd  # noqa: E402
+from gsd import pygsd
 
 
 @pytest.fixture(scope="module")
@@ -48,7 +47,7 @@ def run(hdmd, *args, check=True, timeout=120):
 
 
 def read_xyz_frames(path):
-    """Split a multi-frame extended XYZ file into state dicts (hdmdio.read_xyz each)."""
+    """Split a multi-frame extended XYZ file into state dicts (formats.read_xyz each)."""
     lines = pathlib.Path(path).read_text().splitlines(keepends=True)
     out, k = [], 0
     while k < len(lines):
@@ -56,7 +55,7 @@ def read_xyz_frames(path):
         block = "".join(lines[k:k + n + 2])
         tmp = pathlib.Path(str(path) + f".frame{len(out)}")
         tmp.write_text(block)
-        out.append(hdmdio.read_xyz(tmp))
+        out.append(formats.read_xyz(tmp))
         tmp.unlink()
         k += n + 2
     return out
@@ -96,7 +95,7 @@ def test_sampling_does_not_change_the_run(hdmd, mono_state, tmp_path):
     run(hdmd, *common, "--observe", "pressure,velocity,gr,overlap,frames,events", "--observe-out",
         tmp_path / "b", "--observe-every", 777, "--frames-format", "gsd", "--summary", tmp_path / "b.json")
     assert (tmp_path / "a.csv").read_bytes() == (tmp_path / "b.events.csv").read_bytes()
-    a, b = (hdmdio.read_summary(tmp_path / f"{k}.json") for k in "ab")
+    a, b = (formats.read_summary(tmp_path / f"{k}.json") for k in "ab")
     assert a["kinetic_energy_final"] == b["kinetic_energy_final"]
     assert a["pressure_Z"] is None and b["pressure_Z"] is not None
     assert a["observe"] == ["events"] and b["observe"] == ["pressure", "velocity", "gr", "overlap", "frames", "events"]
@@ -124,7 +123,7 @@ def test_velocity_is_maxwell_boltzmann_after_warmup(scene, hdmd, tmp_path):
         60 * st["n"], "--observe", "velocity", "--observe-out", tmp_path / "warm",
         "--observe-every", 2 * st["n"], "--summary", tmp_path / "warm.json")
     h = json.loads((tmp_path / "warm.velocity.json").read_text())
-    s = hdmdio.read_summary(tmp_path / "warm.json")
+    s = formats.read_summary(tmp_path / "warm.json")
     assert h["samples"] == 31 and h["values"] == 31 * st["n"]
     assert h["ks_distance"] < 0.02, h["ks_distance"]
     assert h["kurtosis_ratio"] == pytest.approx(2.0, abs=0.06)
@@ -142,7 +141,7 @@ def test_gr_and_contact_pressure(hdmd, mono_state, tmp_path):
         "--observe", "pressure,gr", "--observe-out", tmp_path / "g", "--observe-every", 3000,
         "--gr-bins", 250, "--summary", tmp_path / "g.json")
     g = json.loads((tmp_path / "g.gr.json").read_text())
-    s = hdmdio.read_summary(tmp_path / "g.json")
+    s = formats.read_summary(tmp_path / "g.json")
     r, gr = np.array(g["r"]), np.array(g["g"])
     assert g["sigma"] == pytest.approx(1.0)
     assert np.all(gr[r + 0.5 * g["bin_width"] < 1.0] == 0), "pairs closer than a diameter"
@@ -180,7 +179,7 @@ def test_frames_xyz_and_gsd(build, hdmd, tmp_path):
     assert len(frames) == 6
     assert [int(f["header"]["collisions"]) for f in frames] == [0, 1000, 2000, 3000, 4000, 5000]
     np.testing.assert_array_equal(frames[0]["x"], np.mod(st["x"], st["lx"]))
-    end = hdmdio.read_xyz(tmp_path / "end.xyz")
+    end = formats.read_xyz(tmp_path / "end.xyz")
     for k in ("x", "y", "vx", "vy", "radius"):
         np.testing.assert_array_equal(frames[-1][k], end[k])
     assert frames[-1]["time"] == end["time"]

@@ -17,7 +17,7 @@ import pytest
 from scipy import stats
 from scipy.spatial import cKDTree
 
-from hdmdio import read_events, read_xyz
+from hdmdpy.formats import read_events, read_xyz
 
 ROWS = {  # name: (n, area fraction of REPLICATION.md sec. 2, to its 3 digits)
     "mono": (10000, 0.159),

@@ -12,8 +12,9 @@ import pytest
 
 ROOT = pathlib.Path(__file__).resolve().parent.parent
 SMK = ROOT / "workflows" / "tradeoff.smk"
-sys.path.insert(0, str(ROOT / "workflows" / "scripts"))
-import tradeoff_compare  # noqa: E402
+from conftest import script_module
+
+tradeoff_compare = script_module("tradeoff_compare")
 
 
 def snakemake_exe():

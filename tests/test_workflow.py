@@ -15,6 +15,8 @@ import sys
 
 import pytest
 
+from conftest import script_module
+
 ROOT = pathlib.Path(__file__).resolve().parent.parent
 SNAKEFILE = ROOT / "Snakefile"
 CONFIGS = ["table1.yaml", "quick.yaml", "scaling.yaml"]
@@ -127,8 +129,7 @@ def test_schema_accepts_minimal_config(tmp_path):
 
 # ---- scripts on their own ----------------------------------------------------------
 def test_choose_optimum_takes_the_best_median(tmp_path):
-    sys.path.insert(0, str(ROOT / "workflows" / "scripts"))
-    from choose_optimum import choose
+    choose = script_module("choose_optimum").choose
 
     def run(v, r):
         return {"workflow": {"value": v}, "collisions_per_minute": r}
@@ -284,8 +285,7 @@ def test_quick_snakemake_report(quick_run):
 
 
 def test_population_file_keeps_the_area_fraction():
-    sys.path.insert(0, str(ROOT / "workflows" / "scripts"))
-    from population_file import grow
+    grow = script_module("population_file").grow
 
     row = ("name = lognormal\nbox = 220 220\ntemperature_K = 300\n\n"
            "[lognormal]\ncount = 10000\nmedian = 1\nsigma_g = 1.45\nsampling = stratified\n")

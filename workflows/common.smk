@@ -83,7 +83,6 @@ PAPER_REPLICATION = _paper_file("replication", "REPLICATION.md")
 T1 = config.get("table1")
 SC = config.get("scaling")
 
-TABLE1_ROW = {"mono": 1, "mono+1x50": 2, "mono+30lin": 3, "mono+200lin": 4, "lognormal": 5}
 # Defaults of the sweep collisions when a config gives only one method.
 SWEEP_COLLISIONS_DEFAULT = {"generalized": 2000000, "standard": 200000}
 

@@ -18,10 +18,9 @@ import sys
 import numpy as np
 import pandas as pd
 
-sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from common import InputError, atomic_write_json, atomic_write_text, die, read_json  # noqa: E402
+from hdmdpy.common import InputError, atomic_write_json, atomic_write_text, die, read_json
 
-ROW = {"mono": 1, "mono+1x50": 2, "mono+30lin": 3, "mono+200lin": 4, "lognormal": 5}
+from hdmdpy.table1 import ROW
 VARIANT_ORDER = {"standard": 0, "generalized-dedup": 1, "generalized-recheck": 2}
 RUN_KEYS = ["n", "scale", "cell_factor", "cells_per_side", "area_fraction", "warmup_collisions",
             "collisions", "cell_crossings", "events", "pair_checks", "wall_seconds",

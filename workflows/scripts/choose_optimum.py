@@ -14,8 +14,7 @@ import os
 import statistics
 import sys
 
-sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from common import InputError, atomic_write_json, die, read_json, round_sig, si  # noqa: E402
+from hdmdpy.common import InputError, atomic_write_json, die, read_json, round_sig, si
 
 
 def choose(summaries, target_seconds, cmin, cmax):

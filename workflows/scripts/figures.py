@@ -20,23 +20,19 @@ import pandas as pd  # noqa: E402
 from matplotlib.collections import EllipseCollection, PatchCollection  # noqa: E402
 from matplotlib.patches import Circle, Rectangle  # noqa: E402
 
-HERE = os.path.dirname(os.path.abspath(__file__))
-sys.path.insert(0, HERE)
-sys.path.insert(0, os.path.join(HERE, "..", "..", "tests", "lib"))
-from common import InputError, atomic_save_figure, die, read_json  # noqa: E402
+from hdmdpy.common import InputError, atomic_save_figure, die, read_json  # noqa: E402
+from hdmdpy.formats import read_xyz  # noqa: E402
+from hdmdpy.table1 import ROW_NAME  # noqa: E402
 
 VARIANT_STYLE = {
     "standard": dict(color="#c0392b", marker="s", label="standard"),
     "generalized-dedup": dict(color="#1f618d", marker="o", label="generalized (dedup)"),
     "generalized-recheck": dict(color="#48c9b0", marker="^", label="generalized (recheck)"),
 }
-ROW_NAME = {1: "mono", 2: "mono+1x50", 3: "mono+30lin", 4: "mono+200lin", 5: "lognormal"}
 
 
 # ---- initial state --------------------------------------------------------------
 def cmd_initial(a):
-    from hdmdio import read_xyz
-
     st = read_xyz(a.state)
     lx, ly = st["lx"], st["ly"]
     x, y, r = np.mod(st["x"], lx), np.mod(st["y"], ly), st["radius"]

@@ -8,8 +8,8 @@ import subprocess
 import sys
 from importlib import metadata
 
-sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from common import atomic_write_json  # noqa: E402
+from hdmdpy.common import atomic_write_json
+from hdmdpy.machine import cpu_info
 
 
 def _run(cmd, cwd=None):
@@ -18,31 +18,6 @@ def _run(cmd, cwd=None):
         return p.stdout.strip() if p.returncode == 0 else None
     except (OSError, subprocess.TimeoutExpired):
         return None
-
-
-def cpu_info():
-    model, mhz, flags = None, None, ""
-    try:
-        with open("/proc/cpuinfo") as f:
-            for line in f:
-                k, _, v = line.partition(":")
-                k, v = k.strip(), v.strip()
-                if k == "model name" and model is None:
-                    model = v
-                elif k == "cpu MHz" and mhz is None:
-                    mhz = float(v)
-                elif k == "flags" and not flags:
-                    flags = v
-    except OSError:
-        pass
-    return {
-        "model": model or platform.processor() or platform.machine(),
-        "mhz": mhz,
-        "logical_cores": os.cpu_count(),
-        "usable_cores": len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else None,
-        "avx2": "avx2" in flags.split(),
-        "avx512f": "avx512f" in flags.split(),
-    }
 
 
 def mem_total_bytes():

@@ -12,8 +12,7 @@ import re
 import subprocess
 import sys
 
-sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from common import InputError, atomic_write_text, die  # noqa: E402
+from hdmdpy.common import InputError, atomic_write_text, die
 
 
 def builtin_text(engine, like):

@@ -14,10 +14,9 @@ import jinja2
 import markdown
 import pandas as pd
 
-sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from common import InputError, atomic_write_text, die, read_json  # noqa: E402
+from hdmdpy.common import InputError, atomic_write_text, die, read_json
 
-ROW_NAME = {1: "mono", 2: "mono+1x50", 3: "mono+30lin", 4: "mono+200lin", 5: "lognormal"}
+from hdmdpy.table1 import ROW_NAME
 ROW_AREA_FRACTION = {1: 0.159, 2: 0.200, 3: 0.266, 4: 0.865, 5: 0.213}  # REPLICATION.md sec. 2
 
 

@@ -19,8 +19,7 @@ import subprocess
 import sys
 import time
 
-sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from common import InputError, atomic_write_json, die, read_json, si, state_count  # noqa: E402
+from hdmdpy.common import InputError, atomic_write_json, die, read_json, si, state_count
 
 VARIANTS = ("standard", "generalized-dedup", "generalized-recheck")
 

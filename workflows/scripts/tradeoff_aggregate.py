@@ -28,8 +28,8 @@ import sys
 
 import pandas as pd
 
-sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from tradeoff_common import henderson_z, read_json, read_state  # noqa: E402
+from hdmdpy.common import read_json
+from hdmdpy.formats import henderson_Z, read_xyz
 
 KNOBS = ["precision", "root", "reset_every", "queue", "multiplicity", "scale", "hosts", "crossing_scan"]
 
@@ -40,17 +40,18 @@ def engine_rate(s):
 
 
 def scene_row(root, scene):
-    n, lx, ly, c = read_state(f"{root}/scenes/{scene}/generated.xyz")
-    r = c["radius"]
+    c = read_xyz(f"{root}/scenes/{scene}/generated.xyz")
+    n, lx, ly = c["n"], c["lx"], c["ly"]
+    r = c["radius"].tolist()
     eta = sum(math.pi * x * x for x in r) / (lx * ly)
     mono = len(set(r)) == 1
-    ke = sum(0.5 * m * (vx * vx + vy * vy) for m, vx, vy in zip(c["mass"], c["vx"], c["vy"]))
+    ke = sum(0.5 * m * (vx * vx + vy * vy) for m, vx, vy in zip(c["mass"].tolist(), c["vx"].tolist(), c["vy"].tolist()))
     ap = read_json(f"{root}/runs/{scene}/allpairs/compare.json")
     aps = read_json(f"{root}/runs/{scene}/allpairs/sequence.json")
     return {
         "scene": scene, "n": n, "box": lx, "area_fraction": eta, "monodisperse": mono,
-        "d_min": 2 * min(r), "d_max": 2 * max(r), "mass_total": sum(c["mass"]), "kinetic_energy": ke,
-        "henderson_Z": henderson_z(eta) if mono else math.nan,
+        "d_min": 2 * min(r), "d_max": 2 * max(r), "mass_total": sum(c["mass"].tolist()), "kinetic_energy": ke,
+        "henderson_Z": henderson_Z(eta) if mono else math.nan,
         "allpairs_collisions": ap.get("ref_collisions"),
         "allpairs_identical": (not aps.get("failed")) and ap.get("identical_prefix") == ap.get("ref_collisions")
         and ap.get("identical_prefix_bitwise") == ap.get("ref_collisions"),

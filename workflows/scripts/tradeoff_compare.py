@@ -26,8 +26,8 @@ import os
 import sys
 from collections import defaultdict
 
-sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from tradeoff_common import atomic_write_json, read_events, read_json  # noqa: E402
+from hdmdpy.common import atomic_write_json, read_json
+from hdmdpy.formats import read_events
 
 
 def compare(ref, test, tol, window):
@@ -106,6 +106,12 @@ def compare(ref, test, tol, window):
     return out
 
 
+def event_lists(path):
+    """An event log as lists (times, i, j): compare() indexes them element by element."""
+    t, p = read_events(path)
+    return t.tolist(), p[:, 0].tolist(), p[:, 1].tolist()
+
+
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--ref", required=True)
@@ -126,7 +132,7 @@ def main(argv=None):
         atomic_write_json(a.out, out)
         return 0
     tau = rs["n"] * rs["sim_time"] / (2.0 * rs["collisions"]) if rs.get("collisions") else math.nan
-    ref, test = read_events(a.ref), read_events(a.test)
+    ref, test = event_lists(a.ref), event_lists(a.test)
     if a.reference_is_test:
         m = min(len(ref[0]), len(test[0]))
         ref = tuple(x[:m] for x in ref)

@@ -25,8 +25,8 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import pandas as pd  # noqa: E402
 
-sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from tradeoff_common import atomic_write_text  # noqa: E402
+from hdmdpy.common import atomic_write_text
+from hdmdpy.machine import cpu_info, load_average
 
 COLORS = {"double": "tab:blue", "float": "tab:orange", "longdouble": "tab:green"}
 ERR_FLOOR = 1e-18
@@ -333,20 +333,9 @@ def conclusion(df, scenes, sc_rows, baseline, reference):
 
 
 def machine_text():
-    cpu = "unknown CPU"
-    try:
-        with open("/proc/cpuinfo") as f:
-            for line in f:
-                if line.startswith("model name"):
-                    cpu = line.split(":", 1)[1].strip()
-                    break
-    except OSError:
-        pass
-    try:
-        load = os.getloadavg()[0]
-    except OSError:
-        load = math.nan
-    return f"{cpu}, {os.cpu_count()} cores, load average {load:.1f} when the report was written, {platform.system()}"
+    cpu = cpu_info()
+    return (f"{cpu['model']}, {cpu['logical_cores']} cores, load average {load_average():.1f} "
+            f"when the report was written, {platform.system()}")
 
 
 def main(argv=None):

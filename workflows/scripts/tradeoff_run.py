@@ -20,8 +20,7 @@ import subprocess
 import sys
 import time
 
-sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from tradeoff_common import atomic_write_json  # noqa: E402
+from hdmdpy.common import atomic_write_json
 
 
 def main(argv=None):

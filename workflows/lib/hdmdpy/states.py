@@ -1,7 +1,7 @@
 """Small, fast, seedable state builders for the engine tests.
 
 Independent of the engine (numpy only).  A state is a dict with the keys of
-hdmdio.read_xyz: n, lx, ly, id, x, y, vx, vy, radius, mass (numpy arrays).
+formats.read_xyz: n, lx, ly, id, x, y, vx, vy, radius, mass (numpy arrays).
 
   * insert(...)          random sequential insertion, largest disks first,
                          with a size-aware grid (a disk is registered in every
@@ -21,7 +21,7 @@ import math
 
 import numpy as np
 
-import hdmdio
+from hdmdpy import formats
 
 
 def _rng(seed):
@@ -171,7 +171,7 @@ def make_state(lx, ly, x, y, radius, vx=None, vy=None, mass=None, ids=None, seed
 
 def write(path, st, **meta):
     """Write a state dict as extended XYZ (17 significant digits)."""
-    hdmdio.write_xyz(path, st["lx"], st["ly"], st["x"], st["y"], st["vx"], st["vy"],
+    formats.write_xyz(path, st["lx"], st["ly"], st["x"], st["y"], st["vx"], st["vy"],
                      st["radius"], st["mass"], ids=st["id"], time=st.get("time", 0.0), **meta)
     return path
 

@@ -13,7 +13,7 @@ import subprocess
 
 import numpy as np
 
-import hdmdio
+from hdmdpy import formats
 
 
 @dataclasses.dataclass
@@ -25,7 +25,7 @@ class Run:
     stderr: str
 
     def events(self):
-        return hdmdio.read_events(self.log)
+        return formats.read_events(self.log)
 
 
 def run(exe, state, outdir, tag, method, collisions, *opts, log=True, dump=False,
@@ -49,7 +49,7 @@ def run(exe, state, outdir, tag, method, collisions, *opts, log=True, dump=False
         raise AssertionError(f"{' '.join(args)}: no result after {timeout} s") from e
     if proc.returncode != 0:
         raise AssertionError(f"{' '.join(args)} failed ({proc.returncode}):\n{proc.stderr}")
-    return Run(args, hdmdio.read_summary(summ), logp, dumpp, proc.stderr)
+    return Run(args, formats.read_summary(summ), logp, dumpp, proc.stderr)
 
 
 def run_many(jobs, workers=None):
@@ -85,8 +85,8 @@ def compare_logs(ref, got, n=None, rtol=1e-12):
     logs agree: pairs exactly, |dt| <= rtol * max(|t|, t_end / rows) so that
     times near 0 are not held to a relative bound.  Returns the number of
     rows whose times are bit-identical."""
-    t0, p0 = hdmdio.read_events(ref)
-    t1, p1 = hdmdio.read_events(got)
+    t0, p0 = formats.read_events(ref)
+    t1, p1 = formats.read_events(got)
     n = len(p0) if n is None else n
     assert len(p0) >= n, f"reference log {ref} has {len(p0)} rows, fewer than {n}"
     assert len(p1) >= n, f"log {got} has {len(p1)} rows, fewer than {n}"

@@ -16,7 +16,11 @@ import shutil
 import subprocess
 import time
 
-ROOT = pathlib.Path(__file__).resolve().parent.parent
+from hdmdpy.machine import cpu_info, load_average
+from hdmdpy.table1 import ROW
+
+# the repository: this file is workflows/lib/hdmdpy/bench.py (installed editable)
+ROOT = pathlib.Path(__file__).resolve().parents[3]
 BENCH = ROOT / "benchmarks"
 ENGINE = ROOT / "engine" / "bin" / "hdmd"
 BASELINE = BENCH / "baseline.json"
@@ -34,7 +38,7 @@ KERNEL_STEPS = 400000
 # diameter; no sweep result of ours says otherwise yet), the standard method
 # at cell factor 1 (cell side = largest diameter).  Collisions per profile: each run measures
 # about 0.2 s (ci) or 0.5 s (full) on the reference machine.
-POPULATIONS = {"mono": 1, "mono+1x50": 2, "lognormal": 5}
+POPULATIONS = {p: ROW[p] for p in ("mono", "mono+1x50", "lognormal")}
 SEED = 1
 METHOD_ARGS = {"generalized": ["--scale", "1"], "standard": ["--cell-factor", "1"]}
 PROFILES = {
@@ -372,19 +376,7 @@ def table(rows, overall, result, baseline, profile, counter_margin=None, rate_ma
 
 def machine_note():
     """CPU model and load average, for the record."""
-    model = "?"
-    try:
-        for line in open("/proc/cpuinfo"):
-            if line.startswith("model name"):
-                model = line.split(":", 1)[1].strip()
-                break
-    except OSError:
-        pass
-    try:
-        load = os.getloadavg()[0]
-    except OSError:
-        load = float("nan")
-    return {"cpu": model, "cores": os.cpu_count(), "loadavg_1min": load}
+    return {"cpu": cpu_info()["model"], "cores": os.cpu_count(), "loadavg_1min": load_average()}
 
 
 def which_python():

@@ -1,5 +1,7 @@
-"""Small helpers shared by the workflow scripts: atomic writes, errors, formatting."""
+"""Small helpers shared by the workflow scripts, the benchmarks and the tests: the one
+atomic writer (text, JSON, figures), input errors, number formatting."""
 import json
+import math
 import os
 import sys
 import tempfile
@@ -33,22 +35,23 @@ def atomic_write_text(path, text):
 
 
 def atomic_write_json(path, obj):
-    atomic_write_text(path, json.dumps(obj, indent=2, sort_keys=False, default=_json_default) + "\n")
+    """JSON through atomic_write_text.  NaN and infinities are written as null (JSON has
+    neither; Python's `NaN` would make the file unreadable to other tools)."""
+    text = json.dumps(json_clean(obj), indent=2, allow_nan=False)
+    atomic_write_text(path, text + "\n")
 
 
-def _json_default(o):
-    try:
-        import numpy as np
-
-        if isinstance(o, np.integer):
-            return int(o)
-        if isinstance(o, np.floating):
-            return float(o)
-        if isinstance(o, np.bool_):
-            return bool(o)
-    except ImportError:
-        pass
-    raise TypeError(f"not JSON serialisable: {type(o).__name__}")
+def json_clean(o):
+    """o with numpy scalars as Python numbers and non-finite floats as None."""
+    if isinstance(o, dict):
+        return {k: json_clean(v) for k, v in o.items()}
+    if isinstance(o, (list, tuple)):
+        return [json_clean(v) for v in o]
+    if type(o).__module__ == "numpy" and getattr(o, "ndim", 1) == 0:
+        o = o.item()  # numpy scalar -> int, float or bool
+    if isinstance(o, float) and not math.isfinite(o):
+        return None
+    return o
 
 
 def atomic_save_figure(fig, path, **kw):
