@@ -4,12 +4,12 @@
 #
 #   make test                              venv + engine + pytest tests
 #   make reproduce [CONFIG=configs/quick.yaml] [CORES=2]   the Table 1 workflow
-#   make bench-check                       benchmarks (benchmarks/check.py if present)
+#   make bench-check                       the benchmark gate (benchmarks/check.py)
 #   make clean                             remove results and report output (distclean: .venv too)
 #
-# Variables: PYTHON (interpreter that makes the venv), CONFIG, CORES, SNAKEFLAGS
-# (extra Snakemake arguments, e.g. SNAKEFLAGS="--resources timing=1" to time one run
-# at a time; for a cluster run Snakemake with --profile profiles/slurm, see README).
+# Variables: PYTHON (interpreter that makes the venv), CONFIG, CORES, TIMING (timed runs
+# at once, default CORES; TIMING=1 times one run at a time), SNAKEFLAGS (extra Snakemake
+# arguments; for a cluster run Snakemake with --profile profiles/slurm, see README).
 
 PYTHON     ?= python3
 VENV       := .venv
@@ -17,6 +17,7 @@ VPY        := $(VENV)/bin/python
 STAMP      := $(VENV)/.stamp
 CONFIG     ?= configs/table1.yaml
 CORES      ?= 2
+TIMING     ?= $(CORES)
 SNAKEFLAGS ?=
 REPORT_DIR := report
 
@@ -48,7 +49,7 @@ test: $(STAMP) engine
 	$(VPY) -m pytest tests
 
 reproduce: $(STAMP) engine
-	$(VENV)/bin/snakemake --cores $(CORES) --configfile $(CONFIG) \
+	$(VENV)/bin/snakemake --cores $(CORES) --resources timing=$(TIMING) --configfile $(CONFIG) \
 	  --workflow-profile profiles/local $(SNAKEFLAGS)
 	$(VENV)/bin/snakemake --cores 1 --configfile $(CONFIG) \
 	  --workflow-profile profiles/local --report $(REPORT_DIR)/snakemake-report.html
@@ -61,13 +62,7 @@ reproduce: $(STAMP) engine
 # OPTFLAGS=-O0` must fail it), so it builds the engine only when it is missing.
 bench-check: $(STAMP)
 	@test -x engine/bin/hdmd || $(MAKE) -C engine
-	@if [ -f benchmarks/check.py ]; then \
-	  $(VPY) benchmarks/check.py; \
-	elif [ -d benchmarks ]; then \
-	  $(VPY) -m pytest benchmarks --benchmark-only --benchmark-autosave; \
-	else \
-	  echo "bench-check: no benchmarks/ yet"; \
-	fi
+	$(VPY) benchmarks/check.py
 
 clean:
 	rm -rf results .snakemake $(REPORT_DIR)/index.html $(REPORT_DIR)/index.md \

@@ -25,6 +25,10 @@ include: "workflows/report.smk"      # figures, report/index.html and index.md
 
 report: "report/workflow.rst"
 
+
+# Used only with --sdm conda (cluster users without .venv); see workflows/envs/hdmd.yaml.
+conda: "workflows/envs/hdmd.yaml"
+
 # Quick bookkeeping rules run in the Snakemake process itself, also on a cluster
 # (no queue wait for a table or a figure); timed runs, builds and the machine
 # record are jobs.

@@ -11,7 +11,13 @@ from snakemake.utils import update_config, validate
 
 REPO = os.path.abspath(workflow.basedir)
 SCRIPTS = os.path.join(REPO, "workflows", "scripts")
-PY = sys.executable  # the venv's interpreter that runs Snakemake
+# With --sdm conda every rule runs in workflows/envs/hdmd.yaml (Snakefile's global `conda:`):
+# there `python` is the environment's, and hdmdpy comes from this checkout.  Otherwise the
+# venv's interpreter that runs Snakemake, where hdmdpy is installed (editable).
+USE_CONDA = any(
+    getattr(m, "value", m) == "conda" for m in workflow.deployment_settings.deployment_method
+)
+PY = f"env PYTHONPATH={REPO}/workflows/lib python" if USE_CONDA else sys.executable
 DEFAULT_CONFIG = os.path.join(REPO, "configs", "table1.yaml")
 
 

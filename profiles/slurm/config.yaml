@@ -5,11 +5,12 @@
 #
 # Put your account and partition below (or pass --default-resources
 # slurm_account=... slurm_partition=...).  Every rule declares threads, mem_mb and
-# runtime, so each job asks for what it needs.  The timed runs are short (seconds),
-# so they are bundled into grouped jobs of `group-components` runs each: one sbatch
-# per bundle, not per run.  The engine is serial; runs in a bundle share its node's
-# cores, so for clean timings ask for whole nodes with slurm_extra "--exclusive"
-# under set-resources below.
+# runtime, so each job asks for what it needs.  The timed runs (sweep_run, repeat_run,
+# scaling_run) are NOT grouped: a group job asks for the sum of its members' resources
+# and runs them at once on one node, so they would share cores and time each other.
+# They go out as SLURM job arrays instead (one sbatch per rule and batch, one core per
+# run).  For clean timings ask for whole nodes with slurm_extra "--exclusive" under
+# set-resources below.
 executor: slurm
 jobs: 50
 latency-wait: 60
@@ -25,13 +26,11 @@ default-resources:
   cpus_per_task: 1
 resources:
   - timing=1000
+slurm-array-jobs: "sweep_run,repeat_run,scaling_run"
+# untimed short jobs may share a node
 groups:
-  - sweep_run=sweep
-  - repeat_run=repeats
   - generate=generate
 group-components:
-  - sweep=40
-  - repeats=15
   - generate=10
 set-resources:
   build_engine:

@@ -169,7 +169,7 @@ def findings(summary, sweep, table1):
         if "failed" in sweep.columns:
             bad = sweep[sweep["failed"].fillna(False).astype(bool)]
             if len(bad):
-                out.append(f"{len(bad)} sweep run(s) failed in the engine and were left out of the "
+                out.append(f"{len(bad)} sweep run(s) failed (an engine error or a failed physics check) and were left out of the "
                            "optimum choice: " + "; ".join(
                                f"{r['population']} {r['variant']} {r['knob']}={r['value']:g}: {r['error']}"
                                for _, r in bad.drop_duplicates(["population", "variant", "value"]).head(12).iterrows()))
@@ -183,11 +183,6 @@ def findings(summary, sweep, table1):
             out.append(f"Row 4 (mono+200lin): achieved area fraction {r['area_fraction']:.4f} "
                        f"(the paper's population at its stated sizes: {target}).")
     if table1 is not None and len(table1):
-        prob = table1[table1["problems"].fillna("") != ""]
-        if len(prob):
-            out.append(f"{len(prob)} repeat run(s) reported problems (overlap or energy drift): "
-                       + "; ".join(f"{r['population']} {r['variant']} seed {r['repeat_seed']}: "
-                                   f"{r['problems']}" for _, r in prob.head(10).iterrows()))
         if "cpu_fraction" in table1 and table1["cpu_fraction"].notna().any():
             busy = table1[table1["cpu_fraction"] < 0.9]
             if len(busy):

@@ -15,11 +15,10 @@ import math
 import resource
 import os
 import shlex
-import subprocess
 import sys
 import time
 
-from hdmdpy.common import InputError, atomic_write_json, die, read_json, si, state_count
+from hdmdpy.common import InputError, atomic_write_json, die, read_json, run_logged, si, state_count
 
 VARIANTS = ("standard", "generalized-dedup", "generalized-recheck")
 
@@ -85,18 +84,14 @@ def main(argv=None):
     if a.progress > 0:
         cmd += ["--progress", f"{a.progress:g}"]
 
-    os.makedirs(os.path.dirname(os.path.abspath(a.log)), exist_ok=True)
+    label = f"[{a.phase}] {a.population} {a.variant} {'f' if method == 'standard' else 's'}={a.value:g}" \
+            + (f" #{a.rep}" if a.rep != "" else "")
     t0 = time.monotonic()
     ru0 = resource.getrusage(resource.RUSAGE_CHILDREN)
-    with open(a.log, "w") as log:
-        log.write("$ " + shlex.join(cmd) + "\n")
-        log.flush()
-        proc = subprocess.run(cmd, stdout=log, stderr=subprocess.STDOUT)
+    returncode = run_logged(cmd, a.log, label)
     elapsed = time.monotonic() - t0
     ru1 = resource.getrusage(resource.RUSAGE_CHILDREN)
     cpu = (ru1.ru_utime - ru0.ru_utime) + (ru1.ru_stime - ru0.ru_stime)
-    label = f"[{a.phase}] {a.population} {a.variant} {'f' if method == 'standard' else 's'}={a.value:g}" \
-            + (f" #{a.rep}" if a.rep != "" else "")
     workflow = {
         "phase": a.phase,
         "population": a.population,
@@ -118,46 +113,68 @@ def main(argv=None):
         "cpu_fraction": cpu / elapsed if elapsed > 0 else None,
         "command": shlex.join(cmd),
     }
-    if proc.returncode != 0:
+    if returncode != 0:
         if os.path.exists(engine_out):
             os.unlink(engine_out)
         with open(a.log) as f:
             lines = f.read().splitlines()
-        tail = "\n".join(lines[-30:])
-        if a.allow_failure:
-            msg = next((l for l in reversed(lines) if l.strip()), "")
-            workflow.update(failed=True, exit_status=proc.returncode, error=msg, problems=[])
-            atomic_write_json(a.summary, {"failed": True, "n": n, "workflow": workflow})
-            print(f"{label}: FAILED (exit {proc.returncode}), recorded and skipped: {msg}",
-                  flush=True)
-            return 0
-        print(f"{label}: engine failed (exit {proc.returncode}); log {a.log}:\n{tail}", file=sys.stderr)
-        return proc.returncode
+        msg = next((x for x in reversed(lines) if x.strip()), "")
+        return failed(a, label, n, workflow, returncode, msg, [], "\n".join(lines[-30:]))
     try:
         s = read_json(engine_out)
     except (OSError, InputError) as e:
         print(f"{label}: no summary from the engine: {e}", file=sys.stderr)
         return 1
-    s["workflow"] = workflow
+    os.unlink(engine_out)
+    problems = physics_problems(s)
+    if problems:
+        # a run whose physics is wrong measures nothing: it fails like an engine error
+        return failed(a, label, n, workflow, 1, "physics check failed: " + "; ".join(problems),
+                      problems, "")
+    s["workflow"] = dict(workflow, problems=[])
+    atomic_write_json(a.summary, s)
+    rate = s.get("collisions_per_minute")
+    cut = " [cut by wall limit]" if s.get("stopped_by_wall_limit") else ""
+    per_s = s.get("collisions_per_second") or (rate / 60.0 if rate else 0)
+    print(f"{label}: {si(per_s)} coll/s = {si(rate)}/min "
+          f"({s.get('collisions')} coll in {s.get('wall_seconds', 0):.3g} s){cut}", flush=True)
+    return 0
+
+
+# The physics checks of every timed run (the engine's own end-of-run checks, summary keys
+# of docs/INTERFACE.md): a missed collision leaves an overlap, a wrong collision rule or a
+# precision loss shows as energy drift.
+MAX_OVERLAP = 1e-9
+MAX_ENERGY_DRIFT = 1e-6
+
+
+def physics_problems(s):
+    """The failed checks of an engine summary, as 'key=value (why)' strings."""
     problems = []
     rate = s.get("collisions_per_minute")
     if not isinstance(rate, (int, float)) or not rate > 0:
         problems.append(f"collisions_per_minute={rate}")
     ov = s.get("max_overlap")
-    if isinstance(ov, (int, float)) and ov > 1e-9:
-        problems.append(f"max_overlap={ov:.3g} (a missed collision?)")
+    if isinstance(ov, (int, float)) and ov > MAX_OVERLAP:
+        problems.append(f"max_overlap={ov:.3g} > {MAX_OVERLAP:g} (a missed collision?)")
     drift = s.get("energy_drift_rel")
-    if isinstance(drift, (int, float)) and abs(drift) > 1e-6:
-        problems.append(f"energy_drift_rel={drift:.3g}")
-    s["workflow"]["problems"] = problems
-    atomic_write_json(a.summary, s)
-    os.unlink(engine_out)
-    cut = " [cut by wall limit]" if s.get("stopped_by_wall_limit") else ""
-    warn = ("  WARNING: " + "; ".join(problems)) if problems else ""
-    per_s = s.get("collisions_per_second") or (rate / 60.0 if rate else 0)
-    print(f"{label}: {si(per_s)} coll/s = {si(rate)}/min "
-          f"({s.get('collisions')} coll in {s.get('wall_seconds', 0):.3g} s){cut}{warn}", flush=True)
-    return 0
+    if isinstance(drift, (int, float)) and abs(drift) > MAX_ENERGY_DRIFT:
+        problems.append(f"energy_drift_rel={drift:.3g}, |drift| > {MAX_ENERGY_DRIFT:g}")
+    return problems
+
+
+def failed(a, label, n, workflow, status, msg, problems, tail):
+    """An engine error or a failed physics check.  With --allow-failure (the sweep) the run
+    is recorded as failed (left out of the optimum, listed in the sweep table) and the job
+    succeeds; otherwise (repeats, scaling) the job fails with the message and no summary."""
+    if a.allow_failure:
+        workflow.update(failed=True, exit_status=status, error=msg, problems=problems)
+        atomic_write_json(a.summary, {"failed": True, "n": n, "workflow": workflow})
+        print(f"{label}: FAILED (exit {status}), recorded and skipped: {msg}", flush=True)
+        return 0
+    print(f"{label}: {msg} (exit {status}); log {a.log}" + (f":\n{tail}" if tail else ""),
+          file=sys.stderr)
+    return status
 
 
 if __name__ == "__main__":

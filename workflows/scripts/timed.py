@@ -1,18 +1,20 @@
 #!/usr/bin/env python3
 """timed.py --label TEXT --log FILE -- COMMAND...
 
-Run COMMAND with its output in FILE, then print one line "TEXT: done in X s"
-(or the log's tail and COMMAND's exit status when it fails)."""
+Run COMMAND with its output in FILE (its progress lines also on the console), then print
+one line "TEXT: done in X s" (or the log's tail and COMMAND's exit status when it fails)."""
 import argparse
-import os
-import shlex
-import subprocess
 import sys
 import time
+
+from hdmdpy.common import run_logged
 
 
 def main(argv=None):
     argv = sys.argv[1:] if argv is None else argv
+    if argv and argv[0] in ("-h", "--help"):
+        print(__doc__)
+        return 0
     if "--" not in argv:
         print("usage: timed.py --label TEXT --log FILE -- COMMAND...", file=sys.stderr)
         return 2
@@ -25,16 +27,8 @@ def main(argv=None):
     if not cmd:
         print("timed.py: no command after --", file=sys.stderr)
         return 2
-    os.makedirs(os.path.dirname(os.path.abspath(a.log)) or ".", exist_ok=True)
     t0 = time.monotonic()
-    with open(a.log, "w") as log:
-        log.write("$ " + shlex.join(cmd) + "\n")
-        log.flush()
-        try:
-            rc = subprocess.run(cmd, stdout=log, stderr=subprocess.STDOUT).returncode
-        except OSError as e:
-            log.write(f"cannot run: {e}\n")
-            rc = 127
+    rc = run_logged(cmd, a.log, f"[{a.label}]")
     dt = time.monotonic() - t0
     if rc != 0:
         with open(a.log) as f:

@@ -104,3 +104,34 @@ def state_count(path):
         return int(first.strip())
     except (OSError, ValueError) as e:
         raise InputError(f"state file {path}: cannot read the number of disks ({e})") from None
+
+
+# The engine's progress lines (`hdmd run --progress`, `hdmd generate --progress`): copied
+# to the console as well as the log, so a long run shows how far it is.
+PROGRESS_PREFIXES = ("hdmd run: ", "generate: compression step")
+
+
+def run_logged(cmd, log_path, label):
+    """Run cmd with stdout and stderr in log_path (a `$ command` line first); the engine's
+    progress lines also go to our stderr, prefixed with label.  Returns the exit status
+    (127 when cmd cannot be started)."""
+    import shlex
+    import subprocess
+
+    os.makedirs(os.path.dirname(os.path.abspath(log_path)), exist_ok=True)
+    with open(log_path, "w") as log:
+        log.write("$ " + shlex.join(cmd) + "\n")
+        log.flush()
+        try:
+            proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
+                                    text=True, bufsize=1)
+        except OSError as e:
+            log.write(f"cannot run: {e}\n")
+            return 127
+        with proc.stdout:
+            for line in proc.stdout:
+                log.write(line)
+                if line.startswith(PROGRESS_PREFIXES):
+                    log.flush()
+                    print(f"{label} {line.rstrip()}", file=sys.stderr, flush=True)
+        return proc.wait()
