@@ -4,6 +4,7 @@
 #
 #   make test                              venv + engine + pytest tests
 #   make reproduce [CONFIG=configs/quick.yaml] [CORES=2]   the Table 1 workflow
+#   make tradeoff [TRADEOFF_CONFIG=configs/tradeoff-quick.yaml]   the speed-against-accuracy study
 #   make bench-check                       the benchmark gate (benchmarks/check.py)
 #   make clean                             remove results and report output (distclean: .venv too)
 #
@@ -16,12 +17,13 @@ VENV       := .venv
 VPY        := $(VENV)/bin/python
 STAMP      := $(VENV)/.stamp
 CONFIG     ?= configs/table1.yaml
+TRADEOFF_CONFIG ?= configs/tradeoff.yaml
 CORES      ?= 2
 TIMING     ?= $(CORES)
 SNAKEFLAGS ?=
 REPORT_DIR := report
 
-.PHONY: all test reproduce bench-check engine venv clean distclean
+.PHONY: all test reproduce tradeoff bench-check engine venv clean distclean
 
 all: test
 
@@ -58,6 +60,14 @@ reproduce: $(STAMP) engine
 	@echo "        Snakemake's own report: $(REPORT_DIR)/snakemake-report.html)"
 	@echo "Numbers: $(CURDIR)/results/summary.csv, results/table1.csv, results/sweep.csv"
 
+# The trade-off study: the same Snakefile, its `tradeoff` section (docs/TRADEOFF.md).
+tradeoff: $(STAMP) engine
+	$(VENV)/bin/snakemake --cores $(CORES) --resources timing=$(TIMING) \
+	  --configfile $(TRADEOFF_CONFIG) --workflow-profile profiles/local $(SNAKEFLAGS)
+	@echo
+	@echo "Report: $(CURDIR)/$(REPORT_DIR)/tradeoff.html (Markdown twin: $(REPORT_DIR)/tradeoff.md)"
+	@echo "Tables: $(CURDIR)/results/tradeoff/*.csv"
+
 # bench-check measures the engine as it is built (e.g. `make -C engine
 # OPTFLAGS=-O0` must fail it), so it builds the engine only when it is missing.
 bench-check: $(STAMP)
@@ -66,7 +76,8 @@ bench-check: $(STAMP)
 
 clean:
 	rm -rf results .snakemake $(REPORT_DIR)/index.html $(REPORT_DIR)/index.md \
-	  $(REPORT_DIR)/figures $(REPORT_DIR)/snakemake-report.html .pytest_cache
+	  $(REPORT_DIR)/figures $(REPORT_DIR)/snakemake-report.html .pytest_cache \
+	  $(REPORT_DIR)/tradeoff.md $(REPORT_DIR)/tradeoff.html $(REPORT_DIR)/tradeoff
 	-$(MAKE) -C engine clean
 
 distclean: clean

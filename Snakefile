@@ -3,6 +3,7 @@
 #   snakemake --cores 2 --configfile configs/table1.yaml     (what `make reproduce` runs)
 #   snakemake --cores 2 --configfile configs/quick.yaml      (a few minutes, for CI)
 #   snakemake --configfile configs/scaling.yaml --profile profiles/slurm   (on a cluster)
+#   snakemake --cores 2 --configfile configs/tradeoff.yaml   (`make tradeoff`: speed against accuracy)
 #
 # The rules live under workflows/, one file per concern; the settings are checked
 # against workflows/schemas/config.schema.yaml before anything else happens.
@@ -22,6 +23,8 @@ include: "workflows/sweep.smk"       # scaling-factor / cell-factor sweeps, opti
 include: "workflows/repeats.smk"     # repeats at the optimum, the N-scaling runs
 include: "workflows/aggregate.smk"   # results/*.csv
 include: "workflows/report.smk"      # figures, report/index.html and index.md
+if TO:
+    include: "workflows/tradeoff.smk"  # the speed-against-accuracy study (`make tradeoff`)
 
 report: "report/workflow.rst"
 
@@ -38,6 +41,7 @@ localrules:
     aggregate_table1,
     aggregate_scaling,
     population_file,
+    tradeoff_population_file,
     geometry,
     figure_sweep,
     figure_ratios,

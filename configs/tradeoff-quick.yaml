@@ -2,44 +2,45 @@
 # tests/test_tradeoff.py.  Its numbers are a smoke test, not measurements.
 name: tradeoff-quick
 
-scenes:
-  small:
-    population_text: |
-      name = small-lognormal
-      box = 30 30
-      [lognormal]
-      count = 200
-      median = 1
-      sigma_g = 1.45
-      sampling = stratified
-    seed: 3
+tradeoff:
+  warmup_factor: 2
+  scenes:
+    small:
+      population_text: |
+        name = small-lognormal
+        box = 30 30
+        [lognormal]
+        count = 200
+        median = 1
+        sigma_g = 1.45
+        sampling = stratified
+      seed: 3
 
-collisions:
-  warmup_per_disk: 2
-  long: 20000
-  speed: 10000
-  sequence: 5000
-  allpairs: 5000
-  overlap_samples: 4
+  collisions:
+    long: 20000
+    speed: 10000
+    sequence: 5000
+    allpairs: 5000
+    overlap_samples: 4
 
-speed:
-  repeats: 1
+  speed:
+    repeats: 1
 
-grid:
-  precision: [double, float, longdouble]
-  root: [stable, textbook]
-  reset_every: [0, 1000]
+  grid:
+    precision: [double, float, longdouble]
+    root: [stable, textbook]
+    reset_every: [0, 1000]
 
-variations:
-  - {queue: heap4}
-  - {hosts: sparse}
+  variations:
+    - {queue: heap4}
+    - {hosts: sparse}
 
-baseline: {precision: double, root: stable, reset_every: 0}
-reference: {precision: longdouble, root: stable, reset_every: 0}
+  baseline: {precision: double, root: stable, reset_every: 0}
+  reference: {precision: longdouble, root: stable, reset_every: 0}
 
-observe_cost:
-  scene: small
-  collisions: 20000
-  every_per_disk: 5
-  frames_every_per_disk: 20
-  repeats: 1
+  observe_cost:
+    scene: small
+    collisions: 20000
+    every_per_disk: 5
+    frames_every_per_disk: 20
+    repeats: 1

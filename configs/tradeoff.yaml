@@ -1,73 +1,74 @@
 # The speed-against-accuracy study (docs/TRADEOFF.md, issue 5):
 #
-#   snakemake -s workflows/tradeoff.smk --cores 2 --configfile configs/tradeoff.yaml
+#   make tradeoff    (snakemake --cores 2 --configfile configs/tradeoff.yaml)
 #
 # About 15-20 minutes on 2 cores (8 CPU minutes).  Every setting runs on every scene
 # from one shared start state (hdmd generate): a long run after a warm-up (drift,
 # overlaps, pressure), speed runs after the same warm-up, and a sequence run from the
 # start state itself (event log compared with the long double reference).  Keys and
-# defaults: workflows/schemas/tradeoff.schema.yaml.
+# defaults: the `tradeoff` section of workflows/schemas/config.schema.yaml.
 name: tradeoff
 
-scenes:
-  # Table 1 row 1 and row 5 at scaling factor 1 (10,000 disks each)
-  mono:
-    population: mono
-    seed: 1
-  lognormal:
-    population: lognormal
-    seed: 1
-  # a 1,000-disk log-normal sample at row 5's area fraction, on which the
-  # all-pairs long double reference is affordable over a long window
-  lognormal-small:
-    population_text: |
-      name = lognormal-small
-      box = 69.57010852370435 69.57010852370435
-      [lognormal]
-      count = 1000
-      median = 1
-      sigma_g = 1.45
-      sampling = stratified
-    seed: 1
-    collisions: {sequence: 100000, allpairs: 100000}
+tradeoff:
+  warmup_factor: 5        # each setting's own equilibration before the long and speed runs
+  scenes:
+    # Table 1 row 1 and row 5 at scaling factor 1 (10,000 disks each)
+    mono:
+      population: mono
+      seed: 1
+    lognormal:
+      population: lognormal
+      seed: 1
+    # a 1,000-disk log-normal sample at row 5's area fraction, on which the
+    # all-pairs long double reference is affordable over a long window
+    lognormal-small:
+      population_text: |
+        name = lognormal-small
+        box = 69.57010852370435 69.57010852370435
+        [lognormal]
+        count = 1000
+        median = 1
+        sigma_g = 1.45
+        sampling = stratified
+      seed: 1
+      collisions: {sequence: 100000, allpairs: 100000}
 
-collisions:
-  warmup_per_disk: 5        # each setting's own equilibration before the long and speed runs
-  long: 1000000             # drift, overlaps, pressure
-  speed: 500000             # per speed run
-  sequence: 100000          # event-log window compared with the reference
-  allpairs: 10000           # all-pairs long double check of the reference (10,000 disks: ~10 s)
-  overlap_samples: 20       # overlap checks during a long run
+  collisions:
+    long: 1000000             # drift, overlaps, pressure
+    speed: 500000             # per speed run
+    sequence: 100000          # event-log window compared with the reference
+    allpairs: 10000           # all-pairs long double check of the reference (10,000 disks: ~10 s)
+    overlap_samples: 20       # overlap checks during a long run
 
-speed:
-  repeats: 3                # best of
+  speed:
+    repeats: 3                # best of
 
-# the accuracy knobs, every combination
-grid:
-  precision: [double, float, longdouble]
-  root: [stable, textbook]
-  reset_every: [0, 20000, 50000]   # resets inside the sequence window too
+  # the accuracy knobs, every combination
+  grid:
+    precision: [double, float, longdouble]
+    root: [stable, textbook]
+    reset_every: [0, 20000, 50000]   # resets inside the sequence window too
 
-# speed-only knobs and the paper's economies, one at a time on the baseline
-variations:
-  - {queue: heap4}
-  - {multiplicity: recheck}
-  - {scale: 0.5}
-  - {scale: 2}
-  - {hosts: sparse}
-  - {crossing_scan: forward}
+  # speed-only knobs and the paper's economies, one at a time on the baseline
+  variations:
+    - {queue: heap4}
+    - {multiplicity: recheck}
+    - {scale: 0.5}
+    - {scale: 2}
+    - {hosts: sparse}
+    - {crossing_scan: forward}
 
-baseline: {precision: double, root: stable, reset_every: 0}
-reference: {precision: longdouble, root: stable, reset_every: 0}
+  baseline: {precision: double, root: stable, reset_every: 0}
+  reference: {precision: longdouble, root: stable, reset_every: 0}
 
-compare:
-  match_tol_tau: 1.0e-3     # same pair within this many mean free times = the same collision
-  divergence_window: 100    # ref events looked ahead to tell a missed collision from divergence
+  compare:
+    match_tol_tau: 1.0e-3     # same pair within this many mean free times = the same collision
+    divergence_window: 100    # ref events looked ahead to tell a missed collision from divergence
 
-# overhead of each observable (docs/INTERFACE.md), on this scene
-observe_cost:
-  scene: mono
-  collisions: 2000000
-  every_per_disk: 1         # one sample per n collisions
-  frames_every_per_disk: 10
-  repeats: 2
+  # overhead of each observable (docs/INTERFACE.md), on this scene
+  observe_cost:
+    scene: mono
+    collisions: 2000000
+    every_per_disk: 1         # one sample per n collisions
+    frames_every_per_disk: 10
+    repeats: 2

@@ -1,6 +1,7 @@
-"""The speed-against-accuracy study (workflows/tradeoff.smk, docs/TRADEOFF.md): dry runs of
-both configs, the schema naming a bad key, the event-log comparison on made-up logs, and the
-quick config end to end in a temporary folder (under a minute)."""
+"""The speed-against-accuracy study (the root Snakefile's `tradeoff` section, rules in
+workflows/tradeoff.smk, docs/TRADEOFF.md): dry runs of both configs and of a config with
+Table 1 and the study together, the schema naming a bad key, the event-log comparison on
+made-up logs, and the quick config end to end in a temporary folder (under a minute)."""
 import csv
 import json
 import os
@@ -11,7 +12,7 @@ import sys
 import pytest
 
 ROOT = pathlib.Path(__file__).resolve().parent.parent
-SMK = ROOT / "workflows" / "tradeoff.smk"
+SNAKEFILE = ROOT / "Snakefile"
 from conftest import script_module
 
 tradeoff_compare = script_module("tradeoff_compare")
@@ -25,7 +26,7 @@ def snakemake_exe():
 
 
 def snakemake(workdir, *args, timeout=600):
-    cmd = [snakemake_exe(), "-s", str(SMK), "--directory", str(workdir), *map(str, args)]
+    cmd = [snakemake_exe(), "--snakefile", str(SNAKEFILE), "--directory", str(workdir), *map(str, args)]
     env = dict(os.environ)
     env.setdefault("XDG_CACHE_HOME", str(pathlib.Path(workdir) / ".cache"))
     return subprocess.run(cmd, capture_output=True, text=True, timeout=timeout, env=env)
@@ -44,7 +45,7 @@ def job_counts(out):
 def test_dry_run(config, tmp_path):
     import yaml
 
-    cfg = yaml.safe_load(open(ROOT / "configs" / config))
+    cfg = yaml.safe_load(open(ROOT / "configs" / config))["tradeoff"]
     p = snakemake(tmp_path, "-n", "--quiet", "rules", "--cores", "2", "--configfile", ROOT / "configs" / config)
     assert p.returncode == 0, p.stdout + p.stderr
     c = job_counts(p.stdout + p.stderr)
@@ -57,19 +58,37 @@ def test_dry_run(config, tmp_path):
     assert c["tradeoff_speed"] == nscene * settings * cfg.get("speed", {}).get("repeats", 3)
     assert c["tradeoff_allpairs"] == nscene
     assert c["tradeoff_observe"] == 8 * cfg["observe_cost"]["repeats"]
-    for rule in ("tradeoff_build", "tradeoff_generate", "tradeoff_aggregate", "tradeoff_report"):
-        assert c[rule] == 1 if rule != "tradeoff_generate" else c[rule] == nscene
+    # one engine build (all precisions) and the workflow's own `generate` for the start states
+    for rule in ("build_engine", "tradeoff_aggregate", "tradeoff_report"):
+        assert c[rule] == 1, rule
+    assert c["generate"] == nscene
+    for rule in ("sweep_run", "render_report", "tradeoff_build", "tradeoff_generate"):
+        assert rule not in c, rule
 
 
-def test_default_config_is_the_full_study(tmp_path):
-    p = snakemake(tmp_path, "-n", "--quiet", "rules", "--cores", "2")
-    assert p.returncode == 0, p.stderr
-    assert job_counts(p.stdout + p.stderr)["tradeoff_allpairs"] == 3
+def test_study_beside_table1(tmp_path):
+    """One config may hold Table 1 and the study: one engine build serves both, and a scene
+    of a Table 1 population shares its start state with Table 1."""
+    cfg = tmp_path / "both.yaml"
+    cfg.write_text((ROOT / "configs" / "quick.yaml").read_text() + "\ntradeoff:\n"
+                   "  scenes: {mono: {population: mono, seed: 1}}\n")
+    p = snakemake(tmp_path, "-n", "--quiet", "rules", "--cores", "2", "--configfile", cfg)
+    assert p.returncode == 0, p.stdout + p.stderr
+    c = job_counts(p.stdout + p.stderr)
+    assert c["build_engine"] == 1 and c["render_report"] == 1 and c["tradeoff_report"] == 1
+    plain = job_counts(snakemake(tmp_path, "-n", "--quiet", "rules", "--cores", "2", "--configfile",
+                                 ROOT / "configs" / "quick.yaml").stdout)
+    assert c["generate"] == plain["generate"]  # mono seed 1 is made once
+
+
+def test_make_tradeoff_target():
+    text = (ROOT / "Makefile").read_text()
+    assert "tradeoff:" in text and "configs/tradeoff.yaml" in text
 
 
 def test_bad_key_is_named(tmp_path):
     bad = tmp_path / "bad.yaml"
-    bad.write_text((ROOT / "configs" / "tradeoff-quick.yaml").read_text().replace("grid:", "gird:\n  x: 1\ngrid:"))
+    bad.write_text((ROOT / "configs" / "tradeoff-quick.yaml").read_text().replace("  grid:", "  gird:\n    x: 1\n  grid:"))
     p = snakemake(tmp_path, "-n", "--cores", "1", "--configfile", bad)
     assert p.returncode != 0
     assert "gird" in p.stdout + p.stderr

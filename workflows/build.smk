@@ -15,14 +15,17 @@ def engine_sources():
 
 rule build_engine:
     """Build engine/bin/hdmd (or take the configured binary) and pin a copy for this run,
-    so a rebuild in the source tree during a long run cannot mix two engines."""
+    so a rebuild in the source tree during a long run cannot mix two engines.  With a
+    `tradeoff` section: all three precisions from one build (make all-precisions; a
+    configured binary B brings B-float and B-longdouble beside it)."""
     input:
         engine_sources(),
     output:
-        ENGINE,
+        ENGINES,
     params:
         binary=repo_path(config["engine"]["binary"]) if config["engine"]["binary"] else "",
-        make_args=config["engine"]["make_args"],
+        make_args=config["engine"]["make_args"] + (" all-precisions" if TO else ""),
+        suffixes="-float -longdouble" if TO else "",
         engine_dir=os.path.join(REPO, "engine"),
     log:
         "results/logs/build_engine.log",
@@ -37,8 +40,12 @@ rule build_engine:
             || {{ echo "engine build failed, see {log}:" >&2; tail -n 30 {log} >&2; exit 1; }}
           src={params.engine_dir}/bin/hdmd
         fi
-        cp "$src" {output}.tmp && chmod +x {output}.tmp && mv {output}.tmp {output}
-        {output} version >> {log} 2>&1 || true
+        for suffix in "" {params.suffixes}; do
+          [ -x "$src$suffix" ] || {{ echo "build_engine: no engine $src$suffix" >&2; exit 1; }}
+          cp "$src$suffix" {ENGINE}$suffix.tmp && chmod +x {ENGINE}$suffix.tmp \
+            && mv {ENGINE}$suffix.tmp {ENGINE}$suffix
+        done
+        {ENGINE} version >> {log} 2>&1 || true
         """
 
 

@@ -60,7 +60,7 @@ def _check_config():
             if known:
                 msg += f" (known keys here: {', '.join(sorted(known))})"
         elif err.validator == "anyOf" and not where:
-            msg = "the config needs a 'table1' or a 'scaling' section (or both)"
+            msg = "the config needs a 'table1' or a 'scaling' section, or a 'tradeoff' section"
         elif err.validator == "required":
             msg = f"config key '{where or '(top level)'}': {err.message}"
         else:
@@ -88,6 +88,7 @@ PAPER_REPLICATION = _paper_file("replication", "REPLICATION.md")
 # ---- names and helpers ------------------------------------------------------
 T1 = config.get("table1")
 SC = config.get("scaling")
+TO = config.get("tradeoff")  # the trade-off study (workflows/tradeoff.smk)
 
 # Defaults of the sweep collisions when a config gives only one method.
 SWEEP_COLLISIONS_DEFAULT = {"generalized": 2000000, "standard": 200000}
@@ -162,7 +163,29 @@ def scaling_collisions(pop):
     return int(max(c["min"], math.ceil(c["per_disk"] * n)))
 
 
-ALL_POPS = T1_POPS + SC_POPS
+# Trade-off scenes: a built-in population, or population-file text that becomes the
+# population "scene-<name>" (results/populations/scene-<name>.pop).
+TO_SCENES = dict(TO["scenes"]) if TO else {}
+TO_TEXT_POPS = {
+    f"scene-{name}": sc["population_text"]
+    for name, sc in TO_SCENES.items()
+    if "population_text" in sc
+}
+
+
+def scene_population(scene):
+    sc = TO_SCENES[scene]
+    return sc.get("population") or f"scene-{scene}"
+
+
+def scene_state(scene):
+    """The start state every setting of a scene shares (the `generate` rule)."""
+    return f"results/states/{scene_population(scene)}/seed{TO_SCENES[scene]['seed']}.xyz"
+
+
+ALL_POPS = list(
+    dict.fromkeys(T1_POPS + SC_POPS + [scene_population(s) for s in TO_SCENES])
+)
 
 
 def _alternatives(names):
@@ -173,6 +196,7 @@ wildcard_constraints:
     population=_alternatives(ALL_POPS),
     t1pop=_alternatives(T1_POPS),
     scpop=_alternatives(SC_POPS),
+    topop=_alternatives(TO_TEXT_POPS),
     variant="standard|generalized-dedup|generalized-recheck",
     value=r"[0-9]+(\.[0-9]+)?",
     rep=r"[0-9]+",
@@ -181,6 +205,16 @@ wildcard_constraints:
 
 # ---- the engine every rule runs -----------------------------------------------
 ENGINE = "results/engine/hdmd"
+PRECISIONS = ["double", "float", "longdouble"]
+
+
+def engine_for(precision):
+    """The pinned engine of one floating-point type (float and long double: the trade-off
+    study only, built by the same build_engine job)."""
+    return ENGINE if precision == "double" else f"{ENGINE}-{precision}"
+
+
+ENGINES = [engine_for(p) for p in PRECISIONS] if TO else [ENGINE]
 
 
 def engine_cmd(*args):
@@ -207,14 +241,19 @@ def scaling_targets():
     return ["results/scaling.csv", "results/figures/scaling.png"]
 
 
+def tradeoff_targets():
+    return ["report/tradeoff.md", "report/tradeoff.html"] if TO else []
+
+
 def all_targets():
-    return (
-        table1_targets()
-        + scaling_targets()
-        + [
+    main = (
+        [
             "results/machine.json",
             "results/figures/fig2.png",
             "report/index.html",
             "report/index.md",
         ]
+        if T1 or SC
+        else []
     )
+    return table1_targets() + scaling_targets() + main + tradeoff_targets()

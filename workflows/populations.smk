@@ -3,14 +3,14 @@
 
 def population_arg(wildcards):
     """What `hdmd generate --population` gets: a built-in name or a population file."""
-    if wildcards.population in SC_POPS:
+    if wildcards.population in SC_POPS or wildcards.population in TO_TEXT_POPS:
         return f"results/populations/{wildcards.population}.pop"
     return wildcards.population
 
 
 def population_inputs(wildcards):
     inp = {"engine": ENGINE}
-    if wildcards.population in SC_POPS:
+    if wildcards.population in SC_POPS or wildcards.population in TO_TEXT_POPS:
         inp["popfile"] = f"results/populations/{wildcards.population}.pop"
     return inp
 
@@ -39,6 +39,22 @@ rule population_file:
     shell:
         "{PY} {SCRIPTS}/population_file.py --engine {input.engine} --like {params.like} "
         "--n {params.n} --name {wildcards.scpop} --out {output} 2> {log}"
+
+
+rule tradeoff_population_file:
+    """A trade-off scene's population-file text (config tradeoff.scenes.*.population_text)."""
+    output:
+        "results/populations/{topop}.pop",
+    params:
+        text=lambda w: TO_TEXT_POPS[w.topop],
+    threads: 1
+    resources:
+        mem_mb=200,
+        runtime=5,
+    run:
+        from hdmdpy.common import atomic_write_text
+
+        atomic_write_text(output[0], params.text)
 
 
 rule generate:

@@ -1,8 +1,8 @@
 $schema: "https://json-schema.org/draft/2020-12/schema"
 title: hdmd workflow configuration
 description: >
-  Settings of the Table 1 reproduction (section `table1`) and of the N-scaling study
-  (section `scaling`).  Every object rejects unknown keys, so a typo is reported by
+  Settings of the Table 1 reproduction (section `table1`), of the N-scaling study
+  (section `scaling`) and of the speed-against-accuracy study (section `tradeoff`).  Every object rejects unknown keys, so a typo is reported by
   name instead of being silently ignored.  Defaults below are filled in by Snakemake's
   `validate`.
 type: object
@@ -27,6 +27,31 @@ $defs:
     properties:
       generalized: {$ref: "#/$defs/count"}
       standard: {$ref: "#/$defs/count"}
+  # the trade-off study's
+  to_count:
+    description: "a positive collision count (write it as an integer: YAML reads 1e6 as a string)"
+    type: integer
+    minimum: 1
+  to_knobs:
+    type: object
+    additionalProperties: false
+    properties:
+      precision: {enum: [double, float, longdouble]}
+      root: {enum: [stable, textbook]}
+      reset_every: {type: integer, minimum: 0}
+      queue: {enum: [calendar, heap4]}
+      multiplicity: {enum: [dedup, recheck]}
+      scale: {type: number, exclusiveMinimum: 0}
+      hosts: {enum: [dense, sparse]}
+      crossing_scan: {enum: [full, forward]}
+  to_collisions_override:
+    type: object
+    additionalProperties: false
+    properties:
+      long: {$ref: "#/$defs/to_count"}
+      speed: {$ref: "#/$defs/to_count"}
+      sequence: {$ref: "#/$defs/to_count"}
+      allpairs: {$ref: "#/$defs/to_count"}
 properties:
   name:
     description: label of this configuration, printed in the report
@@ -253,6 +278,92 @@ properties:
         type: number
         minimum: 0
         default: 120
+  tradeoff:
+    description: >
+      the speed-against-accuracy study (docs/TRADEOFF.md, `make tradeoff`): every setting
+      (a combination of engine knobs) on every scene from one shared start state
+    type: object
+    additionalProperties: false
+    required: [scenes]
+    properties:
+      warmup_factor:
+        description: >
+          warm-up collisions before the long and the speed runs measure (not the sequence
+          run) = floor(warmup_factor * N) + 1, the formula of the top-level warmup_factor
+        type: number
+        minimum: 0
+        default: 5
+      scenes:
+        description: name -> a Table 1 built-in (population) or population-file text (population_text)
+        type: object
+        minProperties: 1
+        propertyNames: {pattern: "^[A-Za-z0-9_+-]+$"}
+        additionalProperties:
+          type: object
+          additionalProperties: false
+          required: [seed]
+          properties:
+            population: {enum: [mono, mono+1x50, mono+30lin, mono+200lin, lognormal]}
+            population_text: {type: string}
+            seed: {type: integer, minimum: 0}
+            collisions: {$ref: "#/$defs/to_collisions_override"}
+          oneOf:
+            - required: [population]
+            - required: [population_text]
+      collisions:
+        type: object
+        additionalProperties: false
+        default: {}
+        properties:
+          long: {$ref: "#/$defs/to_count", default: 1000000}
+          speed: {$ref: "#/$defs/to_count", default: 500000}
+          sequence: {$ref: "#/$defs/to_count", default: 100000}
+          allpairs: {$ref: "#/$defs/to_count", default: 15000}
+          overlap_samples: {type: integer, minimum: 1, default: 20}
+      speed:
+        type: object
+        additionalProperties: false
+        default: {}
+        properties:
+          repeats: {type: integer, minimum: 1, default: 3}
+      grid:
+        description: the accuracy knobs; every combination is a setting
+        type: object
+        additionalProperties: false
+        default: {}
+        properties:
+          precision: {type: array, minItems: 1, items: {enum: [double, float, longdouble]}, default: [double, float, longdouble]}
+          root: {type: array, minItems: 1, items: {enum: [stable, textbook]}, default: [stable, textbook]}
+          reset_every: {type: array, minItems: 1, items: {type: integer, minimum: 0}, default: [0]}
+      variations:
+        description: one setting each, the baseline with these knobs changed
+        type: array
+        items: {$ref: "#/$defs/to_knobs"}
+        default: []
+      baseline:
+        allOf: [{$ref: "#/$defs/to_knobs"}]
+        default: {precision: double, root: stable, reset_every: 0}
+      reference:
+        allOf: [{$ref: "#/$defs/to_knobs"}]
+        default: {precision: longdouble, root: stable, reset_every: 0}
+      compare:
+        type: object
+        additionalProperties: false
+        default: {}
+        properties:
+          match_tol_tau: {type: number, exclusiveMinimum: 0, default: 1.0e-3}
+          divergence_window: {type: integer, minimum: 1, default: 100}
+      observe_cost:
+        type: object
+        additionalProperties: false
+        default: {}
+        properties:
+          scene: {type: [string, "null"], default: null}
+          collisions: {$ref: "#/$defs/to_count", default: 2000000}
+          every_per_disk: {type: number, exclusiveMinimum: 0, default: 1}
+          frames_every_per_disk: {type: number, exclusiveMinimum: 0, default: 10}
+          repeats: {type: integer, minimum: 1, default: 2}
 anyOf:
   - required: [table1]
   - required: [scaling]
+  - required: [tradeoff]

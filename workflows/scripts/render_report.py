@@ -1,13 +1,18 @@
 #!/usr/bin/env python3
 """Render report/index.html (self-contained: figures inlined) and report/index.md
 (figures copied to report/figures/) from the result tables, with the Jinja2
-templates under report/templates/."""
+templates under report/templates/.
+
+    render_report.py --templates DIR --machine M --geometry G ... --out-html H --out-md MD
+    render_report.py tradeoff --templates DIR --table T ... (the trade-off study's
+        report/tradeoff.md and .html, figures in report/tradeoff/; hdmdpy.tradeoff)"""
 import argparse
 import base64
 import datetime
 import math
 import os
 import shutil
+import subprocess
 import sys
 
 import jinja2
@@ -282,7 +287,64 @@ CAPTIONS = {
 }
 
 
+def templates(folder):
+    """The Jinja2 environment of every report (report/templates/)."""
+    return jinja2.Environment(loader=jinja2.FileSystemLoader(folder),
+                              undefined=jinja2.StrictUndefined, autoescape=False,
+                              trim_blocks=True, lstrip_blocks=True)
+
+
+def repo_revision(repo):
+    try:
+        p = subprocess.run(["git", "-C", repo, "rev-parse", "--short=12", "HEAD"],
+                           capture_output=True, text=True)
+        return p.stdout.strip() or "unknown"
+    except OSError:
+        return "unknown"
+
+
+def main_tradeoff(argv):
+    """render_report.py tradeoff: the speed-against-accuracy study's report (tradeoff.smk)."""
+    from hdmdpy import tradeoff
+
+    ap = argparse.ArgumentParser(prog="render_report.py tradeoff", description=main_tradeoff.__doc__)
+    ap.add_argument("--templates", required=True)
+    ap.add_argument("--table", required=True)
+    ap.add_argument("--observe", required=True)
+    ap.add_argument("--scenes", required=True)
+    ap.add_argument("--baseline", required=True)
+    ap.add_argument("--reference", required=True)
+    ap.add_argument("--config-name", default="")
+    ap.add_argument("--config-file", default="")
+    ap.add_argument("--repo", default=".")
+    ap.add_argument("--out-md", required=True)
+    ap.add_argument("--out-html", required=True)
+    ap.add_argument("--out-fig", required=True)
+    ap.add_argument("--out-fig-observe", required=True)
+    a = ap.parse_args(argv)
+    md_dir = os.path.dirname(os.path.abspath(a.out_md))
+    ctx = tradeoff.context(a.table, a.observe, a.scenes, a.baseline, a.reference,
+                           a.out_fig, a.out_fig_observe, md_dir)
+    ctx.update(config_name=a.config_name,
+               config_file=os.path.relpath(a.config_file, a.repo) if a.config_file else "",
+               revision=repo_revision(a.repo),
+               generated=datetime.datetime.now().strftime("%Y-%m-%d %H:%M"))
+    env = templates(a.templates)
+    md = env.get_template("tradeoff.md.j2").render(**ctx)
+    body = markdown.markdown(md, extensions=["tables"])
+    for fig, rel in ((a.out_fig, ctx["fig"]), (a.out_fig_observe, ctx["fig_observe"])):
+        body = body.replace(f'src="{rel}"', f'src="{data_uri(fig)}"')
+    html = env.get_template("tradeoff.html.j2").render(body=body)
+    atomic_write_text(a.out_md, md)
+    atomic_write_text(a.out_html, html)
+    print(f"[report] {a.out_html} and {a.out_md}", flush=True)
+    return 0
+
+
 def main(argv=None):
+    argv = sys.argv[1:] if argv is None else argv
+    if argv and argv[0] == "tradeoff":
+        return main_tradeoff(argv[1:])
     ap = argparse.ArgumentParser(description=__doc__)
     ap.add_argument("--templates", required=True)
     ap.add_argument("--machine", required=True)
@@ -309,9 +371,7 @@ def main(argv=None):
         ctx = build_context(a)
     except InputError as e:
         die(str(e))
-    env = jinja2.Environment(loader=jinja2.FileSystemLoader(a.templates),
-                             undefined=jinja2.StrictUndefined, autoescape=False,
-                             trim_blocks=True, lstrip_blocks=True)
+    env = templates(a.templates)
     html = env.get_template("report.html.j2").render(**ctx)
     md = env.get_template("report.md.j2").render(**ctx)
     atomic_write_text(a.out_html, html)

@@ -1,16 +1,30 @@
 #!/usr/bin/env python3
-"""Run one timed `hdmd run` for the workflow and print one line with its rate.
+"""Run one `hdmd run` for the workflow and print one line with its rate: the one run
+wrapper of every timed run (Table 1 sweep and repeats, N-scaling, the trade-off study).
+
+    run_engine.py --engine E --state S --variant V [--value X] --collisions C
+                  --summary OUT --log LOG [options] [-- MORE ENGINE ARGUMENTS]
 
 The engine writes its JSON summary (docs/INTERFACE.md); this wrapper adds a
 `workflow` block (phase, population, variant, repeat, the command line) and
 renames the result onto --summary only when everything succeeded.
 
-Variants: standard | generalized-dedup | generalized-recheck.  The knob value
-is the standard method's cell factor or the generalized method's scale, given
+Variants: standard | generalized-dedup | generalized-recheck | allpairs.  The knob
+value is the standard method's cell factor or the generalized method's scale, given
 with --value or read from an optimum file (choose_optimum.py) with --optimum,
-which then also gives the measured collisions.
+which then also gives the measured collisions.  Warm-up: floor(warmup_factor * N) + 1
+collisions (0: none).  Arguments after `--` go to `hdmd run` as they are (the
+trade-off study's knobs, observables, event log); without an --observe among them
+the run observes nothing.
+
+Every run is also a physics check (no overlap above 1e-9, |energy drift| below 1e-6):
+a failed check is an error like the engine's own, unless --measure-accuracy says that
+the errors are what the run measures (the trade-off study).  An error fails the job;
+with --allow-failure it is recorded in the summary (`failed: true`, `error`) instead.
 """
 import argparse
+import glob
+import json
 import math
 import resource
 import os
@@ -18,13 +32,18 @@ import shlex
 import sys
 import time
 
-from hdmdpy.common import InputError, atomic_write_json, die, read_json, run_logged, si, state_count
+from hdmdpy.common import InputError, atomic_write_json, atomic_write_text, die, read_json, run_logged, si, state_count
 
-VARIANTS = ("standard", "generalized-dedup", "generalized-recheck")
+VARIANTS = ("standard", "generalized-dedup", "generalized-recheck", "allpairs")
 
 
 def parse(argv):
-    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    argv = list(argv)
+    extra = []
+    if "--" in argv:
+        k = argv.index("--")
+        argv, extra = argv[:k], argv[k + 1:]
+    ap = argparse.ArgumentParser(allow_abbrev=False, description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--engine", required=True)
     ap.add_argument("--state", required=True)
     ap.add_argument("--variant", required=True)
@@ -43,7 +62,20 @@ def parse(argv):
     ap.add_argument("--allow-failure", action="store_true",
                     help="an engine error is recorded in the summary (failed: true) instead of "
                          "failing the job: a sweep point the engine refuses is reported, not fatal")
+    ap.add_argument("--measure-accuracy", action="store_true",
+                    help="the physics checks are what this run measures: record, never fail")
+    ap.add_argument("--setting", help="JSON object recorded in the summary as `setting`")
+    ap.add_argument("--needs", action="append", default=[],
+                    help="on failure, create this file as an empty event log (header only)")
+    ap.add_argument("--remove-prefix", help="delete PREFIX* after the run (observable files)")
+    ap.add_argument("--observe-every-factor", type=float,
+                    help="--observe-every = max(1, ceil(x * N)) collisions")
     a = ap.parse_args(argv)
+    a.extra = extra
+    try:
+        a.setting = json.loads(a.setting) if a.setting else None
+    except json.JSONDecodeError as e:
+        raise InputError(f"--setting: '{a.setting}' is not JSON ({e})") from None
     if a.variant not in VARIANTS:
         raise InputError(f"--variant: '{a.variant}' is not one of {', '.join(VARIANTS)}")
     if a.optimum:
@@ -54,7 +86,9 @@ def parse(argv):
             a.value = float(opt["value"])
         if a.collisions is None:
             a.collisions = float(opt["repeat_collisions"])
-    if a.value is None or not (a.value > 0) or math.isinf(a.value):
+    if a.variant == "allpairs":
+        a.value = a.value or 0.0
+    elif a.value is None or not (a.value > 0) or math.isinf(a.value):
         raise InputError(f"--value: '{a.value}' must be a positive number (or give --optimum)")
     if a.collisions is None or not (a.collisions >= 1):
         raise InputError(f"--collisions: '{a.collisions}' must be >= 1 (or give --optimum)")
@@ -74,22 +108,32 @@ def main(argv=None):
     engine_out = a.summary + ".engine.json"
     cmd = [a.engine, "run", "--state", a.state, "--method", method,
            "--collisions", str(int(a.collisions)), "--warmup", str(warmup),
-           "--summary", engine_out, "--observe", "none"]
+           "--summary", engine_out]
+    if "--observe" not in a.extra:
+        cmd += ["--observe", "none"]
     if method == "standard":
         cmd += ["--cell-factor", f"{a.value:g}"]
-    else:
+    elif method == "generalized":
         cmd += ["--scale", f"{a.value:g}", "--multiplicity", mult]
     if a.max_wall > 0:
         cmd += ["--max-wall", f"{a.max_wall:g}"]
     if a.progress > 0:
         cmd += ["--progress", f"{a.progress:g}"]
+    if a.observe_every_factor:
+        cmd += ["--observe-every", str(max(1, math.ceil(a.observe_every_factor * n)))]
+    cmd += a.extra
 
-    label = f"[{a.phase}] {a.population} {a.variant} {'f' if method == 'standard' else 's'}={a.value:g}" \
-            + (f" #{a.rep}" if a.rep != "" else "")
+    knob = {"standard": " f=", "generalized": " s="}.get(method, "")
+    name = (a.setting or {}).get("name")
+    label = (f"[{a.phase}] {a.population} {name or a.variant}{knob}{a.value:g}" if knob and not name
+             else f"[{a.phase}] {a.population} {name or a.variant}") + (f" #{a.rep}" if a.rep != "" else "")
     t0 = time.monotonic()
     ru0 = resource.getrusage(resource.RUSAGE_CHILDREN)
     returncode = run_logged(cmd, a.log, label)
     elapsed = time.monotonic() - t0
+    if a.remove_prefix:
+        for p in glob.glob(glob.escape(a.remove_prefix) + "*"):
+            os.unlink(p)
     ru1 = resource.getrusage(resource.RUSAGE_CHILDREN)
     cpu = (ru1.ru_utime - ru0.ru_utime) + (ru1.ru_stime - ru0.ru_stime)
     workflow = {
@@ -98,7 +142,7 @@ def main(argv=None):
         "variant": a.variant,
         "method": method,
         "multiplicity": mult or None,
-        "knob": "cell_factor" if method == "standard" else "scale",
+        "knob": {"standard": "cell_factor", "generalized": "scale"}.get(method),
         "value": a.value,
         "rep": a.rep,
         "state": a.state,
@@ -127,11 +171,14 @@ def main(argv=None):
         return 1
     os.unlink(engine_out)
     problems = physics_problems(s)
-    if problems:
+    if problems and not a.measure_accuracy:
         # a run whose physics is wrong measures nothing: it fails like an engine error
         return failed(a, label, n, workflow, 1, "physics check failed: " + "; ".join(problems),
                       problems, "")
-    s["workflow"] = dict(workflow, problems=[])
+    s["workflow"] = dict(workflow, problems=problems)
+    s.update(failed=False, error=None)
+    if a.setting is not None:
+        s["setting"] = a.setting
     atomic_write_json(a.summary, s)
     rate = s.get("collisions_per_minute")
     cut = " [cut by wall limit]" if s.get("stopped_by_wall_limit") else ""
@@ -169,7 +216,12 @@ def failed(a, label, n, workflow, status, msg, problems, tail):
     succeeds; otherwise (repeats, scaling) the job fails with the message and no summary."""
     if a.allow_failure:
         workflow.update(failed=True, exit_status=status, error=msg, problems=problems)
-        atomic_write_json(a.summary, {"failed": True, "n": n, "workflow": workflow})
+        out = {"failed": True, "error": msg, "exit_status": status, "n": n, "workflow": workflow}
+        if a.setting is not None:
+            out["setting"] = a.setting
+        for p in a.needs:
+            atomic_write_text(p, "time,i,j\n")  # the study compares an empty log and goes on
+        atomic_write_json(a.summary, out)
         print(f"{label}: FAILED (exit {status}), recorded and skipped: {msg}", flush=True)
         return 0
     print(f"{label}: {msg} (exit {status}); log {a.log}" + (f":\n{tail}" if tail else ""),

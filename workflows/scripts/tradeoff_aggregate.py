@@ -39,8 +39,8 @@ def engine_rate(s):
     return s["collisions"] / cpu if cpu > 0 else math.nan
 
 
-def scene_row(root, scene):
-    c = read_xyz(f"{root}/scenes/{scene}/generated.xyz")
+def scene_row(root, scene, state):
+    c = read_xyz(state)
     n, lx, ly = c["n"], c["lx"], c["ly"]
     r = c["radius"].tolist()
     eta = sum(math.pi * x * x for x in r) / (lx * ly)
@@ -121,6 +121,7 @@ def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--root", required=True)
     ap.add_argument("--scenes", nargs="+", required=True)
+    ap.add_argument("--states", nargs="+", required=True, help="each scene's start state, in order")
     ap.add_argument("--settings", nargs="+", required=True)
     ap.add_argument("--baseline", required=True)
     ap.add_argument("--reference", required=True)
@@ -132,7 +133,9 @@ def main(argv=None):
     ap.add_argument("--out-observe", required=True)
     ap.add_argument("--out-scenes", required=True)
     a = ap.parse_args(argv)
-    scenes = {sc: scene_row(a.root, sc) for sc in a.scenes}
+    if len(a.states) != len(a.scenes):
+        ap.error(f"--states: {len(a.states)} files for {len(a.scenes)} scenes")
+    scenes = {sc: scene_row(a.root, sc, st) for sc, st in zip(a.scenes, a.states)}
     rows = [setting_row(a.root, sc, st, scenes[sc], a.speed_repeats) for sc in a.scenes for st in a.settings]
     df = pd.DataFrame(rows)
     base = df[df.setting == a.baseline].set_index("scene")["rate_cpu"]

@@ -1,6 +1,5 @@
-#!/usr/bin/env python3
-"""The trade-off study's report: report/tradeoff.md, report/tradeoff.html (self-contained,
-figures embedded) and the figures under report/tradeoff/.
+"""The trade-off study's report contents (render_report.py tradeoff): its figures under
+report/tradeoff/ and the context of report/templates/tradeoff.{md,html}.j2.
 
 Figure: one column per scene; top row agreement with the long double reference (collisions
 before the first one without a counterpart; higher is better) against speed, bottom row the
@@ -9,15 +8,9 @@ drift: the largest) against speed.  One point per setting; the Pareto front (no 
 both faster and better) is drawn and its points named.  A second figure shows the cost of
 each observable.  The conclusion is computed from the table, so it follows the numbers.
 """
-import argparse
-import base64
-import datetime
-import io
 import math
 import os
 import platform
-import subprocess
-import sys
 
 import matplotlib
 
@@ -25,8 +18,9 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import pandas as pd  # noqa: E402
 
-from hdmdpy.common import atomic_write_text
-from hdmdpy.machine import cpu_info, load_average
+from hdmdpy.common import atomic_save_figure  # noqa: E402
+from hdmdpy.machine import cpu_info, load_average  # noqa: E402
+
 
 COLORS = {"double": "tab:blue", "float": "tab:orange", "longdouble": "tab:green"}
 ERR_FLOOR = 1e-18
@@ -115,12 +109,8 @@ def figure_observe(od, path):
 
 
 def save(fig, path):
-    os.makedirs(os.path.dirname(os.path.abspath(path)), exist_ok=True)
-    root, ext = os.path.splitext(path)
-    tmp = f"{root}.tmp{os.getpid()}{ext}"
-    fig.savefig(tmp, dpi=130)
+    atomic_save_figure(fig, path, dpi=130)
     plt.close(fig)
-    os.replace(tmp, path)
 
 
 def g(x, digits=2):
@@ -141,25 +131,27 @@ def agree_text(row):
     return ("≥ " + s) if bool(row.agree_censored) else s
 
 
-def table_md(df, sc, scenes_row):
+def table(df, sc, scenes_row):
+    """(columns, rows) of a scene's settings table, fastest first; a failed setting's row
+    is its name and the engine's message."""
     d = df[df.scene == sc]
     mono = bool(scenes_row.monodisperse)
     cols = ["setting", "speed", "rate (M/s CPU)", "agree", "identical", "out of order",
             "overlap depth", "pairs > 1e-9", "dE/E per 1e6", "dP/P per 1e6"]
     if mono:
         cols.append("Z err")
-    lines = ["| " + " | ".join(cols) + " |", "|" + "---|" * len(cols)]
+    rows = []
     for _, r in d.sort_values("speed_rel", ascending=False).iterrows():
         if r.failed:
-            lines.append(f"| {r.setting} | failed: {r.error} |" + " |" * (len(cols) - 2))
+            rows.append([r.setting, f"failed: {r.error}"] + [""] * (len(cols) - 2))
             continue
         vals = [r.setting, f"{r.speed_rel:.2f}", f"{r.rate_cpu / 1e6:.3f}", agree_text(r),
                 g(r.identical_prefix), g(r.out_of_order), g(r.overlap_depth_rel),
                 g(r["overlap_pairs_1e-9"]), g(r.energy_drift_per_1e6), g(r.momentum_drift_per_1e6)]
         if mono:
             vals.append(f"{r.pressure_err_rel * 100:+.2f}%")
-        lines.append("| " + " | ".join(vals) + " |")
-    return "\n".join(lines)
+        rows.append(vals)
+    return cols, rows
 
 
 def pick(d, **kw):
@@ -338,99 +330,41 @@ def machine_text():
             f"when the report was written, {platform.system()}")
 
 
-def main(argv=None):
-    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("--table", required=True)
-    ap.add_argument("--observe", required=True)
-    ap.add_argument("--scenes", required=True)
-    ap.add_argument("--baseline", required=True)
-    ap.add_argument("--reference", required=True)
-    ap.add_argument("--config-name", default="")
-    ap.add_argument("--config-file", default="")
-    ap.add_argument("--repo", default=".")
-    ap.add_argument("--out-md", required=True)
-    ap.add_argument("--out-html", required=True)
-    ap.add_argument("--out-fig", required=True)
-    ap.add_argument("--out-fig-observe", required=True)
-    a = ap.parse_args(argv)
-    df = pd.read_csv(a.table)
-    od = pd.read_csv(a.observe)
-    sdf = pd.read_csv(a.scenes)
+def context(table_csv, observe, scenes_csv, baseline, reference, out_fig, out_fig_observe, md_dir):
+    """Write the two figures; return the templates' context."""
+    df = pd.read_csv(table_csv)
+    od = pd.read_csv(observe)
+    sdf = pd.read_csv(scenes_csv)
     scenes = list(sdf.scene)
     sc_rows = {r.scene: r for r in sdf.itertuples()}
-    figure(df, scenes, a.out_fig)
-    figure_observe(od, a.out_fig_observe)
-    md_dir = os.path.dirname(os.path.abspath(a.out_md))
-    rel = lambda p: os.path.relpath(os.path.abspath(p), md_dir)  # noqa: E731
-    try:
-        rev = subprocess.run(["git", "-C", a.repo, "rev-parse", "--short=12", "HEAD"], capture_output=True,
-                             text=True).stdout.strip() or "unknown"
-    except OSError:
-        rev = "unknown"
-    n_set = df.setting.nunique()
-    parts = [
-        "# Speed against accuracy",
-        "",
-        f"Config `{a.config_name}` ({os.path.relpath(a.config_file, a.repo) if a.config_file else ''}), "
-        f"repository {rev}, written {datetime.datetime.now().strftime('%Y-%m-%d %H:%M')} on {machine_text()}. "
-        f"{n_set} settings on {len(scenes)} scenes, all from one shared start state per scene; "
-        "method: docs/TRADEOFF.md. Speed is collisions per CPU second of the event loop, relative to "
-        f"the baseline `{a.baseline}` on the same scene; the reference is `{a.reference}`.",
-        "",
-        "## What to do",
-        "",
-        conclusion(df, scenes, sc_rows, a.baseline, a.reference),
-        "",
-        f"![accuracy against speed]({rel(a.out_fig)})",
-        "",
-        "## Settings",
-        "",
-        "Setting names: precision-root-r(reset interval), then any non-default speed knob (heap4, "
-        "recheck, s = scaling factor) or paper's economy (sparse hosts, forward crossing scans). "
-        "*agree*: collisions before the first reference collision without a counterpart (same pair, time within "
-        "1e-3 mean free times); ≥: no mismatch in the window. *identical*: leading collisions with the same pairs "
-        "in the same order. *overlap depth*: deepest overlap seen during the long run, relative to r_i + r_j. "
-        "*Z err*: pressure against Henderson's equation of state.",
-        "",
-    ]
+    figure(df, scenes, out_fig)
+    figure_observe(od, out_fig_observe)
+    scene_ctx = []
     for sc in scenes:
         r = sc_rows[sc]
-        parts += [f"### {sc}", "",
-                  f"n = {int(r.n):,}, box {r.box:g}, area fraction {r.area_fraction:.4f}, diameters "
-                  f"{r.d_min:.3g} .. {r.d_max:.3g}; all-pairs check: "
-                  f"{'identical' if bool(r.allpairs_identical) else 'DIFFERENT'} over "
-                  f"{g(r.allpairs_collisions)} collisions (all-pairs long double: "
-                  f"{r.allpairs_rate_cpu:,.0f} collisions per CPU second).", "",
-                  table_md(df, sc, r), ""]
-    parts += ["## What each observable costs", "",
-              f"`hdmd run --observe X` on {od.scene.iloc[0] if len(od) else ''}, baseline setting; best of "
-              f"{int(od.repeats.max()) if len(od) else 0} runs. A scene pays only for what it names.", "",
-              f"![observable cost]({rel(a.out_fig_observe)})", "",
-              "| observable | collisions per CPU second | extra time | samples |", "|---|---|---|---|"]
-    for r in od.itertuples():
-        parts.append(f"| {r.observable} | {r.rate_cpu:,.0f} | {r.overhead_rel * 100:+.1f}% | {r.samples} |")
-    parts += ["", "Tables: `results/tradeoff/tradeoff.csv`, `results/tradeoff/observe_cost.csv`, "
-              "`results/tradeoff/scenes.csv`.", ""]
-    md = "\n".join(parts)
-    atomic_write_text(a.out_md, md)
-    # HTML: the same text, figures embedded
-    try:
-        import markdown
-
-        body = markdown.markdown(md, extensions=["tables"])
-    except ImportError:
-        body = "<pre>" + md.replace("&", "&amp;").replace("<", "&lt;") + "</pre>"
-    for fig in (a.out_fig, a.out_fig_observe):
-        with open(fig, "rb") as f:
-            data = base64.b64encode(f.read()).decode()
-        body = body.replace(f'src="{rel(fig)}"', f'src="data:image/png;base64,{data}"')
-    html = ("<!DOCTYPE html><html><head><meta charset='utf-8'><title>hdmd: speed against accuracy</title>"
-            "<style>body{font-family:sans-serif;max-width:1300px;margin:2em auto;line-height:1.4}"
-            "table{border-collapse:collapse;font-size:12px}td,th{border:1px solid #ccc;padding:2px 6px}"
-            "img{max-width:100%}</style></head><body>" + body + "</body></html>\n")
-    atomic_write_text(a.out_html, html)
-    return 0
-
-
-if __name__ == "__main__":
-    sys.exit(main())
+        cols, rows = table(df, sc, r)
+        scene_ctx.append({
+            "name": sc,
+            "text": f"n = {int(r.n):,}, box {r.box:g}, area fraction {r.area_fraction:.4f}, diameters "
+                    f"{r.d_min:.3g} .. {r.d_max:.3g}; all-pairs check: "
+                    f"{'identical' if bool(r.allpairs_identical) else 'DIFFERENT'} over "
+                    f"{g(r.allpairs_collisions)} collisions (all-pairs long double: "
+                    f"{r.allpairs_rate_cpu:,.0f} collisions per CPU second).",
+            "cols": cols, "rows": rows})
+    observables = [{"name": r.observable, "rate": f"{r.rate_cpu:,.0f}",
+                    "extra": f"{r.overhead_rel * 100:+.1f}%", "samples": r.samples}
+                   for r in od.itertuples()]
+    return {
+        "machine_text": machine_text(),
+        "n_settings": df.setting.nunique(),
+        "n_scenes": len(scenes),
+        "baseline": baseline,
+        "reference": reference,
+        "conclusion": conclusion(df, scenes, sc_rows, baseline, reference),
+        "fig": os.path.relpath(os.path.abspath(out_fig), md_dir),
+        "fig_observe": os.path.relpath(os.path.abspath(out_fig_observe), md_dir),
+        "scenes": scene_ctx,
+        "observe_scene": od.scene.iloc[0] if len(od) else "",
+        "observe_repeats": int(od.repeats.max()) if len(od) else 0,
+        "observables": observables,
+    }
