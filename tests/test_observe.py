@@ -29,6 +29,7 @@ import pytest
 from hdmdpy import formats
 from hdmdpy import states
 
+import gsd.hoomd
 from gsd import pygsd
 
 
@@ -200,7 +201,18 @@ def test_frames_xyz_and_gsd(build, hdmd, tmp_path):
             np.testing.assert_allclose(g.read_chunk(k, "particles/diameter"), 2 * f["radius"], rtol=1e-7)
             np.testing.assert_allclose(g.read_chunk(k, "particles/velocity")[:, 0], f["vx"], rtol=1e-6, atol=1e-6)
             assert g.read_chunk(k, "log/hdmd/time")[0] == f["time"]
-            np.testing.assert_array_equal(g.read_chunk(k, "log/hdmd/id"), f["id"])
+            np.testing.assert_array_equal(g.read_chunk(k, "log/particles/hdmd/id"), f["id"])
+    # the hoomd schema as the gsd package itself reads it: a 2D box, per-particle ids
+    with gsd.hoomd.open(tmp_path / "g.frames.gsd", "r") as traj:
+        assert len(traj) == 6
+        for k, f in enumerate(frames):
+            fr = traj[k]
+            assert fr.configuration.dimensions == 2 and fr.configuration.box[2] == 0
+            assert fr.configuration.step == int(f["header"]["collisions"])
+            assert fr.particles.N == st["n"] and list(fr.particles.types) == ["A"]
+            np.testing.assert_allclose(fr.particles.diameter, 2 * f["radius"], rtol=1e-7)
+            np.testing.assert_array_equal(fr.log["particles/hdmd/id"], f["id"])
+            assert fr.log["hdmd/time"][0] == f["time"]
 
 
 def test_failed_run_leaves_no_observable_files(hdmd, tmp_path):

@@ -3,7 +3,7 @@
 #ifndef HDMD_CLI_H
 #define HDMD_CLI_H
 int hdmd_cli_run(int argc, char **argv);
-int hdmd_cli_generate(int argc, char **argv);   /* populations/generate.c */
+int hdmd_cli_generate(int argc, char **argv);
 int hdmd_cli_geometry(int argc, char **argv);
-void hdmd_cli_generate_help(FILE *out);         /* populations/generate.c */
+void hdmd_cli_generate_help(FILE *out);
 #endif

@@ -1,13 +1,14 @@
 /* cli/geometry.c -- `hdmd geometry`: the offset lists of one disk size as
  * JSON, for tests and for redrawing the paper's Fig. 2. */
-#include <errno.h>
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
 #include <stdio.h>
 
 #include "hdmd.h"
+#include "cli/args.h"
 #include "cli/cli.h"
+#include "io/atomic.h"
 #include "io/json.h"
 
 static void geometry_help(FILE *out)
@@ -34,14 +35,7 @@ static void put_offsets(hdmd_json *j, const char *key, const hdmd_offsets *o)
 
 static int num(const char *flag, const char *v, double *out)
 {
-    char *end;
-    errno = 0;
-    *out = strtod(v, &end);
-    if (end == v || *end || errno || !isfinite(*out) || *out <= 0) {
-        fprintf(stderr, "hdmd geometry: %s = '%s' must be a positive number\n", flag, v);
-        return -1;
-    }
-    return 0;
+    return hdmd_arg_real("geometry", flag, v, 0, 1, out);
 }
 
 int hdmd_cli_geometry(int argc, char **argv)
@@ -77,16 +71,10 @@ int hdmd_cli_geometry(int argc, char **argv)
     }
     char *tmp = NULL;
     FILE *f = stdout;
-    if (out) {
-        size_t n = strlen(out);
-        tmp = malloc(n + 5);
-        if (!tmp) return 1;
-        memcpy(tmp, out, n); memcpy(tmp + n, ".tmp", 5);
-        if (!(f = fopen(tmp, "w"))) {
-            fprintf(stderr, "hdmd geometry: --out %s: %s\n", out, strerror(errno));
-            free(tmp); hdmd_geometry_free(&g);
-            return 1;
-        }
+    if (out && hdmd_atomic_open(out, &f, &tmp, err, sizeof err)) {
+        fprintf(stderr, "hdmd geometry: --out %s: %s\n", out, err);
+        hdmd_geometry_free(&g);
+        return 1;
     }
     hdmd_json j;
     hdmd_json_begin(&j, f);
@@ -106,13 +94,12 @@ int hdmd_cli_geometry(int argc, char **argv)
     hdmd_json_end(&j);
     hdmd_geometry_free(&g);
     if (out) {
-        int bad = ferror(f);
-        if (fclose(f) || bad || rename(tmp, out)) {
-            fprintf(stderr, "hdmd geometry: --out %s: write failed\n", out);
-            remove(tmp); free(tmp);
+        int rc = hdmd_atomic_commit(f, tmp, out, err, sizeof err);
+        free(tmp);
+        if (rc) {
+            fprintf(stderr, "hdmd geometry: --out %s: %s\n", out, err);
             return 1;
         }
-        free(tmp);
     }
     return 0;
 }

@@ -5,11 +5,6 @@
 #include "hdmd.h"
 #include "cli/cli.h"
 
-/* hdmd_cli_generate comes from populations/generate.c.  (A weak stub here
- * used to stand in for it; as libhdmd.a is an archive, the linker never
- * pulled generate.o in to replace the stub, so it was removed -- populations
- * engineer, issue 3.) */
-
 static void usage(FILE *out)
 {
     fputs(

@@ -12,7 +12,9 @@
 #include <sys/resource.h>
 
 #include "hdmd.h"
+#include "cli/args.h"
 #include "cli/cli.h"
+#include "io/atomic.h"
 #include "io/json.h"
 #include "observe/observe.h"
 
@@ -78,32 +80,6 @@ static double now_cpu(void)
     return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
 }
 
-static int parse_i64(const char *flag, const char *v, int64_t lo, int64_t *out)
-{
-    char *end;
-    errno = 0;
-    long long x = strtoll(v, &end, 10);
-    if (end == v || *end || errno || x < lo) {
-        fprintf(stderr, "hdmd run: %s = '%s' must be an integer >= %lld\n", flag, v, (long long)lo);
-        return -1;
-    }
-    *out = x;
-    return 0;
-}
-
-static int parse_real(const char *flag, const char *v, double *out)
-{
-    char *end;
-    errno = 0;
-    double x = strtod(v, &end);
-    if (end == v || *end || errno || !isfinite(x)) {
-        fprintf(stderr, "hdmd run: %s = '%s' is not a finite number\n", flag, v);
-        return -1;
-    }
-    *out = x;
-    return 0;
-}
-
 typedef struct {
     FILE *f;
     const int64_t *id;
@@ -116,14 +92,6 @@ static void log_collision(void *ctx, double t, size_t i, size_t j)
     int64_t a = l->id[i], b = l->id[j];
     fprintf(l->f, "%.17g,%lld,%lld\n", t, (long long)(a < b ? a : b), (long long)(a < b ? b : a));
     l->rows++;
-}
-
-static char *tmp_name(const char *path)
-{
-    size_t n = strlen(path);
-    char *t = malloc(n + 5);
-    if (t) { memcpy(t, path, n); memcpy(t + n, ".tmp", 5); }
-    return t;
 }
 
 /* ---- observables (engine/observe/) --------------------------------------
@@ -356,298 +324,393 @@ static int run_phase(hdmd_sim *s, const char *phase, int64_t ncoll, double progr
     return 0;
 }
 
-int hdmd_cli_run(int argc, char **argv)
-{
-    const char *state_path = NULL, *log_path = NULL, *dump_path = NULL, *summary_path = NULL;
-    int64_t ncoll = -1, warmup = 0;
-    double progress = 0, max_wall = 0;
-    int have_method = 0, quiet = 0;
+/* ---- the command, step by step --------------------------------------------
+ * parse_args -> check_args -> load -> run_measurement -> write_outputs; the
+ * run's state lives in one run_ctx so that every step can fail into the one
+ * clean-up at the end of hdmd_cli_run. */
+typedef struct {
+    const char *state_path, *log_path, *dump_path, *summary_path;
+    int64_t ncoll, warmup;
+    double progress, max_wall;
+    int have_method, quiet;
     hdmd_options opt;
-    hdmd_options_default(&opt);
     observers obs;
-    memset(&obs, 0, sizeof obs);
-    obs.want = OBS_PRESSURE;
-    obs.gr_bins = 200;
-    obs.velocity_bins = 60;
-    char *events_path = NULL;
+    char *events_path; /* owned: --observe events without --event-log */
+} run_args;
+
+/* What the measurement gives the summary. */
+typedef struct {
+    hdmd_counters warm, c;
+    double wall, cpu, ke0, ke1, p0[2], p1[2], overlap, kT, Z, rate;
+    size_t oi, oj, cells_x, cells_y;
+    int stopped;
+} run_result;
+
+typedef struct {
+    run_args a;
+    hdmd_state st;
+    int have_state;
+    hdmd_sim *s;
+    event_log elog;
+    char *log_tmp, *sum_tmp;
+    run_result r;
+    char err[512];
+} run_ctx;
+
+/* One of a fixed set of words (--root stable|textbook, ...): its index, or -1
+ * with the message printed. */
+static int choice(const char *flag, const char *v, const char *w0, const char *w1)
+{
+    if (!strcmp(v, w0)) return 0;
+    if (!strcmp(v, w1)) return 1;
+    fprintf(stderr, "hdmd run: %s = '%s' is not %s or %s\n", flag, v, w0, w1);
+    return -1;
+}
+
+/* One option that takes a value: 0, or 2 (bad value, message printed). */
+static int parse_option(run_args *r, const char *a, const char *v)
+{
+    hdmd_options *opt = &r->opt;
+    observers *obs = &r->obs;
+    int c;
+    if (!strcmp(a, "--state")) r->state_path = v;
+    else if (!strcmp(a, "--event-log")) r->log_path = v;
+    else if (!strcmp(a, "--dump")) r->dump_path = v;
+    else if (!strcmp(a, "--summary")) r->summary_path = v;
+    else if (!strcmp(a, "--method")) {
+        if (hdmd_method_parse(v, &opt->method)) {
+            fprintf(stderr, "hdmd run: --method = '%s' is not one of allpairs, standard, generalized\n", v);
+            return 2;
+        }
+        r->have_method = 1;
+    } else if (!strcmp(a, "--collisions")) { if (hdmd_arg_i64("run", a, v, 0, &r->ncoll)) return 2; }
+    else if (!strcmp(a, "--warmup")) { if (hdmd_arg_i64("run", a, v, 0, &r->warmup)) return 2; }
+    else if (!strcmp(a, "--reset-every")) { if (hdmd_arg_i64("run", a, v, 0, &opt->reset_every)) return 2; }
+    else if (!strcmp(a, "--scale")) { if (hdmd_arg_real("run", a, v, 0, 1, &opt->scale)) return 2; }
+    else if (!strcmp(a, "--cell-factor")) { if (hdmd_arg_real("run", a, v, 1, 0, &opt->cell_factor)) return 2; }
+    else if (!strcmp(a, "--progress")) { if (hdmd_arg_real("run", a, v, 0, 0, &r->progress)) return 2; }
+    else if (!strcmp(a, "--max-wall")) { if (hdmd_arg_real("run", a, v, 0, 0, &r->max_wall)) return 2; }
+    else if (!strcmp(a, "--multiplicity")) {
+        if ((c = choice(a, v, "dedup", "recheck")) < 0) return 2;
+        opt->multiplicity = c ? HDMD_MULT_RECHECK : HDMD_MULT_DEDUP;
+    } else if (!strcmp(a, "--root")) {
+        if ((c = choice(a, v, "stable", "textbook")) < 0) return 2;
+        opt->root = c ? HDMD_ROOT_TEXTBOOK : HDMD_ROOT_STABLE;
+    } else if (!strcmp(a, "--crossing-scan")) {
+        if ((c = choice(a, v, "full", "forward")) < 0) return 2;
+        opt->crossing_scan = c ? HDMD_SCAN_FORWARD : HDMD_SCAN_FULL;
+    } else if (!strcmp(a, "--hosts")) {
+        if ((c = choice(a, v, "dense", "sparse")) < 0) return 2;
+        opt->hosts = c ? HDMD_HOSTS_SPARSE : HDMD_HOSTS_DENSE;
+    } else if (!strcmp(a, "--queue")) {
+        if ((c = choice(a, v, "calendar", "heap4")) < 0) return 2;
+        opt->queue = c ? HDMD_QUEUE_HEAP4 : HDMD_QUEUE_CALENDAR;
+    } else if (!strcmp(a, "--observe")) {
+        if (obs_parse(obs, v, &opt->observe_pressure)) return 2;
+    } else if (!strcmp(a, "--observe-out")) {
+        if (!*v) { fprintf(stderr, "hdmd run: --observe-out needs a non-empty prefix\n"); return 2; }
+        obs->prefix = v;
+    } else if (!strcmp(a, "--observe-every")) { if (hdmd_arg_i64("run", a, v, 1, &obs->every)) return 2; }
+    else if (!strcmp(a, "--gr-bins")) { if (hdmd_arg_i64("run", a, v, 1, &obs->gr_bins)) return 2; }
+    else if (!strcmp(a, "--velocity-bins")) { if (hdmd_arg_i64("run", a, v, 1, &obs->velocity_bins)) return 2; }
+    else if (!strcmp(a, "--gr-rmax")) { if (hdmd_arg_real("run", a, v, 0, 1, &obs->gr_rmax)) return 2; }
+    else if (!strcmp(a, "--frames-format")) {
+        if ((c = choice(a, v, "xyz", "gsd")) < 0) return 2;
+        obs->frames_format = c ? HDMD_FRAMES_GSD : HDMD_FRAMES_XYZ;
+    }
+    return 0;
+}
+
+/* The command line: 0, -1 (help printed: exit 0) or 2 (bad input). */
+static int parse_args(int argc, char **argv, run_args *r)
+{
+    static const char *const takes_value[] = {
+        "--state", "--method", "--collisions", "--warmup", "--scale", "--cell-factor",
+        "--multiplicity", "--root", "--crossing-scan", "--reset-every", "--queue", "--hosts",
+        "--observe", "--event-log", "--dump", "--summary", "--progress", "--max-wall",
+        "--observe-out", "--observe-every", "--frames-format", "--gr-rmax", "--gr-bins",
+        "--velocity-bins", NULL};
+    memset(r, 0, sizeof *r);
+    r->ncoll = -1;
+    hdmd_options_default(&r->opt);
+    r->obs.want = OBS_PRESSURE;
+    r->obs.gr_bins = 200;
+    r->obs.velocity_bins = 60;
     for (int k = 0; k < argc; k++) {
         const char *a = argv[k];
-        if (!strcmp(a, "--help") || !strcmp(a, "-h")) { run_help(stdout); return 0; }
-        if (!strcmp(a, "--quiet")) { quiet = 1; continue; }
+        if (!strcmp(a, "--help") || !strcmp(a, "-h")) { run_help(stdout); return -1; }
+        if (!strcmp(a, "--quiet")) { r->quiet = 1; continue; }
         if (strncmp(a, "--", 2) != 0) {
             fprintf(stderr, "hdmd run: unexpected argument '%s' (see hdmd run --help)\n", a);
             return 2;
         }
-        static const char *known[] = {"--state", "--method", "--collisions", "--warmup", "--scale",
-                                      "--cell-factor", "--multiplicity", "--root", "--crossing-scan",
-                                      "--reset-every", "--queue", "--hosts", "--observe", "--event-log", "--dump",
-                                      "--summary", "--progress", "--max-wall", "--observe-out", "--observe-every",
-                                      "--frames-format", "--gr-rmax", "--gr-bins", "--velocity-bins", NULL};
-        int ok = 0;
-        for (int q = 0; known[q]; q++) if (!strcmp(a, known[q])) ok = 1;
-        if (!ok) { fprintf(stderr, "hdmd run: unknown option '%s' (see hdmd run --help)\n", a); return 2; }
-        if (k + 1 >= argc) { fprintf(stderr, "hdmd run: option '%s' needs a value\n", a); return 2; }
-        const char *v = argv[++k];
-        if (!strcmp(a, "--state")) state_path = v;
-        else if (!strcmp(a, "--event-log")) log_path = v;
-        else if (!strcmp(a, "--dump")) dump_path = v;
-        else if (!strcmp(a, "--summary")) summary_path = v;
-        else if (!strcmp(a, "--method")) {
-            if (hdmd_method_parse(v, &opt.method)) {
-                fprintf(stderr, "hdmd run: --method = '%s' is not one of allpairs, standard, generalized\n", v);
-                return 2;
-            }
-            have_method = 1;
-        } else if (!strcmp(a, "--collisions")) { if (parse_i64(a, v, 0, &ncoll)) return 2; }
-        else if (!strcmp(a, "--warmup")) { if (parse_i64(a, v, 0, &warmup)) return 2; }
-        else if (!strcmp(a, "--reset-every")) { if (parse_i64(a, v, 0, &opt.reset_every)) return 2; }
-        else if (!strcmp(a, "--scale")) {
-            if (parse_real(a, v, &opt.scale)) return 2;
-            if (!(opt.scale > 0)) { fprintf(stderr, "hdmd run: --scale = '%s' must be positive\n", v); return 2; }
-        } else if (!strcmp(a, "--cell-factor")) {
-            if (parse_real(a, v, &opt.cell_factor)) return 2;
-            if (!(opt.cell_factor >= 1)) { fprintf(stderr, "hdmd run: --cell-factor = '%s' must be >= 1\n", v); return 2; }
-        } else if (!strcmp(a, "--progress")) {
-            if (parse_real(a, v, &progress) || progress < 0) { fprintf(stderr, "hdmd run: --progress = '%s' must be >= 0\n", v); return 2; }
-        } else if (!strcmp(a, "--max-wall")) {
-            if (parse_real(a, v, &max_wall) || max_wall < 0) { fprintf(stderr, "hdmd run: --max-wall = '%s' must be >= 0\n", v); return 2; }
-        } else if (!strcmp(a, "--multiplicity")) {
-            if (!strcmp(v, "dedup")) opt.multiplicity = HDMD_MULT_DEDUP;
-            else if (!strcmp(v, "recheck")) opt.multiplicity = HDMD_MULT_RECHECK;
-            else { fprintf(stderr, "hdmd run: --multiplicity = '%s' is not dedup or recheck\n", v); return 2; }
-        } else if (!strcmp(a, "--root")) {
-            if (!strcmp(v, "stable")) opt.root = HDMD_ROOT_STABLE;
-            else if (!strcmp(v, "textbook")) opt.root = HDMD_ROOT_TEXTBOOK;
-            else { fprintf(stderr, "hdmd run: --root = '%s' is not stable or textbook\n", v); return 2; }
-        } else if (!strcmp(a, "--crossing-scan")) {
-            if (!strcmp(v, "full")) opt.crossing_scan = HDMD_SCAN_FULL;
-            else if (!strcmp(v, "forward")) opt.crossing_scan = HDMD_SCAN_FORWARD;
-            else { fprintf(stderr, "hdmd run: --crossing-scan = '%s' is not full or forward\n", v); return 2; }
-        } else if (!strcmp(a, "--hosts")) {
-            if (!strcmp(v, "dense")) opt.hosts = HDMD_HOSTS_DENSE;
-            else if (!strcmp(v, "sparse")) opt.hosts = HDMD_HOSTS_SPARSE;
-            else { fprintf(stderr, "hdmd run: --hosts = '%s' is not dense or sparse\n", v); return 2; }
-        } else if (!strcmp(a, "--queue")) {
-            if (!strcmp(v, "calendar")) opt.queue = HDMD_QUEUE_CALENDAR;
-            else if (!strcmp(v, "heap4")) opt.queue = HDMD_QUEUE_HEAP4;
-            else { fprintf(stderr, "hdmd run: --queue = '%s' is not calendar or heap4\n", v); return 2; }
-        } else if (!strcmp(a, "--observe")) {
-            if (obs_parse(&obs, v, &opt.observe_pressure)) return 2;
-        } else if (!strcmp(a, "--observe-out")) {
-            if (!*v) { fprintf(stderr, "hdmd run: --observe-out needs a non-empty prefix\n"); return 2; }
-            obs.prefix = v;
-        } else if (!strcmp(a, "--observe-every")) { if (parse_i64(a, v, 1, &obs.every)) return 2; }
-        else if (!strcmp(a, "--gr-bins")) { if (parse_i64(a, v, 1, &obs.gr_bins)) return 2; }
-        else if (!strcmp(a, "--velocity-bins")) { if (parse_i64(a, v, 1, &obs.velocity_bins)) return 2; }
-        else if (!strcmp(a, "--gr-rmax")) {
-            if (parse_real(a, v, &obs.gr_rmax) || !(obs.gr_rmax > 0)) {
-                fprintf(stderr, "hdmd run: --gr-rmax = '%s' must be a positive number\n", v);
-                return 2;
-            }
-        } else if (!strcmp(a, "--frames-format")) {
-            if (!strcmp(v, "xyz")) obs.frames_format = HDMD_FRAMES_XYZ;
-            else if (!strcmp(v, "gsd")) obs.frames_format = HDMD_FRAMES_GSD;
-            else { fprintf(stderr, "hdmd run: --frames-format = '%s' is not xyz or gsd\n", v); return 2; }
+        if (!hdmd_arg_known(a, takes_value)) {
+            fprintf(stderr, "hdmd run: unknown option '%s' (see hdmd run --help)\n", a);
+            return 2;
         }
+        if (k + 1 >= argc) { fprintf(stderr, "hdmd run: option '%s' needs a value\n", a); return 2; }
+        int rc = parse_option(r, a, argv[++k]);
+        if (rc) return rc;
     }
-    if (!state_path) { fprintf(stderr, "hdmd run: --state is required (see hdmd run --help)\n"); return 2; }
-    if (!have_method) { fprintf(stderr, "hdmd run: --method is required (allpairs, standard, generalized)\n"); return 2; }
-    if (ncoll < 0) { fprintf(stderr, "hdmd run: --collisions is required\n"); return 2; }
-    if ((obs.want & OBS_SAMPLED) && !obs.prefix) {
+    return 0;
+}
+
+/* What the options need of each other: 0, 2 (bad input) or 1 (out of memory). */
+static int check_args(run_args *r)
+{
+    observers *obs = &r->obs;
+    if (!r->state_path) { fprintf(stderr, "hdmd run: --state is required (see hdmd run --help)\n"); return 2; }
+    if (!r->have_method) { fprintf(stderr, "hdmd run: --method is required (allpairs, standard, generalized)\n"); return 2; }
+    if (r->ncoll < 0) { fprintf(stderr, "hdmd run: --collisions is required\n"); return 2; }
+    if ((obs->want & OBS_SAMPLED) && !obs->prefix) {
         fprintf(stderr, "hdmd run: --observe velocity, gr, overlap and frames write files: "
                         "give --observe-out PREFIX\n");
         return 2;
     }
-    if ((obs.want & OBS_EVENTS) && !log_path) {
-        if (!obs.prefix) {
+    if ((obs->want & OBS_EVENTS) && !r->log_path) {
+        if (!obs->prefix) {
             fprintf(stderr, "hdmd run: --observe events needs --observe-out PREFIX or --event-log FILE\n");
             return 2;
         }
-        if (!(events_path = join(obs.prefix, ".events.csv", NULL))) return 1;
-        log_path = events_path;
+        if (!(r->events_path = join(obs->prefix, ".events.csv", NULL))) return 1;
+        r->log_path = r->events_path;
     }
-    if (log_path) obs.want |= OBS_EVENTS;
+    if (r->log_path) obs->want |= OBS_EVENTS;
+    return 0;
+}
 
-    char err[512];
-    hdmd_state st;
-    int rc = hdmd_xyz_read(state_path, &st, err, sizeof err);
+/* The state, validated, and the simulation on it: 0 or the exit status. */
+static int load(run_ctx *x)
+{
+    run_args *a = &x->a;
+    int rc = hdmd_xyz_read(a->state_path, &x->st, x->err, sizeof x->err);
     /* a state that cannot be read -- missing, unreadable, malformed -- is bad input */
-    if (rc) { fprintf(stderr, "hdmd run: %s\n", err); free(events_path); return rc == HDMD_ENOMEM ? 1 : 2; }
-    if ((rc = hdmd_state_validate(&st, 1, 1e-9, err, sizeof err))) {
-        fprintf(stderr, "hdmd run: %s: %s\n", state_path, err);
-        hdmd_state_free(&st);
-        free(events_path);
+    if (rc) { fprintf(stderr, "hdmd run: %s\n", x->err); return rc == HDMD_ENOMEM ? 1 : 2; }
+    x->have_state = 1;
+    if ((rc = hdmd_state_validate(&x->st, 1, 1e-9, x->err, sizeof x->err))) {
+        fprintf(stderr, "hdmd run: %s: %s\n", a->state_path, x->err);
         return 2;
     }
-    hdmd_sim *s;
-    if ((rc = hdmd_sim_create(&s, &st, &opt, err, sizeof err))) {
-        fprintf(stderr, "hdmd run: %s\n", err);
-        hdmd_state_free(&st);
-        free(events_path);
+    if ((rc = hdmd_sim_create(&x->s, &x->st, &a->opt, x->err, sizeof x->err))) {
+        fprintf(stderr, "hdmd run: %s\n", x->err);
+        x->s = NULL;
         return rc == HDMD_ENOMEM ? 1 : 2;
     }
     /* return to run_phase now and then even when nothing collides, so that
      * --max-wall and --progress are honoured */
-    hdmd_sim_set_event_limit(s, 1 << 20);
-    int status = 1;
-    char *log_tmp = NULL, *sum_tmp = NULL;
-    event_log elog = { NULL, st.id, 0 };
+    hdmd_sim_set_event_limit(x->s, 1 << 20);
+    return 0;
+}
+
+/* Warm-up, then the measurement with the event log and the observables;
+ * the simulation is freed at the end.  0, or the exit status. */
+static int run_measurement(run_ctx *x)
+{
+    run_args *a = &x->a;
+    run_result *r = &x->r;
+    hdmd_sim *s = x->s;
+    int rc;
     double t_start = now_monotonic();
-    int stopped = 0;
-    if (warmup > 0 && (rc = run_phase(s, "warm-up", warmup, progress, 0, t_start, &stopped, NULL, err, sizeof err))) {
-        fprintf(stderr, "hdmd run: warm-up: %s\n", err);
-        goto out;
+    if (a->warmup > 0 &&
+        (rc = run_phase(s, "warm-up", a->warmup, a->progress, 0, t_start, &r->stopped, NULL, x->err, sizeof x->err))) {
+        fprintf(stderr, "hdmd run: warm-up: %s\n", x->err);
+        return 1;
     }
-    hdmd_counters cw;
-    hdmd_sim_counters(s, &cw);
+    hdmd_sim_counters(s, &r->warm);
     hdmd_sim_reset_counters(s);
-    if (log_path) {
-        if (!(log_tmp = tmp_name(log_path)) || !(elog.f = fopen(log_tmp, "w"))) {
-            fprintf(stderr, "hdmd run: --event-log %s: cannot write: %s\n", log_path, strerror(errno));
-            goto out;
+    x->elog.id = x->st.id;
+    if (a->log_path) {
+        if (hdmd_atomic_open(a->log_path, &x->elog.f, &x->log_tmp, x->err, sizeof x->err)) {
+            fprintf(stderr, "hdmd run: --event-log %s: %s\n", a->log_path, x->err);
+            return 1;
         }
-        fputs("time,i,j\n", elog.f);
-        hdmd_sim_set_collision_hook(s, log_collision, &elog);
+        fputs("time,i,j\n", x->elog.f);
+        hdmd_sim_set_collision_hook(s, log_collision, &x->elog);
     }
-    if ((rc = obs_open(&obs, s, &st))) { status = rc; goto out; }
-    double ke0 = hdmd_sim_kinetic_energy(s), p0[2];
-    hdmd_sim_momentum(s, p0);
+    if ((rc = obs_open(&a->obs, s, &x->st))) return rc;
+    r->ke0 = hdmd_sim_kinetic_energy(s);
+    hdmd_sim_momentum(s, r->p0);
     double t0 = now_monotonic(), cpu0 = now_cpu();
-    if ((obs.want & OBS_SAMPLED) && (rc = obs_sample(&obs, 0, err, sizeof err))) {
-        fprintf(stderr, "hdmd run: --observe: %s\n", err);
-        goto out;
+    if ((a->obs.want & OBS_SAMPLED) && (rc = obs_sample(&a->obs, 0, x->err, sizeof x->err))) {
+        fprintf(stderr, "hdmd run: --observe: %s\n", x->err);
+        return 1;
     }
-    rc = run_phase(s, "measure", ncoll, progress, max_wall, t0, &stopped, &obs, err, sizeof err);
-    if (!rc && (obs.want & OBS_SAMPLED)) {
+    rc = run_phase(s, "measure", a->ncoll, a->progress, a->max_wall, t0, &r->stopped, &a->obs, x->err, sizeof x->err);
+    if (!rc && (a->obs.want & OBS_SAMPLED)) {
         hdmd_counters cs;
         hdmd_sim_counters(s, &cs);
-        if (cs.collisions != obs.last_sample) rc = obs_sample(&obs, cs.collisions, err, sizeof err);
+        if (cs.collisions != a->obs.last_sample) rc = obs_sample(&a->obs, cs.collisions, x->err, sizeof x->err);
     }
-    double wall = now_monotonic() - t0, cpu = now_cpu() - cpu0;
-    if (rc) { fprintf(stderr, "hdmd run: %s\n", err); goto out; }
+    r->wall = now_monotonic() - t0;
+    r->cpu = now_cpu() - cpu0;
+    if (rc) { fprintf(stderr, "hdmd run: %s\n", x->err); return 1; }
     hdmd_sim_set_collision_hook(s, NULL, NULL);
-    hdmd_counters c;
-    hdmd_sim_counters(s, &c);
-    double ke1 = hdmd_sim_kinetic_energy(s), p1[2];
-    hdmd_sim_momentum(s, p1);
-    size_t oi = 0, oj = 0;
-    hdmd_sim_sync(s, &st);
-    size_t cells_x = hdmd_sim_cells_x(s), cells_y = hdmd_sim_cells_y(s);
+    hdmd_sim_counters(s, &r->c);
+    r->ke1 = hdmd_sim_kinetic_energy(s);
+    hdmd_sim_momentum(s, r->p1);
+    hdmd_sim_sync(s, &x->st);
+    r->cells_x = hdmd_sim_cells_x(s);
+    r->cells_y = hdmd_sim_cells_y(s);
     /* the simulation is done: free it before the final overlap check, which
      * builds its own grid, so that the two never sit in memory together */
     hdmd_sim_free(s);
-    s = NULL;
-    double overlap = NAN;
-    if (hdmd_state_max_overlap(&st, &overlap, &oi, &oj)) overlap = NAN;
-    double kT = ke1 / (double)st.n; /* 2D: KE = N kT */
-    double Z = NAN;
-    if (opt.observe_pressure && c.sim_time > 0)
-        Z = 1.0 + c.virial / (2.0 * (double)st.n * kT * c.sim_time);
-    double rate = wall > 0 ? (double)c.collisions / wall : NAN;
+    x->s = NULL;
+    r->overlap = NAN;
+    r->oi = r->oj = 0;
+    if (hdmd_state_max_overlap(&x->st, &r->overlap, &r->oi, &r->oj)) r->overlap = NAN;
+    r->kT = r->ke1 / (double)x->st.n; /* 2D: KE = N kT */
+    r->Z = NAN;
+    if (a->opt.observe_pressure && r->c.sim_time > 0)
+        r->Z = 1.0 + r->c.virial / (2.0 * (double)x->st.n * r->kT * r->c.sim_time);
+    r->rate = r->wall > 0 ? (double)r->c.collisions / r->wall : NAN;
+    return 0;
+}
 
-    if (elog.f) {
-        int bad = ferror(elog.f);
-        if (fclose(elog.f) || bad) { elog.f = NULL; fprintf(stderr, "hdmd run: --event-log: write failed\n"); goto out; }
-        elog.f = NULL;
-    }
-    if (obs_finish(&obs)) goto out;
-    if (summary_path) {
-        FILE *f;
-        if (!(sum_tmp = tmp_name(summary_path)) || !(f = fopen(sum_tmp, "w"))) {
-            fprintf(stderr, "hdmd run: --summary %s: cannot write: %s\n", summary_path, strerror(errno));
-            goto out;
+/* The summary's keys (docs/INTERFACE.md), in their documented order. */
+static void write_summary(hdmd_json *j, const run_args *a, const hdmd_state *st, const run_result *r)
+{
+    const hdmd_options *opt = &a->opt;
+    const hdmd_counters *c = &r->c;
+    struct rusage ru;
+    getrusage(RUSAGE_SELF, &ru);
+    hdmd_json_str(j, "method", hdmd_method_name(opt->method));
+    hdmd_json_str(j, "multiplicity", opt->multiplicity == HDMD_MULT_DEDUP ? "dedup" : "recheck");
+    hdmd_json_str(j, "root", opt->root == HDMD_ROOT_STABLE ? "stable" : "textbook");
+    hdmd_json_str(j, "crossing_scan", opt->crossing_scan == HDMD_SCAN_FULL ? "full" : "forward");
+    hdmd_json_str(j, "hosts", opt->hosts == HDMD_HOSTS_DENSE ? "dense" : "sparse");
+    hdmd_json_str(j, "queue", opt->queue == HDMD_QUEUE_CALENDAR ? "calendar" : "heap4");
+    hdmd_json_int(j, "reset_every", (long long)opt->reset_every);
+    hdmd_json_int(j, "n", (long long)st->n);
+    hdmd_json_num(j, "scale", opt->scale);
+    hdmd_json_num(j, "cell_factor", opt->cell_factor);
+    hdmd_json_int(j, "cells_per_side", (long long)r->cells_x);
+    hdmd_json_int(j, "cells_x", (long long)r->cells_x);
+    hdmd_json_int(j, "cells_y", (long long)r->cells_y);
+    hdmd_json_num(j, "box_x", st->lx);
+    hdmd_json_num(j, "box_y", st->ly);
+    hdmd_json_num(j, "area_fraction", hdmd_state_area_fraction(st));
+    hdmd_json_int(j, "warmup_collisions", (long long)r->warm.collisions);
+    hdmd_json_int(j, "collisions", (long long)c->collisions);
+    hdmd_json_int(j, "cell_crossings", (long long)c->cell_crossings);
+    hdmd_json_int(j, "events", (long long)c->events);
+    hdmd_json_int(j, "pair_checks", (long long)c->pair_checks);
+    hdmd_json_int(j, "resets", (long long)c->resets);
+    hdmd_json_int(j, "refreshes", (long long)c->refreshes);
+    hdmd_json_num(j, "wall_seconds", r->wall);
+    hdmd_json_num(j, "collisions_per_minute", 60.0 * r->rate);
+    hdmd_json_num(j, "collisions_per_second", r->rate);
+    hdmd_json_num(j, "cpu_seconds", r->cpu);
+    hdmd_json_num(j, "collisions_per_cpu_second", r->cpu > 0 ? (double)c->collisions / r->cpu : NAN);
+    hdmd_json_num(j, "sim_time", c->sim_time);
+    hdmd_json_num(j, "time_final", st->time);
+    hdmd_json_num(j, "kinetic_energy_initial", r->ke0);
+    hdmd_json_num(j, "kinetic_energy_final", r->ke1);
+    hdmd_json_num(j, "energy_drift_rel", r->ke0 > 0 ? (r->ke1 - r->ke0) / r->ke0 : NAN);
+    hdmd_json_open(j, "momentum_initial", '[');
+    hdmd_json_num(j, NULL, r->p0[0]); hdmd_json_num(j, NULL, r->p0[1]);
+    hdmd_json_close(j, ']');
+    hdmd_json_open(j, "momentum_final", '[');
+    hdmd_json_num(j, NULL, r->p1[0]); hdmd_json_num(j, NULL, r->p1[1]);
+    hdmd_json_close(j, ']');
+    hdmd_json_num(j, "max_overlap", r->overlap);
+    hdmd_json_open(j, "max_overlap_pair", '[');
+    hdmd_json_int(j, NULL, (long long)st->id[r->oi]); hdmd_json_int(j, NULL, (long long)st->id[r->oj]);
+    hdmd_json_close(j, ']');
+    hdmd_json_num(j, "kT_kinetic", r->kT);
+    hdmd_json_num(j, "pressure_Z", r->Z);
+    obs_summary(&a->obs, j);
+    if (st->has_seed) hdmd_json_int(j, "seed", (long long)st->seed); else hdmd_json_null(j, "seed");
+    hdmd_json_str(j, "population", st->population[0] ? st->population : NULL);
+    hdmd_json_str(j, "state", a->state_path);
+    hdmd_json_int(j, "peak_rss_bytes", (long long)ru.ru_maxrss * 1024LL);
+    hdmd_json_bool(j, "stopped_by_wall_limit", r->stopped);
+    hdmd_json_open(j, "build", '{');
+    hdmd_json_str(j, "compiler", hdmd_build_compiler());
+    hdmd_json_str(j, "flags", hdmd_build_flags());
+    hdmd_json_str(j, "precision", HDMD_PRECISION_NAME);
+    hdmd_json_str(j, "revision", hdmd_build_revision());
+    hdmd_json_str(j, "version", HDMD_VERSION);
+    hdmd_json_close(j, '}');
+}
+
+/* Event log, observables, summary and dump, each complete under its temporary
+ * name, then renamed into place together: 0, or 1 with the message printed. */
+static int write_outputs(run_ctx *x)
+{
+    run_args *a = &x->a;
+    if (x->elog.f) {
+        FILE *f = x->elog.f;
+        x->elog.f = NULL;
+        if (hdmd_atomic_close(f, x->log_tmp, x->err, sizeof x->err)) {
+            fprintf(stderr, "hdmd run: --event-log: write failed\n");
+            return 1;
         }
-        struct rusage ru;
-        getrusage(RUSAGE_SELF, &ru);
+    }
+    if (obs_finish(&a->obs)) return 1;
+    if (a->summary_path) {
+        FILE *f;
+        if (hdmd_atomic_open(a->summary_path, &f, &x->sum_tmp, x->err, sizeof x->err)) {
+            fprintf(stderr, "hdmd run: --summary %s: %s\n", a->summary_path, x->err);
+            return 1;
+        }
         hdmd_json j;
         hdmd_json_begin(&j, f);
-        hdmd_json_str(&j, "method", hdmd_method_name(opt.method));
-        hdmd_json_str(&j, "multiplicity", opt.multiplicity == HDMD_MULT_DEDUP ? "dedup" : "recheck");
-        hdmd_json_str(&j, "root", opt.root == HDMD_ROOT_STABLE ? "stable" : "textbook");
-        hdmd_json_str(&j, "crossing_scan", opt.crossing_scan == HDMD_SCAN_FULL ? "full" : "forward");
-        hdmd_json_str(&j, "hosts", opt.hosts == HDMD_HOSTS_DENSE ? "dense" : "sparse");
-        hdmd_json_str(&j, "queue", opt.queue == HDMD_QUEUE_CALENDAR ? "calendar" : "heap4");
-        hdmd_json_int(&j, "reset_every", (long long)opt.reset_every);
-        hdmd_json_int(&j, "n", (long long)st.n);
-        hdmd_json_num(&j, "scale", opt.scale);
-        hdmd_json_num(&j, "cell_factor", opt.cell_factor);
-        hdmd_json_int(&j, "cells_per_side", (long long)cells_x);
-        hdmd_json_int(&j, "cells_x", (long long)cells_x);
-        hdmd_json_int(&j, "cells_y", (long long)cells_y);
-        hdmd_json_num(&j, "box_x", st.lx);
-        hdmd_json_num(&j, "box_y", st.ly);
-        hdmd_json_num(&j, "area_fraction", hdmd_state_area_fraction(&st));
-        hdmd_json_int(&j, "warmup_collisions", (long long)cw.collisions);
-        hdmd_json_int(&j, "collisions", (long long)c.collisions);
-        hdmd_json_int(&j, "cell_crossings", (long long)c.cell_crossings);
-        hdmd_json_int(&j, "events", (long long)c.events);
-        hdmd_json_int(&j, "pair_checks", (long long)c.pair_checks);
-        hdmd_json_int(&j, "resets", (long long)c.resets);
-        hdmd_json_int(&j, "refreshes", (long long)c.refreshes);
-        hdmd_json_num(&j, "wall_seconds", wall);
-        hdmd_json_num(&j, "collisions_per_minute", 60.0 * rate);
-        hdmd_json_num(&j, "collisions_per_second", rate);
-        hdmd_json_num(&j, "cpu_seconds", cpu);
-        hdmd_json_num(&j, "collisions_per_cpu_second", cpu > 0 ? (double)c.collisions / cpu : NAN);
-        hdmd_json_num(&j, "sim_time", c.sim_time);
-        hdmd_json_num(&j, "time_final", st.time);
-        hdmd_json_num(&j, "kinetic_energy_initial", ke0);
-        hdmd_json_num(&j, "kinetic_energy_final", ke1);
-        hdmd_json_num(&j, "energy_drift_rel", ke0 > 0 ? (ke1 - ke0) / ke0 : NAN);
-        hdmd_json_open(&j, "momentum_initial", '[');
-        hdmd_json_num(&j, NULL, p0[0]); hdmd_json_num(&j, NULL, p0[1]);
-        hdmd_json_close(&j, ']');
-        hdmd_json_open(&j, "momentum_final", '[');
-        hdmd_json_num(&j, NULL, p1[0]); hdmd_json_num(&j, NULL, p1[1]);
-        hdmd_json_close(&j, ']');
-        hdmd_json_num(&j, "max_overlap", overlap);
-        hdmd_json_open(&j, "max_overlap_pair", '[');
-        hdmd_json_int(&j, NULL, (long long)st.id[oi]); hdmd_json_int(&j, NULL, (long long)st.id[oj]);
-        hdmd_json_close(&j, ']');
-        hdmd_json_num(&j, "kT_kinetic", kT);
-        hdmd_json_num(&j, "pressure_Z", Z);
-        obs_summary(&obs, &j);
-        if (st.has_seed) hdmd_json_int(&j, "seed", (long long)st.seed); else hdmd_json_null(&j, "seed");
-        hdmd_json_str(&j, "population", st.population[0] ? st.population : NULL);
-        hdmd_json_str(&j, "state", state_path);
-        hdmd_json_int(&j, "peak_rss_bytes", (long long)ru.ru_maxrss * 1024LL);
-        hdmd_json_bool(&j, "stopped_by_wall_limit", stopped);
-        hdmd_json_open(&j, "build", '{');
-        hdmd_json_str(&j, "compiler", hdmd_build_compiler());
-        hdmd_json_str(&j, "flags", hdmd_build_flags());
-        hdmd_json_str(&j, "precision", HDMD_PRECISION_NAME);
-        hdmd_json_str(&j, "revision", hdmd_build_revision());
-        hdmd_json_str(&j, "version", HDMD_VERSION);
-        hdmd_json_close(&j, '}');
+        write_summary(&j, a, &x->st, &x->r);
         hdmd_json_end(&j);
-        int bad = ferror(f);
-        if (fclose(f) || bad) { fprintf(stderr, "hdmd run: --summary: write failed\n"); goto out; }
+        if (hdmd_atomic_close(f, x->sum_tmp, x->err, sizeof x->err)) {
+            fprintf(stderr, "hdmd run: --summary: write failed\n");
+            return 1;
+        }
     }
     /* the dump last of the files that can fail, so that a failed summary or
      * log leaves no dump behind (hdmd_xyz_write renames it into place) */
-    if (dump_path && (rc = hdmd_xyz_write(dump_path, &st, err, sizeof err))) {
-        fprintf(stderr, "hdmd run: --dump: %s\n", err);
-        goto out;
+    if (a->dump_path && hdmd_xyz_write(a->dump_path, &x->st, x->err, sizeof x->err)) {
+        fprintf(stderr, "hdmd run: --dump: %s\n", x->err);
+        return 1;
     }
     /* everything written: make it visible */
-    if (log_tmp && rename(log_tmp, log_path)) { fprintf(stderr, "hdmd run: --event-log: rename failed\n"); goto out; }
-    if (sum_tmp && rename(sum_tmp, summary_path)) { fprintf(stderr, "hdmd run: --summary: rename failed\n"); goto out; }
-    free(log_tmp); free(sum_tmp);
-    log_tmp = sum_tmp = NULL;
-    if (!quiet)
+    if (x->log_tmp && hdmd_atomic_rename(x->log_tmp, a->log_path, x->err, sizeof x->err)) {
+        fprintf(stderr, "hdmd run: --event-log: rename failed\n");
+        return 1;
+    }
+    free(x->log_tmp);
+    x->log_tmp = NULL;
+    if (x->sum_tmp && hdmd_atomic_rename(x->sum_tmp, a->summary_path, x->err, sizeof x->err)) {
+        fprintf(stderr, "hdmd run: --summary: rename failed\n");
+        return 1;
+    }
+    free(x->sum_tmp);
+    x->sum_tmp = NULL;
+    return 0;
+}
+
+int hdmd_cli_run(int argc, char **argv)
+{
+    run_ctx *x = calloc(1, sizeof *x);
+    if (!x) { fprintf(stderr, "hdmd run: out of memory\n"); return 1; }
+    run_args *a = &x->a;
+    int status = parse_args(argc, argv, a);
+    if (status) { free(x); return status < 0 ? 0 : status; }
+    if ((status = check_args(a)) || (status = load(x)) || (status = run_measurement(x)) ||
+        (status = write_outputs(x)))
+        goto out;
+    if (!a->quiet) {
+        const run_result *r = &x->r;
         fprintf(stderr, "hdmd run: %s n=%zu cells=%zux%zu: %lld collisions in %.3f s = %.4g /s "
                         "(%.4g /min), max overlap %.3g%s\n",
-                hdmd_method_name(opt.method), st.n, cells_x, cells_y,
-                (long long)c.collisions, wall, rate, 60 * rate, overlap, stopped ? " [wall limit]" : "");
-    status = 0;
+                hdmd_method_name(a->opt.method), x->st.n, r->cells_x, r->cells_y,
+                (long long)r->c.collisions, r->wall, r->rate, 60 * r->rate, r->overlap,
+                r->stopped ? " [wall limit]" : "");
+    }
 out:
-    if (elog.f) fclose(elog.f);
-    if (log_tmp) remove(log_tmp);
-    if (sum_tmp) remove(sum_tmp);
-    free(log_tmp); free(sum_tmp);
-    obs_free(&obs, status != 0);
-    free(events_path);
-    hdmd_sim_free(s);
-    hdmd_state_free(&st);
+    if (x->elog.f) fclose(x->elog.f);
+    if (x->log_tmp) remove(x->log_tmp);
+    if (x->sum_tmp) remove(x->sum_tmp);
+    free(x->log_tmp); free(x->sum_tmp);
+    obs_free(&a->obs, status != 0);
+    free(a->events_path);
+    hdmd_sim_free(x->s);
+    if (x->have_state) hdmd_state_free(&x->st);
+    free(x);
     return status;
 }

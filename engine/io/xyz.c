@@ -11,6 +11,7 @@
 #include <stdio.h>
 
 #include "hdmd.h"
+#include "io/atomic.h"
 
 #if defined(HDMD_PRECISION_LONGDOUBLE)
 #define XYZ_FMT "%.21Lg"
@@ -244,22 +245,12 @@ void hdmd_xyz_fprint(FILE *f, const hdmd_state *st, const char *more)
 
 int hdmd_xyz_write(const char *path, const hdmd_state *st, char *err, size_t errlen)
 {
-    size_t len = strlen(path);
-    char *tmp = malloc(len + 5);
-    if (!tmp) { snprintf(err, errlen, "out of memory"); return HDMD_ENOMEM; }
-    memcpy(tmp, path, len); memcpy(tmp + len, ".tmp", 5);
-    FILE *f = fopen(tmp, "w");
-    if (!f) { snprintf(err, errlen, "%s: cannot write: %s", tmp, strerror(errno)); free(tmp); return HDMD_EIO; }
+    FILE *f;
+    char *tmp;
+    int orc = hdmd_atomic_open(path, &f, &tmp, err, errlen);
+    if (orc) return orc;
     hdmd_xyz_fprint(f, st, NULL);
-    int bad = ferror(f);
-    if (fclose(f) || bad) {
-        snprintf(err, errlen, "%s: write failed: %s", tmp, strerror(errno));
-        remove(tmp); free(tmp); return HDMD_EIO;
-    }
-    if (rename(tmp, path)) {
-        snprintf(err, errlen, "%s: cannot rename from %s: %s", path, tmp, strerror(errno));
-        remove(tmp); free(tmp); return HDMD_EIO;
-    }
+    int rc = hdmd_atomic_commit(f, tmp, path, err, errlen);
     free(tmp);
-    return HDMD_OK;
+    return rc;
 }

@@ -12,6 +12,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "io/atomic.h"
 #include "observe/observe.h"
 
 
@@ -22,7 +23,7 @@ int hdmd_frames_open(hdmd_frames *fr, const char *path, hdmd_frames_format forma
     fr->format = format;
     size_t n = strlen(path);
     fr->path = malloc(n + 1);
-    fr->tmp = hdmd_obs_tmp_name(path);
+    fr->tmp = hdmd_atomic_tmp_name(path);
     if (!fr->path || !fr->tmp) {
         free(fr->path); free(fr->tmp);
         snprintf(err, errlen, "out of memory");
@@ -70,16 +71,13 @@ int hdmd_frames_finish(hdmd_frames *fr, char *err, size_t errlen)
 {
     int rc;
     if (fr->format == HDMD_FRAMES_XYZ) {
-        rc = hdmd_obs_commit(fr->xyz, fr->tmp, fr->path, err, errlen);
+        rc = hdmd_atomic_commit(fr->xyz, fr->tmp, fr->path, err, errlen);
         fr->xyz = NULL;
     } else {
         rc = hdmd_gsd_close(fr->gsd, err, errlen);
         fr->gsd = NULL;
-        if (!rc && rename(fr->tmp, fr->path)) {
-            snprintf(err, errlen, "%s: cannot rename from %s: %s", fr->path, fr->tmp, strerror(errno));
-            rc = HDMD_EIO;
-        }
-        if (rc) remove(fr->tmp);
+        if (!rc) rc = hdmd_atomic_rename(fr->tmp, fr->path, err, errlen);
+        else remove(fr->tmp);
     }
     free(fr->path); free(fr->tmp);
     fr->path = fr->tmp = NULL;

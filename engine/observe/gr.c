@@ -14,6 +14,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "io/atomic.h"
 #include "observe/observe.h"
 #include "io/json.h"
 
@@ -120,10 +121,10 @@ double hdmd_gr_contact(const hdmd_gr *g)
 
 int hdmd_gr_write(const hdmd_gr *g, const char *path, char *err, size_t errlen)
 {
-    char *tmp = hdmd_obs_tmp_name(path);
-    if (!tmp) { snprintf(err, errlen, "out of memory"); return HDMD_ENOMEM; }
-    FILE *f = fopen(tmp, "w");
-    if (!f) { snprintf(err, errlen, "%s: cannot write", tmp); free(tmp); return HDMD_EIO; }
+    FILE *f;
+    char *tmp;
+    int orc = hdmd_atomic_open(path, &f, &tmp, err, errlen);
+    if (orc) return orc;
     hdmd_json j;
     hdmd_json_begin(&j, f);
     hdmd_json_str(&j, "observable", "gr");
@@ -152,7 +153,7 @@ int hdmd_gr_write(const hdmd_gr *g, const char *path, char *err, size_t errlen)
     for (size_t k = 0; k < g->nbins; k++) hdmd_json_num(&j, NULL, g->count[k]);
     hdmd_json_close(&j, ']');
     hdmd_json_end(&j);
-    int rc = hdmd_obs_commit(f, tmp, path, err, errlen);
+    int rc = hdmd_atomic_commit(f, tmp, path, err, errlen);
     free(tmp);
     return rc;
 }

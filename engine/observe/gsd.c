@@ -37,7 +37,7 @@ enum { GSD_U8 = 1, GSD_U32 = 3, GSD_U64 = 4, GSD_I8 = 5, GSD_I64 = 8, GSD_F32 = 
 static const char *const NAMES[] = {
     "configuration/step", "configuration/dimensions", "configuration/box", "particles/N",
     "particles/types", "particles/typeid", "particles/mass", "particles/diameter",
-    "particles/position", "particles/velocity", "log/hdmd/time", "log/hdmd/id",
+    "particles/position", "particles/velocity", "log/hdmd/time", "log/particles/hdmd/id",
 };
 enum { NNAMES = sizeof NAMES / sizeof NAMES[0] };
 
@@ -116,7 +116,8 @@ int hdmd_gsd_frame(hdmd_gsd *g, const hdmd_state *st, long long step, char *err,
     int rc = HDMD_OK;
     uint64_t s64 = step < 0 ? 0 : (uint64_t)step;
     uint8_t dim = 2;
-    float box[6] = {(float)st->lx, (float)st->ly, 1.0f, 0, 0, 0};
+    /* hoomd schema, 2D: Lz = 0 with dimensions = 2 */
+    float box[6] = {(float)st->lx, (float)st->ly, 0.0f, 0, 0, 0};
     uint32_t n32 = (uint32_t)n;
     const char types[2] = {'A', 0};
     double t = st->time;

@@ -119,17 +119,12 @@ void hdmd_frames_abort(hdmd_frames *fr);
 /* Chunks per frame: configuration/step, configuration/dimensions,
  * configuration/box, particles/N, particles/types (frame 0), particles/typeid,
  * particles/mass, particles/diameter, particles/position,
- * particles/velocity, log/hdmd/time, log/hdmd/id.  Positions are shifted to
+ * particles/velocity, log/hdmd/time, log/particles/hdmd/id (per-particle
+ * logged quantities live under log/particles/ in the hoomd schema); a 2D box
+ * (Lz = 0, configuration/dimensions = 2).  Positions are shifted to
  * the hoomd box [-L/2, L/2). */
 int hdmd_gsd_open(hdmd_gsd **out, const char *path, char *err, size_t errlen);
 int hdmd_gsd_frame(hdmd_gsd *g, const hdmd_state *st, long long step, char *err, size_t errlen);
 int hdmd_gsd_close(hdmd_gsd *g, char *err, size_t errlen);   /* frees g */
 void hdmd_gsd_discard(hdmd_gsd *g);                          /* frees g */
-
-/* ---- helpers ------------------------------------------------------------ */
-/* "PATH.tmp", malloc'ed (NULL when out of memory). */
-char *hdmd_obs_tmp_name(const char *path);
-/* Close f, check for write errors and rename tmp to path; removes tmp on
- * failure.  Returns 0 or HDMD_EIO. */
-int hdmd_obs_commit(FILE *f, const char *tmp, const char *path, char *err, size_t errlen);
 #endif

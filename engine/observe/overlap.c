@@ -13,6 +13,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "io/atomic.h"
 #include "observe/observe.h"
 #include "io/json.h"
 
@@ -129,10 +130,10 @@ oom:
 
 int hdmd_overlap_write(const hdmd_overlap_series *o, const char *path, char *err, size_t errlen)
 {
-    char *tmp = hdmd_obs_tmp_name(path);
-    if (!tmp) { snprintf(err, errlen, "out of memory"); return HDMD_ENOMEM; }
-    FILE *f = fopen(tmp, "w");
-    if (!f) { snprintf(err, errlen, "%s: cannot write", tmp); free(tmp); return HDMD_EIO; }
+    FILE *f;
+    char *tmp;
+    int orc = hdmd_atomic_open(path, &f, &tmp, err, errlen);
+    if (orc) return orc;
     hdmd_json j;
     hdmd_json_begin(&j, f);
     hdmd_json_str(&j, "observable", "overlap");
@@ -160,7 +161,7 @@ int hdmd_overlap_write(const hdmd_overlap_series *o, const char *path, char *err
     }
     hdmd_json_close(&j, ']');
     hdmd_json_end(&j);
-    int rc = hdmd_obs_commit(f, tmp, path, err, errlen);
+    int rc = hdmd_atomic_commit(f, tmp, path, err, errlen);
     free(tmp);
     return rc;
 }

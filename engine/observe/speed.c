@@ -13,6 +13,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "io/atomic.h"
 #include "observe/observe.h"
 #include "io/json.h"
 
@@ -109,10 +110,10 @@ double hdmd_speed_hist_ks(const hdmd_speed_hist *h)
 
 int hdmd_speed_hist_write(const hdmd_speed_hist *h, const char *path, char *err, size_t errlen)
 {
-    char *tmp = hdmd_obs_tmp_name(path);
-    if (!tmp) { snprintf(err, errlen, "out of memory"); return HDMD_ENOMEM; }
-    FILE *f = fopen(tmp, "w");
-    if (!f) { snprintf(err, errlen, "%s: cannot write", tmp); free(tmp); return HDMD_EIO; }
+    FILE *f;
+    char *tmp;
+    int orc = hdmd_atomic_open(path, &f, &tmp, err, errlen);
+    if (orc) return orc;
     const double du = h->umax / (double)h->nbins;
     hdmd_json j;
     hdmd_json_begin(&j, f);
@@ -152,7 +153,7 @@ int hdmd_speed_hist_write(const hdmd_speed_hist *h, const char *path, char *err,
     for (size_t k = 0; k < h->nks; k++) hdmd_json_num(&j, NULL, h->ks_time[k]);
     hdmd_json_close(&j, ']');
     hdmd_json_end(&j);
-    int rc = hdmd_obs_commit(f, tmp, path, err, errlen);
+    int rc = hdmd_atomic_commit(f, tmp, path, err, errlen);
     free(tmp);
     return rc;
 }

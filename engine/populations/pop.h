@@ -160,4 +160,33 @@ void hdmd_pop_units_of(const hdmd_pop_spec *spec, hdmd_pop_units *u);
 int hdmd_pop_velocities(size_t n, const double *d, const double *m, double kT,
                         hdmd_rng *rng, double *vx, double *vy, char *err, size_t errlen);
 
+/* ---- a population and a seed become a state (make.c) -------------------- */
+typedef struct hdmd_pop_make_opts {
+    const char *placement;      /* "auto", "insert" or "compress"           */
+    uint64_t max_insert;        /* trials per disk (0: 10000 auto, 100000)  */
+    uint64_t max_coll;          /* compression effort bound (0: default)    */
+    int verify, quiet;
+    double progress;            /* compression progress every so many s     */
+} hdmd_pop_make_opts;
+
+typedef struct hdmd_pop_dstats { double dmin, dmax, median, geo_mean, sigma_g; } hdmd_pop_dstats;
+
+/* How a state was made, for the report. */
+typedef struct hdmd_pop_made {
+    const char *placement;      /* "insertion" or "compression"             */
+    hdmd_pop_insert_stats ins;
+    hdmd_pop_compress_stats comp;
+    int have_ins, have_comp;
+    char insert_failure[512];   /* why auto turned to compression, or ""    */
+    hdmd_pop_units units;
+    hdmd_pop_dstats diameters;
+    double kinetic_energy, momentum[2];
+} hdmd_pop_made;
+
+/* The state of spec and seed (make.c states its invariants).  st is
+ * allocated only on success.  HDMD_OK, HDMD_EINVAL / HDMD_EFORMAT (bad
+ * input), HDMD_ESTATE (no packing reached, final check failed), HDMD_ENOMEM. */
+int hdmd_pop_make(const hdmd_pop_spec *spec, uint64_t seed, const hdmd_pop_make_opts *o,
+                  hdmd_state *st, hdmd_pop_made *made, char *err, size_t errlen);
+
 #endif
