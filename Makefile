@@ -2,7 +2,9 @@
 # itself is done by Snakemake (reproduce), pytest (test, bench-check) and the
 # engine's own Makefile (build).
 #
-#   make test                              venv + engine + pytest tests
+#   make test                              venv + engine + lint + pytest tests
+#   make lint                              ruff, snakefmt, snakemake --lint, clang-format (check only)
+#   make format                            apply ruff's fixes, snakefmt and clang-format
 #   make reproduce [CONFIG=configs/quick.yaml] [CORES=2]   the Table 1 workflow
 #   make tradeoff [TRADEOFF_CONFIG=configs/tradeoff-quick.yaml]   the speed-against-accuracy study
 #   make bench-check                       the benchmark gate (benchmarks/check.py)
@@ -22,8 +24,19 @@ CORES      ?= 2
 TIMING     ?= $(CORES)
 SNAKEFLAGS ?=
 REPORT_DIR := report
+# snakefmt runs shfmt from the venv
+VENV_PATH  := PATH="$(CURDIR)/$(VENV)/bin:$$PATH"
 
-.PHONY: all test reproduce tradeoff bench-check engine venv clean distclean
+# The C files clang-format keeps in shape (.clang-format): this list is the one place
+# that says which.  Not benchmarks/reference/kernel.c: the gate's yardstick is hashed.
+# TODO(lead): format and remove at merge -- the four folders below are being edited
+# on other branches and are formatted when those are merged.
+LINT_C_EXCLUDE := engine/dynamics/% engine/queue/% engine/registry/% engine/geometry/%
+LINT_C := $(filter-out $(LINT_C_EXCLUDE),$(sort $(wildcard engine/*/*.c engine/*/*.h)))
+# every config the workflow ships, for snakemake --lint
+LINT_CONFIGS := $(wildcard configs/*.yaml)
+
+.PHONY: all test lint format clang-format reproduce tradeoff bench-check engine venv clean distclean
 
 all: test
 
@@ -47,8 +60,30 @@ venv: $(STAMP)
 engine:
 	$(MAKE) -C engine
 
-test: $(STAMP) engine
+test: $(STAMP) engine lint
 	$(VPY) -m pytest tests
+
+# clang-format is Debian's (apt-get), not a pip package: installed when missing, as
+# python3-venv above.  ruff and snakefmt are pinned in requirements.txt.
+clang-format:
+	@command -v clang-format >/dev/null 2>&1 || { \
+	  echo "make: clang-format is missing; installing it with apt-get"; \
+	  apt-get update -qq && apt-get install -y -qq clang-format; }
+
+lint: $(STAMP) clang-format
+	$(VENV)/bin/ruff check .
+	$(VENV_PATH) $(VENV)/bin/snakefmt --check Snakefile workflows
+	@for c in $(LINT_CONFIGS); do \
+	  out=$$($(VENV)/bin/snakemake --lint --configfile $$c 2>&1); \
+	  echo "$$out" | grep -q "your workflow is in a good condition" || \
+	    { echo "snakemake --lint --configfile $$c:"; echo "$$out"; exit 1; }; \
+	done; echo "snakemake --lint: clean for $(LINT_CONFIGS)"
+	clang-format --dry-run --Werror $(LINT_C)
+
+format: $(STAMP) clang-format
+	$(VENV)/bin/ruff check --fix .
+	$(VENV_PATH) $(VENV)/bin/snakefmt Snakefile workflows
+	clang-format -i $(LINT_C)
 
 reproduce: $(STAMP) engine
 	$(VENV)/bin/snakemake --cores $(CORES) --resources timing=$(TIMING) --configfile $(CONFIG) \

@@ -16,21 +16,23 @@ min_version("9.0")
 # scaling-only config would inherit Table 1's section.  common.smk loads
 # configs/table1.yaml itself when no --configfile is given.
 
-include: "workflows/common.smk"      # validate(config), paths, helpers, targets
-include: "workflows/build.smk"       # engine build, machine record, cell geometry
-include: "workflows/populations.smk" # initial states, their pictures
-include: "workflows/sweep.smk"       # scaling-factor / cell-factor sweeps, optimum choice
-include: "workflows/repeats.smk"     # repeats at the optimum, the N-scaling runs
-include: "workflows/aggregate.smk"   # results/*.csv
-include: "workflows/report.smk"      # figures, report/index.html and index.md
+
+include: "workflows/common.smk"  # validate(config), paths, helpers, targets
+include: "workflows/build.smk"  # engine build, machine record, cell geometry
+include: "workflows/populations.smk"  # initial states, their pictures
+include: "workflows/sweep.smk"  # scaling-factor / cell-factor sweeps, optimum choice
+include: "workflows/repeats.smk"  # repeats at the optimum, the N-scaling runs
+include: "workflows/aggregate.smk"  # results/*.csv
+include: "workflows/report.smk"  # figures, report/index.html and index.md
+
+
 if TO:
+
     include: "workflows/tradeoff.smk"  # the speed-against-accuracy study (`make tradeoff`)
+
 
 report: "report/workflow.rst"
 
-
-# Used only with --sdm conda (cluster users without .venv); see workflows/envs/hdmd.yaml.
-conda: "workflows/envs/hdmd.yaml"
 
 # Quick bookkeeping rules run in the Snakemake process itself, also on a cluster
 # (no queue wait for a table or a figure); timed runs, builds and the machine
@@ -51,6 +53,6 @@ localrules:
 
 
 rule all:
+    default_target: True
     input:
         all_targets(),
-    default_target: True

@@ -16,7 +16,6 @@ the benchmark itself could not run.  Details: docs/BENCHMARKS.md.
 import argparse
 import json
 import os
-import pathlib
 import subprocess
 import sys
 import tempfile

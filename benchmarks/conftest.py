@@ -7,8 +7,6 @@ The engine measured is engine/bin/hdmd as built (HDMD_BENCH_ENGINE overrides
 the path); it is never built here.
 """
 import os
-import sys
-import pathlib
 
 import pytest
 

@@ -24,8 +24,9 @@ import statistics
 import sys
 import tempfile
 
-from hdmdpy import bench
 from check import run_benchmarks  # noqa: E402
+
+from hdmdpy import bench
 
 
 def default_optflags():

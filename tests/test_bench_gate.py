@@ -17,7 +17,6 @@ import sys
 import pytest
 
 from conftest import ROOT
-
 from hdmdpy import bench
 
 CHECK = ROOT / "benchmarks" / "check.py"

@@ -6,14 +6,11 @@ Every case runs `hdmd run` with --summary, --event-log and --dump pointing
 into an empty directory and checks afterwards that the directory is still
 empty (no result, no .tmp).
 """
-import math
 import pathlib
 
-import numpy as np
 import pytest
 
-from hdmdpy import enginerun
-from hdmdpy import states
+from hdmdpy import enginerun, states
 
 HEADER = ('Lattice="10 0 0 0 10 0 0 0 1" '
           'Properties=id:I:1:pos:R:3:velo:R:3:radius:R:1:mass:R:1 Time=0')

@@ -4,7 +4,6 @@ key; state files round-trip bit-exactly; the event log's format; `hdmd
 version` names the precision; and every exported symbol of the library
 starts with hdmd_ (the prefix rule of engine/include/hdmd.h).
 """
-import json
 import math
 import pathlib
 import re
@@ -13,9 +12,7 @@ import subprocess
 import numpy as np
 import pytest
 
-from hdmdpy import enginerun
-from hdmdpy import formats
-from hdmdpy import states
+from hdmdpy import enginerun, formats, states
 
 ROOT = pathlib.Path(__file__).resolve().parent.parent
 DOC = (ROOT / "docs" / "INTERFACE.md").read_text()

@@ -16,9 +16,7 @@ Longer ones (standard on the huge-disk scenes, allpairs 10^6) are marked slow.
 import numpy as np
 import pytest
 
-from hdmdpy import enginerun
-from hdmdpy import formats
-from hdmdpy import states
+from hdmdpy import enginerun, formats, states
 
 SCENES = {
     "mono": lambda: states.mono(2000, 0.35, seed=201),

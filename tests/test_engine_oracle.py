@@ -13,9 +13,7 @@ O(1)).
 import numpy as np
 import pytest
 
-from hdmdpy import enginerun
-from hdmdpy import refmd
-from hdmdpy import states
+from hdmdpy import enginerun, refmd, states
 
 NCOLL = 250
 

@@ -14,9 +14,7 @@ import math
 import numpy as np
 import pytest
 
-from hdmdpy import enginerun
-from hdmdpy import formats
-from hdmdpy import states
+from hdmdpy import enginerun, formats, states
 
 NX, NY = 60, 60
 SEEDS = (301, 302, 303, 304)

@@ -25,9 +25,7 @@ import math
 import numpy as np
 import pytest
 
-from hdmdpy import enginerun
-from hdmdpy import formats
-from hdmdpy import states
+from hdmdpy import enginerun, formats, states
 
 NCOLL = 5000  # collisions compared per scene (the whole log)
 

@@ -25,14 +25,12 @@ import math
 import os
 import pathlib
 import subprocess
-import sys
 import time
 
 import numpy as np
 import pytest
 
-from hdmdpy import formats
-from hdmdpy import states
+from hdmdpy import formats, states
 
 ROOT = pathlib.Path(__file__).resolve().parent.parent
 OVERLAP_TOL = 1e-9

@@ -15,22 +15,17 @@ model is a clear error.
   * a failed run leaves no observable files.
 The cost of each observable is measured by the trade-off study (docs/TRADEOFF.md).
 """
-import io
 import json
-import math
 import os
 import pathlib
 import subprocess
-import sys
-
-import numpy as np
-import pytest
-
-from hdmdpy import formats
-from hdmdpy import states
 
 import gsd.hoomd
+import numpy as np
+import pytest
 from gsd import pygsd
+
+from hdmdpy import formats, states
 
 
 @pytest.fixture(scope="module")

@@ -3,7 +3,6 @@ workflows/tradeoff.smk, docs/TRADEOFF.md): dry runs of both configs and of a con
 Table 1 and the study together, the schema naming a bad key, the event-log comparison on
 made-up logs, and the quick config end to end in a temporary folder (under a minute)."""
 import csv
-import json
 import os
 import pathlib
 import subprocess
@@ -11,9 +10,10 @@ import sys
 
 import pytest
 
+from conftest import script_module
+
 ROOT = pathlib.Path(__file__).resolve().parent.parent
 SNAKEFILE = ROOT / "Snakefile"
-from conftest import script_module
 
 tradeoff_compare = script_module("tradeoff_compare")
 

@@ -1,29 +1,6 @@
 # results/table1.csv, sweep.csv, summary.csv (and scaling.csv) from the run summaries.
 
 
-def all_sweep_runs():
-    return [
-        f"results/sweep/{p}/{v}/x{x}_r{r}.json"
-        for p in T1_POPS
-        for v in T1_VARIANTS
-        for x in sweep_values(v)
-        for r in range(1, T1["sweep"]["repeats"] + 1)
-    ]
-
-
-def all_repeat_runs():
-    return [
-        f"results/repeats/{p}/{v}/seed{s}.json"
-        for p in T1_POPS
-        for v in T1_VARIANTS
-        for s in T1_REPEAT_SEEDS
-    ]
-
-
-def all_optima():
-    return [f"results/optimum/{p}/{v}.json" for p in T1_POPS for v in T1_VARIANTS]
-
-
 rule aggregate_table1:
     input:
         sweep=all_sweep_runs() if T1 else [],
@@ -44,16 +21,19 @@ rule aggregate_table1:
             category="Tables",
         ),
         build="results/build.json",
-    params:
-        primary=T1["primary_multiplicity"] if T1 else "dedup",
     log:
         "results/logs/aggregate_table1.log",
+    conda:
+        CONDA_ENV
     threads: 1
     resources:
         mem_mb=1000,
         runtime=5,
+    params:
+        py=PY,
+        primary=T1["primary_multiplicity"] if T1 else "dedup",
     shell:
-        "{PY} {SCRIPTS}/aggregate.py table1 --paper {input.paper} "
+        "{params.py} {input.script} table1 --paper {input.paper} "
         "--primary {params.primary} "
         "--out-table1 {output.table1} --out-sweep {output.sweep} "
         "--out-summary {output.summary} --out-build {output.build} "
@@ -73,10 +53,14 @@ rule aggregate_scaling:
         build="results/build_scaling.json",
     log:
         "results/logs/aggregate_scaling.log",
+    conda:
+        CONDA_ENV
     threads: 1
     resources:
         mem_mb=1000,
         runtime=5,
+    params:
+        py=PY,
     shell:
-        "{PY} {SCRIPTS}/aggregate.py scaling --out-scaling {output.scaling} "
+        "{params.py} {input.script} scaling --out-scaling {output.scaling} "
         "--out-build {output.build} --runs {input.runs} 2> {log}"

@@ -1,17 +1,5 @@
 # The engine, the machine it runs on, and the cell geometry of the paper's Fig. 2.
 
-import glob
-
-
-def engine_sources():
-    """Everything the engine build reads; a change rebuilds it and reruns what depends on it."""
-    if config["engine"]["binary"]:
-        return [repo_path(config["engine"]["binary"])]
-    out = []
-    for pat in ("**/*.c", "**/*.h", "**/Makefile", "**/*.mk"):
-        out += glob.glob(os.path.join(REPO, "engine", pat), recursive=True)
-    return sorted(p for p in out if "/bin/" not in p and "/build/" not in p)
-
 
 rule build_engine:
     """Build engine/bin/hdmd (or take the configured binary) and pin a copy for this run,
@@ -21,31 +9,34 @@ rule build_engine:
     input:
         engine_sources(),
     output:
-        ENGINES,
-    params:
-        binary=repo_path(config["engine"]["binary"]) if config["engine"]["binary"] else "",
-        make_args=config["engine"]["make_args"] + (" all-precisions" if TO else ""),
-        suffixes="-float -longdouble" if TO else "",
-        engine_dir=os.path.join(REPO, "engine"),
+        engine=ENGINE,
+        others=ENGINES[1:],  # float and long double: with a tradeoff section
     log:
         "results/logs/build_engine.log",
+    conda:
+        CONDA_ENV
     threads: 2
     resources:
         mem_mb=2000,
         runtime=20,
+    params:
+        binary=repo_path(config["engine"]["binary"]) if config["engine"]["binary"] else "",
+        make_args=config["engine"]["make_args"] + (" all-precisions" if TO else ""),
+        suffixes="-float -longdouble" if TO else "",
+        engine_dir=lambda w: os.path.join(REPO, "engine"),
     shell:
         """
         if [ -n "{params.binary}" ]; then src="{params.binary}"; else
-          make -C {params.engine_dir} -j{threads} {params.make_args} > {log} 2>&1 \
-            || {{ echo "engine build failed, see {log}:" >&2; tail -n 30 {log} >&2; exit 1; }}
-          src={params.engine_dir}/bin/hdmd
+            make -C {params.engine_dir} -j{threads} {params.make_args} >{log} 2>&1 \
+                || {{ echo "engine build failed, see {log}:" >&2; tail -n 30 {log} >&2; exit 1; }}
+            src={params.engine_dir}/bin/hdmd
         fi
         for suffix in "" {params.suffixes}; do
-          [ -x "$src$suffix" ] || {{ echo "build_engine: no engine $src$suffix" >&2; exit 1; }}
-          cp "$src$suffix" {ENGINE}$suffix.tmp && chmod +x {ENGINE}$suffix.tmp \
-            && mv {ENGINE}$suffix.tmp {ENGINE}$suffix
+            [ -x "$src$suffix" ] || {{ echo "build_engine: no engine $src$suffix" >&2; exit 1; }}
+            cp "$src$suffix" {output.engine}$suffix.tmp && chmod +x {output.engine}$suffix.tmp \
+                && mv {output.engine}$suffix.tmp {output.engine}$suffix
         done
-        {ENGINE} version >> {log} 2>&1 || true
+        {output.engine} version >>{log} 2>&1 || true
         """
 
 
@@ -55,16 +46,20 @@ rule machine_info:
         engine=ENGINE,
     output:
         "results/machine.json",
-    params:
-        repo=REPO,
     log:
         "results/logs/machine_info.log",
+    conda:
+        CONDA_ENV
     threads: 1
     resources:
         mem_mb=500,
         runtime=5,
+    params:
+        py=PY,
+        scripts=SCRIPTS,
+        repo=lambda w: REPO,
     shell:
-        "{PY} {SCRIPTS}/machine_info.py --engine {input.engine} --repo {params.repo} "
+        "{params.py} {params.scripts}/machine_info.py --engine {input.engine} --repo {params.repo} "
         "--out {output} 2> {log}"
 
 
@@ -74,14 +69,16 @@ rule geometry:
         engine=ENGINE,
     output:
         "results/geometry/d{diameter}.json",
-    params:
-        r0=config["figures"]["fig2_r0"],
     log:
         "results/logs/geometry_d{diameter}.log",
+    conda:
+        CONDA_ENV
     threads: 1
     resources:
         mem_mb=500,
         runtime=5,
+    params:
+        r0=config["figures"]["fig2_r0"],
     shell:
         "{input.engine} geometry --diameter {wildcards.diameter} --r0 {params.r0} "
         "--out {output} > {log} 2>&1"

@@ -11,13 +11,14 @@ from snakemake.utils import update_config, validate
 
 REPO = os.path.abspath(workflow.basedir)
 SCRIPTS = os.path.join(REPO, "workflows", "scripts")
-# With --sdm conda every rule runs in workflows/envs/hdmd.yaml (Snakefile's global `conda:`):
+# With --sdm conda every job runs in workflows/envs/hdmd.yaml (CONDA_ENV, named by each rule):
 # there `python` is the environment's, and hdmdpy comes from this checkout.  Otherwise the
 # venv's interpreter that runs Snakemake, where hdmdpy is installed (editable).
 USE_CONDA = any(
     getattr(m, "value", m) == "conda" for m in workflow.deployment_settings.deployment_method
 )
 PY = f"env PYTHONPATH={REPO}/workflows/lib python" if USE_CONDA else sys.executable
+CONDA_ENV = "envs/hdmd.yaml"  # relative to the rule files in workflows/
 DEFAULT_CONFIG = os.path.join(REPO, "configs", "table1.yaml")
 
 
@@ -77,8 +78,10 @@ def _paper_file(key, snapshot):
     if os.path.exists(p):
         return p
     snap = os.path.join(REPO, "report", "paper", snapshot)
-    print(f"note: paper.{key} '{config['paper'][key]}' not found; using the snapshot {snap}",
-          file=sys.stderr)
+    print(
+        f"note: paper.{key} '{config['paper'][key]}' not found; using the snapshot {snap}",
+        file=sys.stderr,
+    )
     return snap
 
 
@@ -183,9 +186,7 @@ def scene_state(scene):
     return f"results/states/{scene_population(scene)}/seed{TO_SCENES[scene]['seed']}.xyz"
 
 
-ALL_POPS = list(
-    dict.fromkeys(T1_POPS + SC_POPS + [scene_population(s) for s in TO_SCENES])
-)
+ALL_POPS = list(dict.fromkeys(T1_POPS + SC_POPS + [scene_population(s) for s in TO_SCENES]))
 
 
 def _alternatives(names):
@@ -257,3 +258,320 @@ def all_targets():
         else []
     )
     return table1_targets() + scaling_targets() + main + tradeoff_targets()
+
+
+# ---- helpers of the rules (kept here, apart from them, as Snakemake's lint asks)
+
+
+# build.smk
+
+import glob
+
+
+def engine_sources():
+    """Everything the engine build reads; a change rebuilds it and reruns what depends on it."""
+    if config["engine"]["binary"]:
+        return [repo_path(config["engine"]["binary"])]
+    out = []
+    for pat in ("**/*.c", "**/*.h", "**/Makefile", "**/*.mk"):
+        out += glob.glob(os.path.join(REPO, "engine", pat), recursive=True)
+    return sorted(p for p in out if not {"bin", "build"} & set(p.split(os.sep)))
+
+
+# populations.smk
+
+
+def population_arg(wildcards):
+    """What `hdmd generate --population` gets: a built-in name or a population file."""
+    if wildcards.population in SC_POPS or wildcards.population in TO_TEXT_POPS:
+        return f"results/populations/{wildcards.population}.pop"
+    return wildcards.population
+
+
+def population_inputs(wildcards):
+    inp = {"engine": ENGINE}
+    if wildcards.population in SC_POPS or wildcards.population in TO_TEXT_POPS:
+        inp["popfile"] = f"results/populations/{wildcards.population}.pop"
+    return inp
+
+
+def generate_mem_mb(wildcards):
+    n = scaling_family(wildcards.population)[1] if wildcards.population in SC_POPS else 20000
+    return int(200 + n * 2e-3)  # ~2 kB per disk covers the generator and its text output
+
+
+# sweep.smk
+
+
+def sweep_state(wildcards):
+    return f"results/states/{wildcards.t1pop}/seed{T1['sweep']['seed']}.xyz"
+
+
+def sweep_runs(wildcards):
+    reps = range(1, T1["sweep"]["repeats"] + 1)
+    return [
+        f"results/sweep/{wildcards.t1pop}/{wildcards.variant}/x{v}_r{r}.json"
+        for v in sweep_values(wildcards.variant)
+        for r in reps
+    ]
+
+
+# repeats.smk
+def scaling_value(wildcards):
+    fam, _ = scaling_family(wildcards.scpop)
+    return fmt(fam["cell_factor"] if wildcards.variant == "standard" else fam["scale"])
+
+
+def scaling_mem_mb(wildcards):
+    _, n = scaling_family(wildcards.scpop)
+    return int(300 + n * 1e-3)  # 1 kB per disk: generous next to the 300 B target
+
+
+# aggregate.smk
+
+
+def all_sweep_runs():
+    return [
+        f"results/sweep/{p}/{v}/x{x}_r{r}.json"
+        for p in T1_POPS
+        for v in T1_VARIANTS
+        for x in sweep_values(v)
+        for r in range(1, T1["sweep"]["repeats"] + 1)
+    ]
+
+
+def all_repeat_runs():
+    return [
+        f"results/repeats/{p}/{v}/seed{s}.json"
+        for p in T1_POPS
+        for v in T1_VARIANTS
+        for s in T1_REPEAT_SEEDS
+    ]
+
+
+def all_optima():
+    return [f"results/optimum/{p}/{v}.json" for p in T1_POPS for v in T1_VARIANTS]
+
+
+# report.smk
+
+FIG2_D = fmt(config["figures"]["fig2_diameter"])
+
+
+REPORT_TEMPLATES = os.path.join(REPO, "report", "templates")
+
+
+def initial_figures():
+    out = []
+    if T1:
+        out += [f"results/figures/initial/{p}_seed{T1['sweep']['seed']}.png" for p in T1_POPS]
+    if SC:
+        for p in SC_POPS:
+            if scaling_family(p)[1] <= config["figures"]["initial_state_max_n"]:
+                out.append(f"results/figures/initial/{p}_seed{SC['seeds'][0]}.png")
+    return out
+
+
+def generation_reports():
+    """`hdmd generate --report` of every state the Table 1 runs start from."""
+    if not T1:
+        return []
+    seeds = sorted({T1["sweep"]["seed"], *T1_REPEAT_SEEDS})
+    return [f"results/states/{p}/seed{s}.json" for p in T1_POPS for s in seeds]
+
+
+def report_inputs(wildcards):
+    inp = {
+        "machine": "results/machine.json",
+        "generation": generation_reports(),
+        "fig2": "results/figures/fig2.png",
+        "geometry": f"results/geometry/d{FIG2_D}.json",
+        "initial": initial_figures(),
+        "script": f"{SCRIPTS}/render_report.py",
+        "templates": [
+            os.path.join(REPORT_TEMPLATES, "report.html.j2"),
+            os.path.join(REPORT_TEMPLATES, "report.md.j2"),
+        ],
+    }
+    if T1:
+        inp.update(
+            summary="results/summary.csv",
+            table1="results/table1.csv",
+            sweep="results/sweep.csv",
+            build="results/build.json",
+            paper=PAPER_TABLE,
+            fig_sweep="results/figures/sweep.png",
+            fig_ratios="results/figures/ratios.png",
+            fig_normalised="results/figures/normalised.png",
+        )
+    if SC:
+        inp.update(
+            scaling="results/scaling.csv",
+            build_scaling="results/build_scaling.json",
+            fig_scaling="results/figures/scaling.png",
+        )
+    return inp
+
+
+def _opt(name, value):
+    return f"--{name} {value}" if value else ""
+
+
+# tradeoff.smk (the speed-against-accuracy study)
+import itertools
+import json
+import shlex
+
+TOD = "results/tradeoff"
+TO_DEFAULT_KNOBS = dict(
+    precision="double",
+    root="stable",
+    reset_every=0,
+    queue="calendar",
+    multiplicity="dedup",
+    scale=1.0,
+    hosts="dense",
+    crossing_scan="full",
+)
+TO_OBSERVABLES = [
+    "none",
+    "pressure",
+    "velocity",
+    "gr",
+    "overlap",
+    "frames-xyz",
+    "frames-gsd",
+    "events",
+]
+
+
+def to_knobs(*parts):
+    k = dict(TO_DEFAULT_KNOBS)
+    for p in parts:
+        k.update(p or {})
+    k["scale"] = float(k["scale"])
+    k["reset_every"] = int(k["reset_every"])
+    return k
+
+
+def to_slug(k):
+    """double-stable-r0, float-textbook-r20000, double-stable-r0-heap4, ...-s0.5, ...-sparse"""
+    s = f"{k['precision']}-{k['root']}-r{k['reset_every']}"
+    if k["queue"] != "calendar":
+        s += f"-{k['queue']}"
+    if k["multiplicity"] != "dedup":
+        s += f"-{k['multiplicity']}"
+    if k["scale"] != 1.0:
+        s += f"-s{k['scale']:g}"
+    if k["hosts"] != "dense":
+        s += f"-{k['hosts']}"
+    if k["crossing_scan"] != "full":
+        s += f"-{k['crossing_scan']}"
+    return s
+
+
+def _settings():
+    out = {}
+    g = TO["grid"]
+    base = to_knobs(TO["baseline"])
+    ref = to_knobs(TO["reference"])
+    for p, r, n in itertools.product(g["precision"], g["root"], g["reset_every"]):
+        k = to_knobs(base, dict(precision=p, root=r, reset_every=n))
+        out.setdefault(to_slug(k), dict(k, kind="grid"))
+    for v in TO["variations"]:
+        k = to_knobs(base, v)
+        out.setdefault(to_slug(k), dict(k, kind="variation"))
+    out[to_slug(base)] = dict(base, kind="baseline")
+    out[to_slug(ref)] = dict(ref, kind="reference")
+    return out
+
+
+def to_collisions(scene, key):
+    return int(TO_SCENES[scene].get("collisions", {}).get(key, TO["collisions"][key]))
+
+
+def to_engine(setting):
+    return engine_for(TO_SETTINGS[setting]["precision"])
+
+
+def to_knob_args(setting):
+    """The setting's knobs as `hdmd run` arguments (after run_engine.py's `--`)."""
+    k = TO_SETTINGS[setting]
+    return (
+        f"--root {k['root']} --reset-every {k['reset_every']} --queue {k['queue']} "
+        f"--hosts {k['hosts']} --crossing-scan {k['crossing_scan']}"
+    )
+
+
+def to_variant_args(setting):
+    k = TO_SETTINGS[setting]
+    return f"--variant generalized-{k['multiplicity']} --value {k['scale']:g}"
+
+
+def to_setting_json(setting):
+    """The knobs as a shell-quoted JSON string (recorded in the summaries)."""
+    return shlex.quote(json.dumps(dict(TO_SETTINGS[setting], name=setting)))
+
+
+def _run(phase):
+    """run_engine.py's options common to every run of the study."""
+    return (
+        f"{PY} {SCRIPTS}/run_engine.py --phase {phase} --measure-accuracy --allow-failure "
+        "--population {wildcards.scene} --state {input.state} --engine {input.engine} "
+        "--summary {output.summary} --log {log}"
+    )
+
+
+def to_compare(ref, ref_summary, test, test_summary, out, extra=""):
+    return (
+        f"{PY} {SCRIPTS}/tradeoff_compare.py --ref {ref} --ref-summary {ref_summary} "
+        f"--test {test} --test-summary {test_summary} --tol-tau {{params.tol}} "
+        f"--window {{params.window}} {extra} --out {out}"
+    )
+
+
+def to_observe_every(wildcards):
+    c = TO["observe_cost"]
+    return (
+        c["frames_every_per_disk"] if wildcards.obs.startswith("frames-") else c["every_per_disk"]
+    )
+
+
+def to_observe_args(wildcards):
+    o = wildcards.obs
+    if o.startswith("frames-"):
+        return f"--observe frames --frames-format {o.split('-', 1)[1]}"
+    return f"--observe {o}"
+
+
+def to_aggregate_inputs(wildcards):
+    return {
+        "long": [f"{TOD}/runs/{sc}/{st}/long.json" for sc in TO_SCENES for st in TO_SETTINGS],
+        "speed": [
+            f"{TOD}/runs/{sc}/{st}/speed_r{r}.json"
+            for sc in TO_SCENES
+            for st in TO_SETTINGS
+            for r in range(TO["speed"]["repeats"])
+        ],
+        "compare": [f"{TOD}/runs/{sc}/{st}/compare.json" for sc in TO_SCENES for st in TO_SETTINGS],
+        "allpairs": [f"{TOD}/runs/{sc}/allpairs/compare.json" for sc in TO_SCENES],
+        "start": [scene_state(sc) for sc in TO_SCENES],
+        "observe": [
+            f"{TOD}/observe/{o}_r{r}.json"
+            for o in TO_OBSERVABLES
+            for r in range(TO["observe_cost"]["repeats"])
+        ],
+    }
+
+
+# computed once, with a tradeoff section only
+if TO:
+    TO_SETTINGS = _settings()
+    TO_BASELINE = to_slug(to_knobs(TO["baseline"]))
+    TO_REFERENCE = to_slug(to_knobs(TO["reference"]))
+    TO_OBS_SCENE = TO["observe_cost"]["scene"] or next(iter(TO_SCENES))
+    if TO_OBS_SCENE not in TO_SCENES:
+        raise WorkflowError(
+            f"Invalid configuration: tradeoff.observe_cost.scene '{TO_OBS_SCENE}' is not one "
+            f"of the scenes ({', '.join(TO_SCENES)})"
+        )

@@ -1,25 +1,6 @@
 # Initial states: one per population and seed, made by `hdmd generate`.
 
 
-def population_arg(wildcards):
-    """What `hdmd generate --population` gets: a built-in name or a population file."""
-    if wildcards.population in SC_POPS or wildcards.population in TO_TEXT_POPS:
-        return f"results/populations/{wildcards.population}.pop"
-    return wildcards.population
-
-
-def population_inputs(wildcards):
-    inp = {"engine": ENGINE}
-    if wildcards.population in SC_POPS or wildcards.population in TO_TEXT_POPS:
-        inp["popfile"] = f"results/populations/{wildcards.population}.pop"
-    return inp
-
-
-def generate_mem_mb(wildcards):
-    n = scaling_family(wildcards.population)[1] if wildcards.population in SC_POPS else 20000
-    return int(200 + n * 2e-3)  # ~2 kB per disk covers the generator and its text output
-
-
 rule population_file:
     """A population file for the N-scaling study: a Table 1 row's size distribution
     and area fraction at N disks (format: docs/POPULATIONS.md)."""
@@ -27,17 +8,21 @@ rule population_file:
         engine=ENGINE,
     output:
         "results/populations/{scpop}.pop",
-    params:
-        like=lambda w: scaling_family(w.scpop)[0]["like"],
-        n=lambda w: scaling_family(w.scpop)[1],
     log:
         "results/logs/population_file/{scpop}.log",
+    conda:
+        CONDA_ENV
     threads: 1
     resources:
         mem_mb=500,
         runtime=5,
+    params:
+        py=PY,
+        scripts=SCRIPTS,
+        like=lambda w: scaling_family(w.scpop)[0]["like"],
+        n=lambda w: scaling_family(w.scpop)[1],
     shell:
-        "{PY} {SCRIPTS}/population_file.py --engine {input.engine} --like {params.like} "
+        "{params.py} {params.scripts}/population_file.py --engine {input.engine} --like {params.like} "
         "--n {params.n} --name {wildcards.scpop} --out {output} 2> {log}"
 
 
@@ -45,12 +30,14 @@ rule tradeoff_population_file:
     """A trade-off scene's population-file text (config tradeoff.scenes.*.population_text)."""
     output:
         "results/populations/{topop}.pop",
-    params:
-        text=lambda w: TO_TEXT_POPS[w.topop],
+    log:
+        "results/logs/population_file/{topop}.log",
     threads: 1
     resources:
         mem_mb=200,
         runtime=5,
+    params:
+        text=lambda w: TO_TEXT_POPS[w.topop],
     run:
         from hdmdpy.common import atomic_write_text
 
@@ -64,16 +51,20 @@ rule generate:
     output:
         state="results/states/{population}/seed{seed}.xyz",
         report="results/states/{population}/seed{seed}.json",
-    params:
-        population=population_arg,
     log:
         "results/logs/generate/{population}_seed{seed}.log",
+    conda:
+        CONDA_ENV
     threads: 1
     resources:
         mem_mb=generate_mem_mb,
         runtime=60,
+    params:
+        py=PY,
+        scripts=SCRIPTS,
+        population=population_arg,
     shell:
-        "{PY} {SCRIPTS}/timed.py --label 'generate {wildcards.population} seed {wildcards.seed}' "
+        "{params.py} {params.scripts}/timed.py --label 'generate {wildcards.population} seed {wildcards.seed}' "
         "--log {log} -- {input.engine} generate --population {params.population} "
         "--seed {wildcards.seed} --out {output.state} --report {output.report} --progress 30"
 
@@ -92,9 +83,13 @@ rule initial_state_figure:
         ),
     log:
         "results/logs/figures/initial_{population}_seed{seed}.log",
+    conda:
+        CONDA_ENV
     threads: 1
     resources:
         mem_mb=2000,
         runtime=10,
+    params:
+        py=PY,
     shell:
-        "{PY} {SCRIPTS}/figures.py initial --state {input.state} --out {output} 2> {log}"
+        "{params.py} {input.script} initial --state {input.state} --out {output} 2> {log}"

@@ -9,34 +9,28 @@ rule repeat_run:
         optimum="results/optimum/{t1pop}/{variant}.json",
     output:
         "results/repeats/{t1pop}/{variant}/seed{seed}.json",
-    params:
-        warmup_factor=config["warmup_factor"],
-        max_wall=lambda w: T1["repeats"]["max_wall_seconds"],
-        progress=config["progress_seconds"],
     log:
         "results/logs/repeats/{t1pop}/{variant}/seed{seed}.log",
+    conda:
+        CONDA_ENV
     threads: 1
     resources:
         mem_mb=500,
         runtime=lambda w: 30 + int(T1["repeats"]["target_seconds"] * 5 // 60),
         timing=1,
+    params:
+        py=PY,
+        scripts=SCRIPTS,
+        warmup_factor=config["warmup_factor"],
+        max_wall=lambda w: T1["repeats"]["max_wall_seconds"],
+        progress=config["progress_seconds"],
     shell:
-        "{PY} {SCRIPTS}/run_engine.py --engine {input.engine} --state {input.state} "
+        "{params.py} {params.scripts}/run_engine.py --engine {input.engine} --state {input.state} "
         "--variant {wildcards.variant} --optimum {input.optimum} "
         "--warmup-factor {params.warmup_factor} "
         "--max-wall {params.max_wall} --progress {params.progress} "
         "--phase repeat --population {wildcards.t1pop} --rep {wildcards.seed} "
         "--summary {output} --log {log}"
-
-
-def scaling_value(wildcards):
-    fam, _ = scaling_family(wildcards.scpop)
-    return fmt(fam["cell_factor"] if wildcards.variant == "standard" else fam["scale"])
-
-
-def scaling_mem_mb(wildcards):
-    _, n = scaling_family(wildcards.scpop)
-    return int(300 + n * 1e-3)  # 1 kB per disk: generous next to the 300 B target
 
 
 rule scaling_run:
@@ -45,21 +39,25 @@ rule scaling_run:
         state="results/states/{scpop}/seed{seed}.xyz",
     output:
         "results/scaling/{scpop}/{variant}/seed{seed}.json",
-    params:
-        value=scaling_value,
-        collisions=lambda w: scaling_collisions(w.scpop),
-        warmup_factor=config["warmup_factor"],
-        max_wall=lambda w: SC["max_wall_seconds"],
-        progress=config["progress_seconds"],
     log:
         "results/logs/scaling/{scpop}/{variant}/seed{seed}.log",
+    conda:
+        CONDA_ENV
     threads: 1
     resources:
         mem_mb=scaling_mem_mb,
         runtime=lambda w: 30 + int(SC["max_wall_seconds"] // 60),
         timing=1,
+    params:
+        py=PY,
+        scripts=SCRIPTS,
+        value=scaling_value,
+        collisions=lambda w: scaling_collisions(w.scpop),
+        warmup_factor=config["warmup_factor"],
+        max_wall=lambda w: SC["max_wall_seconds"],
+        progress=config["progress_seconds"],
     shell:
-        "{PY} {SCRIPTS}/run_engine.py --engine {input.engine} --state {input.state} "
+        "{params.py} {params.scripts}/run_engine.py --engine {input.engine} --state {input.state} "
         "--variant {wildcards.variant} --value {params.value} "
         "--collisions {params.collisions} --warmup-factor {params.warmup_factor} "
         "--max-wall {params.max_wall} --progress {params.progress} "

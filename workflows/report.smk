@@ -1,19 +1,5 @@
 # Figures and the report: report/index.html (self-contained) and its twin report/index.md.
 
-FIG2_D = fmt(config["figures"]["fig2_diameter"])
-REPORT_TEMPLATES = os.path.join(REPO, "report", "templates")
-
-
-def initial_figures():
-    out = []
-    if T1:
-        out += [f"results/figures/initial/{p}_seed{T1['sweep']['seed']}.png" for p in T1_POPS]
-    if SC:
-        for p in SC_POPS:
-            if scaling_family(p)[1] <= config["figures"]["initial_state_max_n"]:
-                out.append(f"results/figures/initial/{p}_seed{SC['seeds'][0]}.png")
-    return out
-
 
 rule figure_sweep:
     input:
@@ -28,12 +14,16 @@ rule figure_sweep:
         ),
     log:
         "results/logs/figures/sweep.log",
+    conda:
+        CONDA_ENV
     threads: 1
     resources:
         mem_mb=1000,
         runtime=5,
+    params:
+        py=PY,
     shell:
-        "{PY} {SCRIPTS}/figures.py sweep --sweep {input.sweep} --summary {input.summary} "
+        "{params.py} {input.script} sweep --sweep {input.sweep} --summary {input.summary} "
         "--out {output} 2> {log}"
 
 
@@ -54,12 +44,16 @@ rule figure_ratios:
         ),
     log:
         "results/logs/figures/ratios.log",
+    conda:
+        CONDA_ENV
     threads: 1
     resources:
         mem_mb=1000,
         runtime=5,
+    params:
+        py=PY,
     shell:
-        "{PY} {SCRIPTS}/figures.py ratios --summary {input.summary} "
+        "{params.py} {input.script} ratios --summary {input.summary} "
         "--out {output.ratios} --out-normalised {output.normalised} 2> {log}"
 
 
@@ -75,12 +69,17 @@ rule figure_fig2:
         ),
     log:
         "results/logs/figures/fig2.log",
+    conda:
+        CONDA_ENV
     threads: 1
     resources:
         mem_mb=1000,
         runtime=5,
+    params:
+        py=PY,
+        fig2_d=FIG2_D,
     shell:
-        "{PY} {SCRIPTS}/figures.py fig2 --geometry {input.geometry} --diameter {FIG2_D} "
+        "{params.py} {input.script} fig2 --geometry {input.geometry} --diameter {params.fig2_d} "
         "--out {output} 2> {log}"
 
 
@@ -96,57 +95,16 @@ rule figure_scaling:
         ),
     log:
         "results/logs/figures/scaling.log",
+    conda:
+        CONDA_ENV
     threads: 1
     resources:
         mem_mb=1000,
         runtime=5,
+    params:
+        py=PY,
     shell:
-        "{PY} {SCRIPTS}/figures.py scaling --scaling {input.scaling} --out {output} 2> {log}"
-
-
-def generation_reports():
-    """`hdmd generate --report` of every state the Table 1 runs start from."""
-    if not T1:
-        return []
-    seeds = sorted({T1["sweep"]["seed"], *T1_REPEAT_SEEDS})
-    return [f"results/states/{p}/seed{s}.json" for p in T1_POPS for s in seeds]
-
-
-def report_inputs(wildcards):
-    inp = {
-        "machine": "results/machine.json",
-        "generation": generation_reports(),
-        "fig2": "results/figures/fig2.png",
-        "geometry": f"results/geometry/d{FIG2_D}.json",
-        "initial": initial_figures(),
-        "script": f"{SCRIPTS}/render_report.py",
-        "templates": [
-            os.path.join(REPORT_TEMPLATES, "report.html.j2"),
-            os.path.join(REPORT_TEMPLATES, "report.md.j2"),
-        ],
-    }
-    if T1:
-        inp.update(
-            summary="results/summary.csv",
-            table1="results/table1.csv",
-            sweep="results/sweep.csv",
-            build="results/build.json",
-            paper=PAPER_TABLE,
-            fig_sweep="results/figures/sweep.png",
-            fig_ratios="results/figures/ratios.png",
-            fig_normalised="results/figures/normalised.png",
-        )
-    if SC:
-        inp.update(
-            scaling="results/scaling.csv",
-            build_scaling="results/build_scaling.json",
-            fig_scaling="results/figures/scaling.png",
-        )
-    return inp
-
-
-def _opt(name, value):
-    return f"--{name} {value}" if value else ""
+        "{params.py} {input.script} scaling --scaling {input.scaling} --out {output} 2> {log}"
 
 
 rule render_report:
@@ -156,7 +114,19 @@ rule render_report:
         html="report/index.html",
         md="report/index.md",
         figures=directory("report/figures"),
+    log:
+        "results/logs/render_report.log",
+    conda:
+        CONDA_ENV
+    threads: 1
+    resources:
+        mem_mb=1000,
+        runtime=5,
     params:
+        py=PY,
+        scripts=SCRIPTS,
+        templates=lambda w: REPORT_TEMPLATES,
+        repo=lambda w: REPO,
         args=lambda w, input: " ".join(
             a
             for a in [
@@ -184,16 +154,10 @@ rule render_report:
         replication=PAPER_REPLICATION,
         notes=os.path.join(REPO, "report", "notes.md"),
         config_name=config["name"],
-    log:
-        "results/logs/render_report.log",
-    threads: 1
-    resources:
-        mem_mb=1000,
-        runtime=5,
     shell:
-        "{PY} {SCRIPTS}/render_report.py --templates {REPORT_TEMPLATES} "
+        "{params.py} {params.scripts}/render_report.py --templates {params.templates} "
         "--machine {input.machine} --geometry {input.geometry} {params.args} "
         "--replication {params.replication} --notes {params.notes} "
-        "--config-name '{params.config_name}' --repo {REPO} "
+        "--config-name '{params.config_name}' --repo {params.repo} "
         "--figures {params.figs} --initial {input.initial} --generation {input.generation} "
         "--out-html {output.html} --out-md {output.md} --out-figures {output.figures} 2> {log}"

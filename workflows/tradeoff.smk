@@ -20,120 +20,6 @@
 # --measure-accuracy (the errors are what the study measures) and --allow-failure (a
 # setting the engine refuses is a result); the three engines come from build_engine.
 
-import itertools
-import json
-import shlex
-
-TOD = "results/tradeoff"
-TO_DEFAULT_KNOBS = dict(
-    precision="double",
-    root="stable",
-    reset_every=0,
-    queue="calendar",
-    multiplicity="dedup",
-    scale=1.0,
-    hosts="dense",
-    crossing_scan="full",
-)
-TO_OBSERVABLES = [
-    "none",
-    "pressure",
-    "velocity",
-    "gr",
-    "overlap",
-    "frames-xyz",
-    "frames-gsd",
-    "events",
-]
-
-
-def to_knobs(*parts):
-    k = dict(TO_DEFAULT_KNOBS)
-    for p in parts:
-        k.update(p or {})
-    k["scale"] = float(k["scale"])
-    k["reset_every"] = int(k["reset_every"])
-    return k
-
-
-def to_slug(k):
-    """double-stable-r0, float-textbook-r20000, double-stable-r0-heap4, ...-s0.5, ...-sparse"""
-    s = f"{k['precision']}-{k['root']}-r{k['reset_every']}"
-    if k["queue"] != "calendar":
-        s += f"-{k['queue']}"
-    if k["multiplicity"] != "dedup":
-        s += f"-{k['multiplicity']}"
-    if k["scale"] != 1.0:
-        s += f"-s{k['scale']:g}"
-    if k["hosts"] != "dense":
-        s += f"-{k['hosts']}"
-    if k["crossing_scan"] != "full":
-        s += f"-{k['crossing_scan']}"
-    return s
-
-
-def _settings():
-    out = {}
-    g = TO["grid"]
-    base = to_knobs(TO["baseline"])
-    ref = to_knobs(TO["reference"])
-    for p, r, n in itertools.product(g["precision"], g["root"], g["reset_every"]):
-        k = to_knobs(base, dict(precision=p, root=r, reset_every=n))
-        out.setdefault(to_slug(k), dict(k, kind="grid"))
-    for v in TO["variations"]:
-        k = to_knobs(base, v)
-        out.setdefault(to_slug(k), dict(k, kind="variation"))
-    out[to_slug(base)] = dict(base, kind="baseline")
-    out[to_slug(ref)] = dict(ref, kind="reference")
-    return out
-
-
-TO_SETTINGS = _settings()
-TO_BASELINE = to_slug(to_knobs(TO["baseline"]))
-TO_REFERENCE = to_slug(to_knobs(TO["reference"]))
-TO_OBS_SCENE = TO["observe_cost"]["scene"] or next(iter(TO_SCENES))
-if TO_OBS_SCENE not in TO_SCENES:
-    raise WorkflowError(
-        f"Invalid configuration: tradeoff.observe_cost.scene '{TO_OBS_SCENE}' is not one "
-        f"of the scenes ({', '.join(TO_SCENES)})"
-    )
-
-
-def to_collisions(scene, key):
-    return int(TO_SCENES[scene].get("collisions", {}).get(key, TO["collisions"][key]))
-
-
-def to_engine(setting):
-    return engine_for(TO_SETTINGS[setting]["precision"])
-
-
-def to_knob_args(setting):
-    """The setting's knobs as `hdmd run` arguments (after run_engine.py's `--`)."""
-    k = TO_SETTINGS[setting]
-    return (
-        f"--root {k['root']} --reset-every {k['reset_every']} --queue {k['queue']} "
-        f"--hosts {k['hosts']} --crossing-scan {k['crossing_scan']}"
-    )
-
-
-def to_variant_args(setting):
-    k = TO_SETTINGS[setting]
-    return f"--variant generalized-{k['multiplicity']} --value {k['scale']:g}"
-
-
-def to_setting_json(setting):
-    """The knobs as a shell-quoted JSON string (recorded in the summaries)."""
-    return shlex.quote(json.dumps(dict(TO_SETTINGS[setting], name=setting)))
-
-
-def _run(phase):
-    """run_engine.py's options common to every run of the study."""
-    return (
-        f"{PY} {SCRIPTS}/run_engine.py --phase {phase} --measure-accuracy --allow-failure "
-        "--population {wildcards.scene} --state {input.state} --engine {input.engine} "
-        "--summary {output.summary} --log {log}"
-    )
-
 
 # bookkeeping in the Snakemake process itself, also on a cluster
 localrules:
@@ -156,6 +42,14 @@ rule tradeoff_long:
         state=lambda w: scene_state(w.scene),
     output:
         summary=f"{TOD}/runs/{{scene}}/{{setting}}/long.json",
+    log:
+        f"{TOD}/logs/long/{{scene}}_{{setting}}.log",
+    conda:
+        CONDA_ENV
+    threads: 1
+    resources:
+        mem_mb=500,
+        runtime=30,
     params:
         variant=lambda w: to_variant_args(w.setting),
         knobs=lambda w: to_knob_args(w.setting),
@@ -166,12 +60,6 @@ rule tradeoff_long:
         setting=lambda w: to_setting_json(w.setting),
         prefix=f"{TOD}/runs/{{scene}}/{{setting}}/long",
         warmup=TO["warmup_factor"],
-    log:
-        f"{TOD}/logs/long/{{scene}}_{{setting}}.log",
-    threads: 1
-    resources:
-        mem_mb=500,
-        runtime=30,
     shell:
         _run("long")
         + " {params.variant} --collisions {params.collisions} --warmup-factor {params.warmup} "
@@ -187,19 +75,21 @@ rule tradeoff_speed:
         state=lambda w: scene_state(w.scene),
     output:
         summary=f"{TOD}/runs/{{scene}}/{{setting}}/speed_r{{rep}}.json",
+    log:
+        f"{TOD}/logs/speed/{{scene}}_{{setting}}_r{{rep}}.log",
+    conda:
+        CONDA_ENV
+    threads: 1
+    resources:
+        mem_mb=500,
+        runtime=30,
+        timing=1,
     params:
         variant=lambda w: to_variant_args(w.setting),
         knobs=lambda w: to_knob_args(w.setting),
         collisions=lambda w: to_collisions(w.scene, "speed"),
         setting=lambda w: to_setting_json(w.setting),
         warmup=TO["warmup_factor"],
-    log:
-        f"{TOD}/logs/speed/{{scene}}_{{setting}}_r{{rep}}.log",
-    threads: 1
-    resources:
-        mem_mb=500,
-        runtime=30,
-        timing=1,
     shell:
         _run("speed")
         + " {params.variant} --collisions {params.collisions} --warmup-factor {params.warmup} "
@@ -215,30 +105,23 @@ rule tradeoff_sequence:
     output:
         summary=f"{TOD}/runs/{{scene}}/{{setting}}/sequence.json",
         log=temp(f"{TOD}/runs/{{scene}}/{{setting}}/sequence.csv"),
+    log:
+        f"{TOD}/logs/sequence/{{scene}}_{{setting}}.log",
+    conda:
+        CONDA_ENV
+    threads: 1
+    resources:
+        mem_mb=500,
+        runtime=30,
     params:
         variant=lambda w: to_variant_args(w.setting),
         knobs=lambda w: to_knob_args(w.setting),
         collisions=lambda w: to_collisions(w.scene, "sequence"),
         setting=lambda w: to_setting_json(w.setting),
-    log:
-        f"{TOD}/logs/sequence/{{scene}}_{{setting}}.log",
-    threads: 1
-    resources:
-        mem_mb=500,
-        runtime=30,
     shell:
-        _run("sequence")
-        + " {params.variant} --collisions {params.collisions} --warmup-factor 0 "
+        _run("sequence") + " {params.variant} --collisions {params.collisions} --warmup-factor 0 "
         "--setting {params.setting} --needs {output.log} -- {params.knobs} --quiet "
         "--event-log {output.log}"
-
-
-def to_compare(ref, ref_summary, test, test_summary, out, extra=""):
-    return (
-        f"{PY} {SCRIPTS}/tradeoff_compare.py --ref {ref} --ref-summary {ref_summary} "
-        f"--test {test} --test-summary {test_summary} --tol-tau {{params.tol}} "
-        f"--window {{params.window}} {extra} --out {out}"
-    )
 
 
 rule tradeoff_compare:
@@ -249,15 +132,17 @@ rule tradeoff_compare:
         test_summary=f"{TOD}/runs/{{scene}}/{{setting}}/sequence.json",
     output:
         f"{TOD}/runs/{{scene}}/{{setting}}/compare.json",
-    params:
-        tol=TO["compare"]["match_tol_tau"],
-        window=TO["compare"]["divergence_window"],
     log:
         f"{TOD}/logs/compare/{{scene}}_{{setting}}.log",
+    conda:
+        CONDA_ENV
     threads: 1
     resources:
         mem_mb=1000,
         runtime=10,
+    params:
+        tol=TO["compare"]["match_tol_tau"],
+        window=TO["compare"]["divergence_window"],
     shell:
         to_compare(
             "{input.ref}",
@@ -281,6 +166,14 @@ rule tradeoff_allpairs:
         summary=f"{TOD}/runs/{{scene}}/allpairs/sequence.json",
         compare=f"{TOD}/runs/{{scene}}/allpairs/compare.json",
         log=temp(f"{TOD}/runs/{{scene}}/allpairs/sequence.csv"),
+    log:
+        f"{TOD}/logs/allpairs/{{scene}}.log",
+    conda:
+        CONDA_ENV
+    threads: 1
+    resources:
+        mem_mb=1000,
+        runtime=60,
     params:
         collisions=lambda w: to_collisions(w.scene, "allpairs"),
         setting=shlex.quote(
@@ -288,12 +181,6 @@ rule tradeoff_allpairs:
         ),
         tol=TO["compare"]["match_tol_tau"],
         window=TO["compare"]["divergence_window"],
-    log:
-        f"{TOD}/logs/allpairs/{{scene}}.log",
-    threads: 1
-    resources:
-        mem_mb=1000,
-        runtime=60,
     shell:
         _run("allpairs")
         + " --variant allpairs --collisions {params.collisions} --warmup-factor 0 "
@@ -310,18 +197,6 @@ rule tradeoff_allpairs:
         + " 2>> {log}"
 
 
-def to_observe_every(wildcards):
-    c = TO["observe_cost"]
-    return c["frames_every_per_disk"] if wildcards.obs.startswith("frames-") else c["every_per_disk"]
-
-
-def to_observe_args(wildcards):
-    o = wildcards.obs
-    if o.startswith("frames-"):
-        return f"--observe frames --frames-format {o.split('-', 1)[1]}"
-    return f"--observe {o}"
-
-
 rule tradeoff_observe:
     """One run with one observable on the baseline setting, its files deleted afterwards."""
     input:
@@ -329,7 +204,19 @@ rule tradeoff_observe:
         state=scene_state(TO_OBS_SCENE),
     output:
         summary=f"{TOD}/observe/{{obs}}_r{{rep}}.json",
+    log:
+        f"{TOD}/logs/observe/{{obs}}_r{{rep}}.log",
+    conda:
+        CONDA_ENV
+    threads: 1
+    resources:
+        mem_mb=1000,
+        runtime=30,
+        timing=1,
     params:
+        py=PY,
+        scripts=SCRIPTS,
+        obs_scene=TO_OBS_SCENE,
         args=to_observe_args,
         every=to_observe_every,
         variant=to_variant_args(TO_BASELINE),
@@ -337,43 +224,14 @@ rule tradeoff_observe:
         collisions=TO["observe_cost"]["collisions"],
         prefix=f"{TOD}/observe/{{obs}}_r{{rep}}_files",
         warmup=TO["warmup_factor"],
-    log:
-        f"{TOD}/logs/observe/{{obs}}_r{{rep}}.log",
-    threads: 1
-    resources:
-        mem_mb=1000,
-        runtime=30,
-        timing=1,
     shell:
-        f"{PY} {SCRIPTS}/run_engine.py --phase observe --measure-accuracy --allow-failure "
-        f"--population {TO_OBS_SCENE} --state {{input.state}} --engine {{input.engine}} "
+        "{params.py} {params.scripts}/run_engine.py --phase observe --measure-accuracy --allow-failure "
+        "--population {params.obs_scene} --state {input.state} --engine {input.engine} "
         "--summary {output.summary} --log {log} {params.variant} "
         "--collisions {params.collisions} --warmup-factor {params.warmup} "
-        "--setting '{{\"name\": \"{wildcards.obs}\"}}' --remove-prefix {params.prefix} "
+        '--setting \'{{"name": "{wildcards.obs}"}}\' --remove-prefix {params.prefix} '
         "--observe-every-factor {params.every} -- {params.knobs} --quiet {params.args} "
         "--observe-out {params.prefix}"
-
-
-def to_aggregate_inputs(wildcards):
-    return {
-        "long": [f"{TOD}/runs/{sc}/{st}/long.json" for sc in TO_SCENES for st in TO_SETTINGS],
-        "speed": [
-            f"{TOD}/runs/{sc}/{st}/speed_r{r}.json"
-            for sc in TO_SCENES
-            for st in TO_SETTINGS
-            for r in range(TO["speed"]["repeats"])
-        ],
-        "compare": [
-            f"{TOD}/runs/{sc}/{st}/compare.json" for sc in TO_SCENES for st in TO_SETTINGS
-        ],
-        "allpairs": [f"{TOD}/runs/{sc}/allpairs/compare.json" for sc in TO_SCENES],
-        "start": [scene_state(sc) for sc in TO_SCENES],
-        "observe": [
-            f"{TOD}/observe/{o}_r{r}.json"
-            for o in TO_OBSERVABLES
-            for r in range(TO["observe_cost"]["repeats"])
-        ],
-    }
 
 
 rule tradeoff_aggregate:
@@ -383,8 +241,18 @@ rule tradeoff_aggregate:
         table=f"{TOD}/tradeoff.csv",
         observe=f"{TOD}/observe_cost.csv",
         scenes=f"{TOD}/scenes.csv",
+    log:
+        f"{TOD}/logs/aggregate.log",
+    conda:
+        CONDA_ENV
+    threads: 1
+    resources:
+        mem_mb=1000,
+        runtime=10,
     params:
-        root=TOD,
+        py=PY,
+        scripts=SCRIPTS,
+        root=lambda w: TOD,
         scenes=" ".join(TO_SCENES),
         settings=" ".join(TO_SETTINGS),
         baseline=TO_BASELINE,
@@ -393,14 +261,8 @@ rule tradeoff_aggregate:
         repeats=TO["observe_cost"]["repeats"],
         speed_repeats=TO["speed"]["repeats"],
         obs_scene=TO_OBS_SCENE,
-    log:
-        f"{TOD}/logs/aggregate.log",
-    threads: 1
-    resources:
-        mem_mb=1000,
-        runtime=10,
     shell:
-        "{PY} {SCRIPTS}/tradeoff_aggregate.py --root {params.root} --scenes {params.scenes} "
+        "{params.py} {params.scripts}/tradeoff_aggregate.py --root {params.root} --scenes {params.scenes} "
         "--states {input.start} --settings {params.settings} --baseline {params.baseline} "
         "--reference {params.reference} --observables {params.obs} --repeats {params.repeats} "
         "--speed-repeats {params.speed_repeats} --observe-scene {params.obs_scene} "
@@ -422,19 +284,27 @@ rule tradeoff_report:
         html="report/tradeoff.html",
         fig="report/tradeoff/tradeoff.png",
         fig_obs="report/tradeoff/observe_cost.png",
-    params:
-        name=config["name"],
-        config=lambda w: " ".join(map(str, workflow.overwrite_configfiles)) or DEFAULT_CONFIG,
     log:
         f"{TOD}/logs/report.log",
+    conda:
+        CONDA_ENV
     threads: 1
     resources:
         mem_mb=2000,
         runtime=10,
+    params:
+        py=PY,
+        scripts=SCRIPTS,
+        templates=lambda w: REPORT_TEMPLATES,
+        repo=lambda w: REPO,
+        baseline=TO_BASELINE,
+        reference=TO_REFERENCE,
+        name=config["name"],
+        config=lambda w: " ".join(map(str, workflow.overwrite_configfiles)) or DEFAULT_CONFIG,
     shell:
-        "{PY} {SCRIPTS}/render_report.py tradeoff --templates {REPORT_TEMPLATES} "
+        "{params.py} {params.scripts}/render_report.py tradeoff --templates {params.templates} "
         "--table {input.table} --observe {input.observe} --scenes {input.scenes} "
-        "--baseline {TO_BASELINE} --reference {TO_REFERENCE} --config-name '{params.name}' "
-        "--config-file '{params.config}' --repo {REPO} --out-md {output.md} "
+        "--baseline {params.baseline} --reference {params.reference} --config-name '{params.name}' "
+        "--config-file '{params.config}' --repo {params.repo} --out-md {output.md} "
         "--out-html {output.html} --out-fig {output.fig} --out-fig-observe {output.fig_obs} "
         "2> {log}"

@@ -12,15 +12,14 @@
 import argparse
 import json
 import math
-import os
 import sys
 
 import numpy as np
 import pandas as pd
 
 from hdmdpy.common import InputError, atomic_write_json, atomic_write_text, die, read_json
-
 from hdmdpy.table1 import ROW
+
 VARIANT_ORDER = {"standard": 0, "generalized-dedup": 1, "generalized-recheck": 2}
 RUN_KEYS = ["n", "scale", "cell_factor", "cells_per_side", "area_fraction", "warmup_collisions",
             "collisions", "cell_crossings", "events", "pair_checks", "wall_seconds",

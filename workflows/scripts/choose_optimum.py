@@ -10,7 +10,6 @@ repeat does does not depend on how busy the machine was during the sweep), else
 the wall-clock rate.
 """
 import argparse
-import os
 import statistics
 import sys
 

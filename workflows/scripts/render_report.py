@@ -20,8 +20,8 @@ import markdown
 import pandas as pd
 
 from hdmdpy.common import InputError, atomic_write_text, die, read_json
-
 from hdmdpy.table1 import ROW_NAME
+
 ROW_AREA_FRACTION = {1: 0.159, 2: 0.200, 3: 0.266, 4: 0.865, 5: 0.213}  # REPLICATION.md sec. 2
 
 
@@ -150,7 +150,6 @@ def findings(summary, sweep, table1):
         if r["row"] != 1 and finite(r["normalised_to_row1"]) and finite(r["paper_normalised_to_row1"]):
             out.append(f"Row {int(r['row'])} ({pop}), generalized: rate / row 1 = "
                        f"{r['normalised_to_row1']:.3g} (paper {r['paper_normalised_to_row1']:.3g}).")
-    std = t1[t1["method"] == "standard"]
     slow = [int(r["row"]) for _, r in gen.iterrows()
             if r["row"] != 1 and finite(r["ratio_to_standard"]) and r["ratio_to_standard"] <= 1]
     if slow:

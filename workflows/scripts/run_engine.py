@@ -26,8 +26,8 @@ import argparse
 import glob
 import json
 import math
-import resource
 import os
+import resource
 import shlex
 import sys
 import time

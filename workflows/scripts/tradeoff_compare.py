@@ -22,7 +22,6 @@ free time per disk.  Reported (JSON):
 import argparse
 import bisect
 import math
-import os
 import sys
 from collections import defaultdict
 

@@ -78,7 +78,9 @@ class Grid:
 
     def add(self, x, y, r):
         k = len(self.x)
-        self.x.append(x); self.y.append(y); self.r.append(r)
+        self.x.append(x)
+        self.y.append(y)
+        self.r.append(r)
         for c in self._span(x, y, r):
             self.cells[c].append(k)
         return k

@@ -21,7 +21,6 @@ import pandas as pd  # noqa: E402
 from hdmdpy.common import atomic_save_figure  # noqa: E402
 from hdmdpy.machine import cpu_info, load_average  # noqa: E402
 
-
 COLORS = {"double": "tab:blue", "float": "tab:orange", "longdouble": "tab:green"}
 ERR_FLOOR = 1e-18
 
