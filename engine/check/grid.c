@@ -18,13 +18,13 @@
 #include "hdmd.h"
 
 struct hdmd_grid {
-    double lx, ly, wx, wy;   /* box and cell widths                         */
+    double lx, ly, wx, wy; /* box and cell widths                         */
     long ncx, ncy;
-    int32_t *head;           /* first entry of each cell, -1 if empty       */
-    int32_t *next;           /* next entry in the same cell                 */
-    int32_t *what;           /* disk index of each entry                    */
+    int32_t *head; /* first entry of each cell, -1 if empty       */
+    int32_t *next; /* next entry in the same cell                 */
+    int32_t *what; /* disk index of each entry                    */
     size_t nent, cap;
-    uint32_t *stamp;         /* last query that reported each disk          */
+    uint32_t *stamp; /* last query that reported each disk          */
     size_t nstamp;
     uint32_t query;
 };
@@ -43,8 +43,7 @@ double hdmd_wrap_delta(double d, double l)
     return d;
 }
 
-int hdmd_grid_create(hdmd_grid **out, double lx, double ly, double cell,
-                     char *err, size_t errlen)
+int hdmd_grid_create(hdmd_grid **out, double lx, double ly, double cell, char *err, size_t errlen)
 {
     *out = NULL;
     if (!(lx > 0) || !(ly > 0) || !(cell > 0) || !isfinite(lx) || !isfinite(ly)) {
@@ -59,8 +58,10 @@ int hdmd_grid_create(hdmd_grid **out, double lx, double ly, double cell,
     if (fy > 8192) fy = 8192;
     g->ncx = fx < 1 ? 1 : (long)fx;
     g->ncy = fy < 1 ? 1 : (long)fy;
-    g->lx = lx; g->ly = ly;
-    g->wx = lx / (double)g->ncx; g->wy = ly / (double)g->ncy;
+    g->lx = lx;
+    g->ly = ly;
+    g->wx = lx / (double)g->ncx;
+    g->wy = ly / (double)g->ncy;
     g->head = malloc(sizeof(int32_t) * (size_t)g->ncx * (size_t)g->ncy);
     if (!g->head) goto oom;
     memset(g->head, 0xff, sizeof(int32_t) * (size_t)g->ncx * (size_t)g->ncy);
@@ -76,18 +77,30 @@ oom:
 void hdmd_grid_free(hdmd_grid *g)
 {
     if (!g) return;
-    free(g->head); free(g->next); free(g->what); free(g->stamp);
+    free(g->head);
+    free(g->next);
+    free(g->what);
+    free(g->stamp);
     free(g);
 }
 
-static long grid_mod(long a, long n) { long m = a % n; return m < 0 ? m + n : m; }
+static long grid_mod(long a, long n)
+{
+    long m = a % n;
+    return m < 0 ? m + n : m;
+}
 
 /* cell range [i0, i1] along one axis covering [c - r, c + r], or all cells */
 static void grid_span(double c, double r, double w, long n, long *i0, long *i1)
 {
     double lo = floor((c - r) / w), hi = floor((c + r) / w);
-    if (!(hi - lo + 1 < (double)n)) { *i0 = 0; *i1 = n - 1; return; }
-    *i0 = (long)lo; *i1 = (long)hi;
+    if (!(hi - lo + 1 < (double)n)) {
+        *i0 = 0;
+        *i1 = n - 1;
+        return;
+    }
+    *i0 = (long)lo;
+    *i1 = (long)hi;
 }
 
 int hdmd_grid_insert(hdmd_grid *g, size_t idx, double x, double y, double r)
@@ -114,7 +127,8 @@ int hdmd_grid_insert(hdmd_grid *g, size_t idx, double x, double y, double r)
         uint32_t *st = realloc(g->stamp, ns * sizeof *st);
         if (!st) return HDMD_ENOMEM;
         memset(st + g->nstamp, 0, (ns - g->nstamp) * sizeof *st);
-        g->stamp = st; g->nstamp = ns;
+        g->stamp = st;
+        g->nstamp = ns;
     }
     for (long iy = iy0; iy <= iy1; iy++) {
         long cy = grid_mod(iy, g->ncy);
@@ -129,8 +143,7 @@ int hdmd_grid_insert(hdmd_grid *g, size_t idx, double x, double y, double r)
     return HDMD_OK;
 }
 
-int hdmd_grid_query(hdmd_grid *g, double x, double y, double reach,
-                    int (*fn)(void *ctx, size_t idx), void *ctx)
+int hdmd_grid_query(hdmd_grid *g, double x, double y, double reach, int (*fn)(void *ctx, size_t idx), void *ctx)
 {
     long ix0, ix1, iy0, iy1;
     grid_span(x, reach, g->wx, g->ncx, &ix0, &ix1);

@@ -7,8 +7,7 @@
 
 #include "cli/args.h"
 
-int hdmd_arg_real(const char *cmd, const char *flag, const char *v, double lo, int strict,
-                  double *out)
+int hdmd_arg_real(const char *cmd, const char *flag, const char *v, double lo, int strict, double *out)
 {
     char *end;
     errno = 0;
@@ -18,13 +17,9 @@ int hdmd_arg_real(const char *cmd, const char *flag, const char *v, double lo, i
         *out = x;
         return 0;
     }
-    if (isinf(lo))
-        fprintf(stderr, "hdmd %s: %s = '%s' is not a finite number\n", cmd, flag, v);
-    else if (strict && lo == 0)
-        fprintf(stderr, "hdmd %s: %s = '%s' must be a positive number\n", cmd, flag, v);
-    else
-        fprintf(stderr, "hdmd %s: %s = '%s' must be a number %s %g\n", cmd, flag, v,
-                strict ? ">" : ">=", lo);
+    if (isinf(lo)) fprintf(stderr, "hdmd %s: %s = '%s' is not a finite number\n", cmd, flag, v);
+    else if (strict && lo == 0) fprintf(stderr, "hdmd %s: %s = '%s' must be a positive number\n", cmd, flag, v);
+    else fprintf(stderr, "hdmd %s: %s = '%s' must be a number %s %g\n", cmd, flag, v, strict ? ">" : ">=", lo);
     return -1;
 }
 
@@ -34,8 +29,7 @@ int hdmd_arg_i64(const char *cmd, const char *flag, const char *v, int64_t lo, i
     errno = 0;
     long long x = strtoll(v, &end, 10);
     if (end == v || *end || errno || x < lo) {
-        fprintf(stderr, "hdmd %s: %s = '%s' must be an integer >= %lld\n", cmd, flag, v,
-                (long long)lo);
+        fprintf(stderr, "hdmd %s: %s = '%s' must be an integer >= %lld\n", cmd, flag, v, (long long)lo);
         return -1;
     }
     *out = x;
@@ -54,8 +48,7 @@ int hdmd_arg_u64(const char *cmd, const char *flag, const char *v, uint64_t lo, 
             return 0;
         }
     }
-    fprintf(stderr, "hdmd %s: %s = '%s' must be an integer in %llu .. 2^64-1\n", cmd, flag, v,
-            (unsigned long long)lo);
+    fprintf(stderr, "hdmd %s: %s = '%s' must be an integer in %llu .. 2^64-1\n", cmd, flag, v, (unsigned long long)lo);
     return -1;
 }
 

@@ -9,8 +9,7 @@
 #include <stdint.h>
 
 /* A finite number.  lo = -INFINITY: any finite number; strict: > lo. */
-int hdmd_arg_real(const char *cmd, const char *flag, const char *v, double lo, int strict,
-                  double *out);
+int hdmd_arg_real(const char *cmd, const char *flag, const char *v, double lo, int strict, double *out);
 /* An integer >= lo. */
 int hdmd_arg_i64(const char *cmd, const char *flag, const char *v, int64_t lo, int64_t *out);
 /* An unsigned integer lo .. 2^64-1 (no sign). */

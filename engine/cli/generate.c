@@ -21,32 +21,32 @@
 
 void hdmd_cli_generate_help(FILE *out)
 {
-    fputs(
-"usage: hdmd generate --population NAME|FILE --seed K --out STATE.xyz [options]\n"
-"\n"
-"Makes a state: sizes from the population, positions by random sequential\n"
-"insertion (largest disks first) or, where that cannot reach the density, by\n"
-"compression under event-driven MD; speeds sqrt(3 kT/m) in random directions,\n"
-"zero total momentum.  Units: docs/INTERFACE.md; populations: docs/POPULATIONS.md.\n"
-"\n"
-"  --population P        a built-in (mono, mono+1x50, mono+30lin, mono+200lin,\n"
-"                        lognormal: Table 1 at scaling factor 1) or a population file\n"
-"  --seed K              seed, an integer 0 .. 2^64-1; the same seed gives the same file\n"
-"  --out FILE            the state, extended XYZ\n"
-"  --placement M         auto (default: insertion, compression if that fails),\n"
-"                        insert, or compress\n"
-"  --max-insertion-attempts N   trials per disk in random insertion (default 100000;\n"
-"                        10000 under auto before it turns to compression)\n"
-"  --max-compression-collisions N   bound on the compression's effort\n"
-"                        (default 4000 n + 1e7 collisions)\n"
-"  --verify-growth       check for overlaps after every compression growth step\n"
-"  --report FILE         JSON: area fraction reached, placement, compression cost\n"
-"  --progress SEC        compression progress on stderr every SEC seconds (default 10, 0: off)\n"
-"  --print-population    print the population as population-file text and exit\n"
-"  --quiet               nothing on stderr but errors\n"
-"\n"
-"Exit status: 0 ok, 2 bad input (the message names the field), 1 other failure;\n"
-"on failure no output file is written.\n", out);
+    fputs("usage: hdmd generate --population NAME|FILE --seed K --out STATE.xyz [options]\n"
+          "\n"
+          "Makes a state: sizes from the population, positions by random sequential\n"
+          "insertion (largest disks first) or, where that cannot reach the density, by\n"
+          "compression under event-driven MD; speeds sqrt(3 kT/m) in random directions,\n"
+          "zero total momentum.  Units: docs/INTERFACE.md; populations: docs/POPULATIONS.md.\n"
+          "\n"
+          "  --population P        a built-in (mono, mono+1x50, mono+30lin, mono+200lin,\n"
+          "                        lognormal: Table 1 at scaling factor 1) or a population file\n"
+          "  --seed K              seed, an integer 0 .. 2^64-1; the same seed gives the same file\n"
+          "  --out FILE            the state, extended XYZ\n"
+          "  --placement M         auto (default: insertion, compression if that fails),\n"
+          "                        insert, or compress\n"
+          "  --max-insertion-attempts N   trials per disk in random insertion (default 100000;\n"
+          "                        10000 under auto before it turns to compression)\n"
+          "  --max-compression-collisions N   bound on the compression's effort\n"
+          "                        (default 4000 n + 1e7 collisions)\n"
+          "  --verify-growth       check for overlaps after every compression growth step\n"
+          "  --report FILE         JSON: area fraction reached, placement, compression cost\n"
+          "  --progress SEC        compression progress on stderr every SEC seconds (default 10, 0: off)\n"
+          "  --print-population    print the population as population-file text and exit\n"
+          "  --quiet               nothing on stderr but errors\n"
+          "\n"
+          "Exit status: 0 ok, 2 bad input (the message names the field), 1 other failure;\n"
+          "on failure no output file is written.\n",
+          out);
 }
 
 typedef struct {
@@ -59,23 +59,44 @@ typedef struct {
 /* The command line: 0, -1 (help printed: exit 0) or 2 (bad input). */
 static int parse_args(int argc, char **argv, gen_args *a)
 {
-    static const char *const takes_value[] = {
-        "--population", "--seed", "--out", "--report", "--placement", "--max-insertion-attempts",
-        "--max-compression-collisions", "--progress", NULL};
+    static const char *const takes_value[] = { "--population",
+                                               "--seed",
+                                               "--out",
+                                               "--report",
+                                               "--placement",
+                                               "--max-insertion-attempts",
+                                               "--max-compression-collisions",
+                                               "--progress",
+                                               NULL };
     memset(a, 0, sizeof *a);
     a->make.placement = "auto";
     a->make.progress = 10;
     for (int k = 0; k < argc; k++) {
         const char *f = argv[k];
-        if (!strcmp(f, "--help") || !strcmp(f, "-h")) { hdmd_cli_generate_help(stdout); return -1; }
-        if (!strcmp(f, "--quiet")) { a->make.quiet = 1; continue; }
-        if (!strcmp(f, "--verify-growth")) { a->make.verify = 1; continue; }
-        if (!strcmp(f, "--print-population")) { a->print = 1; continue; }
+        if (!strcmp(f, "--help") || !strcmp(f, "-h")) {
+            hdmd_cli_generate_help(stdout);
+            return -1;
+        }
+        if (!strcmp(f, "--quiet")) {
+            a->make.quiet = 1;
+            continue;
+        }
+        if (!strcmp(f, "--verify-growth")) {
+            a->make.verify = 1;
+            continue;
+        }
+        if (!strcmp(f, "--print-population")) {
+            a->print = 1;
+            continue;
+        }
         if (!hdmd_arg_known(f, takes_value)) {
             fprintf(stderr, "hdmd generate: unknown option '%s' (see hdmd generate --help)\n", f);
             return 2;
         }
-        if (k + 1 >= argc) { fprintf(stderr, "hdmd generate: %s needs a value\n", f); return 2; }
+        if (k + 1 >= argc) {
+            fprintf(stderr, "hdmd generate: %s needs a value\n", f);
+            return 2;
+        }
         const char *v = argv[++k];
         if (!strcmp(f, "--population")) a->population = v;
         else if (!strcmp(f, "--out")) a->out = v;
@@ -98,10 +119,19 @@ static int parse_args(int argc, char **argv, gen_args *a)
             if (hdmd_arg_real("generate", f, v, 0, 0, &a->make.progress)) return 2;
         }
     }
-    if (!a->population) { fprintf(stderr, "hdmd generate: --population is required (see --help)\n"); return 2; }
+    if (!a->population) {
+        fprintf(stderr, "hdmd generate: --population is required (see --help)\n");
+        return 2;
+    }
     if (a->print) return 0;
-    if (!a->have_seed) { fprintf(stderr, "hdmd generate: --seed is required (see --help)\n"); return 2; }
-    if (!a->out) { fprintf(stderr, "hdmd generate: --out is required (see --help)\n"); return 2; }
+    if (!a->have_seed) {
+        fprintf(stderr, "hdmd generate: --seed is required (see --help)\n");
+        return 2;
+    }
+    if (!a->out) {
+        fprintf(stderr, "hdmd generate: --out is required (see --help)\n");
+        return 2;
+    }
     return 0;
 }
 
@@ -174,8 +204,8 @@ static void report_json(hdmd_json *j, const gen_args *a, const hdmd_pop_spec *sp
 
 /* Outputs: the report complete under its temporary name, the state in place,
  * then the report renamed.  0 or an HDMD_E* code with err set. */
-static int write_outputs(const gen_args *a, const hdmd_pop_spec *spec, const hdmd_state *st,
-                         const hdmd_pop_made *made, double seconds, char *err, size_t errlen)
+static int write_outputs(const gen_args *a, const hdmd_pop_spec *spec, const hdmd_state *st, const hdmd_pop_made *made,
+                         double seconds, char *err, size_t errlen)
 {
     char *report_tmp = NULL;
     int rc;
@@ -186,7 +216,10 @@ static int write_outputs(const gen_args *a, const hdmd_pop_spec *spec, const hdm
         hdmd_json_begin(&j, f);
         report_json(&j, a, spec, st, made, seconds);
         hdmd_json_end(&j);
-        if ((rc = hdmd_atomic_close(f, report_tmp, err, errlen))) { free(report_tmp); return rc; }
+        if ((rc = hdmd_atomic_close(f, report_tmp, err, errlen))) {
+            free(report_tmp);
+            return rc;
+        }
     }
     if ((rc = hdmd_xyz_write(a->out, st, err, errlen))) {
         if (report_tmp) remove(report_tmp);
@@ -213,7 +246,11 @@ int hdmd_cli_generate(int argc, char **argv)
         fprintf(stderr, "hdmd generate: %s\n", err);
         return rc == HDMD_ENOMEM ? 1 : 2;
     }
-    if (a.print) { hdmd_pop_print(stdout, &spec); hdmd_pop_free(&spec); return 0; }
+    if (a.print) {
+        hdmd_pop_print(stdout, &spec);
+        hdmd_pop_free(&spec);
+        return 0;
+    }
     hdmd_state st;
     hdmd_pop_made made;
     if ((rc = hdmd_pop_make(&spec, a.seed, &a.make, &st, &made, err, sizeof err))) {
@@ -226,11 +263,11 @@ int hdmd_cli_generate(int argc, char **argv)
         fprintf(stderr, "hdmd generate: %s\n", err);
         status = 1;
     } else if (!a.make.quiet) {
-        fprintf(stderr, "hdmd generate: %s seed %llu: %zu disks, area fraction %.6f, %s",
-                spec.name, (unsigned long long)a.seed, st.n, hdmd_state_area_fraction(&st), made.placement);
+        fprintf(stderr, "hdmd generate: %s seed %llu: %zu disks, area fraction %.6f, %s", spec.name,
+                (unsigned long long)a.seed, st.n, hdmd_state_area_fraction(&st), made.placement);
         if (made.have_comp)
-            fprintf(stderr, " (%lld collisions, %lld growth steps, %.1f s)",
-                    (long long)made.comp.collisions, (long long)made.comp.growth_steps, made.comp.seconds);
+            fprintf(stderr, " (%lld collisions, %lld growth steps, %.1f s)", (long long)made.comp.collisions,
+                    (long long)made.comp.growth_steps, made.comp.seconds);
         fprintf(stderr, ", %.2f s -> %s\n", hdmd_pop_seconds() - t0, a.out);
     }
     hdmd_state_free(&st);

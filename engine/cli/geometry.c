@@ -14,13 +14,14 @@
 static void geometry_help(FILE *out)
 {
     fputs(
-"usage: hdmd geometry --diameter D [--r0 R0] [--cell H] [--cell-y HY] [--hosts dense|sparse] [--out OUT.json]\n"
-"\n"
-"Prints (or writes) the generalized cell method's cell roles around a disk of\n"
-"diameter D whose centre lies in cell (0,0), for cells H by HY (default 1 x 1)\n"
-"and smallest radius R0 in the system (default 0.495, Table 1's small disks).\n"
-"JSON keys: diameter, r0, cell, cell_y, small, neighbour, host, interior,\n"
-"forward_px, forward_mx, forward_py, forward_my, backward_px, ... (lists of [dx, dy]).\n", out);
+        "usage: hdmd geometry --diameter D [--r0 R0] [--cell H] [--cell-y HY] [--hosts dense|sparse] [--out OUT.json]\n"
+        "\n"
+        "Prints (or writes) the generalized cell method's cell roles around a disk of\n"
+        "diameter D whose centre lies in cell (0,0), for cells H by HY (default 1 x 1)\n"
+        "and smallest radius R0 in the system (default 0.495, Table 1's small disks).\n"
+        "JSON keys: diameter, r0, cell, cell_y, small, neighbour, host, interior,\n"
+        "forward_px, forward_mx, forward_py, forward_my, backward_px, ... (lists of [dx, dy]).\n",
+        out);
 }
 
 static void put_offsets(hdmd_json *j, const char *key, const hdmd_offsets *o)
@@ -33,10 +34,7 @@ static void put_offsets(hdmd_json *j, const char *key, const hdmd_offsets *o)
     hdmd_json_close(j, ']');
 }
 
-static int num(const char *flag, const char *v, double *out)
-{
-    return hdmd_arg_real("geometry", flag, v, 0, 1, out);
-}
+static int num(const char *flag, const char *v, double *out) { return hdmd_arg_real("geometry", flag, v, 0, 1, out); }
 
 int hdmd_cli_geometry(int argc, char **argv)
 {
@@ -45,22 +43,40 @@ int hdmd_cli_geometry(int argc, char **argv)
     hdmd_host_policy hosts = HDMD_HOSTS_DENSE;
     for (int k = 0; k < argc; k++) {
         const char *a = argv[k];
-        if (!strcmp(a, "--help") || !strcmp(a, "-h")) { geometry_help(stdout); return 0; }
-        if (k + 1 >= argc) { fprintf(stderr, "hdmd geometry: '%s' needs a value (see --help)\n", a); return 2; }
+        if (!strcmp(a, "--help") || !strcmp(a, "-h")) {
+            geometry_help(stdout);
+            return 0;
+        }
+        if (k + 1 >= argc) {
+            fprintf(stderr, "hdmd geometry: '%s' needs a value (see --help)\n", a);
+            return 2;
+        }
         const char *v = argv[++k];
-        if (!strcmp(a, "--diameter")) { if (num(a, v, &D)) return 2; }
-        else if (!strcmp(a, "--r0")) { if (num(a, v, &r0)) return 2; }
-        else if (!strcmp(a, "--cell")) { if (num(a, v, &h)) return 2; }
-        else if (!strcmp(a, "--cell-y")) { if (num(a, v, &hy)) return 2; }
-        else if (!strcmp(a, "--out")) out = v;
+        if (!strcmp(a, "--diameter")) {
+            if (num(a, v, &D)) return 2;
+        } else if (!strcmp(a, "--r0")) {
+            if (num(a, v, &r0)) return 2;
+        } else if (!strcmp(a, "--cell")) {
+            if (num(a, v, &h)) return 2;
+        } else if (!strcmp(a, "--cell-y")) {
+            if (num(a, v, &hy)) return 2;
+        } else if (!strcmp(a, "--out")) out = v;
         else if (!strcmp(a, "--hosts")) {
             if (!strcmp(v, "dense")) hosts = HDMD_HOSTS_DENSE;
             else if (!strcmp(v, "sparse")) hosts = HDMD_HOSTS_SPARSE;
-            else { fprintf(stderr, "hdmd geometry: --hosts = '%s' is not dense or sparse\n", v); return 2; }
+            else {
+                fprintf(stderr, "hdmd geometry: --hosts = '%s' is not dense or sparse\n", v);
+                return 2;
+            }
+        } else {
+            fprintf(stderr, "hdmd geometry: unknown option '%s' (see --help)\n", a);
+            return 2;
         }
-        else { fprintf(stderr, "hdmd geometry: unknown option '%s' (see --help)\n", a); return 2; }
     }
-    if (D < 0) { fprintf(stderr, "hdmd geometry: --diameter is required\n"); return 2; }
+    if (D < 0) {
+        fprintf(stderr, "hdmd geometry: --diameter is required\n");
+        return 2;
+    }
     if (hy < 0) hy = h;
     if (r0 > D / 2) r0 = D / 2;
     hdmd_geometry g;
@@ -87,8 +103,8 @@ int hdmd_cli_geometry(int argc, char **argv)
     put_offsets(&j, "neighbour", &g.neighbour);
     put_offsets(&j, "host", &g.host);
     put_offsets(&j, "interior", &g.interior);
-    static const char *fn[4] = {"forward_px", "forward_mx", "forward_py", "forward_my"};
-    static const char *bn[4] = {"backward_px", "backward_mx", "backward_py", "backward_my"};
+    static const char *fn[4] = { "forward_px", "forward_mx", "forward_py", "forward_my" };
+    static const char *bn[4] = { "backward_px", "backward_mx", "backward_py", "backward_my" };
     for (int d = 0; d < 4; d++) put_offsets(&j, fn[d], &g.forward[d]);
     for (int d = 0; d < 4; d++) put_offsets(&j, bn[d], &g.backward[d]);
     hdmd_json_end(&j);

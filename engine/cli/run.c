@@ -21,46 +21,47 @@
 static void run_help(FILE *out)
 {
     fputs(
-"usage: hdmd run --state IN.xyz --method allpairs|standard|generalized --collisions N [options]\n"
-"\n"
-"Simulates the state with the chosen candidate search.  Given no warm-up it\n"
-"simulates exactly that state: nothing is rescaled or reshuffled.\n"
-"\n"
-"  --state FILE          initial state, extended XYZ (docs/INTERFACE.md)\n"
-"  --method M            allpairs (reference), standard, generalized\n"
-"  --collisions N        collisions in the measurement phase (N >= 0)\n"
-"  --warmup N            collisions before measuring (default 0)\n"
-"  --scale S             generalized: floor(L*S) cells per side (default 1)\n"
-"  --cell-factor F       standard: cell side >= F * largest diameter, F >= 1 (default 1)\n"
-"  --multiplicity P      dedup (default) or recheck: repeated large-disk candidates\n"
-"  --root R              stable (default) or textbook collision-time root\n"
-"  --crossing-scan C     full (default) or forward: what a large disk scans after a crossing\n"
-"  --reset-every N       collisions between time-origin resets (default 0: never)\n"
-"  --hosts H             large-disk host cells: dense (default, safe) or sparse (the paper's)\n"
-"  --queue Q             event calendar: calendar (default, bucketed O(1)) or heap4\n"
-"  --observe LIST        comma list of observables (default pressure):\n"
-"                          pressure  collisional virial -> pressure_Z in the summary\n"
-"                          velocity  reduced-speed histogram vs 2D Maxwell-Boltzmann -> PREFIX.velocity.json\n"
-"                          gr        pair correlation g(r), averaged over samples -> PREFIX.gr.json\n"
-"                          overlap   overlaps (count by depth, deepest) at every sample -> PREFIX.overlap.json\n"
-"                          frames    trajectory frames -> PREFIX.frames.xyz or PREFIX.frames.gsd\n"
-"                          events    the event log -> PREFIX.events.csv (or --event-log FILE)\n"
-"                          none      nothing (a pure collision-rate run)\n"
-"  --observe-out PREFIX  where the observables' files go (required by velocity, gr, overlap, frames)\n"
-"  --observe-every K     collisions between samples (default: n); samples are taken at the\n"
-"                        start of the measurement, every K collisions and at its end\n"
-"  --frames-format F     xyz (default: extended XYZ, every frame a state file) or gsd (hoomd schema)\n"
-"  --gr-rmax R           g(r) range (default: 5 mean diameters, at most half the box)\n"
-"  --gr-bins N           g(r) bins (default 200)\n"
-"  --velocity-bins N     speed-histogram bins over u = 0 .. 6 (default 60)\n"
-"  --event-log FILE      CSV time,i,j (file ids, i < j), one row per measured collision\n"
-"  --dump FILE           final state, extended XYZ\n"
-"  --summary FILE        JSON summary (keys in docs/INTERFACE.md)\n"
-"  --progress SEC        a progress line on stderr every SEC wall seconds (default 0: off)\n"
-"  --max-wall SEC        end the measurement after SEC wall seconds (default 0: no limit)\n"
-"  --quiet               no closing line on stderr\n"
-"\n"
-"Exit status: 0 ok, 2 bad input (the message names the field), 1 other failure.\n",
+        "usage: hdmd run --state IN.xyz --method allpairs|standard|generalized --collisions N [options]\n"
+        "\n"
+        "Simulates the state with the chosen candidate search.  Given no warm-up it\n"
+        "simulates exactly that state: nothing is rescaled or reshuffled.\n"
+        "\n"
+        "  --state FILE          initial state, extended XYZ (docs/INTERFACE.md)\n"
+        "  --method M            allpairs (reference), standard, generalized\n"
+        "  --collisions N        collisions in the measurement phase (N >= 0)\n"
+        "  --warmup N            collisions before measuring (default 0)\n"
+        "  --scale S             generalized: floor(L*S) cells per side (default 1)\n"
+        "  --cell-factor F       standard: cell side >= F * largest diameter, F >= 1 (default 1)\n"
+        "  --multiplicity P      dedup (default) or recheck: repeated large-disk candidates\n"
+        "  --root R              stable (default) or textbook collision-time root\n"
+        "  --crossing-scan C     full (default) or forward: what a large disk scans after a crossing\n"
+        "  --reset-every N       collisions between time-origin resets (default 0: never)\n"
+        "  --hosts H             large-disk host cells: dense (default, safe) or sparse (the paper's)\n"
+        "  --queue Q             event calendar: calendar (default, bucketed O(1)) or heap4\n"
+        "  --observe LIST        comma list of observables (default pressure):\n"
+        "                          pressure  collisional virial -> pressure_Z in the summary\n"
+        "                          velocity  reduced-speed histogram vs 2D Maxwell-Boltzmann -> PREFIX.velocity.json\n"
+        "                          gr        pair correlation g(r), averaged over samples -> PREFIX.gr.json\n"
+        "                          overlap   overlaps (count by depth, deepest) at every sample -> "
+        "PREFIX.overlap.json\n"
+        "                          frames    trajectory frames -> PREFIX.frames.xyz or PREFIX.frames.gsd\n"
+        "                          events    the event log -> PREFIX.events.csv (or --event-log FILE)\n"
+        "                          none      nothing (a pure collision-rate run)\n"
+        "  --observe-out PREFIX  where the observables' files go (required by velocity, gr, overlap, frames)\n"
+        "  --observe-every K     collisions between samples (default: n); samples are taken at the\n"
+        "                        start of the measurement, every K collisions and at its end\n"
+        "  --frames-format F     xyz (default: extended XYZ, every frame a state file) or gsd (hoomd schema)\n"
+        "  --gr-rmax R           g(r) range (default: 5 mean diameters, at most half the box)\n"
+        "  --gr-bins N           g(r) bins (default 200)\n"
+        "  --velocity-bins N     speed-histogram bins over u = 0 .. 6 (default 60)\n"
+        "  --event-log FILE      CSV time,i,j (file ids, i < j), one row per measured collision\n"
+        "  --dump FILE           final state, extended XYZ\n"
+        "  --summary FILE        JSON summary (keys in docs/INTERFACE.md)\n"
+        "  --progress SEC        a progress line on stderr every SEC wall seconds (default 0: off)\n"
+        "  --max-wall SEC        end the measurement after SEC wall seconds (default 0: no limit)\n"
+        "  --quiet               no closing line on stderr\n"
+        "\n"
+        "Exit status: 0 ok, 2 bad input (the message names the field), 1 other failure.\n",
         out);
 }
 
@@ -105,22 +106,22 @@ enum { OBS_PRESSURE = 1, OBS_VELOCITY = 2, OBS_GR = 4, OBS_OVERLAP = 8, OBS_FRAM
 typedef struct observers {
     unsigned want;
     const char *prefix;
-    int64_t every;                  /* 0: n                                  */
+    int64_t every; /* 0: n                                  */
     hdmd_frames_format frames_format;
     double gr_rmax;
     int64_t gr_bins, velocity_bins;
     /* live */
     hdmd_sim *s;
     hdmd_state *st;
-    char *path[4];                  /* velocity, gr, overlap, frames         */
+    char *path[4]; /* velocity, gr, overlap, frames         */
     hdmd_speed_hist vel;
     hdmd_gr gr;
     hdmd_overlap_series ov;
     hdmd_frames fr;
     int have_vel, have_gr, have_ov, have_fr;
-    int written[4];                 /* files renamed into place              */
+    int written[4]; /* files renamed into place              */
     int64_t samples, last_sample;
-    double seconds, cpu_seconds;    /* wall / CPU time spent sampling        */
+    double seconds, cpu_seconds; /* wall / CPU time spent sampling        */
 } observers;
 
 static const char *OBS_SUFFIX[4] = { ".velocity.json", ".gr.json", ".overlap.json", ".frames" };
@@ -129,28 +130,45 @@ static char *join(const char *a, const char *b, const char *c)
 {
     size_t la = strlen(a), lb = strlen(b), lc = c ? strlen(c) : 0;
     char *r = malloc(la + lb + lc + 1);
-    if (r) { memcpy(r, a, la); memcpy(r + la, b, lb); if (c) memcpy(r + la + lb, c, lc); r[la + lb + lc] = 0; }
+    if (r) {
+        memcpy(r, a, la);
+        memcpy(r + la, b, lb);
+        if (c) memcpy(r + la + lb, c, lc);
+        r[la + lb + lc] = 0;
+    }
     return r;
 }
 
 static int obs_parse(observers *o, const char *v, int *pressure)
 {
     char buf[256];
-    if (strlen(v) >= sizeof buf) { fprintf(stderr, "hdmd run: --observe: list too long\n"); return -1; }
+    if (strlen(v) >= sizeof buf) {
+        fprintf(stderr, "hdmd run: --observe: list too long\n");
+        return -1;
+    }
     snprintf(buf, sizeof buf, "%s", v);
     o->want = 0;
     *pressure = 0;
-    static const struct { const char *name; unsigned bit; } known[] = {
-        {"pressure", OBS_PRESSURE}, {"velocity", OBS_VELOCITY}, {"gr", OBS_GR}, {"overlap", OBS_OVERLAP},
-        {"frames", OBS_FRAMES}, {"events", OBS_EVENTS}, {"none", 0}};
+    static const struct {
+        const char *name;
+        unsigned bit;
+    } known[] = {
+        { "pressure", OBS_PRESSURE }, { "velocity", OBS_VELOCITY }, { "gr", OBS_GR }, { "overlap", OBS_OVERLAP },
+        { "frames", OBS_FRAMES },     { "events", OBS_EVENTS },     { "none", 0 }
+    };
     char *save = NULL;
     for (char *t = strtok_r(buf, ",", &save); t; t = strtok_r(NULL, ",", &save)) {
         int found = 0;
         for (size_t k = 0; k < sizeof known / sizeof known[0]; k++)
-            if (!strcmp(t, known[k].name)) { o->want |= known[k].bit; found = 1; }
+            if (!strcmp(t, known[k].name)) {
+                o->want |= known[k].bit;
+                found = 1;
+            }
         if (!found) {
-            fprintf(stderr, "hdmd run: --observe: '%s' is not an observable this engine models "
-                            "(known: pressure, velocity, gr, overlap, frames, events, none)\n", t);
+            fprintf(stderr,
+                    "hdmd run: --observe: '%s' is not an observable this engine models "
+                    "(known: pressure, velocity, gr, overlap, frames, events, none)\n",
+                    t);
             return -1;
         }
     }
@@ -186,22 +204,30 @@ static int obs_open(observers *o, hdmd_sim *s, hdmd_state *st)
     if (!(o->want & OBS_SAMPLED)) return 0;
     for (int k = 0; k < 4; k++) {
         if (!(o->want & (OBS_VELOCITY << k))) continue;
-        o->path[k] = join(o->prefix, OBS_SUFFIX[k],
-                          k == 3 ? (o->frames_format == HDMD_FRAMES_GSD ? ".gsd" : ".xyz") : NULL);
-        if (!o->path[k]) { fprintf(stderr, "hdmd run: out of memory\n"); return 1; }
+        o->path[k] =
+            join(o->prefix, OBS_SUFFIX[k], k == 3 ? (o->frames_format == HDMD_FRAMES_GSD ? ".gsd" : ".xyz") : NULL);
+        if (!o->path[k]) {
+            fprintf(stderr, "hdmd run: out of memory\n");
+            return 1;
+        }
     }
     int rc = 0;
     if ((o->want & OBS_VELOCITY) &&
         !(rc = hdmd_speed_hist_init(&o->vel, (size_t)o->velocity_bins, 6.0, err, sizeof err)))
         o->have_vel = 1;
-    if (!rc && (o->want & OBS_GR) &&
-        !(rc = hdmd_gr_init(&o->gr, st, o->gr_rmax, (size_t)o->gr_bins, err, sizeof err)))
+    if (!rc && (o->want & OBS_GR) && !(rc = hdmd_gr_init(&o->gr, st, o->gr_rmax, (size_t)o->gr_bins, err, sizeof err)))
         o->have_gr = 1;
-    if (!rc && (o->want & OBS_OVERLAP)) { hdmd_overlap_init(&o->ov); o->have_ov = 1; }
+    if (!rc && (o->want & OBS_OVERLAP)) {
+        hdmd_overlap_init(&o->ov);
+        o->have_ov = 1;
+    }
     if (!rc && (o->want & OBS_FRAMES) &&
         !(rc = hdmd_frames_open(&o->fr, o->path[3], o->frames_format, err, sizeof err)))
         o->have_fr = 1;
-    if (rc) { fprintf(stderr, "hdmd run: --observe: %s\n", err); return rc == HDMD_EINVAL ? 2 : 1; }
+    if (rc) {
+        fprintf(stderr, "hdmd run: --observe: %s\n", err);
+        return rc == HDMD_EINVAL ? 2 : 1;
+    }
     return 0;
 }
 
@@ -250,17 +276,19 @@ static void obs_free(observers *o, int remove_files)
 
 static void obs_summary(const observers *o, hdmd_json *j)
 {
-    static const char *names[] = {"pressure", "velocity", "gr", "overlap", "frames", "events"};
+    static const char *names[] = { "pressure", "velocity", "gr", "overlap", "frames", "events" };
     hdmd_json_open(j, "observe", '[');
-    for (int k = 0; k < 6; k++) if (o->want & (1u << k)) hdmd_json_str(j, NULL, names[k]);
+    for (int k = 0; k < 6; k++)
+        if (o->want & (1u << k)) hdmd_json_str(j, NULL, names[k]);
     hdmd_json_close(j, ']');
     hdmd_json_int(j, "observe_every", (long long)o->every);
     hdmd_json_int(j, "observe_samples", (long long)o->samples);
     hdmd_json_num(j, "observe_seconds", o->seconds);
     hdmd_json_num(j, "observe_cpu_seconds", o->cpu_seconds);
     hdmd_json_open(j, "observe_files", '{');
-    static const char *keys[4] = {"velocity", "gr", "overlap", "frames"};
-    for (int k = 0; k < 4; k++) if (o->path[k]) hdmd_json_str(j, keys[k], o->path[k]);
+    static const char *keys[4] = { "velocity", "gr", "overlap", "frames" };
+    for (int k = 0; k < 4; k++)
+        if (o->path[k]) hdmd_json_str(j, keys[k], o->path[k]);
     hdmd_json_close(j, '}');
     if (o->have_vel) {
         hdmd_json_num(j, "velocity_ks_distance", hdmd_speed_hist_ks(&o->vel));
@@ -288,8 +316,8 @@ static void obs_summary(const observers *o, hdmd_json *j)
 /* Run ncoll collisions in chunks, printing progress, honouring the wall
  * limit and sampling the observables (obs may be NULL) every obs->every
  * collisions.  Returns 0, or the engine's error code. */
-static int run_phase(hdmd_sim *s, const char *phase, int64_t ncoll, double progress, double max_wall,
-                     double t0, int *stopped, observers *obs, char *err, size_t errlen)
+static int run_phase(hdmd_sim *s, const char *phase, int64_t ncoll, double progress, double max_wall, double t0,
+                     int *stopped, observers *obs, char *err, size_t errlen)
 {
     int64_t done = 0;
     double last = t0;
@@ -308,18 +336,21 @@ static int run_phase(hdmd_sim *s, const char *phase, int64_t ncoll, double progr
         int rc = hdmd_sim_run(s, chunk, 0, err, errlen);
         if (rc) return rc;
         hdmd_sim_counters(s, &ca);
-        done += ca.collisions - cb.collisions;   /* fewer than chunk if the event limit hit */
+        done += ca.collisions - cb.collisions; /* fewer than chunk if the event limit hit */
         if (sampling && done % obs->every == 0 && (rc = obs_sample(obs, done, err, errlen))) return rc;
         double t = now_monotonic();
         if (progress > 0 && t - last >= progress) {
             hdmd_counters c;
             hdmd_sim_counters(s, &c);
-            fprintf(stderr, "hdmd run: %s %lld/%lld collisions (%.1f%%), %.3g collisions/s, t = %.6g\n",
-                    phase, (long long)done, (long long)ncoll, 100.0 * (double)done / (double)ncoll,
+            fprintf(stderr, "hdmd run: %s %lld/%lld collisions (%.1f%%), %.3g collisions/s, t = %.6g\n", phase,
+                    (long long)done, (long long)ncoll, 100.0 * (double)done / (double)ncoll,
                     (double)(c.collisions - c0.collisions) / (t - t0), hdmd_sim_time(s));
             last = t;
         }
-        if (max_wall > 0 && t - t0 >= max_wall && done < ncoll) { *stopped = 1; break; }
+        if (max_wall > 0 && t - t0 >= max_wall && done < ncoll) {
+            *stopped = 1;
+            break;
+        }
     }
     return 0;
 }
@@ -383,14 +414,21 @@ static int parse_option(run_args *r, const char *a, const char *v)
             return 2;
         }
         r->have_method = 1;
-    } else if (!strcmp(a, "--collisions")) { if (hdmd_arg_i64("run", a, v, 0, &r->ncoll)) return 2; }
-    else if (!strcmp(a, "--warmup")) { if (hdmd_arg_i64("run", a, v, 0, &r->warmup)) return 2; }
-    else if (!strcmp(a, "--reset-every")) { if (hdmd_arg_i64("run", a, v, 0, &opt->reset_every)) return 2; }
-    else if (!strcmp(a, "--scale")) { if (hdmd_arg_real("run", a, v, 0, 1, &opt->scale)) return 2; }
-    else if (!strcmp(a, "--cell-factor")) { if (hdmd_arg_real("run", a, v, 1, 0, &opt->cell_factor)) return 2; }
-    else if (!strcmp(a, "--progress")) { if (hdmd_arg_real("run", a, v, 0, 0, &r->progress)) return 2; }
-    else if (!strcmp(a, "--max-wall")) { if (hdmd_arg_real("run", a, v, 0, 0, &r->max_wall)) return 2; }
-    else if (!strcmp(a, "--multiplicity")) {
+    } else if (!strcmp(a, "--collisions")) {
+        if (hdmd_arg_i64("run", a, v, 0, &r->ncoll)) return 2;
+    } else if (!strcmp(a, "--warmup")) {
+        if (hdmd_arg_i64("run", a, v, 0, &r->warmup)) return 2;
+    } else if (!strcmp(a, "--reset-every")) {
+        if (hdmd_arg_i64("run", a, v, 0, &opt->reset_every)) return 2;
+    } else if (!strcmp(a, "--scale")) {
+        if (hdmd_arg_real("run", a, v, 0, 1, &opt->scale)) return 2;
+    } else if (!strcmp(a, "--cell-factor")) {
+        if (hdmd_arg_real("run", a, v, 1, 0, &opt->cell_factor)) return 2;
+    } else if (!strcmp(a, "--progress")) {
+        if (hdmd_arg_real("run", a, v, 0, 0, &r->progress)) return 2;
+    } else if (!strcmp(a, "--max-wall")) {
+        if (hdmd_arg_real("run", a, v, 0, 0, &r->max_wall)) return 2;
+    } else if (!strcmp(a, "--multiplicity")) {
         if ((c = choice(a, v, "dedup", "recheck")) < 0) return 2;
         opt->multiplicity = c ? HDMD_MULT_RECHECK : HDMD_MULT_DEDUP;
     } else if (!strcmp(a, "--root")) {
@@ -408,13 +446,20 @@ static int parse_option(run_args *r, const char *a, const char *v)
     } else if (!strcmp(a, "--observe")) {
         if (obs_parse(obs, v, &opt->observe_pressure)) return 2;
     } else if (!strcmp(a, "--observe-out")) {
-        if (!*v) { fprintf(stderr, "hdmd run: --observe-out needs a non-empty prefix\n"); return 2; }
+        if (!*v) {
+            fprintf(stderr, "hdmd run: --observe-out needs a non-empty prefix\n");
+            return 2;
+        }
         obs->prefix = v;
-    } else if (!strcmp(a, "--observe-every")) { if (hdmd_arg_i64("run", a, v, 1, &obs->every)) return 2; }
-    else if (!strcmp(a, "--gr-bins")) { if (hdmd_arg_i64("run", a, v, 1, &obs->gr_bins)) return 2; }
-    else if (!strcmp(a, "--velocity-bins")) { if (hdmd_arg_i64("run", a, v, 1, &obs->velocity_bins)) return 2; }
-    else if (!strcmp(a, "--gr-rmax")) { if (hdmd_arg_real("run", a, v, 0, 1, &obs->gr_rmax)) return 2; }
-    else if (!strcmp(a, "--frames-format")) {
+    } else if (!strcmp(a, "--observe-every")) {
+        if (hdmd_arg_i64("run", a, v, 1, &obs->every)) return 2;
+    } else if (!strcmp(a, "--gr-bins")) {
+        if (hdmd_arg_i64("run", a, v, 1, &obs->gr_bins)) return 2;
+    } else if (!strcmp(a, "--velocity-bins")) {
+        if (hdmd_arg_i64("run", a, v, 1, &obs->velocity_bins)) return 2;
+    } else if (!strcmp(a, "--gr-rmax")) {
+        if (hdmd_arg_real("run", a, v, 0, 1, &obs->gr_rmax)) return 2;
+    } else if (!strcmp(a, "--frames-format")) {
         if ((c = choice(a, v, "xyz", "gsd")) < 0) return 2;
         obs->frames_format = c ? HDMD_FRAMES_GSD : HDMD_FRAMES_XYZ;
     }
@@ -425,11 +470,12 @@ static int parse_option(run_args *r, const char *a, const char *v)
 static int parse_args(int argc, char **argv, run_args *r)
 {
     static const char *const takes_value[] = {
-        "--state", "--method", "--collisions", "--warmup", "--scale", "--cell-factor",
-        "--multiplicity", "--root", "--crossing-scan", "--reset-every", "--queue", "--hosts",
-        "--observe", "--event-log", "--dump", "--summary", "--progress", "--max-wall",
-        "--observe-out", "--observe-every", "--frames-format", "--gr-rmax", "--gr-bins",
-        "--velocity-bins", NULL};
+        "--state",         "--method",       "--collisions", "--warmup",        "--scale",
+        "--cell-factor",   "--multiplicity", "--root",       "--crossing-scan", "--reset-every",
+        "--queue",         "--hosts",        "--observe",    "--event-log",     "--dump",
+        "--summary",       "--progress",     "--max-wall",   "--observe-out",   "--observe-every",
+        "--frames-format", "--gr-rmax",      "--gr-bins",    "--velocity-bins", NULL
+    };
     memset(r, 0, sizeof *r);
     r->ncoll = -1;
     hdmd_options_default(&r->opt);
@@ -438,8 +484,14 @@ static int parse_args(int argc, char **argv, run_args *r)
     r->obs.velocity_bins = 60;
     for (int k = 0; k < argc; k++) {
         const char *a = argv[k];
-        if (!strcmp(a, "--help") || !strcmp(a, "-h")) { run_help(stdout); return -1; }
-        if (!strcmp(a, "--quiet")) { r->quiet = 1; continue; }
+        if (!strcmp(a, "--help") || !strcmp(a, "-h")) {
+            run_help(stdout);
+            return -1;
+        }
+        if (!strcmp(a, "--quiet")) {
+            r->quiet = 1;
+            continue;
+        }
         if (strncmp(a, "--", 2) != 0) {
             fprintf(stderr, "hdmd run: unexpected argument '%s' (see hdmd run --help)\n", a);
             return 2;
@@ -448,7 +500,10 @@ static int parse_args(int argc, char **argv, run_args *r)
             fprintf(stderr, "hdmd run: unknown option '%s' (see hdmd run --help)\n", a);
             return 2;
         }
-        if (k + 1 >= argc) { fprintf(stderr, "hdmd run: option '%s' needs a value\n", a); return 2; }
+        if (k + 1 >= argc) {
+            fprintf(stderr, "hdmd run: option '%s' needs a value\n", a);
+            return 2;
+        }
         int rc = parse_option(r, a, argv[++k]);
         if (rc) return rc;
     }
@@ -459,12 +514,22 @@ static int parse_args(int argc, char **argv, run_args *r)
 static int check_args(run_args *r)
 {
     observers *obs = &r->obs;
-    if (!r->state_path) { fprintf(stderr, "hdmd run: --state is required (see hdmd run --help)\n"); return 2; }
-    if (!r->have_method) { fprintf(stderr, "hdmd run: --method is required (allpairs, standard, generalized)\n"); return 2; }
-    if (r->ncoll < 0) { fprintf(stderr, "hdmd run: --collisions is required\n"); return 2; }
+    if (!r->state_path) {
+        fprintf(stderr, "hdmd run: --state is required (see hdmd run --help)\n");
+        return 2;
+    }
+    if (!r->have_method) {
+        fprintf(stderr, "hdmd run: --method is required (allpairs, standard, generalized)\n");
+        return 2;
+    }
+    if (r->ncoll < 0) {
+        fprintf(stderr, "hdmd run: --collisions is required\n");
+        return 2;
+    }
     if ((obs->want & OBS_SAMPLED) && !obs->prefix) {
-        fprintf(stderr, "hdmd run: --observe velocity, gr, overlap and frames write files: "
-                        "give --observe-out PREFIX\n");
+        fprintf(stderr,
+                "hdmd run: --observe velocity, gr, overlap and frames write files: "
+                "give --observe-out PREFIX\n");
         return 2;
     }
     if ((obs->want & OBS_EVENTS) && !r->log_path) {
@@ -485,7 +550,10 @@ static int load(run_ctx *x)
     run_args *a = &x->a;
     int rc = hdmd_xyz_read(a->state_path, &x->st, x->err, sizeof x->err);
     /* a state that cannot be read -- missing, unreadable, malformed -- is bad input */
-    if (rc) { fprintf(stderr, "hdmd run: %s\n", x->err); return rc == HDMD_ENOMEM ? 1 : 2; }
+    if (rc) {
+        fprintf(stderr, "hdmd run: %s\n", x->err);
+        return rc == HDMD_ENOMEM ? 1 : 2;
+    }
     x->have_state = 1;
     if ((rc = hdmd_state_validate(&x->st, 1, 1e-9, x->err, sizeof x->err))) {
         fprintf(stderr, "hdmd run: %s: %s\n", a->state_path, x->err);
@@ -543,7 +611,10 @@ static int run_measurement(run_ctx *x)
     }
     r->wall = now_monotonic() - t0;
     r->cpu = now_cpu() - cpu0;
-    if (rc) { fprintf(stderr, "hdmd run: %s\n", x->err); return 1; }
+    if (rc) {
+        fprintf(stderr, "hdmd run: %s\n", x->err);
+        return 1;
+    }
     hdmd_sim_set_collision_hook(s, NULL, NULL);
     hdmd_sim_counters(s, &r->c);
     r->ke1 = hdmd_sim_kinetic_energy(s);
@@ -607,19 +678,23 @@ static void write_summary(hdmd_json *j, const run_args *a, const hdmd_state *st,
     hdmd_json_num(j, "kinetic_energy_final", r->ke1);
     hdmd_json_num(j, "energy_drift_rel", r->ke0 > 0 ? (r->ke1 - r->ke0) / r->ke0 : NAN);
     hdmd_json_open(j, "momentum_initial", '[');
-    hdmd_json_num(j, NULL, r->p0[0]); hdmd_json_num(j, NULL, r->p0[1]);
+    hdmd_json_num(j, NULL, r->p0[0]);
+    hdmd_json_num(j, NULL, r->p0[1]);
     hdmd_json_close(j, ']');
     hdmd_json_open(j, "momentum_final", '[');
-    hdmd_json_num(j, NULL, r->p1[0]); hdmd_json_num(j, NULL, r->p1[1]);
+    hdmd_json_num(j, NULL, r->p1[0]);
+    hdmd_json_num(j, NULL, r->p1[1]);
     hdmd_json_close(j, ']');
     hdmd_json_num(j, "max_overlap", r->overlap);
     hdmd_json_open(j, "max_overlap_pair", '[');
-    hdmd_json_int(j, NULL, (long long)st->id[r->oi]); hdmd_json_int(j, NULL, (long long)st->id[r->oj]);
+    hdmd_json_int(j, NULL, (long long)st->id[r->oi]);
+    hdmd_json_int(j, NULL, (long long)st->id[r->oj]);
     hdmd_json_close(j, ']');
     hdmd_json_num(j, "kT_kinetic", r->kT);
     hdmd_json_num(j, "pressure_Z", r->Z);
     obs_summary(&a->obs, j);
-    if (st->has_seed) hdmd_json_int(j, "seed", (long long)st->seed); else hdmd_json_null(j, "seed");
+    if (st->has_seed) hdmd_json_int(j, "seed", (long long)st->seed);
+    else hdmd_json_null(j, "seed");
     hdmd_json_str(j, "population", st->population[0] ? st->population : NULL);
     hdmd_json_str(j, "state", a->state_path);
     hdmd_json_int(j, "peak_rss_bytes", (long long)ru.ru_maxrss * 1024LL);
@@ -687,26 +762,32 @@ static int write_outputs(run_ctx *x)
 int hdmd_cli_run(int argc, char **argv)
 {
     run_ctx *x = calloc(1, sizeof *x);
-    if (!x) { fprintf(stderr, "hdmd run: out of memory\n"); return 1; }
+    if (!x) {
+        fprintf(stderr, "hdmd run: out of memory\n");
+        return 1;
+    }
     run_args *a = &x->a;
     int status = parse_args(argc, argv, a);
-    if (status) { free(x); return status < 0 ? 0 : status; }
-    if ((status = check_args(a)) || (status = load(x)) || (status = run_measurement(x)) ||
-        (status = write_outputs(x)))
+    if (status) {
+        free(x);
+        return status < 0 ? 0 : status;
+    }
+    if ((status = check_args(a)) || (status = load(x)) || (status = run_measurement(x)) || (status = write_outputs(x)))
         goto out;
     if (!a->quiet) {
         const run_result *r = &x->r;
-        fprintf(stderr, "hdmd run: %s n=%zu cells=%zux%zu: %lld collisions in %.3f s = %.4g /s "
-                        "(%.4g /min), max overlap %.3g%s\n",
-                hdmd_method_name(a->opt.method), x->st.n, r->cells_x, r->cells_y,
-                (long long)r->c.collisions, r->wall, r->rate, 60 * r->rate, r->overlap,
-                r->stopped ? " [wall limit]" : "");
+        fprintf(stderr,
+                "hdmd run: %s n=%zu cells=%zux%zu: %lld collisions in %.3f s = %.4g /s "
+                "(%.4g /min), max overlap %.3g%s\n",
+                hdmd_method_name(a->opt.method), x->st.n, r->cells_x, r->cells_y, (long long)r->c.collisions, r->wall,
+                r->rate, 60 * r->rate, r->overlap, r->stopped ? " [wall limit]" : "");
     }
 out:
     if (x->elog.f) fclose(x->elog.f);
     if (x->log_tmp) remove(x->log_tmp);
     if (x->sum_tmp) remove(x->sum_tmp);
-    free(x->log_tmp); free(x->sum_tmp);
+    free(x->log_tmp);
+    free(x->sum_tmp);
     obs_free(&a->obs, status != 0);
     free(a->events_path);
     hdmd_sim_free(x->s);

@@ -49,11 +49,11 @@ typedef double hdmd_real;
 /* ---- error codes -------------------------------------------------------- */
 enum {
     HDMD_OK = 0,
-    HDMD_EINVAL = -1, /* bad argument or bad input value              */
-    HDMD_EIO = -2,    /* file could not be read or written            */
-    HDMD_ENOMEM = -3, /* allocation failed                            */
-    HDMD_EFORMAT = -4,/* malformed file                               */
-    HDMD_ESTATE = -5  /* physically invalid state (overlap, ...)      */
+    HDMD_EINVAL = -1,  /* bad argument or bad input value              */
+    HDMD_EIO = -2,     /* file could not be read or written            */
+    HDMD_ENOMEM = -3,  /* allocation failed                            */
+    HDMD_EFORMAT = -4, /* malformed file                               */
+    HDMD_ESTATE = -5   /* physically invalid state (overlap, ...)      */
 };
 
 /* ---- a state: what a state file holds ----------------------------------- */
@@ -61,19 +61,19 @@ enum {
  * unique).  Metadata is carried through unchanged from file to file. */
 typedef struct hdmd_state {
     size_t n;
-    double lx, ly;               /* box, periodic in x and y               */
-    double time;                 /* simulated time of the positions         */
+    double lx, ly; /* box, periodic in x and y               */
+    double time;   /* simulated time of the positions         */
     int64_t *id;
     hdmd_real *x, *y, *vx, *vy, *radius, *mass;
     /* metadata (header of the state file); has_seed = 0 when unknown */
     int has_seed;
     uint64_t seed;
-    char population[128];        /* population name or file, "" if unknown */
-    double unit_length_m;        /* metres per length unit, 0 if unknown   */
-    double temperature_K;        /* set-up temperature, 0 if unknown       */
-    double density_kg_m3;        /* particle material density, 0 if unknown*/
-    double kT;                   /* energy unit: kT in state units, 0 if unknown */
-    char extra[512];             /* other header key=value pairs, verbatim */
+    char population[128]; /* population name or file, "" if unknown */
+    double unit_length_m; /* metres per length unit, 0 if unknown   */
+    double temperature_K; /* set-up temperature, 0 if unknown       */
+    double density_kg_m3; /* particle material density, 0 if unknown*/
+    double kT;            /* energy unit: kT in state units, 0 if unknown */
+    char extra[512];      /* other header key=value pairs, verbatim */
 } hdmd_state;
 
 int hdmd_state_alloc(hdmd_state *st, size_t n, char *err, size_t errlen);
@@ -81,8 +81,7 @@ void hdmd_state_free(hdmd_state *st);
 /* Checks finiteness, positive radii and masses, unique ids, box sizes,
  * disks no wider than half the box, and (when check_overlap) that no two
  * disks overlap by more than tol (relative to the sum of radii). */
-int hdmd_state_validate(const hdmd_state *st, int check_overlap, double tol,
-                        char *err, size_t errlen);
+int hdmd_state_validate(const hdmd_state *st, int check_overlap, double tol, char *err, size_t errlen);
 double hdmd_state_area_fraction(const hdmd_state *st);
 /* Largest overlap r_i + r_j - |r_ij| over all pairs (0 if none), checked with
  * the independent grid of check/grid.c; the pair's indices in wi, wj. */
@@ -118,15 +117,15 @@ typedef enum { HDMD_QUEUE_CALENDAR = 0, HDMD_QUEUE_HEAP4 = 1 } hdmd_queue_kind;
 
 typedef struct hdmd_options {
     hdmd_method method;
-    double scale;                 /* generalized: cells per state length unit */
-    double cell_factor;           /* standard: cell side >= factor * D_max    */
+    double scale;       /* generalized: cells per state length unit */
+    double cell_factor; /* standard: cell side >= factor * D_max    */
     hdmd_multiplicity multiplicity;
     hdmd_root root;
     hdmd_crossing_scan crossing_scan;
     hdmd_queue_kind queue;
     hdmd_host_policy hosts;
-    int64_t reset_every;          /* collisions between time-origin resets (0: never) */
-    int observe_pressure;         /* accumulate the collisional virial       */
+    int64_t reset_every;  /* collisions between time-origin resets (0: never) */
+    int observe_pressure; /* accumulate the collisional virial       */
 } hdmd_options;
 
 void hdmd_options_default(hdmd_options *opt);
@@ -138,21 +137,20 @@ typedef struct hdmd_sim hdmd_sim; /* defined in dynamics/sim.h */
 
 /* Work counters; all are reset by hdmd_sim_reset_counters(). */
 typedef struct hdmd_counters {
-    int64_t collisions;      /* binary collisions processed                 */
-    int64_t cell_crossings;  /* centre-cell changes                         */
-    int64_t events;          /* events popped from the queue (incl. stale)  */
-    int64_t pair_checks;     /* candidate pair predictions computed         */
-    int64_t resets;          /* time-origin resets                          */
-    int64_t refreshes;       /* clock refreshes after long free flights     */
-    double virial;           /* sum over collisions of sigma_ij * |dp|      */
-    double sim_time;         /* simulated time covered                      */
+    int64_t collisions;     /* binary collisions processed                 */
+    int64_t cell_crossings; /* centre-cell changes                         */
+    int64_t events;         /* events popped from the queue (incl. stale)  */
+    int64_t pair_checks;    /* candidate pair predictions computed         */
+    int64_t resets;         /* time-origin resets                          */
+    int64_t refreshes;      /* clock refreshes after long free flights     */
+    double virial;          /* sum over collisions of sigma_ij * |dp|      */
+    double sim_time;        /* simulated time covered                      */
 } hdmd_counters;
 
 /* Called after every processed collision (ids are state indices, i < j). */
 typedef void (*hdmd_collision_fn)(void *ctx, double t, size_t i, size_t j);
 
-int hdmd_sim_create(hdmd_sim **out, const hdmd_state *st, const hdmd_options *opt,
-                    char *err, size_t errlen);
+int hdmd_sim_create(hdmd_sim **out, const hdmd_state *st, const hdmd_options *opt, char *err, size_t errlen);
 void hdmd_sim_free(hdmd_sim *s);
 void hdmd_sim_set_collision_hook(hdmd_sim *s, hdmd_collision_fn fn, void *ctx);
 /* Process events until `ncoll` more collisions have been processed (or the
@@ -198,20 +196,20 @@ typedef struct hdmd_offsets {
 } hdmd_offsets;
 
 typedef struct hdmd_geometry {
-    double radius;          /* R, state units                          */
-    int small;              /* D < cell side: the 3x3 fast path        */
-    hdmd_offsets neighbour; /* N                                        */
-    hdmd_offsets host;      /* H (subset of N)                          */
-    hdmd_offsets interior;  /* cells fully inside (excluded from N)     */
-    hdmd_offsets forward[4];/* forward projection: +x, -x, +y, -y       */
+    double radius;           /* R, state units                          */
+    int small;               /* D < cell side: the 3x3 fast path        */
+    hdmd_offsets neighbour;  /* N                                        */
+    hdmd_offsets host;       /* H (subset of N)                          */
+    hdmd_offsets interior;   /* cells fully inside (excluded from N)     */
+    hdmd_offsets forward[4]; /* forward projection: +x, -x, +y, -y       */
     hdmd_offsets backward[4];
 } hdmd_geometry;
 
 /* Build the geometry of a disk of radius R in a grid of cells hx by hy with
  * smallest radius R0 in the system.  Eq. (1) of the paper for N; hosts dense
  * or by a symmetric greedy cover (see geometry/cells.c for the invariants). */
-int hdmd_geometry_build(hdmd_geometry *g, double R, double R0, double hx, double hy,
-                        hdmd_host_policy hosts, char *err, size_t errlen);
+int hdmd_geometry_build(hdmd_geometry *g, double R, double R0, double hx, double hy, hdmd_host_policy hosts, char *err,
+                        size_t errlen);
 void hdmd_geometry_free(hdmd_geometry *g);
 
 /* ---- an independent overlap grid (check/grid.c) -------------------------- */
@@ -219,15 +217,13 @@ void hdmd_geometry_free(hdmd_geometry *g);
  * bounding box touches.  It shares no code with the cell methods above, so
  * it can check them: overlap checks, gap queries, random insertion. */
 typedef struct hdmd_grid hdmd_grid;
-int hdmd_grid_create(hdmd_grid **out, double lx, double ly, double cell,
-                     char *err, size_t errlen);
+int hdmd_grid_create(hdmd_grid **out, double lx, double ly, double cell, char *err, size_t errlen);
 void hdmd_grid_free(hdmd_grid *g);
 int hdmd_grid_insert(hdmd_grid *g, size_t idx, double x, double y, double r);
 /* Calls fn(ctx, idx) once for every registered disk whose bounding box meets
  * the square [x-reach, x+reach] x [y-reach, y+reach] (periodic); stops early
  * and returns 1 if fn returns non-zero, else returns 0. */
-int hdmd_grid_query(hdmd_grid *g, double x, double y, double reach,
-                    int (*fn)(void *ctx, size_t idx), void *ctx);
+int hdmd_grid_query(hdmd_grid *g, double x, double y, double reach, int (*fn)(void *ctx, size_t idx), void *ctx);
 /* Minimum-image separation in a periodic box. */
 double hdmd_wrap_delta(double d, double l);
 

@@ -16,7 +16,10 @@ char *hdmd_atomic_tmp_name(const char *path)
 {
     size_t n = strlen(path);
     char *t = malloc(n + 5);
-    if (t) { memcpy(t, path, n); memcpy(t + n, ".tmp", 5); }
+    if (t) {
+        memcpy(t, path, n);
+        memcpy(t + n, ".tmp", 5);
+    }
     return t;
 }
 
@@ -24,7 +27,10 @@ int hdmd_atomic_open(const char *path, FILE **f, char **tmp, char *err, size_t e
 {
     *f = NULL;
     *tmp = hdmd_atomic_tmp_name(path);
-    if (!*tmp) { snprintf(err, errlen, "%s: out of memory", path); return HDMD_ENOMEM; }
+    if (!*tmp) {
+        snprintf(err, errlen, "%s: out of memory", path);
+        return HDMD_ENOMEM;
+    }
     *f = fopen(*tmp, "w");
     if (!*f) {
         snprintf(err, errlen, "%s: cannot write: %s", *tmp, strerror(errno));

@@ -31,9 +31,15 @@ int hdmd_state_alloc(hdmd_state *st, size_t n, char *err, size_t errlen)
 
 void hdmd_state_free(hdmd_state *st)
 {
-    free(st->id); free(st->x); free(st->y); free(st->vx); free(st->vy);
-    free(st->radius); free(st->mass);
-    st->id = NULL; st->x = st->y = st->vx = st->vy = st->radius = st->mass = NULL;
+    free(st->id);
+    free(st->x);
+    free(st->y);
+    free(st->vx);
+    free(st->vy);
+    free(st->radius);
+    free(st->mass);
+    st->id = NULL;
+    st->x = st->y = st->vx = st->vy = st->radius = st->mass = NULL;
     st->n = 0;
 }
 
@@ -66,7 +72,11 @@ static int overlap_visit(void *vctx, size_t j)
     double dy = hdmd_wrap_delta((double)st->y[j] - (double)st->y[c->i], st->ly);
     double s = (double)st->radius[c->i] + (double)st->radius[j];
     double ov = s - sqrt(dx * dx + dy * dy);
-    if (ov > c->worst) { c->worst = ov; c->wi = c->i; c->wj = j; }
+    if (ov > c->worst) {
+        c->worst = ov;
+        c->wi = c->i;
+        c->wj = j;
+    }
     return 0;
 }
 
@@ -74,7 +84,9 @@ int hdmd_state_max_overlap(const hdmd_state *st, double *worst, size_t *wi, size
 {
     char err[128];
     double mean = 0;
-    *worst = 0; if (wi) *wi = 0; if (wj) *wj = 0;
+    *worst = 0;
+    if (wi) *wi = 0;
+    if (wj) *wj = 0;
     if (st->n < 2) return HDMD_OK;
     for (size_t i = 0; i < st->n; i++) mean += 2.0 * (double)st->radius[i];
     mean /= (double)st->n;
@@ -88,7 +100,10 @@ int hdmd_state_max_overlap(const hdmd_state *st, double *worst, size_t *wi, size
         double x = fmod((double)st->x[i], st->lx), y = fmod((double)st->y[i], st->ly);
         if (x < 0) x += st->lx;
         if (y < 0) y += st->ly;
-        if ((rc = hdmd_grid_insert(g, i, x, y, (double)st->radius[i]))) { hdmd_grid_free(g); return rc; }
+        if ((rc = hdmd_grid_insert(g, i, x, y, (double)st->radius[i]))) {
+            hdmd_grid_free(g);
+            return rc;
+        }
     }
     overlap_ctx c = { st, 0, 0, 0, 0, 0 };
     for (size_t i = 0; i < st->n; i++) {
@@ -99,12 +114,13 @@ int hdmd_state_max_overlap(const hdmd_state *st, double *worst, size_t *wi, size
         hdmd_grid_query(g, x, y, (double)st->radius[i], overlap_visit, &c);
     }
     hdmd_grid_free(g);
-    *worst = c.worst; if (wi) *wi = c.wi; if (wj) *wj = c.wj;
+    *worst = c.worst;
+    if (wi) *wi = c.wi;
+    if (wj) *wj = c.wj;
     return HDMD_OK;
 }
 
-int hdmd_state_validate(const hdmd_state *st, int check_overlap, double tol,
-                        char *err, size_t errlen)
+int hdmd_state_validate(const hdmd_state *st, int check_overlap, double tol, char *err, size_t errlen)
 {
     if (!(st->lx > 0) || !isfinite(st->lx)) {
         snprintf(err, errlen, "box: Lx = %g must be a positive finite number", st->lx);
@@ -120,37 +136,41 @@ int hdmd_state_validate(const hdmd_state *st, int check_overlap, double tol,
     }
     double half = 0.5 * (st->lx < st->ly ? st->lx : st->ly);
     for (size_t i = 0; i < st->n; i++) {
-        const struct { const char *name; double v; } f[] = {
-            {"pos x", (double)st->x[i]}, {"pos y", (double)st->y[i]},
-            {"velo x", (double)st->vx[i]}, {"velo y", (double)st->vy[i]},
-            {"radius", (double)st->radius[i]}, {"mass", (double)st->mass[i]},
+        const struct {
+            const char *name;
+            double v;
+        } f[] = {
+            { "pos x", (double)st->x[i] },   { "pos y", (double)st->y[i] },       { "velo x", (double)st->vx[i] },
+            { "velo y", (double)st->vy[i] }, { "radius", (double)st->radius[i] }, { "mass", (double)st->mass[i] },
         };
         for (size_t k = 0; k < sizeof f / sizeof f[0]; k++)
             if (!isfinite(f[k].v)) {
-                snprintf(err, errlen, "disk id %lld: %s = %g is not a finite number",
-                         (long long)st->id[i], f[k].name, f[k].v);
+                snprintf(err, errlen, "disk id %lld: %s = %g is not a finite number", (long long)st->id[i], f[k].name,
+                         f[k].v);
                 return HDMD_EINVAL;
             }
         if (!(st->radius[i] > 0)) {
-            snprintf(err, errlen, "disk id %lld: radius = %g must be positive",
-                     (long long)st->id[i], (double)st->radius[i]);
+            snprintf(err, errlen, "disk id %lld: radius = %g must be positive", (long long)st->id[i],
+                     (double)st->radius[i]);
             return HDMD_EINVAL;
         }
         if (!(st->mass[i] > 0)) {
-            snprintf(err, errlen, "disk id %lld: mass = %g must be positive",
-                     (long long)st->id[i], (double)st->mass[i]);
+            snprintf(err, errlen, "disk id %lld: mass = %g must be positive", (long long)st->id[i],
+                     (double)st->mass[i]);
             return HDMD_EINVAL;
         }
         if (2.0 * (double)st->radius[i] >= half) {
-            snprintf(err, errlen,
-                     "disk id %lld: radius = %g makes it wider than half the box (%g x %g)",
+            snprintf(err, errlen, "disk id %lld: radius = %g makes it wider than half the box (%g x %g)",
                      (long long)st->id[i], (double)st->radius[i], st->lx, st->ly);
             return HDMD_EINVAL;
         }
     }
     if (st->n > 1) {
         int64_t *ids = malloc(st->n * sizeof *ids);
-        if (!ids) { snprintf(err, errlen, "out of memory"); return HDMD_ENOMEM; }
+        if (!ids) {
+            snprintf(err, errlen, "out of memory");
+            return HDMD_ENOMEM;
+        }
         memcpy(ids, st->id, st->n * sizeof *ids);
         qsort(ids, st->n, sizeof *ids, cmp_i64);
         for (size_t i = 1; i < st->n; i++)
@@ -162,13 +182,16 @@ int hdmd_state_validate(const hdmd_state *st, int check_overlap, double tol,
         free(ids);
     }
     if (check_overlap) {
-        double worst; size_t wi, wj;
+        double worst;
+        size_t wi, wj;
         int rc = hdmd_state_max_overlap(st, &worst, &wi, &wj);
-        if (rc) { snprintf(err, errlen, "out of memory in the overlap check"); return rc; }
+        if (rc) {
+            snprintf(err, errlen, "out of memory in the overlap check");
+            return rc;
+        }
         double s = (double)st->radius[wi] + (double)st->radius[wj];
         if (worst > tol * s) {
-            snprintf(err, errlen,
-                     "disks id %lld and id %lld overlap by %.6g (sum of radii %.6g)",
+            snprintf(err, errlen, "disks id %lld and id %lld overlap by %.6g (sum of radii %.6g)",
                      (long long)st->id[wi], (long long)st->id[wj], worst, s);
             return HDMD_ESTATE;
         }

@@ -22,7 +22,10 @@
 #endif
 
 /* Split the comment line into key=value pairs; values may be "quoted". */
-typedef struct { char key[64]; char val[512]; } kv;
+typedef struct {
+    char key[64];
+    char val[512];
+} kv;
 
 static int parse_header(char *line, kv *out, int maxkv, char *err, size_t errlen)
 {
@@ -31,23 +34,38 @@ static int parse_header(char *line, kv *out, int maxkv, char *err, size_t errlen
     for (;;) {
         while (*p && isspace((unsigned char)*p)) p++;
         if (!*p) break;
-        if (n == maxkv) { snprintf(err, errlen, "header: more than %d keys", maxkv); return -1; }
+        if (n == maxkv) {
+            snprintf(err, errlen, "header: more than %d keys", maxkv);
+            return -1;
+        }
         size_t k = 0;
         while (*p && *p != '=' && !isspace((unsigned char)*p)) {
             if (k + 1 < sizeof out[n].key) out[n].key[k++] = *p;
             p++;
         }
         out[n].key[k] = 0;
-        if (*p != '=') { snprintf(err, errlen, "header: key '%s' has no '=value'", out[n].key); return -1; }
+        if (*p != '=') {
+            snprintf(err, errlen, "header: key '%s' has no '=value'", out[n].key);
+            return -1;
+        }
         p++;
         size_t v = 0;
         if (*p == '"') {
             p++;
-            while (*p && *p != '"') { if (v + 1 < sizeof out[n].val) out[n].val[v++] = *p; p++; }
-            if (*p != '"') { snprintf(err, errlen, "header: value of '%s' has no closing quote", out[n].key); return -1; }
+            while (*p && *p != '"') {
+                if (v + 1 < sizeof out[n].val) out[n].val[v++] = *p;
+                p++;
+            }
+            if (*p != '"') {
+                snprintf(err, errlen, "header: value of '%s' has no closing quote", out[n].key);
+                return -1;
+            }
             p++;
         } else {
-            while (*p && !isspace((unsigned char)*p)) { if (v + 1 < sizeof out[n].val) out[n].val[v++] = *p; p++; }
+            while (*p && !isspace((unsigned char)*p)) {
+                if (v + 1 < sizeof out[n].val) out[n].val[v++] = *p;
+                p++;
+            }
         }
         out[n].val[v] = 0;
         n++;
@@ -72,27 +90,44 @@ int hdmd_xyz_read(const char *path, hdmd_state *st, char *err, size_t errlen)
 {
     memset(st, 0, sizeof *st);
     FILE *f = fopen(path, "r");
-    if (!f) { snprintf(err, errlen, "%s: cannot open: %s", path, strerror(errno)); return HDMD_EIO; }
+    if (!f) {
+        snprintf(err, errlen, "%s: cannot open: %s", path, strerror(errno));
+        return HDMD_EIO;
+    }
     size_t cap = 1 << 16;
     char *line = malloc(cap);
     kv *hdr = malloc(64 * sizeof *hdr);
     int rc = HDMD_EFORMAT;
-    if (!line || !hdr) { snprintf(err, errlen, "out of memory"); rc = HDMD_ENOMEM; goto done; }
-    if (!fgets(line, (int)cap, f)) { snprintf(err, errlen, "%s: line 1: empty file", path); goto done; }
+    if (!line || !hdr) {
+        snprintf(err, errlen, "out of memory");
+        rc = HDMD_ENOMEM;
+        goto done;
+    }
+    if (!fgets(line, (int)cap, f)) {
+        snprintf(err, errlen, "%s: line 1: empty file", path);
+        goto done;
+    }
     char *end;
     errno = 0;
     long long nn = strtoll(line, &end, 10);
     while (*end && isspace((unsigned char)*end)) end++;
     if (end == line || *end || nn < 0 || errno) {
-        snprintf(err, errlen, "%s: line 1: number of disks '%.40s' is not a non-negative integer", path, strtok(line, "\n"));
+        snprintf(err, errlen, "%s: line 1: number of disks '%.40s' is not a non-negative integer", path,
+                 strtok(line, "\n"));
         goto done;
     }
-    if (!fgets(line, (int)cap, f)) { snprintf(err, errlen, "%s: line 2: missing header line", path); goto done; }
+    if (!fgets(line, (int)cap, f)) {
+        snprintf(err, errlen, "%s: line 2: missing header line", path);
+        goto done;
+    }
     line[strcspn(line, "\r\n")] = 0;
     int nkv = parse_header(line, hdr, 64, err, errlen);
     if (nkv < 0) goto done;
     char *e2 = malloc(errlen + 1);
-    if ((rc = hdmd_state_alloc(st, (size_t)nn, e2 ? e2 : err, errlen))) { free(e2); goto done; }
+    if ((rc = hdmd_state_alloc(st, (size_t)nn, e2 ? e2 : err, errlen))) {
+        free(e2);
+        goto done;
+    }
     free(e2);
     rc = HDMD_EFORMAT;
     int have_lat = 0, have_props = 0;
@@ -104,56 +139,90 @@ int hdmd_xyz_read(const char *path, hdmd_state *st, char *err, size_t errlen)
         if (!strcmp(key, "Lattice")) {
             double m[9];
             int got = 0;
-            char buf[512]; snprintf(buf, sizeof buf, "%s", val);
+            char buf[512];
+            snprintf(buf, sizeof buf, "%s", val);
             for (char *t = strtok(buf, " \t"); t && got < 10; t = strtok(NULL, " \t")) {
-                if (got < 9 && parse_double(t, &m[got])) { got = -1; break; }
+                if (got < 9 && parse_double(t, &m[got])) {
+                    got = -1;
+                    break;
+                }
                 got++;
             }
-            if (got != 9) { snprintf(err, errlen, "%s: header: Lattice=\"%s\" must have 9 numbers", path, val); goto done; }
-            if (m[1] != 0 || m[2] != 0 || m[3] != 0 || m[5] != 0) {
-                snprintf(err, errlen, "%s: header: Lattice=\"%s\" is not a rectangular box", path, val); goto done;
+            if (got != 9) {
+                snprintf(err, errlen, "%s: header: Lattice=\"%s\" must have 9 numbers", path, val);
+                goto done;
             }
-            st->lx = m[0]; st->ly = m[4];
+            if (m[1] != 0 || m[2] != 0 || m[3] != 0 || m[5] != 0) {
+                snprintf(err, errlen, "%s: header: Lattice=\"%s\" is not a rectangular box", path, val);
+                goto done;
+            }
+            st->lx = m[0];
+            st->ly = m[4];
             have_lat = 1;
         } else if (!strcmp(key, "Properties")) {
-            char buf[512]; snprintf(buf, sizeof buf, "%s", val);
+            char buf[512];
+            snprintf(buf, sizeof buf, "%s", val);
             char *save = NULL;
             char *name = strtok_r(buf, ":", &save);
             while (name) {
                 char *typ = strtok_r(NULL, ":", &save), *cnt = strtok_r(NULL, ":", &save);
-                if (!typ || !cnt) { snprintf(err, errlen, "%s: header: Properties=%s is not name:type:count triples", path, val); goto done; }
+                if (!typ || !cnt) {
+                    snprintf(err, errlen, "%s: header: Properties=%s is not name:type:count triples", path, val);
+                    goto done;
+                }
                 int c = atoi(cnt), which = -1, okcnt = 0;
                 if (!strcmp(name, "id")) which = COL_ID, okcnt = (c == 1);
                 else if (!strcmp(name, "pos")) which = COL_POS, okcnt = (c == 2 || c == 3);
                 else if (!strcmp(name, "velo")) which = COL_VELO, okcnt = (c == 2 || c == 3);
                 else if (!strcmp(name, "radius")) which = COL_RADIUS, okcnt = (c == 1);
                 else if (!strcmp(name, "mass")) which = COL_MASS, okcnt = (c == 1);
-                if (which < 0) { snprintf(err, errlen, "%s: header: Properties: unknown column '%s'", path, name); goto done; }
-                if (!okcnt) { snprintf(err, errlen, "%s: header: Properties: column '%s' has %d components", path, name, c); goto done; }
-                if (colpos[which] >= 0) { snprintf(err, errlen, "%s: header: Properties: column '%s' twice", path, name); goto done; }
-                colpos[which] = ncols; ncols += c;
+                if (which < 0) {
+                    snprintf(err, errlen, "%s: header: Properties: unknown column '%s'", path, name);
+                    goto done;
+                }
+                if (!okcnt) {
+                    snprintf(err, errlen, "%s: header: Properties: column '%s' has %d components", path, name, c);
+                    goto done;
+                }
+                if (colpos[which] >= 0) {
+                    snprintf(err, errlen, "%s: header: Properties: column '%s' twice", path, name);
+                    goto done;
+                }
+                colpos[which] = ncols;
+                ncols += c;
                 name = strtok_r(NULL, ":", &save);
             }
             have_props = 1;
         } else if (!strcmp(key, "Time")) {
-            if (parse_double(val, &st->time)) { snprintf(err, errlen, "%s: header: Time=%s is not a number", path, val); goto done; }
+            if (parse_double(val, &st->time)) {
+                snprintf(err, errlen, "%s: header: Time=%s is not a number", path, val);
+                goto done;
+            }
         } else if (!strcmp(key, "seed")) {
-            char *se; errno = 0;
+            char *se;
+            errno = 0;
             unsigned long long sd = strtoull(val, &se, 10);
-            if (se == val || *se || errno) { snprintf(err, errlen, "%s: header: seed=%s is not a non-negative integer", path, val); goto done; }
-            st->seed = sd; st->has_seed = 1;
+            if (se == val || *se || errno) {
+                snprintf(err, errlen, "%s: header: seed=%s is not a non-negative integer", path, val);
+                goto done;
+            }
+            st->seed = sd;
+            st->has_seed = 1;
         } else if (!strcmp(key, "population")) {
             size_t len = strlen(val);
             if (len >= sizeof st->population) {
-                snprintf(err, errlen, "%s: header: population=\"%.40s...\" is longer than %zu characters",
-                         path, val, sizeof st->population - 1);
+                snprintf(err, errlen, "%s: header: population=\"%.40s...\" is longer than %zu characters", path, val,
+                         sizeof st->population - 1);
                 goto done;
             }
             memcpy(st->population, val, len + 1);
-        } else if (!strcmp(key, "unit_length_m") || !strcmp(key, "temperature_K") ||
-                   !strcmp(key, "density_kg_m3") || !strcmp(key, "kT")) {
+        } else if (!strcmp(key, "unit_length_m") || !strcmp(key, "temperature_K") || !strcmp(key, "density_kg_m3") ||
+                   !strcmp(key, "kT")) {
             double v;
-            if (parse_double(val, &v)) { snprintf(err, errlen, "%s: header: %s=%s is not a number", path, key, val); goto done; }
+            if (parse_double(val, &v)) {
+                snprintf(err, errlen, "%s: header: %s=%s is not a number", path, key, val);
+                goto done;
+            }
             if (!strcmp(key, "unit_length_m")) st->unit_length_m = v;
             else if (!strcmp(key, "temperature_K")) st->temperature_K = v;
             else if (!strcmp(key, "density_kg_m3")) st->density_kg_m3 = v;
@@ -164,40 +233,63 @@ int hdmd_xyz_read(const char *path, hdmd_state *st, char *err, size_t errlen)
         } else {
             size_t len = strlen(st->extra);
             int needq = strchr(val, ' ') != NULL;
-            snprintf(st->extra + len, sizeof st->extra - len, "%s%s=%s%s%s", len ? " " : "",
-                     key, needq ? "\"" : "", val, needq ? "\"" : "");
+            snprintf(st->extra + len, sizeof st->extra - len, "%s%s=%s%s%s", len ? " " : "", key, needq ? "\"" : "",
+                     val, needq ? "\"" : "");
         }
     }
-    if (!have_lat) { snprintf(err, errlen, "%s: header: Lattice= is missing", path); goto done; }
-    if (!have_props) { snprintf(err, errlen, "%s: header: Properties= is missing", path); goto done; }
-    static const char *cname[NCOL] = {"id", "pos", "velo", "radius", "mass"};
+    if (!have_lat) {
+        snprintf(err, errlen, "%s: header: Lattice= is missing", path);
+        goto done;
+    }
+    if (!have_props) {
+        snprintf(err, errlen, "%s: header: Properties= is missing", path);
+        goto done;
+    }
+    static const char *cname[NCOL] = { "id", "pos", "velo", "radius", "mass" };
     for (int c = 0; c < NCOL; c++)
-        if (colpos[c] < 0) { snprintf(err, errlen, "%s: header: Properties lacks column '%s'", path, cname[c]); goto done; }
+        if (colpos[c] < 0) {
+            snprintf(err, errlen, "%s: header: Properties lacks column '%s'", path, cname[c]);
+            goto done;
+        }
     double vals[16];
     for (size_t i = 0; i < st->n; i++) {
         size_t lineno = i + 3;
         if (!fgets(line, (int)cap, f)) {
-            snprintf(err, errlen, "%s: line %zu: file ends after %zu of %zu disks", path, lineno, i, st->n); goto done;
+            snprintf(err, errlen, "%s: line %zu: file ends after %zu of %zu disks", path, lineno, i, st->n);
+            goto done;
         }
         int got = 0;
         char *p = line;
         for (;;) {
             while (*p == ' ' || *p == '\t') p++;
             if (!*p || *p == '\n' || *p == '\r') break;
-            if (got == ncols) { snprintf(err, errlen, "%s: line %zu: more than %d columns", path, lineno, ncols); goto done; }
+            if (got == ncols) {
+                snprintf(err, errlen, "%s: line %zu: more than %d columns", path, lineno, ncols);
+                goto done;
+            }
             char *q;
             vals[got] = (double)XYZ_STRTO(p, &q);
             if (q == p || (*q && !isspace((unsigned char)*q))) {
-                char tok[40]; size_t tl = strcspn(p, " \t\r\n"); if (tl > 39) tl = 39;
-                memcpy(tok, p, tl); tok[tl] = 0;
-                snprintf(err, errlen, "%s: line %zu: column %d: '%s' is not a number", path, lineno, got + 1, tok); goto done;
+                char tok[40];
+                size_t tl = strcspn(p, " \t\r\n");
+                if (tl > 39) tl = 39;
+                memcpy(tok, p, tl);
+                tok[tl] = 0;
+                snprintf(err, errlen, "%s: line %zu: column %d: '%s' is not a number", path, lineno, got + 1, tok);
+                goto done;
             }
             got++;
             p = q;
         }
-        if (got != ncols) { snprintf(err, errlen, "%s: line %zu: %d columns, expected %d", path, lineno, got, ncols); goto done; }
+        if (got != ncols) {
+            snprintf(err, errlen, "%s: line %zu: %d columns, expected %d", path, lineno, got, ncols);
+            goto done;
+        }
         double idv = vals[colpos[COL_ID]];
-        if (idv != floor(idv) || fabs(idv) > 9.0e15) { snprintf(err, errlen, "%s: line %zu: id '%g' is not an integer", path, lineno, idv); goto done; }
+        if (idv != floor(idv) || fabs(idv) > 9.0e15) {
+            snprintf(err, errlen, "%s: line %zu: id '%g' is not an integer", path, lineno, idv);
+            goto done;
+        }
         st->id[i] = (int64_t)idv;
         st->x[i] = (hdmd_real)vals[colpos[COL_POS]];
         st->y[i] = (hdmd_real)vals[colpos[COL_POS] + 1];
@@ -217,7 +309,8 @@ int hdmd_xyz_read(const char *path, hdmd_state *st, char *err, size_t errlen)
     rc = HDMD_OK;
 done:
     if (rc) hdmd_state_free(st);
-    free(line); free(hdr);
+    free(line);
+    free(hdr);
     fclose(f);
     return rc;
 }
@@ -225,8 +318,9 @@ done:
 void hdmd_xyz_fprint(FILE *f, const hdmd_state *st, const char *more)
 {
     fprintf(f, "%zu\n", st->n);
-    fprintf(f, "Lattice=\"%.17g 0 0 0 %.17g 0 0 0 1\" "
-               "Properties=id:I:1:pos:R:3:velo:R:3:radius:R:1:mass:R:1 Time=%.17g pbc=\"T T F\"",
+    fprintf(f,
+            "Lattice=\"%.17g 0 0 0 %.17g 0 0 0 1\" "
+            "Properties=id:I:1:pos:R:3:velo:R:3:radius:R:1:mass:R:1 Time=%.17g pbc=\"T T F\"",
             st->lx, st->ly, st->time);
     if (st->has_seed) fprintf(f, " seed=%llu", (unsigned long long)st->seed);
     if (st->population[0]) fprintf(f, " population=\"%s\"", st->population);
@@ -239,8 +333,7 @@ void hdmd_xyz_fprint(FILE *f, const hdmd_state *st, const char *more)
     fprintf(f, " precision=%s\n", HDMD_PRECISION_NAME);
     for (size_t i = 0; i < st->n; i++)
         fprintf(f, "%lld " XYZ_FMT " " XYZ_FMT " 0 " XYZ_FMT " " XYZ_FMT " 0 " XYZ_FMT " " XYZ_FMT "\n",
-                (long long)st->id[i], st->x[i], st->y[i], st->vx[i], st->vy[i],
-                st->radius[i], st->mass[i]);
+                (long long)st->id[i], st->x[i], st->y[i], st->vx[i], st->vy[i], st->radius[i], st->mass[i]);
 }
 
 int hdmd_xyz_write(const char *path, const hdmd_state *st, char *err, size_t errlen)

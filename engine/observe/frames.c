@@ -16,8 +16,7 @@
 #include "observe/observe.h"
 
 
-int hdmd_frames_open(hdmd_frames *fr, const char *path, hdmd_frames_format format,
-                     char *err, size_t errlen)
+int hdmd_frames_open(hdmd_frames *fr, const char *path, hdmd_frames_format format, char *err, size_t errlen)
 {
     memset(fr, 0, sizeof *fr);
     fr->format = format;
@@ -25,7 +24,8 @@ int hdmd_frames_open(hdmd_frames *fr, const char *path, hdmd_frames_format forma
     fr->path = malloc(n + 1);
     fr->tmp = hdmd_atomic_tmp_name(path);
     if (!fr->path || !fr->tmp) {
-        free(fr->path); free(fr->tmp);
+        free(fr->path);
+        free(fr->tmp);
         snprintf(err, errlen, "out of memory");
         return HDMD_ENOMEM;
     }
@@ -40,7 +40,11 @@ int hdmd_frames_open(hdmd_frames *fr, const char *path, hdmd_frames_format forma
     } else {
         rc = hdmd_gsd_open(&fr->gsd, fr->tmp, err, errlen);
     }
-    if (rc) { free(fr->path); free(fr->tmp); fr->path = fr->tmp = NULL; }
+    if (rc) {
+        free(fr->path);
+        free(fr->tmp);
+        fr->path = fr->tmp = NULL;
+    }
     return rc;
 }
 
@@ -53,8 +57,7 @@ static int xyz_frame(hdmd_frames *fr, const hdmd_state *st, long long collisions
     return ferror(f) ? HDMD_EIO : HDMD_OK;
 }
 
-int hdmd_frames_add(hdmd_frames *fr, const hdmd_state *st, long long collisions,
-                    char *err, size_t errlen)
+int hdmd_frames_add(hdmd_frames *fr, const hdmd_state *st, long long collisions, char *err, size_t errlen)
 {
     int rc;
     if (fr->format == HDMD_FRAMES_XYZ) {
@@ -79,7 +82,8 @@ int hdmd_frames_finish(hdmd_frames *fr, char *err, size_t errlen)
         if (!rc) rc = hdmd_atomic_rename(fr->tmp, fr->path, err, errlen);
         else remove(fr->tmp);
     }
-    free(fr->path); free(fr->tmp);
+    free(fr->path);
+    free(fr->tmp);
     fr->path = fr->tmp = NULL;
     return rc;
 }
@@ -89,6 +93,7 @@ void hdmd_frames_abort(hdmd_frames *fr)
     if (fr->xyz) fclose(fr->xyz);
     if (fr->gsd) hdmd_gsd_discard(fr->gsd);
     if (fr->tmp) remove(fr->tmp);
-    free(fr->path); free(fr->tmp);
+    free(fr->path);
+    free(fr->tmp);
     memset(fr, 0, sizeof *fr);
 }

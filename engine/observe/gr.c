@@ -18,8 +18,7 @@
 #include "observe/observe.h"
 #include "io/json.h"
 
-int hdmd_gr_init(hdmd_gr *g, const hdmd_state *st, double rmax, size_t nbins,
-                 char *err, size_t errlen)
+int hdmd_gr_init(hdmd_gr *g, const hdmd_state *st, double rmax, size_t nbins, char *err, size_t errlen)
 {
     memset(g, 0, sizeof *g);
     double half = 0.5 * (st->lx < st->ly ? st->lx : st->ly);
@@ -43,10 +42,16 @@ int hdmd_gr_init(hdmd_gr *g, const hdmd_state *st, double rmax, size_t nbins,
     g->dr = rmax / (double)nbins;
     g->n = st->n;
     g->count = calloc(nbins, sizeof *g->count);
-    if (!g->count) { snprintf(err, errlen, "out of memory (g(r))"); return HDMD_ENOMEM; }
+    if (!g->count) {
+        snprintf(err, errlen, "out of memory (g(r))");
+        return HDMD_ENOMEM;
+    }
     g->sigma = st->n ? 2.0 * (double)st->radius[0] : 0;
     for (size_t i = 1; i < st->n; i++)
-        if (st->radius[i] != st->radius[0]) { g->sigma = 0; break; }
+        if (st->radius[i] != st->radius[0]) {
+            g->sigma = 0;
+            break;
+        }
     g->area_fraction = hdmd_state_area_fraction(st);
     return HDMD_OK;
 }
@@ -88,7 +93,9 @@ int hdmd_gr_add(hdmd_gr *g, const hdmd_state *st, char *err, size_t errlen)
         }
     gr_ctx c = { g, st, 0, 0, 0 };
     for (size_t i = 0; i < st->n; i++) {
-        c.i = i; c.xi = (double)st->x[i]; c.yi = (double)st->y[i];
+        c.i = i;
+        c.xi = (double)st->x[i];
+        c.yi = (double)st->y[i];
         hdmd_grid_query(grid, c.xi, c.yi, g->rmax, gr_visit, &c);
     }
     hdmd_grid_free(grid);
@@ -112,7 +119,10 @@ double hdmd_gr_contact(const hdmd_gr *g)
     double sx = 0, sy = 0, sxx = 0, sxy = 0;
     for (size_t k = k0; k < k0 + 4; k++) {
         double r = ((double)k + 0.5) * g->dr, y = gr_value(g, k);
-        sx += r; sy += y; sxx += r * r; sxy += r * y;
+        sx += r;
+        sy += y;
+        sxx += r * r;
+        sxy += r * y;
     }
     double slope = (4 * sxy - sx * sy) / (4 * sxx - sx * sx);
     double icpt = (sy - slope * sx) / 4;

@@ -36,26 +36,42 @@ enum { GSD_U8 = 1, GSD_U32 = 3, GSD_U64 = 4, GSD_I8 = 5, GSD_I64 = 8, GSD_F32 = 
 /* chunk names in id order (the name list) */
 static const char *const NAMES[] = {
     "configuration/step", "configuration/dimensions", "configuration/box", "particles/N",
-    "particles/types", "particles/typeid", "particles/mass", "particles/diameter",
-    "particles/position", "particles/velocity", "log/hdmd/time", "log/particles/hdmd/id",
+    "particles/types",    "particles/typeid",         "particles/mass",    "particles/diameter",
+    "particles/position", "particles/velocity",       "log/hdmd/time",     "log/particles/hdmd/id",
 };
 enum { NNAMES = sizeof NAMES / sizeof NAMES[0] };
 
-typedef struct { uint64_t frame, n; int64_t location; uint32_t m; uint16_t id; uint8_t type; } gsd_entry;
+typedef struct {
+    uint64_t frame, n;
+    int64_t location;
+    uint32_t m;
+    uint16_t id;
+    uint8_t type;
+} gsd_entry;
 
 struct hdmd_gsd {
     FILE *f;
-    uint64_t pos;           /* bytes written so far                         */
-    uint64_t frame;         /* frames written                               */
+    uint64_t pos;   /* bytes written so far                         */
+    uint64_t frame; /* frames written                               */
     gsd_entry *e;
     size_t ne, cape;
-    void *buf;              /* conversion scratch                           */
+    void *buf; /* conversion scratch                           */
     size_t capbuf;
 };
 
-static void put_u16(unsigned char *p, uint16_t v) { p[0] = (unsigned char)v; p[1] = (unsigned char)(v >> 8); }
-static void put_u32(unsigned char *p, uint32_t v) { for (int k = 0; k < 4; k++) p[k] = (unsigned char)(v >> (8 * k)); }
-static void put_u64(unsigned char *p, uint64_t v) { for (int k = 0; k < 8; k++) p[k] = (unsigned char)(v >> (8 * k)); }
+static void put_u16(unsigned char *p, uint16_t v)
+{
+    p[0] = (unsigned char)v;
+    p[1] = (unsigned char)(v >> 8);
+}
+static void put_u32(unsigned char *p, uint32_t v)
+{
+    for (int k = 0; k < 4; k++) p[k] = (unsigned char)(v >> (8 * k));
+}
+static void put_u64(unsigned char *p, uint64_t v)
+{
+    for (int k = 0; k < 8; k++) p[k] = (unsigned char)(v >> (8 * k));
+}
 
 static int put_bytes(hdmd_gsd *g, const void *p, size_t n)
 {
@@ -85,7 +101,12 @@ static int chunk(hdmd_gsd *g, uint16_t id, uint8_t type, uint64_t n, uint32_t m,
         g->cape = cap;
     }
     gsd_entry *e = &g->e[g->ne++];
-    e->frame = g->frame; e->n = n; e->location = (int64_t)g->pos; e->m = m; e->id = id; e->type = type;
+    e->frame = g->frame;
+    e->n = n;
+    e->location = (int64_t)g->pos;
+    e->m = m;
+    e->id = id;
+    e->type = type;
     return put_bytes(g, data, (size_t)(n * m) * elem) ? HDMD_EIO : HDMD_OK;
 }
 
@@ -93,14 +114,17 @@ int hdmd_gsd_open(hdmd_gsd **out, const char *path, char *err, size_t errlen)
 {
     *out = NULL;
     hdmd_gsd *g = calloc(1, sizeof *g);
-    if (!g) { snprintf(err, errlen, "out of memory"); return HDMD_ENOMEM; }
+    if (!g) {
+        snprintf(err, errlen, "out of memory");
+        return HDMD_ENOMEM;
+    }
     g->f = fopen(path, "wb");
     if (!g->f) {
         snprintf(err, errlen, "%s: cannot write: %s", path, strerror(errno));
         free(g);
         return HDMD_EIO;
     }
-    unsigned char zero[256] = {0};
+    unsigned char zero[256] = { 0 };
     if (put_bytes(g, zero, sizeof zero)) {
         snprintf(err, errlen, "%s: write failed: %s", path, strerror(errno));
         hdmd_gsd_discard(g);
@@ -117,13 +141,16 @@ int hdmd_gsd_frame(hdmd_gsd *g, const hdmd_state *st, long long step, char *err,
     uint64_t s64 = step < 0 ? 0 : (uint64_t)step;
     uint8_t dim = 2;
     /* hoomd schema, 2D: Lz = 0 with dimensions = 2 */
-    float box[6] = {(float)st->lx, (float)st->ly, 0.0f, 0, 0, 0};
+    float box[6] = { (float)st->lx, (float)st->ly, 0.0f, 0, 0, 0 };
     uint32_t n32 = (uint32_t)n;
-    const char types[2] = {'A', 0};
+    const char types[2] = { 'A', 0 };
     double t = st->time;
     size_t need = n * 3 * sizeof(float);
     if (need < n * sizeof(int64_t)) need = n * sizeof(int64_t);
-    if (!scratch(g, need ? need : 1)) { snprintf(err, errlen, "out of memory (GSD frame)"); return HDMD_ENOMEM; }
+    if (!scratch(g, need ? need : 1)) {
+        snprintf(err, errlen, "out of memory (GSD frame)");
+        return HDMD_ENOMEM;
+    }
     float *fb = g->buf;
     if ((rc = chunk(g, 0, GSD_U64, 1, 1, &s64, 8))) goto fail;
     if ((rc = chunk(g, 1, GSD_U8, 1, 1, &dim, 1))) goto fail;
@@ -142,14 +169,19 @@ int hdmd_gsd_frame(hdmd_gsd *g, const hdmd_state *st, long long step, char *err,
         double x = fmod((double)st->x[i], st->lx), y = fmod((double)st->y[i], st->ly);
         if (x < 0) x += st->lx;
         if (y < 0) y += st->ly;
-        x -= 0.5 * st->lx; y -= 0.5 * st->ly;
+        x -= 0.5 * st->lx;
+        y -= 0.5 * st->ly;
         if (x >= 0.5 * st->lx) x -= st->lx;
         if (y >= 0.5 * st->ly) y -= st->ly;
-        fb[3 * i] = (float)x; fb[3 * i + 1] = (float)y; fb[3 * i + 2] = 0;
+        fb[3 * i] = (float)x;
+        fb[3 * i + 1] = (float)y;
+        fb[3 * i + 2] = 0;
     }
     if ((rc = chunk(g, 8, GSD_F32, n, 3, fb, 4))) goto fail;
     for (size_t i = 0; i < n; i++) {
-        fb[3 * i] = (float)st->vx[i]; fb[3 * i + 1] = (float)st->vy[i]; fb[3 * i + 2] = 0;
+        fb[3 * i] = (float)st->vx[i];
+        fb[3 * i + 1] = (float)st->vy[i];
+        fb[3 * i + 2] = 0;
     }
     if ((rc = chunk(g, 9, GSD_F32, n, 3, fb, 4))) goto fail;
     if ((rc = chunk(g, 10, GSD_F64, 1, 1, &t, 8))) goto fail;
@@ -168,16 +200,21 @@ int hdmd_gsd_close(hdmd_gsd *g, char *err, size_t errlen)
 {
     int rc = HDMD_OK;
     /* the index, padded to an 8-byte boundary (chunks have any length) */
-    unsigned char pad[8] = {0};
+    unsigned char pad[8] = { 0 };
     if (g->pos % 8 && put_bytes(g, pad, 8 - g->pos % 8)) goto io;
     const uint64_t index_location = g->pos;
     const uint64_t index_entries = (uint64_t)g->ne + 1;
     for (size_t k = 0; k <= g->ne; k++) {
-        unsigned char b[32] = {0};
+        unsigned char b[32] = { 0 };
         if (k < g->ne) {
             const gsd_entry *e = &g->e[k];
-            put_u64(b, e->frame); put_u64(b + 8, e->n); put_u64(b + 16, (uint64_t)e->location);
-            put_u32(b + 24, e->m); put_u16(b + 28, e->id); b[30] = e->type; b[31] = 0;
+            put_u64(b, e->frame);
+            put_u64(b + 8, e->n);
+            put_u64(b + 16, (uint64_t)e->location);
+            put_u32(b + 24, e->m);
+            put_u16(b + 28, e->id);
+            b[30] = e->type;
+            b[31] = 0;
         }
         if (put_bytes(g, b, sizeof b)) goto io;
     }
@@ -189,23 +226,26 @@ int hdmd_gsd_close(hdmd_gsd *g, char *err, size_t errlen)
         if (put_bytes(g, NAMES[k], l)) goto io;
         bytes += l;
     }
-    size_t total = (bytes / 64 + 1) * 64;  /* leaves at least one NUL after the last name */
-    unsigned char zeros[64] = {0};
+    size_t total = (bytes / 64 + 1) * 64; /* leaves at least one NUL after the last name */
+    unsigned char zeros[64] = { 0 };
     if (put_bytes(g, zeros, total - bytes)) goto io;
     /* the header */
-    unsigned char h[256] = {0};
+    unsigned char h[256] = { 0 };
     put_u64(h, UINT64_C(0x65DF65DF65DF65DF));
     put_u64(h + 8, index_location);
     put_u64(h + 16, index_entries);
     put_u64(h + 24, namelist_location);
     put_u64(h + 32, total / 64);
-    put_u32(h + 40, (1u << 16) | 4u);   /* hoomd schema 1.4 */
-    put_u32(h + 44, (2u << 16) | 0u);   /* GSD file layer 2.0 */
+    put_u32(h + 40, (1u << 16) | 4u); /* hoomd schema 1.4 */
+    put_u32(h + 44, (2u << 16) | 0u); /* GSD file layer 2.0 */
     snprintf((char *)h + 48, 64, "hdmd %s", HDMD_VERSION);
     snprintf((char *)h + 112, 64, "hoomd");
     if (fseek(g->f, 0, SEEK_SET) || fwrite(h, 1, sizeof h, g->f) != sizeof h) goto io;
     int bad = ferror(g->f);
-    if (fclose(g->f) || bad) { g->f = NULL; goto io; }
+    if (fclose(g->f) || bad) {
+        g->f = NULL;
+        goto io;
+    }
     g->f = NULL;
     goto done;
 io:

@@ -34,16 +34,16 @@
 /* ---- reduced-speed histogram ------------------------------------------ */
 typedef struct hdmd_speed_hist {
     size_t nbins;
-    double umax;            /* histogram range [0, umax) in reduced speed   */
-    double *count;          /* counts per bin (all samples)                 */
-    double over;            /* samples >= umax                              */
-    double total;           /* disks x samples                              */
-    double m2, m4;          /* sums of u^2 and u^4                          */
+    double umax;   /* histogram range [0, umax) in reduced speed   */
+    double *count; /* counts per bin (all samples)                 */
+    double over;   /* samples >= umax                              */
+    double total;  /* disks x samples                              */
+    double m2, m4; /* sums of u^2 and u^4                          */
     size_t samples;
     /* per-sample Kolmogorov distance to the Rayleigh CDF (relaxation) */
     double *ks, *ks_time;
     size_t nks, capks;
-    double *scratch;        /* per-sample bin counts                        */
+    double *scratch; /* per-sample bin counts                        */
 } hdmd_speed_hist;
 
 int hdmd_speed_hist_init(hdmd_speed_hist *h, size_t nbins, double umax, char *err, size_t errlen);
@@ -57,17 +57,16 @@ void hdmd_speed_hist_free(hdmd_speed_hist *h);
 typedef struct hdmd_gr {
     size_t nbins;
     double rmax, dr;
-    double *count;          /* pair counts per bin (each pair once)         */
-    double norm;            /* sum over samples of N (N - 1) / (2 A)         */
+    double *count; /* pair counts per bin (each pair once)         */
+    double norm;   /* sum over samples of N (N - 1) / (2 A)         */
     size_t samples;
     size_t n;
-    double sigma;           /* common diameter when monodisperse, else 0    */
+    double sigma; /* common diameter when monodisperse, else 0    */
     double area_fraction;
 } hdmd_gr;
 
 /* rmax <= 0: five mean diameters, at most half the shorter box side. */
-int hdmd_gr_init(hdmd_gr *g, const hdmd_state *st, double rmax, size_t nbins,
-                 char *err, size_t errlen);
+int hdmd_gr_init(hdmd_gr *g, const hdmd_state *st, double rmax, size_t nbins, char *err, size_t errlen);
 int hdmd_gr_add(hdmd_gr *g, const hdmd_state *st, char *err, size_t errlen);
 /* Contact value g(sigma+) by a linear fit to the first bins beyond sigma
  * (monodisperse only; NaN otherwise). */
@@ -76,12 +75,12 @@ int hdmd_gr_write(const hdmd_gr *g, const char *path, char *err, size_t errlen);
 void hdmd_gr_free(hdmd_gr *g);
 
 /* ---- overlaps over a run ------------------------------------------------ */
-#define HDMD_OVERLAP_LEVELS 5   /* relative depths 0, 1e-12, 1e-9, 1e-6, 1e-3 */
+#define HDMD_OVERLAP_LEVELS 5 /* relative depths 0, 1e-12, 1e-9, 1e-6, 1e-3 */
 typedef struct hdmd_overlap_series {
     size_t samples, cap;
     double *time, *deepest, *deepest_rel;
     long long *collisions;
-    long long *pairs;             /* samples x HDMD_OVERLAP_LEVELS            */
+    long long *pairs; /* samples x HDMD_OVERLAP_LEVELS            */
     double max_depth, max_depth_rel;
     long long max_pairs[HDMD_OVERLAP_LEVELS];
 } hdmd_overlap_series;
@@ -89,8 +88,7 @@ typedef struct hdmd_overlap_series {
 /* The relative depth of level k (0 <= k < HDMD_OVERLAP_LEVELS). */
 double hdmd_overlap_level(int k);
 void hdmd_overlap_init(hdmd_overlap_series *o);
-int hdmd_overlap_add(hdmd_overlap_series *o, const hdmd_state *st, long long collisions,
-                     char *err, size_t errlen);
+int hdmd_overlap_add(hdmd_overlap_series *o, const hdmd_state *st, long long collisions, char *err, size_t errlen);
 int hdmd_overlap_write(const hdmd_overlap_series *o, const char *path, char *err, size_t errlen);
 void hdmd_overlap_free(hdmd_overlap_series *o);
 
@@ -105,11 +103,9 @@ typedef struct hdmd_frames {
     size_t frames;
 } hdmd_frames;
 
-int hdmd_frames_open(hdmd_frames *fr, const char *path, hdmd_frames_format format,
-                     char *err, size_t errlen);
+int hdmd_frames_open(hdmd_frames *fr, const char *path, hdmd_frames_format format, char *err, size_t errlen);
 /* One frame: the state as synchronised, labelled with the collision count. */
-int hdmd_frames_add(hdmd_frames *fr, const hdmd_state *st, long long collisions,
-                    char *err, size_t errlen);
+int hdmd_frames_add(hdmd_frames *fr, const hdmd_state *st, long long collisions, char *err, size_t errlen);
 /* Complete the file and rename it into place. */
 int hdmd_frames_finish(hdmd_frames *fr, char *err, size_t errlen);
 /* Close and remove whatever was written (after an error). */
@@ -125,6 +121,6 @@ void hdmd_frames_abort(hdmd_frames *fr);
  * the hoomd box [-L/2, L/2). */
 int hdmd_gsd_open(hdmd_gsd **out, const char *path, char *err, size_t errlen);
 int hdmd_gsd_frame(hdmd_gsd *g, const hdmd_state *st, long long step, char *err, size_t errlen);
-int hdmd_gsd_close(hdmd_gsd *g, char *err, size_t errlen);   /* frees g */
-void hdmd_gsd_discard(hdmd_gsd *g);                          /* frees g */
+int hdmd_gsd_close(hdmd_gsd *g, char *err, size_t errlen); /* frees g */
+void hdmd_gsd_discard(hdmd_gsd *g);                        /* frees g */
 #endif

@@ -63,8 +63,7 @@ static double wrap_into(double x, double l)
     return x >= l ? 0 : x;
 }
 
-int hdmd_overlap_add(hdmd_overlap_series *o, const hdmd_state *st, long long collisions,
-                     char *err, size_t errlen)
+int hdmd_overlap_add(hdmd_overlap_series *o, const hdmd_state *st, long long collisions, char *err, size_t errlen)
 {
     if (o->samples == o->cap) {
         size_t cap = o->cap ? 2 * o->cap : 64;
@@ -98,8 +97,8 @@ int hdmd_overlap_add(hdmd_overlap_series *o, const hdmd_state *st, long long col
         int rc = hdmd_grid_create(&g, st->lx, st->ly, cell, err, errlen);
         if (rc) return rc;
         for (size_t i = 0; i < st->n; i++)
-            if (hdmd_grid_insert(g, i, wrap_into((double)st->x[i], st->lx),
-                                 wrap_into((double)st->y[i], st->ly), (double)st->radius[i])) {
+            if (hdmd_grid_insert(g, i, wrap_into((double)st->x[i], st->lx), wrap_into((double)st->y[i], st->ly),
+                                 (double)st->radius[i])) {
                 hdmd_grid_free(g);
                 goto oom;
             }
@@ -168,6 +167,10 @@ int hdmd_overlap_write(const hdmd_overlap_series *o, const char *path, char *err
 
 void hdmd_overlap_free(hdmd_overlap_series *o)
 {
-    free(o->time); free(o->deepest); free(o->deepest_rel); free(o->collisions); free(o->pairs);
+    free(o->time);
+    free(o->deepest);
+    free(o->deepest_rel);
+    free(o->collisions);
+    free(o->pairs);
     memset(o, 0, sizeof *o);
 }

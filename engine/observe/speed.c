@@ -60,8 +60,8 @@ int hdmd_speed_hist_add(hdmd_speed_hist *h, const hdmd_state *st, char *err, siz
     if (st->n == 0) return HDMD_OK;
     double ke = 0;
     for (size_t i = 0; i < st->n; i++)
-        ke += 0.5 * (double)st->mass[i] *
-              ((double)st->vx[i] * (double)st->vx[i] + (double)st->vy[i] * (double)st->vy[i]);
+        ke +=
+            0.5 * (double)st->mass[i] * ((double)st->vx[i] * (double)st->vx[i] + (double)st->vy[i] * (double)st->vy[i]);
     double kT = ke / (double)st->n;
     if (!(kT > 0) || !isfinite(kT)) {
         snprintf(err, errlen, "velocity: kinetic temperature %g is not positive and finite", kT);
@@ -138,8 +138,7 @@ int hdmd_speed_hist_write(const hdmd_speed_hist *h, const char *path, char *err,
     for (size_t k = 0; k < h->nbins; k++) hdmd_json_num(&j, NULL, h->count[k]);
     hdmd_json_close(&j, ']');
     hdmd_json_open(&j, "density", '[');
-    for (size_t k = 0; k < h->nbins; k++)
-        hdmd_json_num(&j, NULL, h->total > 0 ? h->count[k] / (h->total * du) : NAN);
+    for (size_t k = 0; k < h->nbins; k++) hdmd_json_num(&j, NULL, h->total > 0 ? h->count[k] / (h->total * du) : NAN);
     hdmd_json_close(&j, ']');
     /* the reference density averaged over each bin (CDF difference / du) */
     hdmd_json_open(&j, "density_mb", '[');
@@ -160,6 +159,9 @@ int hdmd_speed_hist_write(const hdmd_speed_hist *h, const char *path, char *err,
 
 void hdmd_speed_hist_free(hdmd_speed_hist *h)
 {
-    free(h->count); free(h->scratch); free(h->ks); free(h->ks_time);
+    free(h->count);
+    free(h->scratch);
+    free(h->ks);
+    free(h->ks_time);
     memset(h, 0, sizeof *h);
 }

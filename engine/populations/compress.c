@@ -48,8 +48,8 @@
 typedef struct {
     const hdmd_state *st;
     size_t i;
-    double h, worst;          /* smallest gap, worst overlap beyond tolerance */
-    double tol;               /* absolute contact tolerance                  */
+    double h, worst; /* smallest gap, worst overlap beyond tolerance */
+    double tol;      /* absolute contact tolerance                  */
     size_t wj;
 } gap_ctx;
 
@@ -64,34 +64,41 @@ static int gap_visit(void *vc, size_t j)
     double g = sqrt(dx * dx + dy * dy) - s;
     if (g < c->h) c->h = g;
     double tol = CONTACT_REL * s > c->tol ? CONTACT_REL * s : c->tol;
-    if (g < -tol && g / s < c->worst) { c->worst = g / s; c->wj = j; }
+    if (g < -tol && g / s < c->worst) {
+        c->worst = g / s;
+        c->wj = j;
+    }
     return 0;
 }
 
 /* h[i] = min(cap[i], gaps of i) for every i with cap[i] > 0.  Returns
  * HDMD_ESTATE (message in err) if any pair overlaps by more than rounding. */
-static int disk_gaps(const hdmd_state *st, const double *cap, double *h, double *rtmp,
-                     double pos_tol, char *err, size_t errlen)
+static int disk_gaps(const hdmd_state *st, const double *cap, double *h, double *rtmp, double pos_tol, char *err,
+                     size_t errlen)
 {
     for (size_t i = 0; i < st->n; i++) rtmp[i] = (double)st->radius[i];
     hdmd_grid *g;
-    int rc = hdmd_grid_create(&g, st->lx, st->ly, hdmd_pop_grid_cell(st->lx, st->ly, st->n, rtmp),
-                              err, errlen);
+    int rc = hdmd_grid_create(&g, st->lx, st->ly, hdmd_pop_grid_cell(st->lx, st->ly, st->n, rtmp), err, errlen);
     if (rc) return rc;
     for (size_t i = 0; i < st->n && !rc; i++)
         if (hdmd_grid_insert(g, i, (double)st->x[i], (double)st->y[i], rtmp[i])) {
             snprintf(err, errlen, "out of memory in the gap grid");
             rc = HDMD_ENOMEM;
         }
-    gap_ctx c = {st, 0, 0, 0, 0, 0};
+    gap_ctx c = { st, 0, 0, 0, 0, 0 };
     for (size_t i = 0; i < st->n && !rc; i++) {
         if (!(cap[i] > 0)) continue;
-        c.i = i; c.h = cap[i]; c.worst = 0; c.tol = pos_tol;
+        c.i = i;
+        c.h = cap[i];
+        c.worst = 0;
+        c.tol = pos_tol;
         hdmd_grid_query(g, (double)st->x[i], (double)st->y[i], rtmp[i] + cap[i], gap_visit, &c);
         /* contact is exact only to rounding; anything beyond is a real overlap */
         if (c.worst < 0) {
-            snprintf(err, errlen, "compression: disks %zu and %zu overlap by %.3g of their radii "
-                     "after the engine ran: stopping", i, c.wj, -c.worst);
+            snprintf(err, errlen,
+                     "compression: disks %zu and %zu overlap by %.3g of their radii "
+                     "after the engine ran: stopping",
+                     i, c.wj, -c.worst);
             rc = HDMD_ESTATE;
         }
         h[i] = c.h > 0 ? c.h : 0;
@@ -124,29 +131,28 @@ static double cell_side(size_t n, const double *r)
     return c;
 }
 
-int hdmd_pop_compress(double lx, double ly, size_t n, const double *r, hdmd_rng *rng,
-                      const hdmd_pop_compress_opts *opt, double *x, double *y,
-                      hdmd_pop_compress_stats *stats, char *err, size_t errlen)
+int hdmd_pop_compress(double lx, double ly, size_t n, const double *r, hdmd_rng *rng, const hdmd_pop_compress_opts *opt,
+                      double *x, double *y, hdmd_pop_compress_stats *stats, char *err, size_t errlen)
 {
     const double t0 = hdmd_pop_seconds();
     memset(stats, 0, sizeof *stats);
-    const double alpha = 0.45;            /* < 1/2: two neighbours never meet   */
-    const double beta = 0.02;             /* gentleness: max relative growth per step */
+    const double alpha = 0.45; /* < 1/2: two neighbours never meet   */
+    const double beta = 0.02;  /* gentleness: max relative growth per step */
     const double pos_tol = 64.0 * REAL_EPS * (lx > ly ? lx : ly);
     double rmin = r[0];
-    for (size_t i = 1; i < n; i++) if (r[i] < rmin) rmin = r[i];
+    for (size_t i = 1; i < n; i++)
+        if (r[i] < rmin) rmin = r[i];
     /* twice the contact tolerance of the smallest pair, and no less than 1e-10 */
     double inflate = 2.0 * pos_tol / (2.0 * rmin);
     if (inflate < 1e-10) inflate = 1e-10;
     /* collisions between growth steps: 0.1 per disk measured fastest for
      * row 4 (fewer: the gaps have no time to reopen; more: wasted EDMD) */
     const int64_t per_step = (int64_t)(0.1 * (double)n) + 1;
-    const int64_t max_coll = opt->max_collisions > 0 ? opt->max_collisions
-                                                     : (int64_t)(4000.0 * (double)n) + 10000000;
+    const int64_t max_coll = opt->max_collisions > 0 ? opt->max_collisions : (int64_t)(4000.0 * (double)n) + 10000000;
     /* rebuild the simulation now and then: each new radius of a large disk
      * adds a geometry to the engine's cache, which is never pruned and is
      * searched linearly */
-    const int64_t rebuild_after = 2048;   /* large-disk resizes */
+    const int64_t rebuild_after = 2048; /* large-disk resizes */
 
     const double box = lx * ly;
     double a_target = 0;
@@ -158,7 +164,11 @@ int hdmd_pop_compress(double lx, double ly, size_t n, const double *r, hdmd_rng 
     hdmd_state st;
     int have_state = 0, ret = 0;
     hdmd_sim *sim = NULL;
-    if (!rt || !rc || !cap || !h || !rtmp) { snprintf(err, errlen, "out of memory for %zu disks", n); ret = HDMD_ENOMEM; goto done; }
+    if (!rt || !rc || !cap || !h || !rtmp) {
+        snprintf(err, errlen, "out of memory for %zu disks", n);
+        ret = HDMD_ENOMEM;
+        goto done;
+    }
     /* in the stored precision, so that "at target" is an exact comparison */
     for (size_t i = 0; i < n; i++) rt[i] = (double)(hdmd_real)(r[i] * (1.0 + inflate));
 
@@ -190,15 +200,18 @@ int hdmd_pop_compress(double lx, double ly, size_t n, const double *r, hdmd_rng 
     /* 2. the working state: positions, shrunk radii, unit masses and speeds */
     if ((ret = hdmd_state_alloc(&st, n, err, errlen))) goto done;
     have_state = 1;
-    st.lx = lx; st.ly = ly;
+    st.lx = lx;
+    st.ly = ly;
     const double cell = cell_side(n, r);
     stats->scale = 1.0 / cell;
     for (size_t i = 0; i < n; i++) {
         double ux, uy;
         hdmd_rng_direction(rng, &ux, &uy);
         st.id[i] = (int64_t)i;
-        st.x[i] = (hdmd_real)x[i]; st.y[i] = (hdmd_real)y[i];
-        st.vx[i] = (hdmd_real)ux; st.vy[i] = (hdmd_real)uy;
+        st.x[i] = (hdmd_real)x[i];
+        st.y[i] = (hdmd_real)y[i];
+        st.vx[i] = (hdmd_real)ux;
+        st.vy[i] = (hdmd_real)uy;
         st.radius[i] = (hdmd_real)rc[i];
         st.mass[i] = 1;
         if (2.0 * rc[i] < cell && 2.0 * r[i] >= cell) stats->crossed_unit++;
@@ -212,11 +225,15 @@ int hdmd_pop_compress(double lx, double ly, size_t n, const double *r, hdmd_rng 
 
     /* 3. alternate EDMD and growth */
     double last_print = t0, phi = stats->fraction_initial;
-    double phi_hist[8] = {0};
+    double phi_hist[8] = { 0 };
     int64_t since_rebuild = rebuild_after;
     for (int64_t step = 0;; step++) {
         if (since_rebuild >= rebuild_after) {
-            if (sim) { hdmd_sim_sync(sim, &st); hdmd_sim_free(sim); sim = NULL; }
+            if (sim) {
+                hdmd_sim_sync(sim, &st);
+                hdmd_sim_free(sim);
+                sim = NULL;
+            }
             st.time = 0;
             if ((ret = hdmd_sim_create(&sim, &st, &o, err, errlen))) goto done;
             since_rebuild = 0;
@@ -242,7 +259,7 @@ int hdmd_pop_compress(double lx, double ly, size_t n, const double *r, hdmd_rng 
             rc[i] = ri;
             if (!(cap[i] > 0)) continue;
             double need = rt[i] - ri, g = alpha * h[i], lim = beta * rt[i];
-            if (g >= need && lim >= need) rc[i] = rt[i];           /* exact target */
+            if (g >= need && lim >= need) rc[i] = rt[i]; /* exact target */
             else {
                 double dr = g < lim ? g : lim;
                 double nr = (double)(hdmd_real)(ri + dr);
@@ -261,8 +278,7 @@ int hdmd_pop_compress(double lx, double ly, size_t n, const double *r, hdmd_rng 
             }
         if (changed * 8 < n) {
             for (size_t i = 0; i < n; i++)
-                if (rc[i] != (double)st.radius[i] && (ret = hdmd_sim_set_radius(sim, i, rc[i], err, errlen)))
-                    goto done;
+                if (rc[i] != (double)st.radius[i] && (ret = hdmd_sim_set_radius(sim, i, rc[i], err, errlen))) goto done;
         } else if ((ret = hdmd_sim_set_radii(sim, rc, err, errlen))) goto done;
         stats->growth_steps++;
         if (opt->verify) {
@@ -281,35 +297,38 @@ int hdmd_pop_compress(double lx, double ly, size_t n, const double *r, hdmd_rng 
         if (step % 64 == 0) {
             int k = (int)((step / 64) % 8);
             if (step >= 8 * 64 && phi - phi_hist[k] < 1e-6 * stats->fraction_target) {
-                snprintf(err, errlen, "compression stalled: area fraction %.6f reached of %.6f "
+                snprintf(err, errlen,
+                         "compression stalled: area fraction %.6f reached of %.6f "
                          "(%zu of %zu disks at their target size) after %lld collisions, %.1f s",
-                         phi, stats->fraction_target, at, n, (long long)stats->collisions,
-                         hdmd_pop_seconds() - t0);
+                         phi, stats->fraction_target, at, n, (long long)stats->collisions, hdmd_pop_seconds() - t0);
                 ret = 1;
                 goto done;
             }
             phi_hist[k] = phi;
         }
         if (stats->collisions >= max_coll) {
-            snprintf(err, errlen, "compression: area fraction %.6f reached of %.6f "
+            snprintf(err, errlen,
+                     "compression: area fraction %.6f reached of %.6f "
                      "(%zu of %zu disks at their target size) within the bound of %lld collisions "
-                     "(%.1f s); raise --max-compression-collisions", phi, stats->fraction_target,
-                     at, n, (long long)max_coll, hdmd_pop_seconds() - t0);
+                     "(%.1f s); raise --max-compression-collisions",
+                     phi, stats->fraction_target, at, n, (long long)max_coll, hdmd_pop_seconds() - t0);
             ret = 1;
             goto done;
         }
         double t = hdmd_pop_seconds();
         if (!opt->quiet && opt->progress_seconds > 0 && t - last_print >= opt->progress_seconds) {
-            fprintf(stderr, "generate: compression step %lld: area fraction %.6f of %.6f, "
+            fprintf(stderr,
+                    "generate: compression step %lld: area fraction %.6f of %.6f, "
                     "%zu/%zu disks at size, %lld collisions, %.1f s\n",
-                    (long long)stats->growth_steps, phi, stats->fraction_target, at, n,
-                    (long long)stats->collisions, t - t0);
+                    (long long)stats->growth_steps, phi, stats->fraction_target, at, n, (long long)stats->collisions,
+                    t - t0);
             last_print = t;
         }
     }
     /* 4. the packing, checked strictly with the true target radii */
     for (size_t i = 0; i < n; i++) {
-        x[i] = (double)st.x[i]; y[i] = (double)st.y[i];
+        x[i] = (double)st.x[i];
+        y[i] = (double)st.y[i];
         st.radius[i] = (hdmd_real)r[i];
     }
     double gap;
@@ -319,8 +338,10 @@ int hdmd_pop_compress(double lx, double ly, size_t n, const double *r, hdmd_rng 
         goto done;
     }
     if (!(gap >= HDMD_POP_GAP)) {
-        snprintf(err, errlen, "compression: final check failed: disks %zu and %zu at relative gap %.3g "
-                 "(needed >= %.3g)", wi, wj, gap, HDMD_POP_GAP);
+        snprintf(err, errlen,
+                 "compression: final check failed: disks %zu and %zu at relative gap %.3g "
+                 "(needed >= %.3g)",
+                 wi, wj, gap, HDMD_POP_GAP);
         ret = HDMD_ESTATE;
         goto done;
     }
@@ -328,7 +349,11 @@ int hdmd_pop_compress(double lx, double ly, size_t n, const double *r, hdmd_rng 
 done:
     if (sim) hdmd_sim_free(sim);
     if (have_state) hdmd_state_free(&st);
-    free(rt); free(rc); free(cap); free(h); free(rtmp);
+    free(rt);
+    free(rc);
+    free(cap);
+    free(h);
+    free(rtmp);
     stats->seconds = hdmd_pop_seconds() - t0;
     return ret;
 }

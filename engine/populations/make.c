@@ -27,38 +27,51 @@ static int diameter_stats(size_t n, const double *d, hdmd_pop_dstats *s)
     if (!c) return HDMD_ENOMEM;
     memcpy(c, d, n * sizeof *c);
     qsort(c, n, sizeof *c, hdmd_pop_cmp_double);
-    s->dmin = c[0]; s->dmax = c[n - 1];
+    s->dmin = c[0];
+    s->dmax = c[n - 1];
     s->median = n % 2 ? c[n / 2] : 0.5 * (c[n / 2 - 1] + c[n / 2]);
     double m = 0, v = 0;
     for (size_t i = 0; i < n; i++) m += log(c[i]);
     m /= (double)n;
     for (size_t i = 0; i < n; i++) v += (log(c[i]) - m) * (log(c[i]) - m);
     v /= (double)(n > 1 ? n - 1 : 1);
-    s->geo_mean = exp(m); s->sigma_g = exp(sqrt(v));
+    s->geo_mean = exp(m);
+    s->sigma_g = exp(sqrt(v));
     free(c);
     return 0;
 }
 
 /* The working arrays of one make, freed together. */
-typedef struct { double *d, *r, *m, *x, *y, *vx, *vy; } arrays;
+typedef struct {
+    double *d, *r, *m, *x, *y, *vx, *vy;
+} arrays;
 
 static void arrays_free(arrays *w)
 {
-    free(w->d); free(w->r); free(w->m); free(w->x); free(w->y); free(w->vx); free(w->vy);
+    free(w->d);
+    free(w->r);
+    free(w->m);
+    free(w->x);
+    free(w->y);
+    free(w->vx);
+    free(w->vy);
 }
 
 static int arrays_alloc(arrays *w, size_t n)
 {
-    w->d = malloc(n * sizeof *w->d); w->r = malloc(n * sizeof *w->r); w->m = malloc(n * sizeof *w->m);
-    w->x = malloc(n * sizeof *w->x); w->y = malloc(n * sizeof *w->y);
-    w->vx = malloc(n * sizeof *w->vx); w->vy = malloc(n * sizeof *w->vy);
+    w->d = malloc(n * sizeof *w->d);
+    w->r = malloc(n * sizeof *w->r);
+    w->m = malloc(n * sizeof *w->m);
+    w->x = malloc(n * sizeof *w->x);
+    w->y = malloc(n * sizeof *w->y);
+    w->vx = malloc(n * sizeof *w->vx);
+    w->vy = malloc(n * sizeof *w->vy);
     return w->d && w->r && w->m && w->x && w->y && w->vx && w->vy ? 0 : HDMD_ENOMEM;
 }
 
 /* Sizes, in the stored precision from the start so that every check below is
  * a check of the numbers that will be written; masses m = D^3. */
-static int make_sizes(const hdmd_pop_spec *spec, uint64_t seed, size_t n, arrays *w,
-                      char *err, size_t errlen)
+static int make_sizes(const hdmd_pop_spec *spec, uint64_t seed, size_t n, arrays *w, char *err, size_t errlen)
 {
     hdmd_rng rng;
     hdmd_rng_seed(&rng, seed, HDMD_RNG_SIZES);
@@ -73,16 +86,18 @@ static int make_sizes(const hdmd_pop_spec *spec, uint64_t seed, size_t n, arrays
     }
     const double phi = area / (spec->lx * spec->ly);
     if (!(phi < 1)) {
-        snprintf(err, errlen, "%s: area fraction %.6f >= 1: the disks cannot fit in the box "
-                 "(box = %.17g %.17g)", spec->name, phi, spec->lx, spec->ly);
+        snprintf(err, errlen,
+                 "%s: area fraction %.6f >= 1: the disks cannot fit in the box "
+                 "(box = %.17g %.17g)",
+                 spec->name, phi, spec->lx, spec->ly);
         return HDMD_EINVAL;
     }
     return 0;
 }
 
 /* Positions: random insertion, compression where that fails (o->placement). */
-static int make_positions(const hdmd_pop_spec *spec, uint64_t seed, size_t n, const hdmd_pop_make_opts *o,
-                          arrays *w, hdmd_pop_made *made, char *err, size_t errlen)
+static int make_positions(const hdmd_pop_spec *spec, uint64_t seed, size_t n, const hdmd_pop_make_opts *o, arrays *w,
+                          hdmd_pop_made *made, char *err, size_t errlen)
 {
     hdmd_rng rng;
     hdmd_rng_seed(&rng, seed, HDMD_RNG_PLACE);
@@ -114,8 +129,7 @@ static int make_positions(const hdmd_pop_spec *spec, uint64_t seed, size_t n, co
     co.verify = o->verify;
     co.quiet = o->quiet;
     co.progress_seconds = o->progress;
-    if (!o->quiet && made->have_ins)
-        fprintf(stderr, "hdmd generate: %s; compressing instead\n", made->insert_failure);
+    if (!o->quiet && made->have_ins) fprintf(stderr, "hdmd generate: %s; compressing instead\n", made->insert_failure);
     hdmd_rng_seed(&rng, seed, HDMD_RNG_COMPRESS);
     int rc = hdmd_pop_compress(spec->lx, spec->ly, n, w->r, &rng, &co, w->x, w->y, &made->comp, err, errlen);
     made->have_comp = 1;
@@ -125,16 +139,21 @@ static int make_positions(const hdmd_pop_spec *spec, uint64_t seed, size_t n, co
 }
 
 /* The state from the arrays, with the population's header keys. */
-static int make_state(const hdmd_pop_spec *spec, uint64_t seed, size_t n, const arrays *w,
-                      const hdmd_pop_made *made, hdmd_state *st, char *err, size_t errlen)
+static int make_state(const hdmd_pop_spec *spec, uint64_t seed, size_t n, const arrays *w, const hdmd_pop_made *made,
+                      hdmd_state *st, char *err, size_t errlen)
 {
     if (hdmd_state_alloc(st, n, err, errlen)) return HDMD_ENOMEM;
-    st->lx = spec->lx; st->ly = spec->ly; st->time = 0;
+    st->lx = spec->lx;
+    st->ly = spec->ly;
+    st->time = 0;
     for (size_t i = 0; i < n; i++) {
         st->id[i] = (int64_t)i;
-        st->x[i] = (hdmd_real)w->x[i]; st->y[i] = (hdmd_real)w->y[i];
-        st->vx[i] = (hdmd_real)w->vx[i]; st->vy[i] = (hdmd_real)w->vy[i];
-        st->radius[i] = (hdmd_real)w->r[i]; st->mass[i] = (hdmd_real)w->m[i];
+        st->x[i] = (hdmd_real)w->x[i];
+        st->y[i] = (hdmd_real)w->y[i];
+        st->vx[i] = (hdmd_real)w->vx[i];
+        st->vy[i] = (hdmd_real)w->vy[i];
+        st->radius[i] = (hdmd_real)w->r[i];
+        st->mass[i] = (hdmd_real)w->m[i];
     }
     const hdmd_pop_units *u = &made->units;
     st->has_seed = 1;
@@ -164,15 +183,17 @@ static int final_check(const hdmd_state *st, char *err, size_t errlen)
         return HDMD_ENOMEM;
     }
     if (!(gap >= HDMD_POP_GAP)) {
-        snprintf(err, errlen, "final check: disks %zu and %zu at relative gap %.3g (needed >= %.3g); "
-                 "nothing written", wi, wj, gap, HDMD_POP_GAP);
+        snprintf(err, errlen,
+                 "final check: disks %zu and %zu at relative gap %.3g (needed >= %.3g); "
+                 "nothing written",
+                 wi, wj, gap, HDMD_POP_GAP);
         return HDMD_ESTATE;
     }
     return 0;
 }
 
-int hdmd_pop_make(const hdmd_pop_spec *spec, uint64_t seed, const hdmd_pop_make_opts *o,
-                  hdmd_state *st, hdmd_pop_made *made, char *err, size_t errlen)
+int hdmd_pop_make(const hdmd_pop_spec *spec, uint64_t seed, const hdmd_pop_make_opts *o, hdmd_state *st,
+                  hdmd_pop_made *made, char *err, size_t errlen)
 {
     const size_t n = hdmd_pop_count(spec);
     memset(made, 0, sizeof *made);
@@ -180,7 +201,10 @@ int hdmd_pop_make(const hdmd_pop_spec *spec, uint64_t seed, const hdmd_pop_make_
     arrays w;
     int rc = arrays_alloc(&w, n);
     int have_state = 0;
-    if (rc) { snprintf(err, errlen, "out of memory for %zu disks", n); goto done; }
+    if (rc) {
+        snprintf(err, errlen, "out of memory for %zu disks", n);
+        goto done;
+    }
     if ((rc = make_sizes(spec, seed, n, &w, err, errlen))) goto done;
     if ((rc = make_positions(spec, seed, n, o, &w, made, err, errlen))) goto done;
     hdmd_pop_units_of(spec, &made->units);

@@ -43,7 +43,10 @@ static int insert_hit(void *vc, size_t j)
     return dx * dx + dy * dy < s * s;
 }
 
-typedef struct { double r; size_t i; } by_size;
+typedef struct {
+    double r;
+    size_t i;
+} by_size;
 
 static int by_size_desc(const void *a, const void *b)
 {
@@ -65,20 +68,25 @@ int hdmd_pop_cmp_double(const void *p, const void *q)
     return (a > b) - (a < b);
 }
 
-int hdmd_pop_insert(double lx, double ly, size_t n, const double *r, hdmd_rng *rng,
-                    uint64_t max_per_disk, uint64_t max_total, double *x, double *y,
-                    hdmd_pop_insert_stats *stats, char *err, size_t errlen)
+int hdmd_pop_insert(double lx, double ly, size_t n, const double *r, hdmd_rng *rng, uint64_t max_per_disk,
+                    uint64_t max_total, double *x, double *y, hdmd_pop_insert_stats *stats, char *err, size_t errlen)
 {
     double t0 = hdmd_pop_seconds();
     memset(stats, 0, sizeof *stats);
     by_size *order = malloc((n ? n : 1) * sizeof *order);
-    if (!order) { snprintf(err, errlen, "out of memory for %zu disks", n); return HDMD_ENOMEM; }
+    if (!order) {
+        snprintf(err, errlen, "out of memory for %zu disks", n);
+        return HDMD_ENOMEM;
+    }
     for (size_t i = 0; i < n; i++) order[i].r = r[i], order[i].i = i;
     qsort(order, n, sizeof *order, by_size_desc);
     hdmd_grid *g;
     int rc = hdmd_grid_create(&g, lx, ly, hdmd_pop_grid_cell(lx, ly, n, r), err, errlen);
-    if (rc) { free(order); return rc; }
-    insert_ctx c = {x, y, r, lx, ly, 0, 0, 0};
+    if (rc) {
+        free(order);
+        return rc;
+    }
+    insert_ctx c = { x, y, r, lx, ly, 0, 0, 0 };
     for (size_t k = 0; k < n && !rc; k++) {
         size_t i = order[k].i;
         int placed = 0;
@@ -89,9 +97,12 @@ int hdmd_pop_insert(double lx, double ly, size_t n, const double *r, hdmd_rng *r
             double px = (double)(hdmd_real)(hdmd_rng_uniform(rng) * lx);
             double py = (double)(hdmd_real)(hdmd_rng_uniform(rng) * ly);
             if (!(px < lx) || !(py < ly)) continue;
-            c.cx = px; c.cy = py; c.cr = r[i];
+            c.cx = px;
+            c.cy = py;
+            c.cr = r[i];
             if (hdmd_grid_query(g, px, py, r[i] * (1.0 + HDMD_POP_GAP), insert_hit, &c)) continue;
-            x[i] = px; y[i] = py;
+            x[i] = px;
+            y[i] = py;
             if (hdmd_grid_insert(g, i, px, py, r[i])) {
                 snprintf(err, errlen, "out of memory in the placement grid");
                 rc = HDMD_ENOMEM;
@@ -105,8 +116,8 @@ int hdmd_pop_insert(double lx, double ly, size_t n, const double *r, hdmd_rng *r
             for (size_t q = 0; q < k; q++) a += HDMD_POP_PI * order[q].r * order[q].r;
             snprintf(err, errlen,
                      "random insertion: disk %zu of %zu (diameter %.6g) found no room "
-                     "(area fraction placed %.4f, %llu trials in all)", k + 1, n, 2 * r[i],
-                     a / (lx * ly), (unsigned long long)stats->attempts);
+                     "(area fraction placed %.4f, %llu trials in all)",
+                     k + 1, n, 2 * r[i], a / (lx * ly), (unsigned long long)stats->attempts);
             rc = 1;
         }
     }
@@ -131,7 +142,11 @@ static int gap_visit(void *vc, size_t j)
     double dx = hdmd_wrap_delta((double)c->x[j] - (double)c->x[c->i], c->lx);
     double dy = hdmd_wrap_delta((double)c->y[j] - (double)c->y[c->i], c->ly);
     double g = sqrt(dx * dx + dy * dy) / ((double)c->r[c->i] + (double)c->r[j]) - 1.0;
-    if (g < c->best) { c->best = g; c->bi = c->i; c->bj = j; }
+    if (g < c->best) {
+        c->best = g;
+        c->bi = c->i;
+        c->bj = j;
+    }
     return 0;
 }
 
@@ -142,11 +157,12 @@ static double wrap_into(double v, double l)
     return w < l ? w : 0.0;
 }
 
-int hdmd_pop_min_gap(double lx, double ly, size_t n, const hdmd_real *x, const hdmd_real *y,
-                     const hdmd_real *r, double *gap, size_t *wi, size_t *wj)
+int hdmd_pop_min_gap(double lx, double ly, size_t n, const hdmd_real *x, const hdmd_real *y, const hdmd_real *r,
+                     double *gap, size_t *wi, size_t *wj)
 {
     char err[160];
-    *gap = 1e300; *wi = *wj = 0;
+    *gap = 1e300;
+    *wi = *wj = 0;
     if (n < 2) return HDMD_OK;
     double *rd = malloc(n * sizeof *rd);
     if (!rd) return HDMD_ENOMEM;
@@ -160,13 +176,17 @@ int hdmd_pop_min_gap(double lx, double ly, size_t n, const hdmd_real *x, const h
     for (size_t i = 0; !rc && i < n; i++)
         rc = hdmd_grid_insert(g, i, wrap_into((double)x[i], lx), wrap_into((double)y[i], ly), rd[i]);
     /* a reach of 1 % beyond contact sees every pair closer than that */
-    gap_ctx c = {x, y, r, lx, ly, 0, 1e300, 0, 0};
+    gap_ctx c = { x, y, r, lx, ly, 0, 1e300, 0, 0 };
     for (size_t i = 0; !rc && i < n; i++) {
         c.i = i;
-        hdmd_grid_query(g, wrap_into((double)x[i], lx), wrap_into((double)y[i], ly),
-                        rd[i] + 0.01 * (rd[i] + rmax), gap_visit, &c);
+        hdmd_grid_query(g, wrap_into((double)x[i], lx), wrap_into((double)y[i], ly), rd[i] + 0.01 * (rd[i] + rmax),
+                        gap_visit, &c);
     }
-    if (!rc) { *gap = c.best; *wi = c.bi; *wj = c.bj; }
+    if (!rc) {
+        *gap = c.best;
+        *wi = c.bi;
+        *wj = c.bj;
+    }
     hdmd_grid_free(g);
     free(rd);
     return rc;

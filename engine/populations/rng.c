@@ -41,17 +41,23 @@ uint64_t hdmd_rng_next(hdmd_rng *r)
 /* Advance by 2^128 draws (the authors' jump polynomial). */
 static void rng_jump(hdmd_rng *r)
 {
-    static const uint64_t JUMP[] = {0x180ec6d33cfd0abaULL, 0xd5a61266f0c9392cULL,
-                                    0xa9582618e03fc9aaULL, 0x39abdc4529b1661cULL};
+    static const uint64_t JUMP[] = { 0x180ec6d33cfd0abaULL, 0xd5a61266f0c9392cULL, 0xa9582618e03fc9aaULL,
+                                     0x39abdc4529b1661cULL };
     uint64_t s0 = 0, s1 = 0, s2 = 0, s3 = 0;
     for (int i = 0; i < 4; i++)
         for (int b = 0; b < 64; b++) {
             if (JUMP[i] & ((uint64_t)1 << b)) {
-                s0 ^= r->s[0]; s1 ^= r->s[1]; s2 ^= r->s[2]; s3 ^= r->s[3];
+                s0 ^= r->s[0];
+                s1 ^= r->s[1];
+                s2 ^= r->s[2];
+                s3 ^= r->s[3];
             }
             hdmd_rng_next(r);
         }
-    r->s[0] = s0; r->s[1] = s1; r->s[2] = s2; r->s[3] = s3;
+    r->s[0] = s0;
+    r->s[1] = s1;
+    r->s[2] = s2;
+    r->s[3] = s3;
 }
 
 void hdmd_rng_seed(hdmd_rng *r, uint64_t seed, unsigned stream)
@@ -63,10 +69,7 @@ void hdmd_rng_seed(hdmd_rng *r, uint64_t seed, unsigned stream)
     for (unsigned k = 0; k < stream; k++) rng_jump(r);
 }
 
-double hdmd_rng_uniform(hdmd_rng *r)
-{
-    return (double)(hdmd_rng_next(r) >> 11) * 0x1.0p-53;
-}
+double hdmd_rng_uniform(hdmd_rng *r) { return (double)(hdmd_rng_next(r) >> 11) * 0x1.0p-53; }
 
 double hdmd_rng_open(hdmd_rng *r)
 {

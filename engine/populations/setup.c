@@ -33,7 +33,10 @@ void hdmd_pop_units_of(const hdmd_pop_spec *spec, hdmd_pop_units *u)
     u->kT = spec->temperature_K / HDMD_POP_T_REF;
 }
 
-typedef struct { double d; size_t i; } by_size;
+typedef struct {
+    double d;
+    size_t i;
+} by_size;
 
 static int by_size_asc(const void *a, const void *b)
 {
@@ -53,15 +56,24 @@ static void remove_drift(size_t n, const double *m, double *vx, double *vy)
         mt += m[i];
     }
     double cx = (double)(px / mt), cy = (double)(py / mt);
-    for (size_t i = 0; i < n; i++) { vx[i] -= cx; vy[i] -= cy; }
+    for (size_t i = 0; i < n; i++) {
+        vx[i] -= cx;
+        vy[i] -= cy;
+    }
 }
 
-int hdmd_pop_velocities(size_t n, const double *d, const double *m, double kT,
-                        hdmd_rng *rng, double *vx, double *vy, char *err, size_t errlen)
+int hdmd_pop_velocities(size_t n, const double *d, const double *m, double kT, hdmd_rng *rng, double *vx, double *vy,
+                        char *err, size_t errlen)
 {
-    if (n < 2) { snprintf(err, errlen, "count: %zu disk(s): zero momentum needs at least 2", n); return HDMD_EINVAL; }
+    if (n < 2) {
+        snprintf(err, errlen, "count: %zu disk(s): zero momentum needs at least 2", n);
+        return HDMD_EINVAL;
+    }
     by_size *o = malloc(n * sizeof *o);
-    if (!o) { snprintf(err, errlen, "out of memory for %zu disks", n); return HDMD_ENOMEM; }
+    if (!o) {
+        snprintf(err, errlen, "out of memory for %zu disks", n);
+        return HDMD_ENOMEM;
+    }
     for (size_t i = 0; i < n; i++) o[i].d = d[i], o[i].i = i;
     qsort(o, n, sizeof *o, by_size_asc);
     long double ke_target = 0;
@@ -69,11 +81,13 @@ int hdmd_pop_velocities(size_t n, const double *d, const double *m, double kT,
         size_t i = o[k].i;
         double ux, uy, s = sqrt(3.0 * kT / m[i]);
         hdmd_rng_direction(rng, &ux, &uy);
-        vx[i] = s * ux; vy[i] = s * uy;
+        vx[i] = s * ux;
+        vy[i] = s * uy;
         ke_target += 0.5L * m[i] * s * s;
         if (k + 1 < n && o[k + 1].d == o[k].d) {
             size_t j = o[k + 1].i; /* equal size, equal mass: exact cancellation */
-            vx[j] = -vx[i]; vy[j] = -vy[i];
+            vx[j] = -vx[i];
+            vy[j] = -vy[i];
             ke_target += 0.5L * m[j] * s * s;
             k += 2;
         } else {
@@ -84,9 +98,15 @@ int hdmd_pop_velocities(size_t n, const double *d, const double *m, double kT,
     remove_drift(n, m, vx, vy);
     long double ke = 0;
     for (size_t i = 0; i < n; i++) ke += 0.5L * m[i] * ((long double)vx[i] * vx[i] + (long double)vy[i] * vy[i]);
-    if (!(ke > 0)) { snprintf(err, errlen, "velocities: no kinetic energy left after removing the drift"); return HDMD_ESTATE; }
+    if (!(ke > 0)) {
+        snprintf(err, errlen, "velocities: no kinetic energy left after removing the drift");
+        return HDMD_ESTATE;
+    }
     double f = (double)sqrtl(ke_target / ke);
-    for (size_t i = 0; i < n; i++) { vx[i] *= f; vy[i] *= f; }
+    for (size_t i = 0; i < n; i++) {
+        vx[i] *= f;
+        vy[i] *= f;
+    }
     /* the scaling rounds each component anew: remove what that left */
     remove_drift(n, m, vx, vy);
     return 0;

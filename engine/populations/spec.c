@@ -26,22 +26,21 @@
 #include "pop.h"
 
 /* ---- built-in populations (REPLICATION.md sec. 2) ------------------------ */
-typedef struct { const char *name, *text; } builtin;
+typedef struct {
+    const char *name, *text;
+} builtin;
 
 #define SMALL_DISKS "[fixed]\ncount = 10000\ndiameter = 0.99\n"
 #define TABLE1_BOX "box = 220 220\n"
 
 static const builtin BUILTINS[] = {
-    {"mono", "name = mono\n" TABLE1_BOX SMALL_DISKS},
-    {"mono+1x50", "name = mono+1x50\n" TABLE1_BOX SMALL_DISKS
-                  "[fixed]\ncount = 1\ndiameter = 50\n"},
-    {"mono+30lin", "name = mono+30lin\n" TABLE1_BOX SMALL_DISKS
-                   "[linear]\ncount = 30\ndmin = 1\ndmax = 25\n"},
-    {"mono+200lin", "name = mono+200lin\n" TABLE1_BOX SMALL_DISKS
-                    "[linear]\ncount = 200\ndmin = 1\ndmax = 25\n"},
-    {"lognormal", "name = lognormal\n" TABLE1_BOX
-                  "[lognormal]\ncount = 10000\nmedian = 1\nsigma_g = 1.45\n"
-                  "sampling = stratified\n"},
+    { "mono", "name = mono\n" TABLE1_BOX SMALL_DISKS },
+    { "mono+1x50", "name = mono+1x50\n" TABLE1_BOX SMALL_DISKS "[fixed]\ncount = 1\ndiameter = 50\n" },
+    { "mono+30lin", "name = mono+30lin\n" TABLE1_BOX SMALL_DISKS "[linear]\ncount = 30\ndmin = 1\ndmax = 25\n" },
+    { "mono+200lin", "name = mono+200lin\n" TABLE1_BOX SMALL_DISKS "[linear]\ncount = 200\ndmin = 1\ndmax = 25\n" },
+    { "lognormal",
+      "name = lognormal\n" TABLE1_BOX "[lognormal]\ncount = 10000\nmedian = 1\nsigma_g = 1.45\n"
+      "sampling = stratified\n" },
 };
 #define NBUILTIN (sizeof BUILTINS / sizeof BUILTINS[0])
 
@@ -52,10 +51,7 @@ const char *hdmd_pop_builtin(const char *name)
     return NULL;
 }
 
-const char *hdmd_pop_builtin_names(void)
-{
-    return "mono, mono+1x50, mono+30lin, mono+200lin, lognormal";
-}
+const char *hdmd_pop_builtin_names(void) { return "mono, mono+1x50, mono+30lin, mono+200lin, lognormal"; }
 
 /* ---- the normal distribution ------------------------------------------- */
 static double norm_cdf(double z) { return 0.5 * erfc(-z / sqrt(2.0)); }
@@ -64,17 +60,14 @@ static double norm_cdf(double z) { return 0.5 * erfc(-z / sqrt(2.0)); }
  * Halley step on erfc, which brings it to full double precision. */
 double hdmd_pop_norm_quantile(double p)
 {
-    static const double a[] = {-3.969683028665376e+01, 2.209460984245205e+02,
-                               -2.759285104469687e+02, 1.383577518672690e+02,
-                               -3.066479806614716e+01, 2.506628277459239e+00};
-    static const double b[] = {-5.447609879822406e+01, 1.615858368580409e+02,
-                               -1.556989798598866e+02, 6.680131188771972e+01,
-                               -1.328068155288572e+01};
-    static const double c[] = {-7.784894002430293e-03, -3.223964580411365e-01,
-                               -2.400758277161838e+00, -2.549732539343734e+00,
-                               4.374664141464968e+00, 2.938163982698783e+00};
-    static const double d[] = {7.784695709041462e-03, 3.224671290700398e-01,
-                               2.445134137142996e+00, 3.754408661907416e+00};
+    static const double a[] = { -3.969683028665376e+01, 2.209460984245205e+02,  -2.759285104469687e+02,
+                                1.383577518672690e+02,  -3.066479806614716e+01, 2.506628277459239e+00 };
+    static const double b[] = { -5.447609879822406e+01, 1.615858368580409e+02, -1.556989798598866e+02,
+                                6.680131188771972e+01, -1.328068155288572e+01 };
+    static const double c[] = { -7.784894002430293e-03, -3.223964580411365e-01, -2.400758277161838e+00,
+                                -2.549732539343734e+00, 4.374664141464968e+00,  2.938163982698783e+00 };
+    static const double d[] = { 7.784695709041462e-03, 3.224671290700398e-01, 2.445134137142996e+00,
+                                3.754408661907416e+00 };
     const double plow = 0.02425;
     if (!(p > 0)) return -HUGE_VAL;
     if (!(p < 1)) return HUGE_VAL;
@@ -102,7 +95,7 @@ double hdmd_pop_norm_quantile(double p)
 typedef struct {
     const char *source;
     int line;
-    const char *section;      /* "" before the first section */
+    const char *section; /* "" before the first section */
     char *err;
     size_t errlen;
 } ctx;
@@ -110,10 +103,8 @@ typedef struct {
 static int fail(ctx *c, const char *field, const char *value, const char *why)
 {
     if (c->section[0])
-        snprintf(c->err, c->errlen, "%s:%d: [%s] %s = '%s': %s", c->source, c->line,
-                 c->section, field, value, why);
-    else
-        snprintf(c->err, c->errlen, "%s:%d: %s = '%s': %s", c->source, c->line, field, value, why);
+        snprintf(c->err, c->errlen, "%s:%d: [%s] %s = '%s': %s", c->source, c->line, c->section, field, value, why);
+    else snprintf(c->err, c->errlen, "%s:%d: %s = '%s': %s", c->source, c->line, field, value, why);
     return HDMD_EINVAL;
 }
 
@@ -162,9 +153,18 @@ static char *trim(char *s)
  * KB_* are the bit positions (index of the line a key was given on). */
 enum { KB_COUNT = 0, KB_DMAX = 3, KB_SIGMA = 5, KB_NKEYS = 12 };
 enum {
-    K_COUNT = 1 << 0, K_DIAMETER = 1 << 1, K_DMIN = 1 << 2, K_DMAX = 1 << 3,
-    K_MEDIAN = 1 << 4, K_SIGMA = 1 << 5, K_SAMPLING = 1 << 6,
-    K_NAME = 1 << 7, K_BOX = 1 << 8, K_TEMP = 1 << 9, K_DENS = 1 << 10, K_UNIT = 1 << 11
+    K_COUNT = 1 << 0,
+    K_DIAMETER = 1 << 1,
+    K_DMIN = 1 << 2,
+    K_DMAX = 1 << 3,
+    K_MEDIAN = 1 << 4,
+    K_SIGMA = 1 << 5,
+    K_SAMPLING = 1 << 6,
+    K_NAME = 1 << 7,
+    K_BOX = 1 << 8,
+    K_TEMP = 1 << 9,
+    K_DENS = 1 << 10,
+    K_UNIT = 1 << 11
 };
 
 static const char *kind_name(hdmd_pop_kind k)
@@ -177,16 +177,19 @@ static const char *kind_name(hdmd_pop_kind k)
  * or at the section header for a missing one. */
 static int finish_component(ctx *c, const hdmd_pop_component *k, unsigned seen, const int *keyline)
 {
-    static const struct { unsigned bit; const char *name; } req[3][3] = {
-        {{K_COUNT, "count"}, {K_DIAMETER, "diameter"}, {0, 0}},
-        {{K_COUNT, "count"}, {K_DMIN, "dmin"}, {K_DMAX, "dmax"}},
-        {{K_COUNT, "count"}, {K_MEDIAN, "median"}, {K_SIGMA, "sigma_g"}},
+    static const struct {
+        unsigned bit;
+        const char *name;
+    } req[3][3] = {
+        { { K_COUNT, "count" }, { K_DIAMETER, "diameter" }, { 0, 0 } },
+        { { K_COUNT, "count" }, { K_DMIN, "dmin" }, { K_DMAX, "dmax" } },
+        { { K_COUNT, "count" }, { K_MEDIAN, "median" }, { K_SIGMA, "sigma_g" } },
     };
     c->line = k->line;
     for (int q = 0; q < 3; q++)
         if (req[k->kind][q].bit && !(seen & req[k->kind][q].bit)) {
-            snprintf(c->err, c->errlen, "%s:%d: [%s] field '%s' is missing", c->source,
-                     k->line, kind_name(k->kind), req[k->kind][q].name);
+            snprintf(c->err, c->errlen, "%s:%d: [%s] field '%s' is missing", c->source, k->line, kind_name(k->kind),
+                     req[k->kind][q].name);
             return HDMD_EINVAL;
         }
     char v[64];
@@ -244,31 +247,31 @@ static int check_against_box(ctx *c, hdmd_pop_component *k, double half)
         double phi = norm_cdf((log(k->trunc_max) - lm) / ls);
         if (!(phi - plo > 1e-9)) {
             snprintf(v, sizeof v, "%.17g", k->median);
-            return fail(c, "median", v,
-                        "the truncation interval [dmin, dmax] holds (almost) none of the distribution");
+            return fail(c, "median", v, "the truncation interval [dmin, dmax] holds (almost) none of the distribution");
         }
     }
-    if (k->kind == HDMD_POP_LOGNORMAL && k->sigma_g == 1 &&
-        (k->median < k->trunc_min || k->median > k->trunc_max)) {
+    if (k->kind == HDMD_POP_LOGNORMAL && k->sigma_g == 1 && (k->median < k->trunc_min || k->median > k->trunc_max)) {
         snprintf(v, sizeof v, "%.17g", k->median);
         return fail(c, "median", v, "sigma_g = 1 puts every disk at the median, outside [dmin, dmax]");
     }
     return 0;
 }
 
-int hdmd_pop_parse(const char *text, const char *source, hdmd_pop_spec *spec,
-                   char *err, size_t errlen)
+int hdmd_pop_parse(const char *text, const char *source, hdmd_pop_spec *spec, char *err, size_t errlen)
 {
     memset(spec, 0, sizeof *spec);
     spec->temperature_K = 300.0;
     spec->density_kg_m3 = 1000.0;
     spec->unit_length_m = 1e-8;
-    ctx c = {source, 0, "", err, errlen};
+    ctx c = { source, 0, "", err, errlen };
     char *buf = strdup(text);
-    if (!buf) { snprintf(err, errlen, "out of memory"); return HDMD_ENOMEM; }
+    if (!buf) {
+        snprintf(err, errlen, "out of memory");
+        return HDMD_ENOMEM;
+    }
     int rc = 0;
     unsigned seen_global = 0, seen = 0;
-    int keyline[KB_NKEYS] = {0};
+    int keyline[KB_NKEYS] = { 0 };
     size_t cap = 0;
     hdmd_pop_component *cur = NULL;
     /* strtok would merge empty lines and shift the numbering, so split by hand */
@@ -286,7 +289,8 @@ int hdmd_pop_parse(const char *text, const char *source, hdmd_pop_spec *spec,
             char *close = strchr(s, ']');
             if (!close || trim(close + 1)[0]) {
                 snprintf(err, errlen, "%s:%d: section header '%s' must look like [fixed]", source, c.line, s);
-                rc = HDMD_EINVAL; break;
+                rc = HDMD_EINVAL;
+                break;
             }
             *close = 0;
             char *name = trim(s + 1);
@@ -297,14 +301,20 @@ int hdmd_pop_parse(const char *text, const char *source, hdmd_pop_spec *spec,
             else {
                 snprintf(err, errlen, "%s:%d: section '[%s]' is unknown (expected [fixed], [linear] or [lognormal])",
                          source, c.line, name);
-                rc = HDMD_EINVAL; break;
+                rc = HDMD_EINVAL;
+                break;
             }
             if (cur && (rc = finish_component(&c, cur, seen, keyline))) break;
             if (spec->ncomp == cap) {
                 size_t nc = cap ? 2 * cap : 4;
                 hdmd_pop_component *p = realloc(spec->comp, nc * sizeof *p);
-                if (!p) { snprintf(err, errlen, "out of memory"); rc = HDMD_ENOMEM; break; }
-                spec->comp = p; cap = nc;
+                if (!p) {
+                    snprintf(err, errlen, "out of memory");
+                    rc = HDMD_ENOMEM;
+                    break;
+                }
+                spec->comp = p;
+                cap = nc;
             }
             cur = &spec->comp[spec->ncomp++];
             memset(cur, 0, sizeof *cur);
@@ -318,11 +328,16 @@ int hdmd_pop_parse(const char *text, const char *source, hdmd_pop_spec *spec,
         char *eq = strchr(s, '=');
         if (!eq) {
             snprintf(err, errlen, "%s:%d: '%s' is not 'key = value' nor a [section]", source, c.line, s);
-            rc = HDMD_EINVAL; break;
+            rc = HDMD_EINVAL;
+            break;
         }
         *eq = 0;
         char *key = trim(s), *val = trim(eq + 1);
-        if (!*key) { snprintf(err, errlen, "%s:%d: '= %s' has no key", source, c.line, val); rc = HDMD_EINVAL; break; }
+        if (!*key) {
+            snprintf(err, errlen, "%s:%d: '= %s' has no key", source, c.line, val);
+            rc = HDMD_EINVAL;
+            break;
+        }
         unsigned bit = 0;
         if (!cur) {
             /* global keys */
@@ -330,80 +345,120 @@ int hdmd_pop_parse(const char *text, const char *source, hdmd_pop_spec *spec,
                 bit = K_NAME;
                 size_t len = strlen(val);
                 int ok = len > 0 && len < sizeof spec->name;
-                for (const char *p = val; ok && *p; p++)
-                    ok = isalnum((unsigned char)*p) || strchr("+-_.", *p);
-                if (!ok) { rc = fail(&c, key, val, "use 1 to 127 letters, digits or + - _ ."); break; }
+                for (const char *p = val; ok && *p; p++) ok = isalnum((unsigned char)*p) || strchr("+-_.", *p);
+                if (!ok) {
+                    rc = fail(&c, key, val, "use 1 to 127 letters, digits or + - _ .");
+                    break;
+                }
                 memcpy(spec->name, val, len + 1);
             } else if (!strcmp(key, "box")) {
                 bit = K_BOX;
                 char *end;
                 errno = 0;
                 double a = strtod(val, &end), bb;
-                if (end == val) { rc = fail(&c, key, val, "expected 'Lx Ly' (or one number for a square)"); break; }
+                if (end == val) {
+                    rc = fail(&c, key, val, "expected 'Lx Ly' (or one number for a square)");
+                    break;
+                }
                 char *rest = trim(end);
                 if (!*rest) bb = a;
                 else {
                     char *end2;
                     bb = strtod(rest, &end2);
-                    if (end2 == rest || *trim(end2)) { rc = fail(&c, key, val, "expected 'Lx Ly' (or one number for a square)"); break; }
+                    if (end2 == rest || *trim(end2)) {
+                        rc = fail(&c, key, val, "expected 'Lx Ly' (or one number for a square)");
+                        break;
+                    }
                 }
                 if (!(a > 0) || !(bb > 0) || !isfinite(a) || !isfinite(bb)) {
-                    rc = fail(&c, key, val, "box sides must be positive finite numbers"); break;
+                    rc = fail(&c, key, val, "box sides must be positive finite numbers");
+                    break;
                 }
-                spec->lx = a; spec->ly = bb;
+                spec->lx = a;
+                spec->ly = bb;
             } else if (!strcmp(key, "temperature_K")) {
-                bit = K_TEMP; rc = parse_positive(&c, key, val, &spec->temperature_K);
+                bit = K_TEMP;
+                rc = parse_positive(&c, key, val, &spec->temperature_K);
             } else if (!strcmp(key, "density_kg_m3")) {
-                bit = K_DENS; rc = parse_positive(&c, key, val, &spec->density_kg_m3);
+                bit = K_DENS;
+                rc = parse_positive(&c, key, val, &spec->density_kg_m3);
             } else if (!strcmp(key, "unit_length_m")) {
-                bit = K_UNIT; rc = parse_positive(&c, key, val, &spec->unit_length_m);
+                bit = K_UNIT;
+                rc = parse_positive(&c, key, val, &spec->unit_length_m);
             } else {
-                snprintf(err, errlen, "%s:%d: '%s' is not a known field before the first section "
-                         "(name, box, temperature_K, density_kg_m3, unit_length_m)", source, c.line, key);
-                rc = HDMD_EINVAL; break;
+                snprintf(err, errlen,
+                         "%s:%d: '%s' is not a known field before the first section "
+                         "(name, box, temperature_K, density_kg_m3, unit_length_m)",
+                         source, c.line, key);
+                rc = HDMD_EINVAL;
+                break;
             }
             if (rc) break;
-            if (seen_global & bit) { snprintf(err, errlen, "%s:%d: field '%s' given twice", source, c.line, key); rc = HDMD_EINVAL; break; }
+            if (seen_global & bit) {
+                snprintf(err, errlen, "%s:%d: field '%s' given twice", source, c.line, key);
+                rc = HDMD_EINVAL;
+                break;
+            }
             seen_global |= bit;
             continue;
         }
         /* component keys */
         int ok_kind = 1;
-        if (!strcmp(key, "count")) { bit = K_COUNT; rc = parse_count(&c, key, val, &cur->count); }
-        else if (!strcmp(key, "diameter")) { bit = K_DIAMETER; ok_kind = cur->kind == HDMD_POP_FIXED; if (ok_kind) rc = parse_positive(&c, key, val, &cur->diameter); }
-        else if (!strcmp(key, "dmin")) {
-            bit = K_DMIN; ok_kind = cur->kind != HDMD_POP_FIXED;
+        if (!strcmp(key, "count")) {
+            bit = K_COUNT;
+            rc = parse_count(&c, key, val, &cur->count);
+        } else if (!strcmp(key, "diameter")) {
+            bit = K_DIAMETER;
+            ok_kind = cur->kind == HDMD_POP_FIXED;
+            if (ok_kind) rc = parse_positive(&c, key, val, &cur->diameter);
+        } else if (!strcmp(key, "dmin")) {
+            bit = K_DMIN;
+            ok_kind = cur->kind != HDMD_POP_FIXED;
             if (ok_kind && cur->kind == HDMD_POP_LINEAR) rc = parse_positive(&c, key, val, &cur->dmin);
             else if (ok_kind) {
                 rc = parse_real(&c, key, val, &cur->trunc_min);
                 if (!rc && cur->trunc_min < 0) rc = fail(&c, key, val, "must not be negative");
             }
         } else if (!strcmp(key, "dmax")) {
-            bit = K_DMAX; ok_kind = cur->kind != HDMD_POP_FIXED;
+            bit = K_DMAX;
+            ok_kind = cur->kind != HDMD_POP_FIXED;
             if (ok_kind) rc = parse_positive(&c, key, val, cur->kind == HDMD_POP_LINEAR ? &cur->dmax : &cur->trunc_max);
-        } else if (!strcmp(key, "median")) { bit = K_MEDIAN; ok_kind = cur->kind == HDMD_POP_LOGNORMAL; if (ok_kind) rc = parse_positive(&c, key, val, &cur->median); }
-        else if (!strcmp(key, "sigma_g")) { bit = K_SIGMA; ok_kind = cur->kind == HDMD_POP_LOGNORMAL; if (ok_kind) rc = parse_positive(&c, key, val, &cur->sigma_g); }
-        else if (!strcmp(key, "sampling")) {
-            bit = K_SAMPLING; ok_kind = cur->kind == HDMD_POP_LOGNORMAL;
+        } else if (!strcmp(key, "median")) {
+            bit = K_MEDIAN;
+            ok_kind = cur->kind == HDMD_POP_LOGNORMAL;
+            if (ok_kind) rc = parse_positive(&c, key, val, &cur->median);
+        } else if (!strcmp(key, "sigma_g")) {
+            bit = K_SIGMA;
+            ok_kind = cur->kind == HDMD_POP_LOGNORMAL;
+            if (ok_kind) rc = parse_positive(&c, key, val, &cur->sigma_g);
+        } else if (!strcmp(key, "sampling")) {
+            bit = K_SAMPLING;
+            ok_kind = cur->kind == HDMD_POP_LOGNORMAL;
             if (ok_kind) {
                 if (!strcmp(val, "stratified")) cur->stratified = 1;
                 else if (!strcmp(val, "random")) cur->stratified = 0;
                 else rc = fail(&c, key, val, "expected 'stratified' or 'random'");
             }
         } else {
-            static const char *known[] = {"count, diameter", "count, dmin, dmax",
-                                          "count, median, sigma_g, dmin, dmax, sampling"};
-            snprintf(err, errlen, "%s:%d: [%s] '%s' is not a known field (%s)", source, c.line,
-                     c.section, key, known[cur->kind]);
-            rc = HDMD_EINVAL; break;
+            static const char *known[] = { "count, diameter", "count, dmin, dmax",
+                                           "count, median, sigma_g, dmin, dmax, sampling" };
+            snprintf(err, errlen, "%s:%d: [%s] '%s' is not a known field (%s)", source, c.line, c.section, key,
+                     known[cur->kind]);
+            rc = HDMD_EINVAL;
+            break;
         }
         if (rc) break;
         if (!ok_kind) {
-            snprintf(err, errlen, "%s:%d: [%s] field '%s' does not belong to this kind of component",
-                     source, c.line, c.section, key);
-            rc = HDMD_EINVAL; break;
+            snprintf(err, errlen, "%s:%d: [%s] field '%s' does not belong to this kind of component", source, c.line,
+                     c.section, key);
+            rc = HDMD_EINVAL;
+            break;
         }
-        if (seen & bit) { snprintf(err, errlen, "%s:%d: [%s] field '%s' given twice", source, c.line, c.section, key); rc = HDMD_EINVAL; break; }
+        if (seen & bit) {
+            snprintf(err, errlen, "%s:%d: [%s] field '%s' given twice", source, c.line, c.section, key);
+            rc = HDMD_EINVAL;
+            break;
+        }
         seen |= bit;
         for (int q = 0; q < KB_NKEYS; q++)
             if (bit == 1u << q) keyline[q] = c.line;
@@ -424,14 +479,19 @@ int hdmd_pop_parse(const char *text, const char *source, hdmd_pop_spec *spec,
         size_t n = 0;
         for (size_t k = 0; k < spec->ncomp; k++) n += spec->comp[k].count;
         if (n > HDMD_POP_MAX_DISKS) {
-            snprintf(err, errlen, "%s: %zu disks in all: more than the generator's limit of %zu", source, n, HDMD_POP_MAX_DISKS);
+            snprintf(err, errlen, "%s: %zu disks in all: more than the generator's limit of %zu", source, n,
+                     HDMD_POP_MAX_DISKS);
             rc = HDMD_EINVAL;
         } else if (n < 2) {
-            snprintf(err, errlen, "%s: count: 1 disk in all; zero momentum with kinetic energy needs at least 2", source);
+            snprintf(err, errlen, "%s: count: 1 disk in all; zero momentum with kinetic energy needs at least 2",
+                     source);
             rc = HDMD_EINVAL;
         }
     }
-    if (rc) { hdmd_pop_free(spec); return rc; }
+    if (rc) {
+        hdmd_pop_free(spec);
+        return rc;
+    }
     if (!spec->name[0]) {
         /* default name: the file's base name, with characters that would need
          * quoting in a state header replaced */
@@ -450,8 +510,8 @@ int hdmd_pop_load(const char *name_or_path, hdmd_pop_spec *spec, char *err, size
     if (text) return hdmd_pop_parse(text, name_or_path, spec, err, errlen);
     FILE *f = fopen(name_or_path, "r");
     if (!f) {
-        snprintf(err, errlen, "population '%s' is neither a built-in (%s) nor a readable file: %s",
-                 name_or_path, hdmd_pop_builtin_names(), strerror(errno));
+        snprintf(err, errlen, "population '%s' is neither a built-in (%s) nor a readable file: %s", name_or_path,
+                 hdmd_pop_builtin_names(), strerror(errno));
         return HDMD_EIO;
     }
     size_t cap = 4096, len = 0;
@@ -463,18 +523,34 @@ int hdmd_pop_load(const char *name_or_path, hdmd_pop_spec *spec, char *err, size
         if (len < cap - 1) break;
         if (cap >= (1u << 20)) { /* a population is a few lines; refuse blobs */
             snprintf(err, errlen, "%s: larger than 1 MiB: not a population file", name_or_path);
-            rc = HDMD_EINVAL; break;
+            rc = HDMD_EINVAL;
+            break;
         }
         char *nb = realloc(buf, cap * 2);
-        if (!nb) { free(buf); buf = NULL; break; }
-        buf = nb; cap *= 2;
+        if (!nb) {
+            free(buf);
+            buf = NULL;
+            break;
+        }
+        buf = nb;
+        cap *= 2;
     }
-    if (!buf) { fclose(f); snprintf(err, errlen, "out of memory"); return HDMD_ENOMEM; }
-    if (!rc && ferror(f)) { snprintf(err, errlen, "%s: read error", name_or_path); rc = HDMD_EIO; }
+    if (!buf) {
+        fclose(f);
+        snprintf(err, errlen, "out of memory");
+        return HDMD_ENOMEM;
+    }
+    if (!rc && ferror(f)) {
+        snprintf(err, errlen, "%s: read error", name_or_path);
+        rc = HDMD_EIO;
+    }
     fclose(f);
     if (!rc) {
         buf[len] = 0;
-        if (memchr(buf, 0, len)) { snprintf(err, errlen, "%s: contains a NUL byte: not a population file", name_or_path); rc = HDMD_EINVAL; }
+        if (memchr(buf, 0, len)) {
+            snprintf(err, errlen, "%s: contains a NUL byte: not a population file", name_or_path);
+            rc = HDMD_EINVAL;
+        }
     }
     if (!rc) rc = hdmd_pop_parse(buf, name_or_path, spec, err, errlen);
     free(buf);
@@ -524,13 +600,14 @@ static void lognormal(const hdmd_pop_component *k, hdmd_rng *rng, double *d)
         /* Fisher-Yates: ids are not sorted by size */
         for (size_t i = n; i > 1; i--) {
             size_t j = (size_t)hdmd_rng_below(rng, i);
-            double t = d[i - 1]; d[i - 1] = d[j]; d[j] = t;
+            double t = d[i - 1];
+            d[i - 1] = d[j];
+            d[j] = t;
         }
     }
 }
 
-int hdmd_pop_diameters(const hdmd_pop_spec *spec, hdmd_rng *rng, double *d,
-                       char *err, size_t errlen)
+int hdmd_pop_diameters(const hdmd_pop_spec *spec, hdmd_rng *rng, double *d, char *err, size_t errlen)
 {
     size_t o = 0;
     for (size_t c = 0; c < spec->ncomp; c++) {
@@ -542,17 +619,16 @@ int hdmd_pop_diameters(const hdmd_pop_spec *spec, hdmd_rng *rng, double *d,
         case HDMD_POP_LINEAR:
             /* the weighted form hits both ends exactly */
             for (size_t i = 0; i < k->count; i++)
-                d[o + i] = k->count == 1 ? k->dmin
-                         : (k->dmin * (double)(k->count - 1 - i) + k->dmax * (double)i) / (double)(k->count - 1);
+                d[o + i] = k->count == 1
+                    ? k->dmin
+                    : (k->dmin * (double)(k->count - 1 - i) + k->dmax * (double)i) / (double)(k->count - 1);
             break;
-        case HDMD_POP_LOGNORMAL:
-            lognormal(k, rng, d + o);
-            break;
+        case HDMD_POP_LOGNORMAL: lognormal(k, rng, d + o); break;
         }
         for (size_t i = 0; i < k->count; i++)
             if (!(d[o + i] > 0) || !isfinite(d[o + i])) {
-                snprintf(err, errlen, "%s:%d: [%s] produced diameter %.17g", spec->name, k->line,
-                         kind_name(k->kind), d[o + i]);
+                snprintf(err, errlen, "%s:%d: [%s] produced diameter %.17g", spec->name, k->line, kind_name(k->kind),
+                         d[o + i]);
                 return HDMD_EINVAL;
             }
         o += k->count;
