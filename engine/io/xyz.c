@@ -86,42 +86,283 @@ static int parse_double(const char *s, double *out)
     return 0;
 }
 
+/* One reading of a state file: the open file, its line buffer, and where each
+ * column sits on a disk line (from the Properties header). */
+typedef struct {
+    const char *path;
+    FILE *f;
+    char *line;
+    size_t cap;
+    int colpos[NCOL], ncols;
+    char *err;
+    size_t errlen;
+} xyz_reader;
+
+/* Line 1: the number of disks. */
+static int read_count(xyz_reader *r, long long *n)
+{
+    if (!fgets(r->line, (int)r->cap, r->f)) {
+        snprintf(r->err, r->errlen, "%s: line 1: empty file", r->path);
+        return HDMD_EFORMAT;
+    }
+    char *end;
+    errno = 0;
+    long long nn = strtoll(r->line, &end, 10);
+    while (*end && isspace((unsigned char)*end)) end++;
+    if (end == r->line || *end || nn < 0 || errno) {
+        snprintf(r->err, r->errlen, "%s: line 1: number of disks '%.40s' is not a non-negative integer", r->path,
+                 strtok(r->line, "\n"));
+        return HDMD_EFORMAT;
+    }
+    *n = nn;
+    return 0;
+}
+
+/* Lattice="Lx 0 0 0 Ly 0 0 0 Lz": a rectangular box. */
+static int header_lattice(xyz_reader *r, const char *val, hdmd_state *st)
+{
+    double m[9];
+    int got = 0;
+    char buf[512];
+    snprintf(buf, sizeof buf, "%s", val);
+    for (char *t = strtok(buf, " \t"); t && got < 10; t = strtok(NULL, " \t")) {
+        if (got < 9 && parse_double(t, &m[got])) {
+            got = -1;
+            break;
+        }
+        got++;
+    }
+    if (got != 9) {
+        snprintf(r->err, r->errlen, "%s: header: Lattice=\"%s\" must have 9 numbers", r->path, val);
+        return HDMD_EFORMAT;
+    }
+    if (m[1] != 0 || m[2] != 0 || m[3] != 0 || m[5] != 0) {
+        snprintf(r->err, r->errlen, "%s: header: Lattice=\"%s\" is not a rectangular box", r->path, val);
+        return HDMD_EFORMAT;
+    }
+    st->lx = m[0];
+    st->ly = m[4];
+    return 0;
+}
+
+/* Properties=name:type:count...: where each of the five columns sits. */
+static int header_properties(xyz_reader *r, const char *val)
+{
+    char buf[512];
+    snprintf(buf, sizeof buf, "%s", val);
+    char *save = NULL;
+    char *name = strtok_r(buf, ":", &save);
+    while (name) {
+        char *typ = strtok_r(NULL, ":", &save), *cnt = strtok_r(NULL, ":", &save);
+        if (!typ || !cnt) {
+            snprintf(r->err, r->errlen, "%s: header: Properties=%s is not name:type:count triples", r->path, val);
+            return HDMD_EFORMAT;
+        }
+        int c = atoi(cnt), which = -1, okcnt = 0;
+        if (!strcmp(name, "id")) which = COL_ID, okcnt = (c == 1);
+        else if (!strcmp(name, "pos")) which = COL_POS, okcnt = (c == 2 || c == 3);
+        else if (!strcmp(name, "velo")) which = COL_VELO, okcnt = (c == 2 || c == 3);
+        else if (!strcmp(name, "radius")) which = COL_RADIUS, okcnt = (c == 1);
+        else if (!strcmp(name, "mass")) which = COL_MASS, okcnt = (c == 1);
+        if (which < 0) {
+            snprintf(r->err, r->errlen, "%s: header: Properties: unknown column '%s'", r->path, name);
+            return HDMD_EFORMAT;
+        }
+        if (!okcnt) {
+            snprintf(r->err, r->errlen, "%s: header: Properties: column '%s' has %d components", r->path, name, c);
+            return HDMD_EFORMAT;
+        }
+        if (r->colpos[which] >= 0) {
+            snprintf(r->err, r->errlen, "%s: header: Properties: column '%s' twice", r->path, name);
+            return HDMD_EFORMAT;
+        }
+        r->colpos[which] = r->ncols;
+        r->ncols += c;
+        name = strtok_r(NULL, ":", &save);
+    }
+    return 0;
+}
+
+/* Every other key: the state's metadata, or kept verbatim in st->extra. */
+static int header_other(xyz_reader *r, const char *key, const char *val, hdmd_state *st)
+{
+    if (!strcmp(key, "Time")) {
+        if (parse_double(val, &st->time)) {
+            snprintf(r->err, r->errlen, "%s: header: Time=%s is not a number", r->path, val);
+            return HDMD_EFORMAT;
+        }
+    } else if (!strcmp(key, "seed")) {
+        char *se;
+        errno = 0;
+        unsigned long long sd = strtoull(val, &se, 10);
+        if (se == val || *se || errno) {
+            snprintf(r->err, r->errlen, "%s: header: seed=%s is not a non-negative integer", r->path, val);
+            return HDMD_EFORMAT;
+        }
+        st->seed = sd;
+        st->has_seed = 1;
+    } else if (!strcmp(key, "population")) {
+        size_t len = strlen(val);
+        if (len >= sizeof st->population) {
+            snprintf(r->err, r->errlen, "%s: header: population=\"%.40s...\" is longer than %zu characters", r->path,
+                     val, sizeof st->population - 1);
+            return HDMD_EFORMAT;
+        }
+        memcpy(st->population, val, len + 1);
+    } else if (!strcmp(key, "unit_length_m") || !strcmp(key, "temperature_K") || !strcmp(key, "density_kg_m3") ||
+               !strcmp(key, "kT")) {
+        double v;
+        if (parse_double(val, &v)) {
+            snprintf(r->err, r->errlen, "%s: header: %s=%s is not a number", r->path, key, val);
+            return HDMD_EFORMAT;
+        }
+        if (!strcmp(key, "unit_length_m")) st->unit_length_m = v;
+        else if (!strcmp(key, "temperature_K")) st->temperature_K = v;
+        else if (!strcmp(key, "density_kg_m3")) st->density_kg_m3 = v;
+        else st->kT = v;
+    } else if (!strcmp(key, "pbc") || !strcmp(key, "precision")) {
+        /* pbc: always periodic in x and y; precision: rewritten by the
+         * writer that writes the file next.  Both accepted, not kept. */
+    } else {
+        size_t len = strlen(st->extra);
+        int needq = strchr(val, ' ') != NULL;
+        snprintf(st->extra + len, sizeof st->extra - len, "%s%s=%s%s%s", len ? " " : "", key, needq ? "\"" : "", val,
+                 needq ? "\"" : "");
+    }
+    return 0;
+}
+
+/* The header's keys, then what must be there: Lattice, Properties, the five columns. */
+static int read_header(xyz_reader *r, const kv *hdr, int nkv, hdmd_state *st)
+{
+    int have_lat = 0, have_props = 0, rc;
+    for (int c = 0; c < NCOL; c++) r->colpos[c] = -1;
+    r->ncols = 0;
+    st->extra[0] = 0;
+    for (int k = 0; k < nkv; k++) {
+        const char *key = hdr[k].key, *val = hdr[k].val;
+        if (!strcmp(key, "Lattice")) {
+            if ((rc = header_lattice(r, val, st))) return rc;
+            have_lat = 1;
+        } else if (!strcmp(key, "Properties")) {
+            if ((rc = header_properties(r, val))) return rc;
+            have_props = 1;
+        } else if ((rc = header_other(r, key, val, st))) {
+            return rc;
+        }
+    }
+    if (!have_lat) {
+        snprintf(r->err, r->errlen, "%s: header: Lattice= is missing", r->path);
+        return HDMD_EFORMAT;
+    }
+    if (!have_props) {
+        snprintf(r->err, r->errlen, "%s: header: Properties= is missing", r->path);
+        return HDMD_EFORMAT;
+    }
+    static const char *cname[NCOL] = { "id", "pos", "velo", "radius", "mass" };
+    for (int c = 0; c < NCOL; c++)
+        if (r->colpos[c] < 0) {
+            snprintf(r->err, r->errlen, "%s: header: Properties lacks column '%s'", r->path, cname[c]);
+            return HDMD_EFORMAT;
+        }
+    return 0;
+}
+
+/* One disk line into vals[0 .. ncols-1]. */
+static int read_row(xyz_reader *r, size_t lineno, double *vals)
+{
+    int got = 0;
+    char *p = r->line;
+    for (;;) {
+        while (*p == ' ' || *p == '\t') p++;
+        if (!*p || *p == '\n' || *p == '\r') break;
+        if (got == r->ncols) {
+            snprintf(r->err, r->errlen, "%s: line %zu: more than %d columns", r->path, lineno, r->ncols);
+            return HDMD_EFORMAT;
+        }
+        char *q;
+        vals[got] = (double)XYZ_STRTO(p, &q);
+        if (q == p || (*q && !isspace((unsigned char)*q))) {
+            char tok[40];
+            size_t tl = strcspn(p, " \t\r\n");
+            if (tl > 39) tl = 39;
+            memcpy(tok, p, tl);
+            tok[tl] = 0;
+            snprintf(r->err, r->errlen, "%s: line %zu: column %d: '%s' is not a number", r->path, lineno, got + 1, tok);
+            return HDMD_EFORMAT;
+        }
+        got++;
+        p = q;
+    }
+    if (got != r->ncols) {
+        snprintf(r->err, r->errlen, "%s: line %zu: %d columns, expected %d", r->path, lineno, got, r->ncols);
+        return HDMD_EFORMAT;
+    }
+    return 0;
+}
+
+/* The n disk lines, then nothing but blank lines. */
+static int read_disks(xyz_reader *r, hdmd_state *st)
+{
+    double vals[16];
+    int rc;
+    for (size_t i = 0; i < st->n; i++) {
+        size_t lineno = i + 3;
+        if (!fgets(r->line, (int)r->cap, r->f)) {
+            snprintf(r->err, r->errlen, "%s: line %zu: file ends after %zu of %zu disks", r->path, lineno, i, st->n);
+            return HDMD_EFORMAT;
+        }
+        if ((rc = read_row(r, lineno, vals))) return rc;
+        double idv = vals[r->colpos[COL_ID]];
+        if (idv != floor(idv) || fabs(idv) > 9.0e15) {
+            snprintf(r->err, r->errlen, "%s: line %zu: id '%g' is not an integer", r->path, lineno, idv);
+            return HDMD_EFORMAT;
+        }
+        st->id[i] = (int64_t)idv;
+        st->x[i] = (hdmd_real)vals[r->colpos[COL_POS]];
+        st->y[i] = (hdmd_real)vals[r->colpos[COL_POS] + 1];
+        st->vx[i] = (hdmd_real)vals[r->colpos[COL_VELO]];
+        st->vy[i] = (hdmd_real)vals[r->colpos[COL_VELO] + 1];
+        st->radius[i] = (hdmd_real)vals[r->colpos[COL_RADIUS]];
+        st->mass[i] = (hdmd_real)vals[r->colpos[COL_MASS]];
+    }
+    /* anything after the last disk other than blank lines is an error */
+    while (fgets(r->line, (int)r->cap, r->f)) {
+        for (char *p = r->line; *p; p++)
+            if (!isspace((unsigned char)*p)) {
+                snprintf(r->err, r->errlen, "%s: more lines than the %zu disks announced on line 1", r->path, st->n);
+                return HDMD_EFORMAT;
+            }
+    }
+    return 0;
+}
+
 int hdmd_xyz_read(const char *path, hdmd_state *st, char *err, size_t errlen)
 {
     memset(st, 0, sizeof *st);
-    FILE *f = fopen(path, "r");
-    if (!f) {
+    xyz_reader r = { .path = path, .cap = 1 << 16, .err = err, .errlen = errlen };
+    r.f = fopen(path, "r");
+    if (!r.f) {
         snprintf(err, errlen, "%s: cannot open: %s", path, strerror(errno));
         return HDMD_EIO;
     }
-    size_t cap = 1 << 16;
-    char *line = malloc(cap);
+    r.line = malloc(r.cap);
     kv *hdr = malloc(64 * sizeof *hdr);
     int rc = HDMD_EFORMAT;
-    if (!line || !hdr) {
+    long long nn;
+    if (!r.line || !hdr) {
         snprintf(err, errlen, "out of memory");
         rc = HDMD_ENOMEM;
         goto done;
     }
-    if (!fgets(line, (int)cap, f)) {
-        snprintf(err, errlen, "%s: line 1: empty file", path);
-        goto done;
-    }
-    char *end;
-    errno = 0;
-    long long nn = strtoll(line, &end, 10);
-    while (*end && isspace((unsigned char)*end)) end++;
-    if (end == line || *end || nn < 0 || errno) {
-        snprintf(err, errlen, "%s: line 1: number of disks '%.40s' is not a non-negative integer", path,
-                 strtok(line, "\n"));
-        goto done;
-    }
-    if (!fgets(line, (int)cap, f)) {
+    if ((rc = read_count(&r, &nn))) goto done;
+    rc = HDMD_EFORMAT;
+    if (!fgets(r.line, (int)r.cap, r.f)) {
         snprintf(err, errlen, "%s: line 2: missing header line", path);
         goto done;
     }
-    line[strcspn(line, "\r\n")] = 0;
-    int nkv = parse_header(line, hdr, 64, err, errlen);
+    r.line[strcspn(r.line, "\r\n")] = 0;
+    int nkv = parse_header(r.line, hdr, 64, err, errlen);
     if (nkv < 0) goto done;
     char *e2 = malloc(errlen + 1);
     if ((rc = hdmd_state_alloc(st, (size_t)nn, e2 ? e2 : err, errlen))) {
@@ -129,189 +370,13 @@ int hdmd_xyz_read(const char *path, hdmd_state *st, char *err, size_t errlen)
         goto done;
     }
     free(e2);
-    rc = HDMD_EFORMAT;
-    int have_lat = 0, have_props = 0;
-    int colpos[NCOL], ncols = 0;
-    for (int c = 0; c < NCOL; c++) colpos[c] = -1;
-    st->extra[0] = 0;
-    for (int k = 0; k < nkv; k++) {
-        const char *key = hdr[k].key, *val = hdr[k].val;
-        if (!strcmp(key, "Lattice")) {
-            double m[9];
-            int got = 0;
-            char buf[512];
-            snprintf(buf, sizeof buf, "%s", val);
-            for (char *t = strtok(buf, " \t"); t && got < 10; t = strtok(NULL, " \t")) {
-                if (got < 9 && parse_double(t, &m[got])) {
-                    got = -1;
-                    break;
-                }
-                got++;
-            }
-            if (got != 9) {
-                snprintf(err, errlen, "%s: header: Lattice=\"%s\" must have 9 numbers", path, val);
-                goto done;
-            }
-            if (m[1] != 0 || m[2] != 0 || m[3] != 0 || m[5] != 0) {
-                snprintf(err, errlen, "%s: header: Lattice=\"%s\" is not a rectangular box", path, val);
-                goto done;
-            }
-            st->lx = m[0];
-            st->ly = m[4];
-            have_lat = 1;
-        } else if (!strcmp(key, "Properties")) {
-            char buf[512];
-            snprintf(buf, sizeof buf, "%s", val);
-            char *save = NULL;
-            char *name = strtok_r(buf, ":", &save);
-            while (name) {
-                char *typ = strtok_r(NULL, ":", &save), *cnt = strtok_r(NULL, ":", &save);
-                if (!typ || !cnt) {
-                    snprintf(err, errlen, "%s: header: Properties=%s is not name:type:count triples", path, val);
-                    goto done;
-                }
-                int c = atoi(cnt), which = -1, okcnt = 0;
-                if (!strcmp(name, "id")) which = COL_ID, okcnt = (c == 1);
-                else if (!strcmp(name, "pos")) which = COL_POS, okcnt = (c == 2 || c == 3);
-                else if (!strcmp(name, "velo")) which = COL_VELO, okcnt = (c == 2 || c == 3);
-                else if (!strcmp(name, "radius")) which = COL_RADIUS, okcnt = (c == 1);
-                else if (!strcmp(name, "mass")) which = COL_MASS, okcnt = (c == 1);
-                if (which < 0) {
-                    snprintf(err, errlen, "%s: header: Properties: unknown column '%s'", path, name);
-                    goto done;
-                }
-                if (!okcnt) {
-                    snprintf(err, errlen, "%s: header: Properties: column '%s' has %d components", path, name, c);
-                    goto done;
-                }
-                if (colpos[which] >= 0) {
-                    snprintf(err, errlen, "%s: header: Properties: column '%s' twice", path, name);
-                    goto done;
-                }
-                colpos[which] = ncols;
-                ncols += c;
-                name = strtok_r(NULL, ":", &save);
-            }
-            have_props = 1;
-        } else if (!strcmp(key, "Time")) {
-            if (parse_double(val, &st->time)) {
-                snprintf(err, errlen, "%s: header: Time=%s is not a number", path, val);
-                goto done;
-            }
-        } else if (!strcmp(key, "seed")) {
-            char *se;
-            errno = 0;
-            unsigned long long sd = strtoull(val, &se, 10);
-            if (se == val || *se || errno) {
-                snprintf(err, errlen, "%s: header: seed=%s is not a non-negative integer", path, val);
-                goto done;
-            }
-            st->seed = sd;
-            st->has_seed = 1;
-        } else if (!strcmp(key, "population")) {
-            size_t len = strlen(val);
-            if (len >= sizeof st->population) {
-                snprintf(err, errlen, "%s: header: population=\"%.40s...\" is longer than %zu characters", path, val,
-                         sizeof st->population - 1);
-                goto done;
-            }
-            memcpy(st->population, val, len + 1);
-        } else if (!strcmp(key, "unit_length_m") || !strcmp(key, "temperature_K") || !strcmp(key, "density_kg_m3") ||
-                   !strcmp(key, "kT")) {
-            double v;
-            if (parse_double(val, &v)) {
-                snprintf(err, errlen, "%s: header: %s=%s is not a number", path, key, val);
-                goto done;
-            }
-            if (!strcmp(key, "unit_length_m")) st->unit_length_m = v;
-            else if (!strcmp(key, "temperature_K")) st->temperature_K = v;
-            else if (!strcmp(key, "density_kg_m3")) st->density_kg_m3 = v;
-            else st->kT = v;
-        } else if (!strcmp(key, "pbc") || !strcmp(key, "precision")) {
-            /* pbc: always periodic in x and y; precision: rewritten by the
-             * writer that writes the file next.  Both accepted, not kept. */
-        } else {
-            size_t len = strlen(st->extra);
-            int needq = strchr(val, ' ') != NULL;
-            snprintf(st->extra + len, sizeof st->extra - len, "%s%s=%s%s%s", len ? " " : "", key, needq ? "\"" : "",
-                     val, needq ? "\"" : "");
-        }
-    }
-    if (!have_lat) {
-        snprintf(err, errlen, "%s: header: Lattice= is missing", path);
-        goto done;
-    }
-    if (!have_props) {
-        snprintf(err, errlen, "%s: header: Properties= is missing", path);
-        goto done;
-    }
-    static const char *cname[NCOL] = { "id", "pos", "velo", "radius", "mass" };
-    for (int c = 0; c < NCOL; c++)
-        if (colpos[c] < 0) {
-            snprintf(err, errlen, "%s: header: Properties lacks column '%s'", path, cname[c]);
-            goto done;
-        }
-    double vals[16];
-    for (size_t i = 0; i < st->n; i++) {
-        size_t lineno = i + 3;
-        if (!fgets(line, (int)cap, f)) {
-            snprintf(err, errlen, "%s: line %zu: file ends after %zu of %zu disks", path, lineno, i, st->n);
-            goto done;
-        }
-        int got = 0;
-        char *p = line;
-        for (;;) {
-            while (*p == ' ' || *p == '\t') p++;
-            if (!*p || *p == '\n' || *p == '\r') break;
-            if (got == ncols) {
-                snprintf(err, errlen, "%s: line %zu: more than %d columns", path, lineno, ncols);
-                goto done;
-            }
-            char *q;
-            vals[got] = (double)XYZ_STRTO(p, &q);
-            if (q == p || (*q && !isspace((unsigned char)*q))) {
-                char tok[40];
-                size_t tl = strcspn(p, " \t\r\n");
-                if (tl > 39) tl = 39;
-                memcpy(tok, p, tl);
-                tok[tl] = 0;
-                snprintf(err, errlen, "%s: line %zu: column %d: '%s' is not a number", path, lineno, got + 1, tok);
-                goto done;
-            }
-            got++;
-            p = q;
-        }
-        if (got != ncols) {
-            snprintf(err, errlen, "%s: line %zu: %d columns, expected %d", path, lineno, got, ncols);
-            goto done;
-        }
-        double idv = vals[colpos[COL_ID]];
-        if (idv != floor(idv) || fabs(idv) > 9.0e15) {
-            snprintf(err, errlen, "%s: line %zu: id '%g' is not an integer", path, lineno, idv);
-            goto done;
-        }
-        st->id[i] = (int64_t)idv;
-        st->x[i] = (hdmd_real)vals[colpos[COL_POS]];
-        st->y[i] = (hdmd_real)vals[colpos[COL_POS] + 1];
-        st->vx[i] = (hdmd_real)vals[colpos[COL_VELO]];
-        st->vy[i] = (hdmd_real)vals[colpos[COL_VELO] + 1];
-        st->radius[i] = (hdmd_real)vals[colpos[COL_RADIUS]];
-        st->mass[i] = (hdmd_real)vals[colpos[COL_MASS]];
-    }
-    /* anything after the last disk other than blank lines is an error */
-    while (fgets(line, (int)cap, f)) {
-        for (char *p = line; *p; p++)
-            if (!isspace((unsigned char)*p)) {
-                snprintf(err, errlen, "%s: more lines than the %zu disks announced on line 1", path, st->n);
-                goto done;
-            }
-    }
-    rc = HDMD_OK;
+    if ((rc = read_header(&r, hdr, nkv, st))) goto done;
+    rc = read_disks(&r, st);
 done:
     if (rc) hdmd_state_free(st);
-    free(line);
+    free(r.line);
     free(hdr);
-    fclose(f);
+    fclose(r.f);
     return rc;
 }
 

@@ -131,229 +131,305 @@ static double cell_side(size_t n, const double *r)
     return c;
 }
 
-int hdmd_pop_compress(double lx, double ly, size_t n, const double *r, hdmd_rng *rng, const hdmd_pop_compress_opts *opt,
-                      double *x, double *y, hdmd_pop_compress_stats *stats, char *err, size_t errlen)
+/* One compression: its settings, working arrays, state and simulation. */
+typedef struct {
+    double lx, ly;
+    size_t n;
+    const double *r;
+    const hdmd_pop_compress_opts *opt;
+    hdmd_pop_compress_stats *stats;
+    double t0, alpha, beta, pos_tol, cell;
+    int64_t per_step, max_coll;
+    double *rt, *rc, *cap, *h, *rtmp; /* target, current, growth caps, gaps, scratch */
+    hdmd_state st;
+    int have_state;
+    hdmd_sim *sim;
+    hdmd_options o;
+    char *err;
+    size_t errlen;
+} compressor;
+
+/* 1. insertion of shrunk disks.  Every disk loses the same length delta (but
+ * at most half its radius): growth is limited by absolute gaps, so equal
+ * absolute deficits let all sizes arrive together, and large disks, which
+ * random insertion places well, start near their size.  delta starts at half
+ * the median radius and grows until insertion succeeds; a common factor (the
+ * Lubachevsky-Stillinger start) is the last resort. */
+static int shrunk_insert(compressor *k, hdmd_rng *rng, double *x, double *y)
 {
-    const double t0 = hdmd_pop_seconds();
-    memset(stats, 0, sizeof *stats);
-    const double alpha = 0.45; /* < 1/2: two neighbours never meet   */
-    const double beta = 0.02;  /* gentleness: max relative growth per step */
-    const double pos_tol = 64.0 * REAL_EPS * (lx > ly ? lx : ly);
-    double rmin = r[0];
-    for (size_t i = 1; i < n; i++)
-        if (r[i] < rmin) rmin = r[i];
-    /* twice the contact tolerance of the smallest pair, and no less than 1e-10 */
-    double inflate = 2.0 * pos_tol / (2.0 * rmin);
-    if (inflate < 1e-10) inflate = 1e-10;
-    /* collisions between growth steps: 0.1 per disk measured fastest for
-     * row 4 (fewer: the gaps have no time to reopen; more: wasted EDMD) */
-    const int64_t per_step = (int64_t)(0.1 * (double)n) + 1;
-    const int64_t max_coll = opt->max_collisions > 0 ? opt->max_collisions : (int64_t)(4000.0 * (double)n) + 10000000;
+    const size_t n = k->n;
+    double delta = 0.5 * median_radius(n, k->r);
+    hdmd_pop_insert_stats is;
+    int ret = 1;
+    for (int tries = 0; tries < 12 && ret == 1; tries++, delta *= 1.5) {
+        for (size_t i = 0; i < n; i++) {
+            double v = k->rt[i] - delta;
+            k->rc[i] = (double)(hdmd_real)(v > 0.5 * k->rt[i] ? v : 0.5 * k->rt[i]);
+        }
+        ret = hdmd_pop_insert(k->lx, k->ly, n, k->rc, rng, 10000, 200 * (uint64_t)n + 1000000, x, y, &is, k->err,
+                              k->errlen);
+        k->stats->shrink_delta = delta;
+    }
+    for (double f = 0.5; ret == 1 && f > 0.05; f *= 0.8) {
+        for (size_t i = 0; i < n; i++) k->rc[i] = (double)(hdmd_real)(f * k->rt[i]);
+        ret = hdmd_pop_insert(k->lx, k->ly, n, k->rc, rng, 10000, 200 * (uint64_t)n + 1000000, x, y, &is, k->err,
+                              k->errlen);
+        k->stats->shrink_delta = 0;
+        k->stats->shrink = f;
+    }
+    return ret;
+}
+
+/* 2. the working state: positions, shrunk radii, unit masses and speeds */
+static int working_state(compressor *k, hdmd_rng *rng, const double *x, const double *y)
+{
+    const size_t n = k->n;
+    int ret;
+    if ((ret = hdmd_state_alloc(&k->st, n, k->err, k->errlen))) return ret;
+    k->have_state = 1;
+    k->st.lx = k->lx;
+    k->st.ly = k->ly;
+    k->cell = cell_side(n, k->r);
+    k->stats->scale = 1.0 / k->cell;
+    for (size_t i = 0; i < n; i++) {
+        double ux, uy;
+        hdmd_rng_direction(rng, &ux, &uy);
+        k->st.id[i] = (int64_t)i;
+        k->st.x[i] = (hdmd_real)x[i];
+        k->st.y[i] = (hdmd_real)y[i];
+        k->st.vx[i] = (hdmd_real)ux;
+        k->st.vy[i] = (hdmd_real)uy;
+        k->st.radius[i] = (hdmd_real)k->rc[i];
+        k->st.mass[i] = 1;
+        if (2.0 * k->rc[i] < k->cell && 2.0 * k->r[i] >= k->cell) k->stats->crossed_unit++;
+    }
+    k->stats->fraction_initial = hdmd_state_area_fraction(&k->st);
+    hdmd_options_default(&k->o);
+    k->o.method = HDMD_GENERALIZED;
+    k->o.scale = k->stats->scale;
+    k->o.observe_pressure = 0;
+    return 0;
+}
+
+/* The new radii of one growth step: each growing disk by alpha of its gap,
+ * at most beta of its target, exactly to the target when that is in reach. */
+static void new_radii(compressor *k)
+{
+    for (size_t i = 0; i < k->n; i++) {
+        double ri = (double)k->st.radius[i];
+        k->rc[i] = ri;
+        if (!(k->cap[i] > 0)) continue;
+        double need = k->rt[i] - ri, g = k->alpha * k->h[i], lim = k->beta * k->rt[i];
+        if (g >= need && lim >= need) k->rc[i] = k->rt[i]; /* exact target */
+        else {
+            double dr = g < lim ? g : lim;
+            double nr = (double)(hdmd_real)(ri + dr);
+            /* rounding to the stored precision must not eat into the gap */
+            if (nr > ri + dr) nr = (double)(hdmd_real)ri;
+            k->rc[i] = nr;
+        }
+    }
+}
+
+/* The new radii into the simulation: few growing disks one by one (each
+ * rescans only itself), many all at once (one prediction pass for everybody).
+ * Counts the large-disk resizes towards the next rebuild. */
+static int apply_radii(compressor *k, int64_t *since_rebuild)
+{
+    size_t changed = 0;
+    int ret;
+    for (size_t i = 0; i < k->n; i++)
+        if (k->rc[i] != (double)k->st.radius[i]) {
+            changed++;
+            *since_rebuild += 2.0 * k->rc[i] >= k->cell;
+        }
+    if (changed * 8 < k->n) {
+        for (size_t i = 0; i < k->n; i++)
+            if (k->rc[i] != (double)k->st.radius[i] &&
+                (ret = hdmd_sim_set_radius(k->sim, i, k->rc[i], k->err, k->errlen)))
+                return ret;
+    } else if ((ret = hdmd_sim_set_radii(k->sim, k->rc, k->err, k->errlen))) return ret;
+    k->stats->growth_steps++;
+    if (k->opt->verify) {
+        size_t wi, wj;
+        double ov = hdmd_sim_max_overlap(k->sim, &wi, &wj);
+        double tol = CONTACT_REL * (k->rc[wi] + k->rc[wj]);
+        if (!(ov <= (tol > k->pos_tol ? tol : k->pos_tol))) {
+            snprintf(k->err, k->errlen, "compression: growth step %lld left disks %zu and %zu overlapping by %.3g",
+                     (long long)k->stats->growth_steps, wi, wj, ov);
+            return HDMD_ESTATE;
+        }
+        k->stats->verified_steps++;
+    }
+    return 0;
+}
+
+/* 1 (with err) when the compression stalled -- no real progress over the
+ * last 8 x 64 steps -- or hit its effort bound; prints progress now and then. */
+static int check_progress(compressor *k, int64_t step, double phi, size_t at, double *phi_hist, double *last_print)
+{
+    hdmd_pop_compress_stats *stats = k->stats;
+    if (step % 64 == 0) {
+        int q = (int)((step / 64) % 8);
+        if (step >= 8 * 64 && phi - phi_hist[q] < 1e-6 * stats->fraction_target) {
+            snprintf(k->err, k->errlen,
+                     "compression stalled: area fraction %.6f reached of %.6f "
+                     "(%zu of %zu disks at their target size) after %lld collisions, %.1f s",
+                     phi, stats->fraction_target, at, k->n, (long long)stats->collisions, hdmd_pop_seconds() - k->t0);
+            return 1;
+        }
+        phi_hist[q] = phi;
+    }
+    if (stats->collisions >= k->max_coll) {
+        snprintf(k->err, k->errlen,
+                 "compression: area fraction %.6f reached of %.6f "
+                 "(%zu of %zu disks at their target size) within the bound of %lld collisions "
+                 "(%.1f s); raise --max-compression-collisions",
+                 phi, stats->fraction_target, at, k->n, (long long)k->max_coll, hdmd_pop_seconds() - k->t0);
+        return 1;
+    }
+    double t = hdmd_pop_seconds();
+    if (!k->opt->quiet && k->opt->progress_seconds > 0 && t - *last_print >= k->opt->progress_seconds) {
+        fprintf(stderr,
+                "generate: compression step %lld: area fraction %.6f of %.6f, "
+                "%zu/%zu disks at size, %lld collisions, %.1f s\n",
+                (long long)stats->growth_steps, phi, stats->fraction_target, at, k->n, (long long)stats->collisions,
+                t - k->t0);
+        *last_print = t;
+    }
+    return 0;
+}
+
+/* 3. alternate EDMD and growth until every disk is at its target size. */
+static int grow(compressor *k)
+{
     /* rebuild the simulation now and then: each new radius of a large disk
      * adds a geometry to the engine's cache, which is never pruned and is
      * searched linearly */
     const int64_t rebuild_after = 2048; /* large-disk resizes */
+    const size_t n = k->n;
+    double last_print = k->t0, phi = k->stats->fraction_initial;
+    double phi_hist[8] = { 0 };
+    int64_t since_rebuild = rebuild_after;
+    int ret;
+    for (int64_t step = 0;; step++) {
+        if (since_rebuild >= rebuild_after) {
+            if (k->sim) {
+                hdmd_sim_sync(k->sim, &k->st);
+                hdmd_sim_free(k->sim);
+                k->sim = NULL;
+            }
+            k->st.time = 0;
+            if ((ret = hdmd_sim_create(&k->sim, &k->st, &k->o, k->err, k->errlen))) return ret;
+            since_rebuild = 0;
+        }
+        hdmd_counters cn0, cn1;
+        hdmd_sim_counters(k->sim, &cn0);
+        if ((ret = hdmd_sim_run(k->sim, k->per_step, 0, k->err, k->errlen))) return ret;
+        hdmd_sim_counters(k->sim, &cn1);
+        k->stats->collisions += cn1.collisions - cn0.collisions;
+        hdmd_sim_sync(k->sim, &k->st);
+        size_t at = 0;
+        for (size_t i = 0; i < n; i++) {
+            double need = k->rt[i] - (double)k->st.radius[i];
+            k->cap[i] = need > 0 ? need / k->alpha : 0;
+            if (need <= 0) at++;
+        }
+        k->stats->at_target = at;
+        k->stats->fraction_reached = phi = hdmd_state_area_fraction(&k->st);
+        if (at == n) return 0;
+        if ((ret = disk_gaps(&k->st, k->cap, k->h, k->rtmp, k->pos_tol, k->err, k->errlen))) return ret;
+        new_radii(k);
+        if ((ret = apply_radii(k, &since_rebuild))) return ret;
+        if ((ret = check_progress(k, step, phi, at, phi_hist, &last_print))) return ret;
+    }
+}
+
+/* 4. the packing, checked strictly with the true target radii */
+static int final_packing(compressor *k, double *x, double *y)
+{
+    for (size_t i = 0; i < k->n; i++) {
+        x[i] = (double)k->st.x[i];
+        y[i] = (double)k->st.y[i];
+        k->st.radius[i] = (hdmd_real)k->r[i];
+    }
+    double gap;
+    size_t wi, wj;
+    int ret;
+    if ((ret = hdmd_pop_min_gap(k->lx, k->ly, k->n, k->st.x, k->st.y, k->st.radius, &gap, &wi, &wj))) {
+        snprintf(k->err, k->errlen, "out of memory in the final check");
+        return ret;
+    }
+    if (!(gap >= HDMD_POP_GAP)) {
+        snprintf(k->err, k->errlen,
+                 "compression: final check failed: disks %zu and %zu at relative gap %.3g "
+                 "(needed >= %.3g)",
+                 wi, wj, gap, HDMD_POP_GAP);
+        return HDMD_ESTATE;
+    }
+    k->stats->fraction_reached = hdmd_state_area_fraction(&k->st);
+    return 0;
+}
+
+int hdmd_pop_compress(double lx, double ly, size_t n, const double *r, hdmd_rng *rng, const hdmd_pop_compress_opts *opt,
+                      double *x, double *y, hdmd_pop_compress_stats *stats, char *err, size_t errlen)
+{
+    compressor k;
+    memset(&k, 0, sizeof k);
+    k.t0 = hdmd_pop_seconds();
+    memset(stats, 0, sizeof *stats);
+    k.lx = lx;
+    k.ly = ly;
+    k.n = n;
+    k.r = r;
+    k.opt = opt;
+    k.stats = stats;
+    k.err = err;
+    k.errlen = errlen;
+    k.alpha = 0.45; /* < 1/2: two neighbours never meet   */
+    k.beta = 0.02;  /* gentleness: max relative growth per step */
+    k.pos_tol = 64.0 * REAL_EPS * (lx > ly ? lx : ly);
+    double rmin = r[0];
+    for (size_t i = 1; i < n; i++)
+        if (r[i] < rmin) rmin = r[i];
+    /* twice the contact tolerance of the smallest pair, and no less than 1e-10 */
+    double inflate = 2.0 * k.pos_tol / (2.0 * rmin);
+    if (inflate < 1e-10) inflate = 1e-10;
+    /* collisions between growth steps: 0.1 per disk measured fastest for
+     * row 4 (fewer: the gaps have no time to reopen; more: wasted EDMD) */
+    k.per_step = (int64_t)(0.1 * (double)n) + 1;
+    k.max_coll = opt->max_collisions > 0 ? opt->max_collisions : (int64_t)(4000.0 * (double)n) + 10000000;
 
     const double box = lx * ly;
     double a_target = 0;
     for (size_t i = 0; i < n; i++) a_target += HDMD_POP_PI * r[i] * r[i];
     stats->fraction_target = a_target / box;
 
-    double *rt = malloc(n * sizeof *rt), *rc = malloc(n * sizeof *rc), *cap = malloc(n * sizeof *cap);
-    double *h = malloc(n * sizeof *h), *rtmp = malloc(n * sizeof *rtmp);
-    hdmd_state st;
-    int have_state = 0, ret = 0;
-    hdmd_sim *sim = NULL;
-    if (!rt || !rc || !cap || !h || !rtmp) {
+    k.rt = malloc(n * sizeof *k.rt);
+    k.rc = malloc(n * sizeof *k.rc);
+    k.cap = malloc(n * sizeof *k.cap);
+    k.h = malloc(n * sizeof *k.h);
+    k.rtmp = malloc(n * sizeof *k.rtmp);
+    int ret = 0;
+    if (!k.rt || !k.rc || !k.cap || !k.h || !k.rtmp) {
         snprintf(err, errlen, "out of memory for %zu disks", n);
         ret = HDMD_ENOMEM;
         goto done;
     }
     /* in the stored precision, so that "at target" is an exact comparison */
-    for (size_t i = 0; i < n; i++) rt[i] = (double)(hdmd_real)(r[i] * (1.0 + inflate));
-
-    /* 1. insertion of shrunk disks.  Every disk loses the same length delta
-     * (but at most half its radius): growth is limited by absolute gaps, so
-     * equal absolute deficits let all sizes arrive together, and large disks,
-     * which random insertion places well, start near their size.  delta
-     * starts at half the median radius and grows until insertion succeeds;
-     * a common factor (the Lubachevsky-Stillinger start) is the last resort. */
-    double delta = 0.5 * median_radius(n, r);
-    hdmd_pop_insert_stats is;
-    ret = 1;
-    for (int tries = 0; tries < 12 && ret == 1; tries++, delta *= 1.5) {
-        for (size_t i = 0; i < n; i++) {
-            double v = rt[i] - delta;
-            rc[i] = (double)(hdmd_real)(v > 0.5 * rt[i] ? v : 0.5 * rt[i]);
-        }
-        ret = hdmd_pop_insert(lx, ly, n, rc, rng, 10000, 200 * (uint64_t)n + 1000000, x, y, &is, err, errlen);
-        stats->shrink_delta = delta;
-    }
-    for (double f = 0.5; ret == 1 && f > 0.05; f *= 0.8) {
-        for (size_t i = 0; i < n; i++) rc[i] = (double)(hdmd_real)(f * rt[i]);
-        ret = hdmd_pop_insert(lx, ly, n, rc, rng, 10000, 200 * (uint64_t)n + 1000000, x, y, &is, err, errlen);
-        stats->shrink_delta = 0;
-        stats->shrink = f;
-    }
-    if (ret) goto done;
-
-    /* 2. the working state: positions, shrunk radii, unit masses and speeds */
-    if ((ret = hdmd_state_alloc(&st, n, err, errlen))) goto done;
-    have_state = 1;
-    st.lx = lx;
-    st.ly = ly;
-    const double cell = cell_side(n, r);
-    stats->scale = 1.0 / cell;
-    for (size_t i = 0; i < n; i++) {
-        double ux, uy;
-        hdmd_rng_direction(rng, &ux, &uy);
-        st.id[i] = (int64_t)i;
-        st.x[i] = (hdmd_real)x[i];
-        st.y[i] = (hdmd_real)y[i];
-        st.vx[i] = (hdmd_real)ux;
-        st.vy[i] = (hdmd_real)uy;
-        st.radius[i] = (hdmd_real)rc[i];
-        st.mass[i] = 1;
-        if (2.0 * rc[i] < cell && 2.0 * r[i] >= cell) stats->crossed_unit++;
-    }
-    stats->fraction_initial = hdmd_state_area_fraction(&st);
-    hdmd_options o;
-    hdmd_options_default(&o);
-    o.method = HDMD_GENERALIZED;
-    o.scale = stats->scale;
-    o.observe_pressure = 0;
-
-    /* 3. alternate EDMD and growth */
-    double last_print = t0, phi = stats->fraction_initial;
-    double phi_hist[8] = { 0 };
-    int64_t since_rebuild = rebuild_after;
-    for (int64_t step = 0;; step++) {
-        if (since_rebuild >= rebuild_after) {
-            if (sim) {
-                hdmd_sim_sync(sim, &st);
-                hdmd_sim_free(sim);
-                sim = NULL;
-            }
-            st.time = 0;
-            if ((ret = hdmd_sim_create(&sim, &st, &o, err, errlen))) goto done;
-            since_rebuild = 0;
-        }
-        hdmd_counters cn0, cn1;
-        hdmd_sim_counters(sim, &cn0);
-        if ((ret = hdmd_sim_run(sim, per_step, 0, err, errlen))) goto done;
-        hdmd_sim_counters(sim, &cn1);
-        stats->collisions += cn1.collisions - cn0.collisions;
-        hdmd_sim_sync(sim, &st);
-        size_t at = 0;
-        for (size_t i = 0; i < n; i++) {
-            double need = rt[i] - (double)st.radius[i];
-            cap[i] = need > 0 ? need / alpha : 0;
-            if (need <= 0) at++;
-        }
-        stats->at_target = at;
-        stats->fraction_reached = phi = hdmd_state_area_fraction(&st);
-        if (at == n) break;
-        if ((ret = disk_gaps(&st, cap, h, rtmp, pos_tol, err, errlen))) goto done;
-        for (size_t i = 0; i < n; i++) {
-            double ri = (double)st.radius[i];
-            rc[i] = ri;
-            if (!(cap[i] > 0)) continue;
-            double need = rt[i] - ri, g = alpha * h[i], lim = beta * rt[i];
-            if (g >= need && lim >= need) rc[i] = rt[i]; /* exact target */
-            else {
-                double dr = g < lim ? g : lim;
-                double nr = (double)(hdmd_real)(ri + dr);
-                /* rounding to the stored precision must not eat into the gap */
-                if (nr > ri + dr) nr = (double)(hdmd_real)ri;
-                rc[i] = nr;
-            }
-        }
-        /* few growing disks: resize them one by one (each rescans only
-         * itself); many: all at once (one prediction pass for everybody) */
-        size_t changed = 0;
-        for (size_t i = 0; i < n; i++)
-            if (rc[i] != (double)st.radius[i]) {
-                changed++;
-                since_rebuild += 2.0 * rc[i] >= cell;
-            }
-        if (changed * 8 < n) {
-            for (size_t i = 0; i < n; i++)
-                if (rc[i] != (double)st.radius[i] && (ret = hdmd_sim_set_radius(sim, i, rc[i], err, errlen))) goto done;
-        } else if ((ret = hdmd_sim_set_radii(sim, rc, err, errlen))) goto done;
-        stats->growth_steps++;
-        if (opt->verify) {
-            size_t wi, wj;
-            double ov = hdmd_sim_max_overlap(sim, &wi, &wj);
-            double tol = CONTACT_REL * (rc[wi] + rc[wj]);
-            if (!(ov <= (tol > pos_tol ? tol : pos_tol))) {
-                snprintf(err, errlen, "compression: growth step %lld left disks %zu and %zu overlapping by %.3g",
-                         (long long)stats->growth_steps, wi, wj, ov);
-                ret = HDMD_ESTATE;
-                goto done;
-            }
-            stats->verified_steps++;
-        }
-        /* stall: no real progress over the last 8 x 64 steps */
-        if (step % 64 == 0) {
-            int k = (int)((step / 64) % 8);
-            if (step >= 8 * 64 && phi - phi_hist[k] < 1e-6 * stats->fraction_target) {
-                snprintf(err, errlen,
-                         "compression stalled: area fraction %.6f reached of %.6f "
-                         "(%zu of %zu disks at their target size) after %lld collisions, %.1f s",
-                         phi, stats->fraction_target, at, n, (long long)stats->collisions, hdmd_pop_seconds() - t0);
-                ret = 1;
-                goto done;
-            }
-            phi_hist[k] = phi;
-        }
-        if (stats->collisions >= max_coll) {
-            snprintf(err, errlen,
-                     "compression: area fraction %.6f reached of %.6f "
-                     "(%zu of %zu disks at their target size) within the bound of %lld collisions "
-                     "(%.1f s); raise --max-compression-collisions",
-                     phi, stats->fraction_target, at, n, (long long)max_coll, hdmd_pop_seconds() - t0);
-            ret = 1;
-            goto done;
-        }
-        double t = hdmd_pop_seconds();
-        if (!opt->quiet && opt->progress_seconds > 0 && t - last_print >= opt->progress_seconds) {
-            fprintf(stderr,
-                    "generate: compression step %lld: area fraction %.6f of %.6f, "
-                    "%zu/%zu disks at size, %lld collisions, %.1f s\n",
-                    (long long)stats->growth_steps, phi, stats->fraction_target, at, n, (long long)stats->collisions,
-                    t - t0);
-            last_print = t;
-        }
-    }
-    /* 4. the packing, checked strictly with the true target radii */
-    for (size_t i = 0; i < n; i++) {
-        x[i] = (double)st.x[i];
-        y[i] = (double)st.y[i];
-        st.radius[i] = (hdmd_real)r[i];
-    }
-    double gap;
-    size_t wi, wj;
-    if ((ret = hdmd_pop_min_gap(lx, ly, n, st.x, st.y, st.radius, &gap, &wi, &wj))) {
-        snprintf(err, errlen, "out of memory in the final check");
-        goto done;
-    }
-    if (!(gap >= HDMD_POP_GAP)) {
-        snprintf(err, errlen,
-                 "compression: final check failed: disks %zu and %zu at relative gap %.3g "
-                 "(needed >= %.3g)",
-                 wi, wj, gap, HDMD_POP_GAP);
-        ret = HDMD_ESTATE;
-        goto done;
-    }
-    stats->fraction_reached = hdmd_state_area_fraction(&st);
+    for (size_t i = 0; i < n; i++) k.rt[i] = (double)(hdmd_real)(r[i] * (1.0 + inflate));
+    if ((ret = shrunk_insert(&k, rng, x, y))) goto done;
+    if ((ret = working_state(&k, rng, x, y))) goto done;
+    if ((ret = grow(&k))) goto done;
+    ret = final_packing(&k, x, y);
 done:
-    if (sim) hdmd_sim_free(sim);
-    if (have_state) hdmd_state_free(&st);
-    free(rt);
-    free(rc);
-    free(cap);
-    free(h);
-    free(rtmp);
-    stats->seconds = hdmd_pop_seconds() - t0;
+    if (k.sim) hdmd_sim_free(k.sim);
+    if (k.have_state) hdmd_state_free(&k.st);
+    free(k.rt);
+    free(k.rc);
+    free(k.cap);
+    free(k.h);
+    free(k.rtmp);
+    stats->seconds = hdmd_pop_seconds() - k.t0;
     return ret;
 }

@@ -257,237 +257,273 @@ static int check_against_box(ctx *c, hdmd_pop_component *k, double half)
     return 0;
 }
 
+/* One parse of a population file: the spec being filled, the component being
+ * read, and which keys were seen where (for "given twice" and missing keys). */
+typedef struct {
+    ctx c;
+    hdmd_pop_spec *spec;
+    size_t cap;
+    hdmd_pop_component *cur;
+    unsigned seen_global, seen;
+    int keyline[KB_NKEYS];
+} parser;
+
+/* "[fixed]", "[linear]" or "[lognormal]": the previous component is finished
+ * and a new one begins. */
+static int parse_section(parser *ps, char *s)
+{
+    ctx *c = &ps->c;
+    hdmd_pop_spec *spec = ps->spec;
+    char *close = strchr(s, ']');
+    if (!close || trim(close + 1)[0]) {
+        snprintf(c->err, c->errlen, "%s:%d: section header '%s' must look like [fixed]", c->source, c->line, s);
+        return HDMD_EINVAL;
+    }
+    *close = 0;
+    char *name = trim(s + 1);
+    hdmd_pop_kind kind;
+    if (!strcmp(name, "fixed")) kind = HDMD_POP_FIXED;
+    else if (!strcmp(name, "linear")) kind = HDMD_POP_LINEAR;
+    else if (!strcmp(name, "lognormal")) kind = HDMD_POP_LOGNORMAL;
+    else {
+        snprintf(c->err, c->errlen, "%s:%d: section '[%s]' is unknown (expected [fixed], [linear] or [lognormal])",
+                 c->source, c->line, name);
+        return HDMD_EINVAL;
+    }
+    int rc;
+    if (ps->cur && (rc = finish_component(c, ps->cur, ps->seen, ps->keyline))) return rc;
+    if (spec->ncomp == ps->cap) {
+        size_t nc = ps->cap ? 2 * ps->cap : 4;
+        hdmd_pop_component *p = realloc(spec->comp, nc * sizeof *p);
+        if (!p) {
+            snprintf(c->err, c->errlen, "out of memory");
+            return HDMD_ENOMEM;
+        }
+        spec->comp = p;
+        ps->cap = nc;
+    }
+    ps->cur = &spec->comp[spec->ncomp++];
+    memset(ps->cur, 0, sizeof *ps->cur);
+    ps->cur->kind = kind;
+    ps->cur->line = c->line;
+    ps->cur->stratified = 1;
+    c->section = kind_name(kind);
+    ps->seen = 0;
+    return 0;
+}
+
+/* box = Lx Ly (or one number for a square). */
+static int parse_box(parser *ps, const char *key, char *val)
+{
+    ctx *c = &ps->c;
+    char *end;
+    errno = 0;
+    double a = strtod(val, &end), bb;
+    if (end == val) return fail(c, key, val, "expected 'Lx Ly' (or one number for a square)");
+    char *rest = trim(end);
+    if (!*rest) bb = a;
+    else {
+        char *end2;
+        bb = strtod(rest, &end2);
+        if (end2 == rest || *trim(end2)) return fail(c, key, val, "expected 'Lx Ly' (or one number for a square)");
+    }
+    if (!(a > 0) || !(bb > 0) || !isfinite(a) || !isfinite(bb))
+        return fail(c, key, val, "box sides must be positive finite numbers");
+    ps->spec->lx = a;
+    ps->spec->ly = bb;
+    return 0;
+}
+
+/* A key before the first section: name, box, temperature_K, density_kg_m3, unit_length_m. */
+static int parse_global_key(parser *ps, const char *key, char *val)
+{
+    ctx *c = &ps->c;
+    hdmd_pop_spec *spec = ps->spec;
+    unsigned bit = 0;
+    int rc = 0;
+    if (!strcmp(key, "name")) {
+        bit = K_NAME;
+        size_t len = strlen(val);
+        int ok = len > 0 && len < sizeof spec->name;
+        for (const char *p = val; ok && *p; p++) ok = isalnum((unsigned char)*p) || strchr("+-_.", *p);
+        if (!ok) return fail(c, key, val, "use 1 to 127 letters, digits or + - _ .");
+        memcpy(spec->name, val, len + 1);
+    } else if (!strcmp(key, "box")) {
+        bit = K_BOX;
+        rc = parse_box(ps, key, val);
+    } else if (!strcmp(key, "temperature_K")) {
+        bit = K_TEMP;
+        rc = parse_positive(c, key, val, &spec->temperature_K);
+    } else if (!strcmp(key, "density_kg_m3")) {
+        bit = K_DENS;
+        rc = parse_positive(c, key, val, &spec->density_kg_m3);
+    } else if (!strcmp(key, "unit_length_m")) {
+        bit = K_UNIT;
+        rc = parse_positive(c, key, val, &spec->unit_length_m);
+    } else {
+        snprintf(c->err, c->errlen,
+                 "%s:%d: '%s' is not a known field before the first section "
+                 "(name, box, temperature_K, density_kg_m3, unit_length_m)",
+                 c->source, c->line, key);
+        return HDMD_EINVAL;
+    }
+    if (rc) return rc;
+    if (ps->seen_global & bit) {
+        snprintf(c->err, c->errlen, "%s:%d: field '%s' given twice", c->source, c->line, key);
+        return HDMD_EINVAL;
+    }
+    ps->seen_global |= bit;
+    return 0;
+}
+
+/* A key of the current component; which keys belong to which kind: docs/POPULATIONS.md. */
+static int parse_component_key(parser *ps, const char *key, char *val)
+{
+    ctx *c = &ps->c;
+    hdmd_pop_component *cur = ps->cur;
+    unsigned bit = 0;
+    int rc = 0, ok_kind = 1;
+    if (!strcmp(key, "count")) {
+        bit = K_COUNT;
+        rc = parse_count(c, key, val, &cur->count);
+    } else if (!strcmp(key, "diameter")) {
+        bit = K_DIAMETER;
+        ok_kind = cur->kind == HDMD_POP_FIXED;
+        if (ok_kind) rc = parse_positive(c, key, val, &cur->diameter);
+    } else if (!strcmp(key, "dmin")) {
+        bit = K_DMIN;
+        ok_kind = cur->kind != HDMD_POP_FIXED;
+        if (ok_kind && cur->kind == HDMD_POP_LINEAR) rc = parse_positive(c, key, val, &cur->dmin);
+        else if (ok_kind) {
+            rc = parse_real(c, key, val, &cur->trunc_min);
+            if (!rc && cur->trunc_min < 0) rc = fail(c, key, val, "must not be negative");
+        }
+    } else if (!strcmp(key, "dmax")) {
+        bit = K_DMAX;
+        ok_kind = cur->kind != HDMD_POP_FIXED;
+        if (ok_kind) rc = parse_positive(c, key, val, cur->kind == HDMD_POP_LINEAR ? &cur->dmax : &cur->trunc_max);
+    } else if (!strcmp(key, "median")) {
+        bit = K_MEDIAN;
+        ok_kind = cur->kind == HDMD_POP_LOGNORMAL;
+        if (ok_kind) rc = parse_positive(c, key, val, &cur->median);
+    } else if (!strcmp(key, "sigma_g")) {
+        bit = K_SIGMA;
+        ok_kind = cur->kind == HDMD_POP_LOGNORMAL;
+        if (ok_kind) rc = parse_positive(c, key, val, &cur->sigma_g);
+    } else if (!strcmp(key, "sampling")) {
+        bit = K_SAMPLING;
+        ok_kind = cur->kind == HDMD_POP_LOGNORMAL;
+        if (ok_kind) {
+            if (!strcmp(val, "stratified")) cur->stratified = 1;
+            else if (!strcmp(val, "random")) cur->stratified = 0;
+            else rc = fail(c, key, val, "expected 'stratified' or 'random'");
+        }
+    } else {
+        static const char *known[] = { "count, diameter", "count, dmin, dmax",
+                                       "count, median, sigma_g, dmin, dmax, sampling" };
+        snprintf(c->err, c->errlen, "%s:%d: [%s] '%s' is not a known field (%s)", c->source, c->line, c->section, key,
+                 known[cur->kind]);
+        return HDMD_EINVAL;
+    }
+    if (rc) return rc;
+    if (!ok_kind) {
+        snprintf(c->err, c->errlen, "%s:%d: [%s] field '%s' does not belong to this kind of component", c->source,
+                 c->line, c->section, key);
+        return HDMD_EINVAL;
+    }
+    if (ps->seen & bit) {
+        snprintf(c->err, c->errlen, "%s:%d: [%s] field '%s' given twice", c->source, c->line, c->section, key);
+        return HDMD_EINVAL;
+    }
+    ps->seen |= bit;
+    for (int q = 0; q < KB_NKEYS; q++)
+        if (bit == 1u << q) ps->keyline[q] = c->line;
+    return 0;
+}
+
+/* One line: blank or comment, a [section], or key = value. */
+static int parse_line(parser *ps, char *s)
+{
+    ctx *c = &ps->c;
+    if (!*s) return 0;
+    if (*s == '[') return parse_section(ps, s);
+    char *eq = strchr(s, '=');
+    if (!eq) {
+        snprintf(c->err, c->errlen, "%s:%d: '%s' is not 'key = value' nor a [section]", c->source, c->line, s);
+        return HDMD_EINVAL;
+    }
+    *eq = 0;
+    char *key = trim(s), *val = trim(eq + 1);
+    if (!*key) {
+        snprintf(c->err, c->errlen, "%s:%d: '= %s' has no key", c->source, c->line, val);
+        return HDMD_EINVAL;
+    }
+    return ps->cur ? parse_component_key(ps, key, val) : parse_global_key(ps, key, val);
+}
+
+/* What the whole file must have: a box, a component, each within the box, 2 .. max disks. */
+static int check_spec(parser *ps)
+{
+    ctx *c = &ps->c;
+    hdmd_pop_spec *spec = ps->spec;
+    int rc = 0;
+    if (ps->cur && (rc = finish_component(c, ps->cur, ps->seen, ps->keyline))) return rc;
+    if (!(ps->seen_global & K_BOX)) {
+        snprintf(c->err, c->errlen, "%s: field 'box' is missing (box = Lx Ly, before the first section)", c->source);
+        return HDMD_EINVAL;
+    }
+    if (spec->ncomp == 0) {
+        snprintf(c->err, c->errlen, "%s: no component: add a [fixed], [linear] or [lognormal] section", c->source);
+        return HDMD_EINVAL;
+    }
+    double half = 0.5 * (spec->lx < spec->ly ? spec->lx : spec->ly);
+    for (size_t k = 0; !rc && k < spec->ncomp; k++) rc = check_against_box(c, &spec->comp[k], half);
+    if (rc) return rc;
+    size_t n = 0;
+    for (size_t k = 0; k < spec->ncomp; k++) n += spec->comp[k].count;
+    if (n > HDMD_POP_MAX_DISKS) {
+        snprintf(c->err, c->errlen, "%s: %zu disks in all: more than the generator's limit of %zu", c->source, n,
+                 HDMD_POP_MAX_DISKS);
+        return HDMD_EINVAL;
+    }
+    if (n < 2) {
+        snprintf(c->err, c->errlen, "%s: count: 1 disk in all; zero momentum with kinetic energy needs at least 2",
+                 c->source);
+        return HDMD_EINVAL;
+    }
+    return 0;
+}
+
 int hdmd_pop_parse(const char *text, const char *source, hdmd_pop_spec *spec, char *err, size_t errlen)
 {
     memset(spec, 0, sizeof *spec);
     spec->temperature_K = 300.0;
     spec->density_kg_m3 = 1000.0;
     spec->unit_length_m = 1e-8;
-    ctx c = { source, 0, "", err, errlen };
+    parser ps;
+    memset(&ps, 0, sizeof ps);
+    ps.c = (ctx){ source, 0, "", err, errlen };
+    ps.spec = spec;
     char *buf = strdup(text);
     if (!buf) {
         snprintf(err, errlen, "out of memory");
         return HDMD_ENOMEM;
     }
     int rc = 0;
-    unsigned seen_global = 0, seen = 0;
-    int keyline[KB_NKEYS] = { 0 };
-    size_t cap = 0;
-    hdmd_pop_component *cur = NULL;
     /* strtok would merge empty lines and shift the numbering, so split by hand */
     char *line = buf;
     while (line && !rc) {
         char *nl = strchr(line, '\n');
         if (nl) *nl = 0;
-        c.line++;
+        ps.c.line++;
         char *hash = strchr(line, '#');
         if (hash) *hash = 0;
         char *s = trim(line);
         line = nl ? nl + 1 : NULL;
-        if (!*s) continue;
-        if (*s == '[') {
-            char *close = strchr(s, ']');
-            if (!close || trim(close + 1)[0]) {
-                snprintf(err, errlen, "%s:%d: section header '%s' must look like [fixed]", source, c.line, s);
-                rc = HDMD_EINVAL;
-                break;
-            }
-            *close = 0;
-            char *name = trim(s + 1);
-            hdmd_pop_kind kind;
-            if (!strcmp(name, "fixed")) kind = HDMD_POP_FIXED;
-            else if (!strcmp(name, "linear")) kind = HDMD_POP_LINEAR;
-            else if (!strcmp(name, "lognormal")) kind = HDMD_POP_LOGNORMAL;
-            else {
-                snprintf(err, errlen, "%s:%d: section '[%s]' is unknown (expected [fixed], [linear] or [lognormal])",
-                         source, c.line, name);
-                rc = HDMD_EINVAL;
-                break;
-            }
-            if (cur && (rc = finish_component(&c, cur, seen, keyline))) break;
-            if (spec->ncomp == cap) {
-                size_t nc = cap ? 2 * cap : 4;
-                hdmd_pop_component *p = realloc(spec->comp, nc * sizeof *p);
-                if (!p) {
-                    snprintf(err, errlen, "out of memory");
-                    rc = HDMD_ENOMEM;
-                    break;
-                }
-                spec->comp = p;
-                cap = nc;
-            }
-            cur = &spec->comp[spec->ncomp++];
-            memset(cur, 0, sizeof *cur);
-            cur->kind = kind;
-            cur->line = c.line;
-            cur->stratified = 1;
-            c.section = kind_name(kind);
-            seen = 0;
-            continue;
-        }
-        char *eq = strchr(s, '=');
-        if (!eq) {
-            snprintf(err, errlen, "%s:%d: '%s' is not 'key = value' nor a [section]", source, c.line, s);
-            rc = HDMD_EINVAL;
-            break;
-        }
-        *eq = 0;
-        char *key = trim(s), *val = trim(eq + 1);
-        if (!*key) {
-            snprintf(err, errlen, "%s:%d: '= %s' has no key", source, c.line, val);
-            rc = HDMD_EINVAL;
-            break;
-        }
-        unsigned bit = 0;
-        if (!cur) {
-            /* global keys */
-            if (!strcmp(key, "name")) {
-                bit = K_NAME;
-                size_t len = strlen(val);
-                int ok = len > 0 && len < sizeof spec->name;
-                for (const char *p = val; ok && *p; p++) ok = isalnum((unsigned char)*p) || strchr("+-_.", *p);
-                if (!ok) {
-                    rc = fail(&c, key, val, "use 1 to 127 letters, digits or + - _ .");
-                    break;
-                }
-                memcpy(spec->name, val, len + 1);
-            } else if (!strcmp(key, "box")) {
-                bit = K_BOX;
-                char *end;
-                errno = 0;
-                double a = strtod(val, &end), bb;
-                if (end == val) {
-                    rc = fail(&c, key, val, "expected 'Lx Ly' (or one number for a square)");
-                    break;
-                }
-                char *rest = trim(end);
-                if (!*rest) bb = a;
-                else {
-                    char *end2;
-                    bb = strtod(rest, &end2);
-                    if (end2 == rest || *trim(end2)) {
-                        rc = fail(&c, key, val, "expected 'Lx Ly' (or one number for a square)");
-                        break;
-                    }
-                }
-                if (!(a > 0) || !(bb > 0) || !isfinite(a) || !isfinite(bb)) {
-                    rc = fail(&c, key, val, "box sides must be positive finite numbers");
-                    break;
-                }
-                spec->lx = a;
-                spec->ly = bb;
-            } else if (!strcmp(key, "temperature_K")) {
-                bit = K_TEMP;
-                rc = parse_positive(&c, key, val, &spec->temperature_K);
-            } else if (!strcmp(key, "density_kg_m3")) {
-                bit = K_DENS;
-                rc = parse_positive(&c, key, val, &spec->density_kg_m3);
-            } else if (!strcmp(key, "unit_length_m")) {
-                bit = K_UNIT;
-                rc = parse_positive(&c, key, val, &spec->unit_length_m);
-            } else {
-                snprintf(err, errlen,
-                         "%s:%d: '%s' is not a known field before the first section "
-                         "(name, box, temperature_K, density_kg_m3, unit_length_m)",
-                         source, c.line, key);
-                rc = HDMD_EINVAL;
-                break;
-            }
-            if (rc) break;
-            if (seen_global & bit) {
-                snprintf(err, errlen, "%s:%d: field '%s' given twice", source, c.line, key);
-                rc = HDMD_EINVAL;
-                break;
-            }
-            seen_global |= bit;
-            continue;
-        }
-        /* component keys */
-        int ok_kind = 1;
-        if (!strcmp(key, "count")) {
-            bit = K_COUNT;
-            rc = parse_count(&c, key, val, &cur->count);
-        } else if (!strcmp(key, "diameter")) {
-            bit = K_DIAMETER;
-            ok_kind = cur->kind == HDMD_POP_FIXED;
-            if (ok_kind) rc = parse_positive(&c, key, val, &cur->diameter);
-        } else if (!strcmp(key, "dmin")) {
-            bit = K_DMIN;
-            ok_kind = cur->kind != HDMD_POP_FIXED;
-            if (ok_kind && cur->kind == HDMD_POP_LINEAR) rc = parse_positive(&c, key, val, &cur->dmin);
-            else if (ok_kind) {
-                rc = parse_real(&c, key, val, &cur->trunc_min);
-                if (!rc && cur->trunc_min < 0) rc = fail(&c, key, val, "must not be negative");
-            }
-        } else if (!strcmp(key, "dmax")) {
-            bit = K_DMAX;
-            ok_kind = cur->kind != HDMD_POP_FIXED;
-            if (ok_kind) rc = parse_positive(&c, key, val, cur->kind == HDMD_POP_LINEAR ? &cur->dmax : &cur->trunc_max);
-        } else if (!strcmp(key, "median")) {
-            bit = K_MEDIAN;
-            ok_kind = cur->kind == HDMD_POP_LOGNORMAL;
-            if (ok_kind) rc = parse_positive(&c, key, val, &cur->median);
-        } else if (!strcmp(key, "sigma_g")) {
-            bit = K_SIGMA;
-            ok_kind = cur->kind == HDMD_POP_LOGNORMAL;
-            if (ok_kind) rc = parse_positive(&c, key, val, &cur->sigma_g);
-        } else if (!strcmp(key, "sampling")) {
-            bit = K_SAMPLING;
-            ok_kind = cur->kind == HDMD_POP_LOGNORMAL;
-            if (ok_kind) {
-                if (!strcmp(val, "stratified")) cur->stratified = 1;
-                else if (!strcmp(val, "random")) cur->stratified = 0;
-                else rc = fail(&c, key, val, "expected 'stratified' or 'random'");
-            }
-        } else {
-            static const char *known[] = { "count, diameter", "count, dmin, dmax",
-                                           "count, median, sigma_g, dmin, dmax, sampling" };
-            snprintf(err, errlen, "%s:%d: [%s] '%s' is not a known field (%s)", source, c.line, c.section, key,
-                     known[cur->kind]);
-            rc = HDMD_EINVAL;
-            break;
-        }
-        if (rc) break;
-        if (!ok_kind) {
-            snprintf(err, errlen, "%s:%d: [%s] field '%s' does not belong to this kind of component", source, c.line,
-                     c.section, key);
-            rc = HDMD_EINVAL;
-            break;
-        }
-        if (seen & bit) {
-            snprintf(err, errlen, "%s:%d: [%s] field '%s' given twice", source, c.line, c.section, key);
-            rc = HDMD_EINVAL;
-            break;
-        }
-        seen |= bit;
-        for (int q = 0; q < KB_NKEYS; q++)
-            if (bit == 1u << q) keyline[q] = c.line;
+        rc = parse_line(&ps, s);
     }
     free(buf);
-    if (!rc && cur) rc = finish_component(&c, cur, seen, keyline);
-    if (!rc && !(seen_global & K_BOX)) {
-        snprintf(err, errlen, "%s: field 'box' is missing (box = Lx Ly, before the first section)", source);
-        rc = HDMD_EINVAL;
-    }
-    if (!rc && spec->ncomp == 0) {
-        snprintf(err, errlen, "%s: no component: add a [fixed], [linear] or [lognormal] section", source);
-        rc = HDMD_EINVAL;
-    }
-    double half = 0.5 * (spec->lx < spec->ly ? spec->lx : spec->ly);
-    for (size_t k = 0; !rc && k < spec->ncomp; k++) rc = check_against_box(&c, &spec->comp[k], half);
-    if (!rc) {
-        size_t n = 0;
-        for (size_t k = 0; k < spec->ncomp; k++) n += spec->comp[k].count;
-        if (n > HDMD_POP_MAX_DISKS) {
-            snprintf(err, errlen, "%s: %zu disks in all: more than the generator's limit of %zu", source, n,
-                     HDMD_POP_MAX_DISKS);
-            rc = HDMD_EINVAL;
-        } else if (n < 2) {
-            snprintf(err, errlen, "%s: count: 1 disk in all; zero momentum with kinetic energy needs at least 2",
-                     source);
-            rc = HDMD_EINVAL;
-        }
-    }
+    if (!rc) rc = check_spec(&ps);
     if (rc) {
         hdmd_pop_free(spec);
         return rc;
