@@ -2,31 +2,47 @@
 # itself is done by Snakemake (reproduce), pytest (test, bench-check) and the
 # engine's own Makefile (build).
 #
-#   make test                              venv + engine + pytest tests
+#   make test                              venv + engine + lint + pytest tests
+#   make lint                              ruff, snakefmt, snakemake --lint, clang-format (check only)
+#   make format                            apply ruff's fixes, snakefmt and clang-format
 #   make reproduce [CONFIG=configs/quick.yaml] [CORES=2]   the Table 1 workflow
-#   make bench-check                       benchmarks (benchmarks/check.py if present)
+#   make tradeoff [TRADEOFF_CONFIG=configs/tradeoff-quick.yaml]   the speed-against-accuracy study
+#   make bench-check                       the benchmark gate (benchmarks/check.py)
 #   make clean                             remove results and report output (distclean: .venv too)
 #
-# Variables: PYTHON (interpreter that makes the venv), CONFIG, CORES, SNAKEFLAGS
-# (extra Snakemake arguments, e.g. SNAKEFLAGS="--resources timing=1" to time one run
-# at a time; for a cluster run Snakemake with --profile profiles/slurm, see README).
+# Variables: PYTHON (interpreter that makes the venv), CONFIG, CORES, TIMING (timed runs
+# at once, default CORES; TIMING=1 times one run at a time), SNAKEFLAGS (extra Snakemake
+# arguments; for a cluster run Snakemake with --profile profiles/slurm, see README).
 
 PYTHON     ?= python3
 VENV       := .venv
 VPY        := $(VENV)/bin/python
 STAMP      := $(VENV)/.stamp
 CONFIG     ?= configs/table1.yaml
+TRADEOFF_CONFIG ?= configs/tradeoff.yaml
 CORES      ?= 2
+TIMING     ?= $(CORES)
 SNAKEFLAGS ?=
 REPORT_DIR := report
+# snakefmt runs shfmt from the venv
+VENV_PATH  := PATH="$(CURDIR)/$(VENV)/bin:$$PATH"
 
-.PHONY: all test reproduce bench-check engine venv clean distclean
+# The C files clang-format keeps in shape (.clang-format): this list is the one place
+# that says which.  Not benchmarks/reference/kernel.c: the gate's yardstick is hashed.
+# TODO(lead): format and remove at merge -- the four folders below are being edited
+# on other branches and are formatted when those are merged.
+LINT_C_EXCLUDE := engine/dynamics/% engine/queue/% engine/registry/% engine/geometry/%
+LINT_C := $(filter-out $(LINT_C_EXCLUDE),$(sort $(wildcard engine/*/*.c engine/*/*.h)))
+# every config the workflow ships, for snakemake --lint
+LINT_CONFIGS := $(wildcard configs/*.yaml)
+
+.PHONY: all test lint format clang-format reproduce tradeoff bench-check engine venv clean distclean
 
 all: test
 
 # The venv is (re)made when requirements.txt is newer than the stamp.  If the
 # interpreter lacks the venv module (Debian without python3-venv), install it.
-$(STAMP): requirements.txt
+$(STAMP): requirements.txt pyproject.toml
 	@if [ ! -x $(VPY) ] || ! $(VPY) -c 'import sys' 2>/dev/null; then \
 	  rm -rf $(VENV); \
 	  $(PYTHON) -m venv $(VENV) 2>/dev/null || { \
@@ -44,11 +60,33 @@ venv: $(STAMP)
 engine:
 	$(MAKE) -C engine
 
-test: $(STAMP) engine
+test: $(STAMP) engine lint
 	$(VPY) -m pytest tests
 
+# clang-format is Debian's (apt-get), not a pip package: installed when missing, as
+# python3-venv above.  ruff and snakefmt are pinned in requirements.txt.
+clang-format:
+	@command -v clang-format >/dev/null 2>&1 || { \
+	  echo "make: clang-format is missing; installing it with apt-get"; \
+	  apt-get update -qq && apt-get install -y -qq clang-format; }
+
+lint: $(STAMP) clang-format
+	$(VENV)/bin/ruff check .
+	$(VENV_PATH) $(VENV)/bin/snakefmt --check Snakefile workflows
+	@for c in $(LINT_CONFIGS); do \
+	  out=$$($(VENV)/bin/snakemake --lint --configfile $$c 2>&1); \
+	  echo "$$out" | grep -q "your workflow is in a good condition" || \
+	    { echo "snakemake --lint --configfile $$c:"; echo "$$out"; exit 1; }; \
+	done; echo "snakemake --lint: clean for $(LINT_CONFIGS)"
+	clang-format --dry-run --Werror $(LINT_C)
+
+format: $(STAMP) clang-format
+	$(VENV)/bin/ruff check --fix .
+	$(VENV_PATH) $(VENV)/bin/snakefmt Snakefile workflows
+	clang-format -i $(LINT_C)
+
 reproduce: $(STAMP) engine
-	$(VENV)/bin/snakemake --cores $(CORES) --configfile $(CONFIG) \
+	$(VENV)/bin/snakemake --cores $(CORES) --resources timing=$(TIMING) --configfile $(CONFIG) \
 	  --workflow-profile profiles/local $(SNAKEFLAGS)
 	$(VENV)/bin/snakemake --cores 1 --configfile $(CONFIG) \
 	  --workflow-profile profiles/local --report $(REPORT_DIR)/snakemake-report.html
@@ -57,21 +95,24 @@ reproduce: $(STAMP) engine
 	@echo "        Snakemake's own report: $(REPORT_DIR)/snakemake-report.html)"
 	@echo "Numbers: $(CURDIR)/results/summary.csv, results/table1.csv, results/sweep.csv"
 
+# The trade-off study: the same Snakefile, its `tradeoff` section (docs/TRADEOFF.md).
+tradeoff: $(STAMP) engine
+	$(VENV)/bin/snakemake --cores $(CORES) --resources timing=$(TIMING) \
+	  --configfile $(TRADEOFF_CONFIG) --workflow-profile profiles/local $(SNAKEFLAGS)
+	@echo
+	@echo "Report: $(CURDIR)/$(REPORT_DIR)/tradeoff.html (Markdown twin: $(REPORT_DIR)/tradeoff.md)"
+	@echo "Tables: $(CURDIR)/results/tradeoff/*.csv"
+
 # bench-check measures the engine as it is built (e.g. `make -C engine
 # OPTFLAGS=-O0` must fail it), so it builds the engine only when it is missing.
 bench-check: $(STAMP)
 	@test -x engine/bin/hdmd || $(MAKE) -C engine
-	@if [ -f benchmarks/check.py ]; then \
-	  $(VPY) benchmarks/check.py; \
-	elif [ -d benchmarks ]; then \
-	  $(VPY) -m pytest benchmarks --benchmark-only --benchmark-autosave; \
-	else \
-	  echo "bench-check: no benchmarks/ yet"; \
-	fi
+	$(VPY) benchmarks/check.py
 
 clean:
 	rm -rf results .snakemake $(REPORT_DIR)/index.html $(REPORT_DIR)/index.md \
-	  $(REPORT_DIR)/figures $(REPORT_DIR)/snakemake-report.html .pytest_cache
+	  $(REPORT_DIR)/figures $(REPORT_DIR)/snakemake-report.html .pytest_cache \
+	  $(REPORT_DIR)/tradeoff.md $(REPORT_DIR)/tradeoff.html $(REPORT_DIR)/tradeoff
 	-$(MAKE) -C engine clean
 
 distclean: clean

@@ -12,7 +12,7 @@ import subprocess
 
 import pytest
 
-import states
+from hdmdpy import states
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 ENGINE = os.path.join(ROOT, "engine")

@@ -18,8 +18,7 @@ import subprocess
 
 import pytest
 
-import enginerun
-import states
+from hdmdpy import enginerun, states
 
 KERNELS = ("scalar", "avx2", "avx512")
 NCOLL = 4000

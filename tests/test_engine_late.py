@@ -16,10 +16,9 @@ import shutil
 import subprocess
 
 import pytest
-
-import enginerun
-import states
 from test_engine_sequence import _sparse_scene
+
+from hdmdpy import enginerun, states
 
 
 def test_sparse_rule_is_flagged_late(hdmd, tmp_path):

@@ -1,25 +1,27 @@
 /* cli/geometry.c -- `hdmd geometry`: the offset lists of one disk size as
  * JSON, for tests and for redrawing the paper's Fig. 2. */
-#include <errno.h>
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
 #include <stdio.h>
 
 #include "hdmd.h"
+#include "cli/args.h"
 #include "cli/cli.h"
+#include "io/atomic.h"
 #include "io/json.h"
 
 static void geometry_help(FILE *out)
 {
     fputs(
-"usage: hdmd geometry --diameter D [--r0 R0] [--cell H] [--cell-y HY] [--hosts dense|sparse] [--out OUT.json]\n"
-"\n"
-"Prints (or writes) the generalized cell method's cell roles around a disk of\n"
-"diameter D whose centre lies in cell (0,0), for cells H by HY (default 1 x 1)\n"
-"and smallest radius R0 in the system (default 0.495, Table 1's small disks).\n"
-"JSON keys: diameter, r0, cell, cell_y, small, neighbour, host, interior,\n"
-"forward_px, forward_mx, forward_py, forward_my, backward_px, ... (lists of [dx, dy]).\n", out);
+        "usage: hdmd geometry --diameter D [--r0 R0] [--cell H] [--cell-y HY] [--hosts dense|sparse] [--out OUT.json]\n"
+        "\n"
+        "Prints (or writes) the generalized cell method's cell roles around a disk of\n"
+        "diameter D whose centre lies in cell (0,0), for cells H by HY (default 1 x 1)\n"
+        "and smallest radius R0 in the system (default 0.495, Table 1's small disks).\n"
+        "JSON keys: diameter, r0, cell, cell_y, small, neighbour, host, interior,\n"
+        "forward_px, forward_mx, forward_py, forward_my, backward_px, ... (lists of [dx, dy]).\n",
+        out);
 }
 
 static void put_offsets(hdmd_json *j, const char *key, const hdmd_offsets *o)
@@ -32,17 +34,7 @@ static void put_offsets(hdmd_json *j, const char *key, const hdmd_offsets *o)
     hdmd_json_close(j, ']');
 }
 
-static int num(const char *flag, const char *v, double *out)
-{
-    char *end;
-    errno = 0;
-    *out = strtod(v, &end);
-    if (end == v || *end || errno || !isfinite(*out) || *out <= 0) {
-        fprintf(stderr, "hdmd geometry: %s = '%s' must be a positive number\n", flag, v);
-        return -1;
-    }
-    return 0;
-}
+static int num(const char *flag, const char *v, double *out) { return hdmd_arg_real("geometry", flag, v, 0, 1, out); }
 
 int hdmd_cli_geometry(int argc, char **argv)
 {
@@ -51,22 +43,40 @@ int hdmd_cli_geometry(int argc, char **argv)
     hdmd_host_policy hosts = HDMD_HOSTS_DENSE;
     for (int k = 0; k < argc; k++) {
         const char *a = argv[k];
-        if (!strcmp(a, "--help") || !strcmp(a, "-h")) { geometry_help(stdout); return 0; }
-        if (k + 1 >= argc) { fprintf(stderr, "hdmd geometry: '%s' needs a value (see --help)\n", a); return 2; }
+        if (!strcmp(a, "--help") || !strcmp(a, "-h")) {
+            geometry_help(stdout);
+            return 0;
+        }
+        if (k + 1 >= argc) {
+            fprintf(stderr, "hdmd geometry: '%s' needs a value (see --help)\n", a);
+            return 2;
+        }
         const char *v = argv[++k];
-        if (!strcmp(a, "--diameter")) { if (num(a, v, &D)) return 2; }
-        else if (!strcmp(a, "--r0")) { if (num(a, v, &r0)) return 2; }
-        else if (!strcmp(a, "--cell")) { if (num(a, v, &h)) return 2; }
-        else if (!strcmp(a, "--cell-y")) { if (num(a, v, &hy)) return 2; }
-        else if (!strcmp(a, "--out")) out = v;
+        if (!strcmp(a, "--diameter")) {
+            if (num(a, v, &D)) return 2;
+        } else if (!strcmp(a, "--r0")) {
+            if (num(a, v, &r0)) return 2;
+        } else if (!strcmp(a, "--cell")) {
+            if (num(a, v, &h)) return 2;
+        } else if (!strcmp(a, "--cell-y")) {
+            if (num(a, v, &hy)) return 2;
+        } else if (!strcmp(a, "--out")) out = v;
         else if (!strcmp(a, "--hosts")) {
             if (!strcmp(v, "dense")) hosts = HDMD_HOSTS_DENSE;
             else if (!strcmp(v, "sparse")) hosts = HDMD_HOSTS_SPARSE;
-            else { fprintf(stderr, "hdmd geometry: --hosts = '%s' is not dense or sparse\n", v); return 2; }
+            else {
+                fprintf(stderr, "hdmd geometry: --hosts = '%s' is not dense or sparse\n", v);
+                return 2;
+            }
+        } else {
+            fprintf(stderr, "hdmd geometry: unknown option '%s' (see --help)\n", a);
+            return 2;
         }
-        else { fprintf(stderr, "hdmd geometry: unknown option '%s' (see --help)\n", a); return 2; }
     }
-    if (D < 0) { fprintf(stderr, "hdmd geometry: --diameter is required\n"); return 2; }
+    if (D < 0) {
+        fprintf(stderr, "hdmd geometry: --diameter is required\n");
+        return 2;
+    }
     if (hy < 0) hy = h;
     if (r0 > D / 2) r0 = D / 2;
     hdmd_geometry g;
@@ -77,16 +87,10 @@ int hdmd_cli_geometry(int argc, char **argv)
     }
     char *tmp = NULL;
     FILE *f = stdout;
-    if (out) {
-        size_t n = strlen(out);
-        tmp = malloc(n + 5);
-        if (!tmp) return 1;
-        memcpy(tmp, out, n); memcpy(tmp + n, ".tmp", 5);
-        if (!(f = fopen(tmp, "w"))) {
-            fprintf(stderr, "hdmd geometry: --out %s: %s\n", out, strerror(errno));
-            free(tmp); hdmd_geometry_free(&g);
-            return 1;
-        }
+    if (out && hdmd_atomic_open(out, &f, &tmp, err, sizeof err)) {
+        fprintf(stderr, "hdmd geometry: --out %s: %s\n", out, err);
+        hdmd_geometry_free(&g);
+        return 1;
     }
     hdmd_json j;
     hdmd_json_begin(&j, f);
@@ -99,20 +103,19 @@ int hdmd_cli_geometry(int argc, char **argv)
     put_offsets(&j, "neighbour", &g.neighbour);
     put_offsets(&j, "host", &g.host);
     put_offsets(&j, "interior", &g.interior);
-    static const char *fn[4] = {"forward_px", "forward_mx", "forward_py", "forward_my"};
-    static const char *bn[4] = {"backward_px", "backward_mx", "backward_py", "backward_my"};
+    static const char *fn[4] = { "forward_px", "forward_mx", "forward_py", "forward_my" };
+    static const char *bn[4] = { "backward_px", "backward_mx", "backward_py", "backward_my" };
     for (int d = 0; d < 4; d++) put_offsets(&j, fn[d], &g.forward[d]);
     for (int d = 0; d < 4; d++) put_offsets(&j, bn[d], &g.backward[d]);
     hdmd_json_end(&j);
     hdmd_geometry_free(&g);
     if (out) {
-        int bad = ferror(f);
-        if (fclose(f) || bad || rename(tmp, out)) {
-            fprintf(stderr, "hdmd geometry: --out %s: write failed\n", out);
-            remove(tmp); free(tmp);
+        int rc = hdmd_atomic_commit(f, tmp, out, err, sizeof err);
+        free(tmp);
+        if (rc) {
+            fprintf(stderr, "hdmd geometry: --out %s: %s\n", out, err);
             return 1;
         }
-        free(tmp);
     }
     return 0;
 }

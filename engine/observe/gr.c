@@ -14,11 +14,11 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "io/atomic.h"
 #include "observe/observe.h"
 #include "io/json.h"
 
-int hdmd_gr_init(hdmd_gr *g, const hdmd_state *st, double rmax, size_t nbins,
-                 char *err, size_t errlen)
+int hdmd_gr_init(hdmd_gr *g, const hdmd_state *st, double rmax, size_t nbins, char *err, size_t errlen)
 {
     memset(g, 0, sizeof *g);
     double half = 0.5 * (st->lx < st->ly ? st->lx : st->ly);
@@ -42,10 +42,16 @@ int hdmd_gr_init(hdmd_gr *g, const hdmd_state *st, double rmax, size_t nbins,
     g->dr = rmax / (double)nbins;
     g->n = st->n;
     g->count = calloc(nbins, sizeof *g->count);
-    if (!g->count) { snprintf(err, errlen, "out of memory (g(r))"); return HDMD_ENOMEM; }
+    if (!g->count) {
+        snprintf(err, errlen, "out of memory (g(r))");
+        return HDMD_ENOMEM;
+    }
     g->sigma = st->n ? 2.0 * (double)st->radius[0] : 0;
     for (size_t i = 1; i < st->n; i++)
-        if (st->radius[i] != st->radius[0]) { g->sigma = 0; break; }
+        if (st->radius[i] != st->radius[0]) {
+            g->sigma = 0;
+            break;
+        }
     g->area_fraction = hdmd_state_area_fraction(st);
     return HDMD_OK;
 }
@@ -87,7 +93,9 @@ int hdmd_gr_add(hdmd_gr *g, const hdmd_state *st, char *err, size_t errlen)
         }
     gr_ctx c = { g, st, 0, 0, 0 };
     for (size_t i = 0; i < st->n; i++) {
-        c.i = i; c.xi = (double)st->x[i]; c.yi = (double)st->y[i];
+        c.i = i;
+        c.xi = (double)st->x[i];
+        c.yi = (double)st->y[i];
         hdmd_grid_query(grid, c.xi, c.yi, g->rmax, gr_visit, &c);
     }
     hdmd_grid_free(grid);
@@ -111,7 +119,10 @@ double hdmd_gr_contact(const hdmd_gr *g)
     double sx = 0, sy = 0, sxx = 0, sxy = 0;
     for (size_t k = k0; k < k0 + 4; k++) {
         double r = ((double)k + 0.5) * g->dr, y = gr_value(g, k);
-        sx += r; sy += y; sxx += r * r; sxy += r * y;
+        sx += r;
+        sy += y;
+        sxx += r * r;
+        sxy += r * y;
     }
     double slope = (4 * sxy - sx * sy) / (4 * sxx - sx * sx);
     double icpt = (sy - slope * sx) / 4;
@@ -120,10 +131,10 @@ double hdmd_gr_contact(const hdmd_gr *g)
 
 int hdmd_gr_write(const hdmd_gr *g, const char *path, char *err, size_t errlen)
 {
-    char *tmp = hdmd_obs_tmp_name(path);
-    if (!tmp) { snprintf(err, errlen, "out of memory"); return HDMD_ENOMEM; }
-    FILE *f = fopen(tmp, "w");
-    if (!f) { snprintf(err, errlen, "%s: cannot write", tmp); free(tmp); return HDMD_EIO; }
+    FILE *f;
+    char *tmp;
+    int orc = hdmd_atomic_open(path, &f, &tmp, err, errlen);
+    if (orc) return orc;
     hdmd_json j;
     hdmd_json_begin(&j, f);
     hdmd_json_str(&j, "observable", "gr");
@@ -152,7 +163,7 @@ int hdmd_gr_write(const hdmd_gr *g, const char *path, char *err, size_t errlen)
     for (size_t k = 0; k < g->nbins; k++) hdmd_json_num(&j, NULL, g->count[k]);
     hdmd_json_close(&j, ']');
     hdmd_json_end(&j);
-    int rc = hdmd_obs_commit(f, tmp, path, err, errlen);
+    int rc = hdmd_atomic_commit(f, tmp, path, err, errlen);
     free(tmp);
     return rc;
 }

@@ -13,6 +13,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "io/atomic.h"
 #include "observe/observe.h"
 #include "io/json.h"
 
@@ -62,8 +63,7 @@ static double wrap_into(double x, double l)
     return x >= l ? 0 : x;
 }
 
-int hdmd_overlap_add(hdmd_overlap_series *o, const hdmd_state *st, long long collisions,
-                     char *err, size_t errlen)
+int hdmd_overlap_add(hdmd_overlap_series *o, const hdmd_state *st, long long collisions, char *err, size_t errlen)
 {
     if (o->samples == o->cap) {
         size_t cap = o->cap ? 2 * o->cap : 64;
@@ -97,8 +97,8 @@ int hdmd_overlap_add(hdmd_overlap_series *o, const hdmd_state *st, long long col
         int rc = hdmd_grid_create(&g, st->lx, st->ly, cell, err, errlen);
         if (rc) return rc;
         for (size_t i = 0; i < st->n; i++)
-            if (hdmd_grid_insert(g, i, wrap_into((double)st->x[i], st->lx),
-                                 wrap_into((double)st->y[i], st->ly), (double)st->radius[i])) {
+            if (hdmd_grid_insert(g, i, wrap_into((double)st->x[i], st->lx), wrap_into((double)st->y[i], st->ly),
+                                 (double)st->radius[i])) {
                 hdmd_grid_free(g);
                 goto oom;
             }
@@ -129,10 +129,10 @@ oom:
 
 int hdmd_overlap_write(const hdmd_overlap_series *o, const char *path, char *err, size_t errlen)
 {
-    char *tmp = hdmd_obs_tmp_name(path);
-    if (!tmp) { snprintf(err, errlen, "out of memory"); return HDMD_ENOMEM; }
-    FILE *f = fopen(tmp, "w");
-    if (!f) { snprintf(err, errlen, "%s: cannot write", tmp); free(tmp); return HDMD_EIO; }
+    FILE *f;
+    char *tmp;
+    int orc = hdmd_atomic_open(path, &f, &tmp, err, errlen);
+    if (orc) return orc;
     hdmd_json j;
     hdmd_json_begin(&j, f);
     hdmd_json_str(&j, "observable", "overlap");
@@ -160,13 +160,17 @@ int hdmd_overlap_write(const hdmd_overlap_series *o, const char *path, char *err
     }
     hdmd_json_close(&j, ']');
     hdmd_json_end(&j);
-    int rc = hdmd_obs_commit(f, tmp, path, err, errlen);
+    int rc = hdmd_atomic_commit(f, tmp, path, err, errlen);
     free(tmp);
     return rc;
 }
 
 void hdmd_overlap_free(hdmd_overlap_series *o)
 {
-    free(o->time); free(o->deepest); free(o->deepest_rel); free(o->collisions); free(o->pairs);
+    free(o->time);
+    free(o->deepest);
+    free(o->deepest_rel);
+    free(o->collisions);
+    free(o->pairs);
     memset(o, 0, sizeof *o);
 }

@@ -13,6 +13,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "io/atomic.h"
 #include "observe/observe.h"
 #include "io/json.h"
 
@@ -59,8 +60,8 @@ int hdmd_speed_hist_add(hdmd_speed_hist *h, const hdmd_state *st, char *err, siz
     if (st->n == 0) return HDMD_OK;
     double ke = 0;
     for (size_t i = 0; i < st->n; i++)
-        ke += 0.5 * (double)st->mass[i] *
-              ((double)st->vx[i] * (double)st->vx[i] + (double)st->vy[i] * (double)st->vy[i]);
+        ke +=
+            0.5 * (double)st->mass[i] * ((double)st->vx[i] * (double)st->vx[i] + (double)st->vy[i] * (double)st->vy[i]);
     double kT = ke / (double)st->n;
     if (!(kT > 0) || !isfinite(kT)) {
         snprintf(err, errlen, "velocity: kinetic temperature %g is not positive and finite", kT);
@@ -109,10 +110,10 @@ double hdmd_speed_hist_ks(const hdmd_speed_hist *h)
 
 int hdmd_speed_hist_write(const hdmd_speed_hist *h, const char *path, char *err, size_t errlen)
 {
-    char *tmp = hdmd_obs_tmp_name(path);
-    if (!tmp) { snprintf(err, errlen, "out of memory"); return HDMD_ENOMEM; }
-    FILE *f = fopen(tmp, "w");
-    if (!f) { snprintf(err, errlen, "%s: cannot write", tmp); free(tmp); return HDMD_EIO; }
+    FILE *f;
+    char *tmp;
+    int orc = hdmd_atomic_open(path, &f, &tmp, err, errlen);
+    if (orc) return orc;
     const double du = h->umax / (double)h->nbins;
     hdmd_json j;
     hdmd_json_begin(&j, f);
@@ -137,8 +138,7 @@ int hdmd_speed_hist_write(const hdmd_speed_hist *h, const char *path, char *err,
     for (size_t k = 0; k < h->nbins; k++) hdmd_json_num(&j, NULL, h->count[k]);
     hdmd_json_close(&j, ']');
     hdmd_json_open(&j, "density", '[');
-    for (size_t k = 0; k < h->nbins; k++)
-        hdmd_json_num(&j, NULL, h->total > 0 ? h->count[k] / (h->total * du) : NAN);
+    for (size_t k = 0; k < h->nbins; k++) hdmd_json_num(&j, NULL, h->total > 0 ? h->count[k] / (h->total * du) : NAN);
     hdmd_json_close(&j, ']');
     /* the reference density averaged over each bin (CDF difference / du) */
     hdmd_json_open(&j, "density_mb", '[');
@@ -152,13 +152,16 @@ int hdmd_speed_hist_write(const hdmd_speed_hist *h, const char *path, char *err,
     for (size_t k = 0; k < h->nks; k++) hdmd_json_num(&j, NULL, h->ks_time[k]);
     hdmd_json_close(&j, ']');
     hdmd_json_end(&j);
-    int rc = hdmd_obs_commit(f, tmp, path, err, errlen);
+    int rc = hdmd_atomic_commit(f, tmp, path, err, errlen);
     free(tmp);
     return rc;
 }
 
 void hdmd_speed_hist_free(hdmd_speed_hist *h)
 {
-    free(h->count); free(h->scratch); free(h->ks); free(h->ks_time);
+    free(h->count);
+    free(h->scratch);
+    free(h->ks);
+    free(h->ks_time);
     memset(h, 0, sizeof *h);
 }
