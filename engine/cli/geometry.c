@@ -13,12 +13,13 @@
 static void geometry_help(FILE *out)
 {
     fputs(
-"usage: hdmd geometry --diameter D [--r0 R0] [--cell H] [--cell-y HY] [--hosts dense|sparse] [--out OUT.json]\n"
+"usage: hdmd geometry --diameter D [--r0 R0] [--cell H] [--cell-y HY] [--hosts symmetric|dense|sparse] [--out OUT.json]\n"
 "\n"
 "Prints (or writes) the generalized cell method's cell roles around a disk of\n"
 "diameter D whose centre lies in cell (0,0), for cells H by HY (default 1 x 1)\n"
-"and smallest radius R0 in the system (default 0.495, Table 1's small disks).\n"
-"JSON keys: diameter, r0, cell, cell_y, small, neighbour, host, interior,\n"
+"and smallest radius R0 in the system (default 0.495, Table 1's small disks),\n"
+"with the host rule of --hosts (default: hdmd run's; see docs/ENGINE.md).\n"
+"JSON keys: diameter, r0, cell, cell_y, small, hosts, neighbour, host, interior,\n"
 "forward_px, forward_mx, forward_py, forward_my, backward_px, ... (lists of [dx, dy]).\n", out);
 }
 
@@ -48,7 +49,9 @@ int hdmd_cli_geometry(int argc, char **argv)
 {
     double D = -1, r0 = 0.495, h = 1, hy = -1;
     const char *out = NULL;
-    hdmd_host_policy hosts = HDMD_HOSTS_DENSE;
+    hdmd_options defaults;
+    hdmd_options_default(&defaults);
+    hdmd_host_policy hosts = defaults.hosts; /* the same default as hdmd run */
     for (int k = 0; k < argc; k++) {
         const char *a = argv[k];
         if (!strcmp(a, "--help") || !strcmp(a, "-h")) { geometry_help(stdout); return 0; }
@@ -60,9 +63,10 @@ int hdmd_cli_geometry(int argc, char **argv)
         else if (!strcmp(a, "--cell-y")) { if (num(a, v, &hy)) return 2; }
         else if (!strcmp(a, "--out")) out = v;
         else if (!strcmp(a, "--hosts")) {
-            if (!strcmp(v, "dense")) hosts = HDMD_HOSTS_DENSE;
-            else if (!strcmp(v, "sparse")) hosts = HDMD_HOSTS_SPARSE;
-            else { fprintf(stderr, "hdmd geometry: --hosts = '%s' is not dense or sparse\n", v); return 2; }
+            if (hdmd_host_policy_parse(v, &hosts)) {
+                fprintf(stderr, "hdmd geometry: --hosts = '%s' is not symmetric, dense or sparse\n", v);
+                return 2;
+            }
         }
         else { fprintf(stderr, "hdmd geometry: unknown option '%s' (see --help)\n", a); return 2; }
     }
@@ -95,7 +99,7 @@ int hdmd_cli_geometry(int argc, char **argv)
     hdmd_json_num(&j, "cell", h);
     hdmd_json_num(&j, "cell_y", hy);
     hdmd_json_bool(&j, "small", g.small);
-    hdmd_json_str(&j, "hosts", hosts == HDMD_HOSTS_DENSE ? "dense" : "sparse");
+    hdmd_json_str(&j, "hosts", hdmd_host_policy_name(hosts));
     put_offsets(&j, "neighbour", &g.neighbour);
     put_offsets(&j, "host", &g.host);
     put_offsets(&j, "interior", &g.interior);

@@ -34,7 +34,8 @@ static void run_help(FILE *out)
 "  --root R              stable (default) or textbook collision-time root\n"
 "  --crossing-scan C     full (default) or forward: what a large disk scans after a crossing\n"
 "  --reset-every N       collisions between time-origin resets (default 0: never)\n"
-"  --hosts H             large-disk host cells: dense (default, safe) or sparse (the paper's)\n"
+"  --hosts H             large-disk host cells: dense (default, safe), sparse (the paper's) or\n"
+"                        symmetric (sparse hosts, N = the cells next to a host: safe, symmetric)\n"
 "  --queue Q             event calendar: calendar (default, bucketed O(1)) or heap4\n"
 "  --kernel K            candidate kernel: auto (default: the widest this CPU runs), scalar, avx2\n"
 "                        or avx512;\n"
@@ -427,9 +428,10 @@ int hdmd_cli_run(int argc, char **argv)
             else if (!strcmp(v, "forward")) opt.crossing_scan = HDMD_SCAN_FORWARD;
             else { fprintf(stderr, "hdmd run: --crossing-scan = '%s' is not full or forward\n", v); return 2; }
         } else if (!strcmp(a, "--hosts")) {
-            if (!strcmp(v, "dense")) opt.hosts = HDMD_HOSTS_DENSE;
-            else if (!strcmp(v, "sparse")) opt.hosts = HDMD_HOSTS_SPARSE;
-            else { fprintf(stderr, "hdmd run: --hosts = '%s' is not dense or sparse\n", v); return 2; }
+            if (hdmd_host_policy_parse(v, &opt.hosts)) {
+                fprintf(stderr, "hdmd run: --hosts = '%s' is not symmetric, dense or sparse\n", v);
+                return 2;
+            }
         } else if (!strcmp(a, "--kernel")) {
             if (hdmd_kernel_parse(v, &opt.kernel)) {
                 fprintf(stderr, "hdmd run: --kernel = '%s' is not auto, scalar, avx2 or avx512\n", v);
@@ -574,7 +576,7 @@ int hdmd_cli_run(int argc, char **argv)
         hdmd_json_str(&j, "multiplicity", opt.multiplicity == HDMD_MULT_DEDUP ? "dedup" : "recheck");
         hdmd_json_str(&j, "root", opt.root == HDMD_ROOT_STABLE ? "stable" : "textbook");
         hdmd_json_str(&j, "crossing_scan", opt.crossing_scan == HDMD_SCAN_FULL ? "full" : "forward");
-        hdmd_json_str(&j, "hosts", opt.hosts == HDMD_HOSTS_DENSE ? "dense" : "sparse");
+        hdmd_json_str(&j, "hosts", hdmd_host_policy_name(opt.hosts));
         hdmd_json_str(&j, "queue", opt.queue == HDMD_QUEUE_CALENDAR ? "calendar" : "heap4");
         hdmd_json_str(&j, "kernel", hdmd_kernel_name(opt.kernel));
         hdmd_json_int(&j, "reset_every", (long long)opt.reset_every);

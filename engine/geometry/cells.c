@@ -89,6 +89,20 @@ void hdmd_geometry_free(hdmd_geometry *g)
     for (int d = 0; d < 4; d++) { offsets_free(&g->forward[d]); offsets_free(&g->backward[d]); }
 }
 
+static const char *const policy_names[3] = {"dense", "sparse", "symmetric"};
+
+const char *hdmd_host_policy_name(hdmd_host_policy p)
+{
+    return (p >= HDMD_HOSTS_DENSE && p <= HDMD_HOSTS_SYMMETRIC) ? policy_names[p] : "unknown";
+}
+
+int hdmd_host_policy_parse(const char *s, hdmd_host_policy *p)
+{
+    for (int k = 0; k < 3; k++)
+        if (!strcmp(s, policy_names[k])) { *p = (hdmd_host_policy)k; return 0; }
+    return -1;
+}
+
 static const int dir_dx[4] = {1, -1, 0, 0};
 static const int dir_dy[4] = {0, 0, 1, -1};
 
@@ -125,19 +139,45 @@ static int build_projections(hdmd_geometry *g, const table *t)
     return 0;
 }
 
+/* One build in progress: the class table over [-K, K]^2 and the hosts. */
+typedef struct {
+    double R, R0, hx, hy;
+    double h, rs;              /* shorter cell side, largest small radius      */
+    int square, small_possible;
+    hdmd_host_policy policy;
+    table t;
+    unsigned char *covered;    /* 1: an N cell within one cell of a host       */
+    unsigned char *candidate;  /* 0: not a host candidate, 1: an N cell,
+                                  2: an immersed N cell (or no small disk can
+                                  exist, so immersion is not asked)            */
+    int32_t *hx_, *hy_;        /* the hosts so far (at most nN: cells of N)    */
+    size_t nH, nN, nI, uncovered;
+} builder;
+
+static size_t at(const table *t, int m, int n)
+{
+    return (size_t)(n + t->K) * (size_t)t->W + (size_t)(m + t->K);
+}
+
+static void builder_free(builder *b)
+{
+    free(b->t.cls); free(b->covered); free(b->candidate); free(b->hx_); free(b->hy_);
+    b->t.cls = b->covered = b->candidate = NULL;
+    b->hx_ = b->hy_ = NULL;
+}
+
 /* Make cell (m, n) a host: record it, take it off the candidates, and mark
  * the N cells of its 3x3 block covered. */
-static void take_host(const table *t, unsigned char *covered, unsigned char *candidate, int m, int n,
-                      int32_t *hx, int32_t *hy, size_t *nH, size_t *uncovered)
+static void take_host(builder *b, int m, int n)
 {
-    const int K = t->K;
-    hx[*nH] = m; hy[*nH] = n; (*nH)++;
-    candidate[(n + K) * t->W + (m + K)] = 0;
-    for (int b = -1; b <= 1; b++)
-        for (int a = -1; a <= 1; a++) {
-            if (tab_get(t, m + a, n + b) != CELL_N) continue;
-            unsigned char *cv = &covered[(n + b + K) * t->W + (m + a + K)];
-            if (!*cv) { *cv = 1; (*uncovered)--; }
+    const table *t = &b->t;
+    b->hx_[b->nH] = m; b->hy_[b->nH] = n; b->nH++;
+    b->candidate[at(t, m, n)] = 0;
+    for (int y = -1; y <= 1; y++)
+        for (int x = -1; x <= 1; x++) {
+            if (tab_get(t, m + x, n + y) != CELL_N) continue;
+            unsigned char *cv = &b->covered[at(t, m + x, n + y)];
+            if (!*cv) { *cv = 1; b->uncovered--; }
         }
 }
 
@@ -155,179 +195,241 @@ static int orbit(int m, int n, int square, int *om, int *on)
     return k;
 }
 
-int hdmd_geometry_build(hdmd_geometry *g, double R, double R0, double hx, double hy,
-                        hdmd_host_policy hosts, char *err, size_t errlen)
+static int check_args(double R, double R0, double hx, double hy, char *err, size_t errlen)
 {
-    memset(g, 0, sizeof *g);
-    g->radius = R;
     if (!(R > 0) || !(R0 > 0) || R0 > R || !(hx > 0) || !(hy > 0) ||
         !isfinite(R) || !isfinite(hx) || !isfinite(hy)) {
         snprintf(err, errlen, "geometry: radius %g, smallest radius %g, cells %g x %g are not valid",
                  R, R0, hx, hy);
         return HDMD_EINVAL;
     }
-    double h = hx < hy ? hx : hy, rs = 0.5 * h;
-    int square = (hx == hy);
-    table t = {0, 0, NULL};
-    int rc = HDMD_ENOMEM;
+    return HDMD_OK;
+}
 
-    if (2.0 * R < h) {
-        /* SMALL: the fixed 3x3 block, hosted in the centre cell */
-        g->small = 1;
-        t.K = 2; t.W = 5;
-        t.cls = calloc(25, 1);
-        if (!t.cls || offsets_alloc(&g->neighbour, 9) || offsets_alloc(&g->host, 1) ||
-            offsets_alloc(&g->interior, 0)) goto fail;
-        for (int n = -1; n <= 1; n++)
-            for (int m = -1; m <= 1; m++) {
-                t.cls[(n + 2) * 5 + (m + 2)] = CELL_N;
-                g->neighbour.dx[g->neighbour.n] = m; g->neighbour.dy[g->neighbour.n] = n;
-                g->neighbour.n++;
-            }
-        g->host.dx[0] = 0; g->host.dy[0] = 0; g->host.n = 1;
-        if (build_projections(g, &t)) goto fail;
-        free(t.cls);
-        return HDMD_OK;
+/* SMALL: the fixed 3x3 block, hosted in the centre cell. */
+static int build_small(hdmd_geometry *g)
+{
+    table t = {2, 5, calloc(25, 1)};
+    g->small = 1;
+    if (!t.cls || offsets_alloc(&g->neighbour, 9) || offsets_alloc(&g->host, 1) ||
+        offsets_alloc(&g->interior, 0)) { free(t.cls); return HDMD_ENOMEM; }
+    for (int n = -1; n <= 1; n++)
+        for (int m = -1; m <= 1; m++) {
+            t.cls[at(&t, m, n)] = CELL_N;
+            g->neighbour.dx[g->neighbour.n] = m; g->neighbour.dy[g->neighbour.n] = n;
+            g->neighbour.n++;
+        }
+    g->host.dx[0] = 0; g->host.dy[0] = 0; g->host.n = 1;
+    int rc = build_projections(g, &t) ? HDMD_ENOMEM : HDMD_OK;
+    free(t.cls);
+    return rc;
+}
+
+/* Step 1: classify every cell of a box that surely contains N by Eq. (1).
+ * R0i: the interior rule Lmax < R + R0 says no disk CENTRE fits there, but
+ * another large disk's HOSTS can; with R0 above half a cell (every disk
+ * large) the interior grows into the band where those hosts sit and N can
+ * even vanish (D = 6 cells, R0 = 3).  So the interior is computed with R0
+ * capped at half a cell, the largest small radius, for which the exhaustive
+ * check passes; with small disks present this is Eq. (1). */
+static int classify(builder *b, char *err, size_t errlen)
+{
+    double R0i = b->R0 < b->rs ? b->R0 : b->rs;
+    int K = (int)ceil((b->R + b->rs) / b->h) + 4; /* N, one dilation, one extension, a margin */
+    if (K > 20000) {
+        snprintf(err, errlen, "geometry: radius %g is %g cells: too large", b->R, b->R / b->h);
+        return HDMD_EINVAL;
     }
-
-    /* LARGE: classify every cell of a box that surely contains N.
-     * R0i: the interior rule Lmax < R + R0 says no disk CENTRE fits there,
-     * but another large disk's HOSTS can; with R0 above half a cell (every
-     * disk large) the interior grows into the band where those hosts sit and
-     * N can even vanish (D = 6 cells, R0 = 3).  So the interior is computed
-     * with R0 capped at half a cell, the largest small radius, for which the
-     * exhaustive check passes; with small disks present this is Eq. (1). */
-    double R0i = R0 < rs ? R0 : rs;
-    int K = (int)ceil((R + rs) / h) + 4; /* N, one dilation, one extension, a margin */
-    if (K > 20000) { snprintf(err, errlen, "geometry: radius %g is %g cells: too large", R, R / h); return HDMD_EINVAL; }
-    t.K = K; t.W = 2 * K + 1;
-    t.cls = calloc((size_t)t.W * (size_t)t.W, 1);
-    unsigned char *covered = calloc((size_t)t.W * (size_t)t.W, 1);
-    unsigned char *candidate = calloc((size_t)t.W * (size_t)t.W, 1);
-    if (!t.cls || !covered || !candidate) { free(covered); free(candidate); goto fail; }
-    size_t nN = 0, nI = 0;
+    size_t W = 2 * (size_t)K + 1;
+    b->t.K = K; b->t.W = (int)W;
+    b->t.cls = calloc(W * W, 1);
+    b->covered = calloc(W * W, 1);
+    b->candidate = calloc(W * W, 1);
+    if (!b->t.cls || !b->covered || !b->candidate) return HDMD_ENOMEM;
     for (int n = -K; n <= K; n++)
         for (int m = -K; m <= K; m++) {
-            double gx = (abs(m) > 1 ? abs(m) - 1 : 0) * hx, gy = (abs(n) > 1 ? abs(n) - 1 : 0) * hy;
-            double fx = (abs(m) + 1) * hx, fy = (abs(n) + 1) * hy;
+            double gx = (abs(m) > 1 ? abs(m) - 1 : 0) * b->hx, gy = (abs(n) > 1 ? abs(n) - 1 : 0) * b->hy;
+            double fx = (abs(m) + 1) * b->hx, fy = (abs(n) + 1) * b->hy;
             double lmin = sqrt(gx * gx + gy * gy), lmax = sqrt(fx * fx + fy * fy);
             unsigned char c = CELL_OUT;
-            if (lmax < R + R0i) c = CELL_I;
-            else if (lmin < R + rs) c = CELL_N;
-            t.cls[(n + K) * t.W + (m + K)] = c;
-            nN += (c == CELL_N); nI += (c == CELL_I);
+            if (lmax < b->R + R0i) c = CELL_I;
+            else if (lmin < b->R + b->rs) c = CELL_N;
+            b->t.cls[at(&b->t, m, n)] = c;
+            b->nN += (c == CELL_N); b->nI += (c == CELL_I);
         }
-    /* Rectangular cells (hx != hy): Eq. (1) is tight along the longer side
-     * (two D = 9.1 disks ten rows of 1.01 apart touch, yet N reaches five rows
-     * and immersed hosts four), so N is dilated by one cell: a superset
-     * costs candidates, never collisions. */
-    if (!square) {
-        unsigned char *grow = calloc((size_t)t.W * (size_t)t.W, 1);
-        if (!grow) { free(covered); free(candidate); goto fail; }
-        for (int n = -K + 1; n <= K - 1; n++)
-            for (int m = -K + 1; m <= K - 1; m++) {
-                if (tab_get(&t, m, n) != CELL_OUT) continue;
-                for (int b = -1; b <= 1; b++)
-                    for (int a = -1; a <= 1; a++)
-                        if (tab_get(&t, m + a, n + b) == CELL_N) grow[(n + K) * t.W + (m + K)] = 1;
-            }
-        for (size_t k = 0; k < (size_t)t.W * (size_t)t.W; k++)
-            if (grow[k]) { t.cls[k] = CELL_N; nN++; }
-        free(grow);
-    }
-    /* candidate hosts: every N cell; immersed[] marks those whose 3x3 block
-     * lies in N or I (all of N when no small disk can exist) */
-    int small_possible = 2.0 * R0 < h;
+    return HDMD_OK;
+}
+
+/* Step 2, rectangular cells (hx != hy): Eq. (1) is tight along the longer
+ * side (two D = 9.1 disks ten rows of 1.01 apart touch, yet N reaches five
+ * rows and immersed hosts four), so N is dilated by one cell: a superset
+ * costs candidates, never collisions. */
+static int dilate_rectangular(builder *b)
+{
+    table *t = &b->t;
+    const int K = t->K;
+    unsigned char *grow = calloc((size_t)t->W * (size_t)t->W, 1);
+    if (!grow) return HDMD_ENOMEM;
+    for (int n = -K + 1; n <= K - 1; n++)
+        for (int m = -K + 1; m <= K - 1; m++) {
+            if (tab_get(t, m, n) != CELL_OUT) continue;
+            for (int y = -1; y <= 1; y++)
+                for (int x = -1; x <= 1; x++)
+                    if (tab_get(t, m + x, n + y) == CELL_N) grow[at(t, m, n)] = 1;
+        }
+    for (size_t k = 0; k < (size_t)t->W * (size_t)t->W; k++)
+        if (grow[k]) { t->cls[k] = CELL_N; b->nN++; }
+    free(grow);
+    return HDMD_OK;
+}
+
+/* Step 3: candidate hosts are the N cells; immersed ones (3x3 block in
+ * N u I, or any when no small disk can exist) are preferred. */
+static int mark_candidates(builder *b)
+{
+    const table *t = &b->t;
+    const int K = t->K;
     for (int n = -K; n <= K; n++)
         for (int m = -K; m <= K; m++) {
-            if (tab_get(&t, m, n) != CELL_N) continue;
+            if (tab_get(t, m, n) != CELL_N) continue;
             int ok = 1;
-            for (int b = -1; b <= 1 && ok; b++)
-                for (int a = -1; a <= 1 && ok; a++)
-                    if (tab_get(&t, m + a, n + b) == CELL_OUT) ok = 0;
-            candidate[(n + K) * t.W + (m + K)] = (unsigned char)(1 + (ok || !small_possible));
+            for (int y = -1; y <= 1 && ok; y++)
+                for (int x = -1; x <= 1 && ok; x++)
+                    if (tab_get(t, m + x, n + y) == CELL_OUT) ok = 0;
+            b->candidate[at(t, m, n)] = (unsigned char)(1 + (ok || !b->small_possible));
         }
-    /* Greedy cover by orbits: take the immersed orbit that covers most
-     * uncovered N cells, a non-immersed one only when no immersed orbit
-     * helps; ties go to the first in row-major order of the first octant, so
-     * the result is deterministic. */
-    size_t nH = 0;   /* hosts are distinct cells of N: at most nN of them */
-    int32_t *hx_ = malloc((nN + 1) * sizeof *hx_), *hy_ = malloc((nN + 1) * sizeof *hy_);
-    if (!hx_ || !hy_) { free(hx_); free(hy_); free(covered); free(candidate); goto fail; }
-    size_t uncovered = nN;
-    if (hosts == HDMD_HOSTS_DENSE)
-        for (int n = -K; n <= K; n++)
-            for (int m = -K; m <= K; m++) {
-                if (candidate[(n + K) * t.W + (m + K)] != 2) continue;
-                take_host(&t, covered, candidate, m, n, hx_, hy_, &nH, &uncovered);
-            }
-    while (uncovered > 0) {
+    b->hx_ = malloc((b->nN + 1) * sizeof *b->hx_);
+    b->hy_ = malloc((b->nN + 1) * sizeof *b->hy_);
+    b->uncovered = b->nN;
+    return (b->hx_ && b->hy_) ? HDMD_OK : HDMD_ENOMEM;
+}
+
+/* Step 4 (DENSE): every immersed N cell is a host. */
+static void take_dense(builder *b)
+{
+    const int K = b->t.K;
+    for (int n = -K; n <= K; n++)
+        for (int m = -K; m <= K; m++)
+            if (b->candidate[at(&b->t, m, n)] == 2) take_host(b, m, n);
+}
+
+/* How many uncovered N cells the orbit of (m, n) would cover; each counted
+ * once even if two orbit members share it. */
+static long orbit_gain(builder *b, int m, int n)
+{
+    const table *t = &b->t;
+    int om[8], on[8], k = orbit(m, n, b->square, om, on);
+    long gain = 0;
+    for (int pass = 0; pass < 2; pass++) /* 0: count and mark, 1: undo the marks */
+        for (int e = 0; e < k; e++)
+            for (int y = -1; y <= 1; y++)
+                for (int x = -1; x <= 1; x++) {
+                    int cm = om[e] + x, cn = on[e] + y;
+                    if (tab_get(t, cm, cn) != CELL_N) continue;
+                    unsigned char *cv = &b->covered[at(t, cm, cn)];
+                    if (pass == 0 && *cv == 0) { gain++; *cv = 2; }
+                    else if (pass == 1 && *cv == 2) *cv = 0;
+                }
+    return gain;
+}
+
+/* Step 5: greedy cover by orbits: take the immersed orbit that covers most
+ * uncovered N cells, a non-immersed one only when no immersed orbit helps;
+ * ties go to the first in row-major order of the first octant, so the result
+ * is deterministic. */
+static int greedy_cover(builder *b, char *err, size_t errlen)
+{
+    const int K = b->t.K;
+    while (b->uncovered > 0) {
         int best_m = 0, best_n = 0;
         long best_gain = 0;
         for (int pass = 2; pass >= 1 && best_gain == 0; pass--)
             for (int n = -K; n <= K; n++)
                 for (int m = -K; m <= K; m++) {
-                    if (candidate[(n + K) * t.W + (m + K)] != pass) continue;
-                    if (m < 0 || n < 0 || (square && n > m)) continue; /* orbit representatives */
-                    int om[8], on[8], k = orbit(m, n, square, om, on);
-                    long gain = 0;
-                    /* count each uncovered cell once even if two orbit members share it */
-                    for (int e = 0; e < k; e++)
-                        for (int b = -1; b <= 1; b++)
-                            for (int a = -1; a <= 1; a++) {
-                                int cm = om[e] + a, cn = on[e] + b;
-                                if (tab_get(&t, cm, cn) != CELL_N) continue;
-                                unsigned char *cv = &covered[(cn + K) * t.W + (cm + K)];
-                                if (*cv == 0) { gain++; *cv = 2; }
-                            }
-                    for (int e = 0; e < k; e++) /* undo the marks */
-                        for (int b = -1; b <= 1; b++)
-                            for (int a = -1; a <= 1; a++) {
-                                int cm = om[e] + a, cn = on[e] + b;
-                                if (tab_get(&t, cm, cn) != CELL_N) continue;
-                                unsigned char *cv = &covered[(cn + K) * t.W + (cm + K)];
-                                if (*cv == 2) *cv = 0;
-                            }
+                    if (b->candidate[at(&b->t, m, n)] != pass) continue;
+                    if (m < 0 || n < 0 || (b->square && n > m)) continue; /* orbit representatives */
+                    long gain = orbit_gain(b, m, n);
                     if (gain > best_gain) { best_gain = gain; best_m = m; best_n = n; }
                 }
         if (best_gain == 0) { /* cannot happen: every N cell covers itself */
-            snprintf(err, errlen, "geometry: radius %g: host cover stalled with %zu cells left", R, uncovered);
-            free(hx_); free(hy_); free(covered); free(candidate);
-            rc = HDMD_EINVAL;
-            goto fail;
+            snprintf(err, errlen, "geometry: radius %g: host cover stalled with %zu cells left",
+                     b->R, b->uncovered);
+            return HDMD_EINVAL;
         }
-        int om[8], on[8], k = orbit(best_m, best_n, square, om, on);
-        for (int e = 0; e < k; e++)
-            take_host(&t, covered, candidate, om[e], on[e], hx_, hy_, &nH, &uncovered);
+        int om[8], on[8], k = orbit(best_m, best_n, b->square, om, on);
+        for (int e = 0; e < k; e++) take_host(b, om[e], on[e]);
     }
-    /* immersion by extension: cells around a non-immersed host join N */
-    if (small_possible)
-        for (size_t e = 0; e < nH; e++)
-            for (int b = -1; b <= 1; b++)
-                for (int a = -1; a <= 1; a++) {
-                    int cm = hx_[e] + a, cn = hy_[e] + b;
-                    if (tab_get(&t, cm, cn) == CELL_OUT) { t.cls[(cn + K) * t.W + (cm + K)] = CELL_N; nN++; }
+    return HDMD_OK;
+}
+
+/* Step 6 (DENSE, SPARSE): immersion by extension: the cells around a
+ * non-immersed host join N.  (SYMMETRIC): N becomes exactly the cells within
+ * one cell of a host, interior cells next to a host included. */
+static void finish_neighbours(builder *b)
+{
+    table *t = &b->t;
+    if (!b->small_possible && b->policy != HDMD_HOSTS_SYMMETRIC) return;
+    for (size_t e = 0; e < b->nH; e++)
+        for (int y = -1; y <= 1; y++)
+            for (int x = -1; x <= 1; x++) {
+                int cm = b->hx_[e] + x, cn = b->hy_[e] + y;
+                unsigned char c = tab_get(t, cm, cn);
+                if (c == CELL_OUT || (c == CELL_I && b->policy == HDMD_HOSTS_SYMMETRIC)) {
+                    t->cls[at(t, cm, cn)] = CELL_N;
+                    b->nN++;
+                    b->nI -= (c == CELL_I);
                 }
-    if (offsets_alloc(&g->neighbour, nN) || offsets_alloc(&g->interior, nI) ||
-        offsets_alloc(&g->host, nH)) { free(hx_); free(hy_); free(covered); free(candidate); goto fail; }
-    /* row-major order (dy outer, dx inner) so that scans walk memory forward */
+            }
+}
+
+/* Step 7: the offset lists, N and I in row-major order (dy outer, dx inner)
+ * so that scans walk memory forward; hosts in the order they were taken. */
+static int emit_lists(hdmd_geometry *g, const builder *b)
+{
+    const table *t = &b->t;
+    const int K = t->K;
+    if (offsets_alloc(&g->neighbour, b->nN) || offsets_alloc(&g->interior, b->nI) ||
+        offsets_alloc(&g->host, b->nH)) return HDMD_ENOMEM;
     for (int n = -K; n <= K; n++)
         for (int m = -K; m <= K; m++) {
-            unsigned char c = tab_get(&t, m, n);
+            unsigned char c = tab_get(t, m, n);
             hdmd_offsets *o = c == CELL_N ? &g->neighbour : c == CELL_I ? &g->interior : NULL;
             if (o) { o->dx[o->n] = m; o->dy[o->n] = n; o->n++; }
         }
-    memcpy(g->host.dx, hx_, nH * sizeof *hx_);
-    memcpy(g->host.dy, hy_, nH * sizeof *hy_);
-    g->host.n = nH;
-    free(hx_); free(hy_);
-    free(covered); free(candidate);
-    if (build_projections(g, &t)) goto fail;
-    free(t.cls);
-    return HDMD_OK;
-fail:
-    free(t.cls);
-    hdmd_geometry_free(g);
-    if (rc == HDMD_ENOMEM) snprintf(err, errlen, "geometry: out of memory");
+    memcpy(g->host.dx, b->hx_, b->nH * sizeof *b->hx_);
+    memcpy(g->host.dy, b->hy_, b->nH * sizeof *b->hy_);
+    g->host.n = b->nH;
+    return build_projections(g, t) ? HDMD_ENOMEM : HDMD_OK;
+}
+
+int hdmd_geometry_build(hdmd_geometry *g, double R, double R0, double hx, double hy,
+                        hdmd_host_policy hosts, char *err, size_t errlen)
+{
+    memset(g, 0, sizeof *g);
+    g->radius = R;
+    int rc = check_args(R, R0, hx, hy, err, errlen);
+    if (rc) return rc;
+    builder b;
+    memset(&b, 0, sizeof b);
+    b.R = R; b.R0 = R0; b.hx = hx; b.hy = hy;
+    b.h = hx < hy ? hx : hy; b.rs = 0.5 * b.h;
+    b.square = (hx == hy);
+    b.small_possible = 2.0 * R0 < b.h;
+    b.policy = hosts;
+    if (2.0 * R < b.h) rc = build_small(g);
+    else if (!(rc = classify(&b, err, errlen)) &&
+             !(rc = b.square ? HDMD_OK : dilate_rectangular(&b)) &&
+             !(rc = mark_candidates(&b))) {
+        if (hosts == HDMD_HOSTS_DENSE) take_dense(&b);
+        if (!(rc = greedy_cover(&b, err, errlen))) {
+            finish_neighbours(&b);
+            rc = emit_lists(g, &b);
+        }
+    }
+    builder_free(&b);
+    if (rc) {
+        hdmd_geometry_free(g);
+        if (rc == HDMD_ENOMEM) snprintf(err, errlen, "geometry: out of memory");
+    }
     return rc;
 }

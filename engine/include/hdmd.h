@@ -108,11 +108,13 @@ typedef enum { HDMD_ROOT_STABLE = 0, HDMD_ROOT_TEXTBOOK = 1 } hdmd_root;
  * whole neighbour set (always correct), FORWARD only the forward projection
  * cells (the paper's economy; see geometry/cells.c for when it is unsafe). */
 typedef enum { HDMD_SCAN_FULL = 0, HDMD_SCAN_FORWARD = 1 } hdmd_crossing_scan;
-/* Host cells of a large disk (geometry/cells.c): DENSE registers it in every
- * immersed neighbour cell (the default: passes the exhaustive invariant
- * check); SPARSE is the paper's "as sparse as possible" greedy cover, which
- * fails the invariant for some large-large pairs (docs/ENGINE.md). */
-typedef enum { HDMD_HOSTS_DENSE = 0, HDMD_HOSTS_SPARSE = 1 } hdmd_host_policy;
+/* Host cells of a large disk (geometry/cells.c).  SYMMETRIC: a sparse cover
+ * (the paper's host count) with N the cells within one cell of a host, so
+ * "A sees a host of B" is symmetric and complete in both directions (the
+ * exhaustive check); DENSE registers it in every immersed cell of Eq. (1)'s
+ * N; SPARSE is the paper's greedy cover with Eq. (1)'s N, which fails the
+ * invariant for some large-large pairs (docs/ENGINE.md). */
+typedef enum { HDMD_HOSTS_DENSE = 0, HDMD_HOSTS_SPARSE = 1, HDMD_HOSTS_SYMMETRIC = 2 } hdmd_host_policy;
 /* Event calendar (queue/queue.h): bucketed calendar (default) or 4-ary heap. */
 typedef enum { HDMD_QUEUE_CALENDAR = 0, HDMD_QUEUE_HEAP4 = 1 } hdmd_queue_kind;
 
@@ -224,6 +226,9 @@ typedef struct hdmd_geometry {
 int hdmd_geometry_build(hdmd_geometry *g, double R, double R0, double hx, double hy,
                         hdmd_host_policy hosts, char *err, size_t errlen);
 void hdmd_geometry_free(hdmd_geometry *g);
+/* "symmetric", "dense", "sparse" (the --hosts values) */
+const char *hdmd_host_policy_name(hdmd_host_policy p);
+int hdmd_host_policy_parse(const char *s, hdmd_host_policy *p);
 
 /* ---- an independent overlap grid (check/grid.c) -------------------------- */
 /* A plain uniform grid in which each disk is registered in every cell its
