@@ -100,8 +100,9 @@ static char exbuf[6][256];
 #define EXAMPLE(...) do { if (nexamples < 6) { snprintf(exbuf[nexamples], sizeof exbuf[0], "example " __VA_ARGS__); nexamples++; } } while (0)
 
 /* Structure checks of one geometry; returns the number of violations. */
-static long structure(const geo *q, double R0, double hx, double hy)
+static long structure(const geo *q, double R0, double hx, double hy, hdmd_host_policy pol)
 {
+    const int sym = pol == HDMD_HOSTS_SYMMETRIC;
     long bad = 0;
     double h = hx < hy ? hx : hy, rs = 0.5 * h, R = q->R;
     int small_possible = 2.0 * R0 < h;
@@ -133,22 +134,31 @@ static long structure(const geo *q, double R0, double hx, double hy)
                 if ((get(q, m, n) & 3) == 3) { bad++; EXAMPLE("D=%g: (%d,%d) in both N and I\n", q->D, m, n); }
                 /* the paper's regime (square cells, small disks possible):
                  * I is exactly { Lmax < R + R0 } */
-                if (hx == hy && R0 < rs && inI(q, m, n) != (lmax < R + R0)) {
+                if (hx == hy && R0 < rs && !sym && inI(q, m, n) != (lmax < R + R0)) {
                     bad++; EXAMPLE("D=%g R0=%g: cell (%d,%d) interior %d, expected %d\n", q->D, R0, m, n,
                                    inI(q, m, n), lmax < R + R0);
                 }
-                if (inN(q, m, n) && !(lmin < R + 0.5 * hmax + 1e-12)) {
-                    int near = 0;
-                    for (int b = -1; b <= 1; b++)
-                        for (int a = -1; a <= 1; a++) near |= isH(q, m + a, n + b);
-                    if (!near) { bad++; EXAMPLE("D=%g: N cell (%d,%d) is far (Lmin %g) and next to no host\n", q->D, m, n, lmin); }
+                if (hx == hy && R0 < rs && sym && (lmax < R + R0) && !(get(q, m, n) & 3)) {
+                    bad++; EXAMPLE("D=%g R0=%g: cell (%d,%d) has Lmax < R + R0 but is neither N nor I\n", q->D, R0, m, n);
+                }
+                int near = 0;
+                for (int b = -1; b <= 1; b++)
+                    for (int a = -1; a <= 1; a++) near |= isH(q, m + a, n + b);
+                if (inN(q, m, n) && !(lmin < R + 0.5 * hmax + 1e-12) && !near) {
+                    bad++; EXAMPLE("D=%g: N cell (%d,%d) is far (Lmin %g) and next to no host\n", q->D, m, n, lmin);
+                }
+                /* SYMMETRIC: N is exactly the cells within one cell of a host,
+                 * which makes "A sees a host of B" symmetric */
+                if (sym && inN(q, m, n) != near) {
+                    bad++; EXAMPLE("D=%g R0=%g: cell (%d,%d) in N %d but next to a host %d\n", q->D, R0, m, n,
+                                   inN(q, m, n), near);
                 }
             }
     }
     for (size_t k = 0; k < q->g.host.n; k++) {
         int m = q->g.host.dx[k], n = q->g.host.dy[k];
         if (!inN(q, m, n)) { bad++; EXAMPLE("D=%g: host (%d,%d) not in N\n", q->D, m, n); }
-        if (small_possible && !q->g.small)
+        if (small_possible && !q->g.small && !sym)
             for (int b = -1; b <= 1; b++)
                 for (int a = -1; a <= 1; a++)
                     if (!(get(q, m + a, n + b) & 3)) {
@@ -193,34 +203,107 @@ static int sees(const geo *a, const geo *b, int m, int n)
     return 0;
 }
 
-typedef struct { long pairs, offsets, fail; } tally;
+typedef struct { long pairs, offsets, fail, asym; } tally;
 
-static tally invariant(geo *gs, int ns, double hx, double hy, int report)
+/* Sizes and the D ranges they stand for: a grid point (lo = hi = D), or a
+ * piece of the continuum (lo < D < hi, open) on which the geometry is
+ * constant. */
+typedef struct { double D, lo, hi; } sizept;
+
+static void fail_example(const geo *A, const geo *B, int m, int n, int ab, int ba)
 {
-    tally t = {0, 0, 0};
+    EXAMPLE("invariant D_A=%.17g D_B=%.17g offset=(%d,%d): %s\n", A->D, B->D, m, n,
+            !ab && !ba ? "neither sees the other" : !ab ? "A sees no host of B" : "B sees no host of A");
+}
+
+/* Every pair of sizes, every centre-cell offset at which the two can touch
+ * for SOME sum of radii in their ranges: both must see the other.  For two
+ * grid points that is Lmin < R_A + R_B <= Lmax; when either stands for an
+ * open piece, the sums fill the open interval (slo, shi) and an offset is
+ * reached iff Lmin < shi and Lmax > slo.  With `symcheck`, also that
+ * "A sees B" equals "B sees A" at every offset where either holds and the
+ * two need not overlap (Lmax >= the smallest sum). */
+static tally invariant(geo *gs, const sizept *sz, int ns, double hx, double hy, int report, int symcheck)
+{
+    tally t = {0, 0, 0, 0};
     for (int i = 0; i < ns; i++)
         for (int j = i; j < ns; j++) {
             const geo *A = &gs[i], *B = &gs[j];
-            double sig = A->R + B->R;
-            int Mx = (int)ceil(sig / hx) + 2, My = (int)ceil(sig / hy) + 2;
+            int point = sz[i].lo == sz[i].hi && sz[j].lo == sz[j].hi;
+            double slo = 0.5 * (sz[i].lo + sz[j].lo), shi = 0.5 * (sz[i].hi + sz[j].hi);
+            int Mx = (int)ceil(shi / hx) + 2, My = (int)ceil(shi / hy) + 2;
             t.pairs++;
             for (int n = -My; n <= My; n++)
                 for (int m = -Mx; m <= Mx; m++) {
                     double lmin, lmax;
                     lminmax(m, n, hx, hy, &lmin, &lmax);
-                    if (!(lmin < sig && sig <= lmax)) continue;
+                    if (point ? !(lmin < slo && slo <= lmax) : !(lmin < shi && lmax > slo)) continue;
                     t.offsets++;
                     int ab = sees(A, B, m, n), ba = sees(B, A, -m, -n);
                     if (!ab || !ba) {
                         t.fail++;
-                        if (report)
-                            EXAMPLE("invariant D_A=%g D_B=%g offset=(%d,%d): %s\n", A->D, B->D, m, n,
-                                    !ab && !ba ? "neither sees the other" :
-                                    !ab ? "A sees no host of B" : "B sees no host of A");
+                        if (report) fail_example(A, B, m, n, ab, ba);
+                    }
+                }
+            if (!symcheck) continue;
+            int Ex = A->K + B->K + 2;
+            for (int n = -Ex; n <= Ex; n++)
+                for (int m = -Ex; m <= Ex; m++) {
+                    double lmin, lmax;
+                    lminmax(m, n, hx, hy, &lmin, &lmax);
+                    if (lmax < slo) continue; /* the two would overlap */
+                    if (sees(A, B, m, n) != sees(B, A, -m, -n)) {
+                        t.asym++;
+                        if (report) EXAMPLE("asymmetric D_A=%.17g D_B=%.17g offset=(%d,%d): A sees B %d, B sees A %d\n",
+                                            A->D, B->D, m, n, sees(A, B, m, n), sees(B, A, -m, -n));
                     }
                 }
         }
     return t;
+}
+
+static int cmp_double(const void *a, const void *b)
+{
+    double x = *(const double *)a, y = *(const double *)b;
+    return x < y ? -1 : x > y;
+}
+
+/* The continuum [2 R0, dmax] cut where hdmd_geometry_build can change its
+ * answer.  Its output depends on D only through the comparisons
+ * 2R < min(hx, hy) (small or large), Lmin < R + rs (N) and Lmax < R + R0i
+ * (I, R0i = min(R0, rs)); every later step (dilation, candidates, hosts,
+ * extension) is a function of that class table.  So the geometry is constant
+ * between consecutive values D = min(hx, hy), 2 (Lmin - rs), 2 (Lmax - R0i)
+ * over all cell offsets: the breakpoints and the open pieces between them,
+ * each represented by its midpoint, are every geometry the engine can build
+ * for a D in [2 R0, dmax]. */
+static int make_pieces(sizept *out, int cap, double R0, double hx, double hy, double dmax)
+{
+    double h = hx < hy ? hx : hy, rs = 0.5 * h, R0i = R0 < rs ? R0 : rs;
+    int M = (int)ceil((0.5 * dmax + 1) / h) + 2, nb = 0;
+    double *bp = malloc((size_t)(2 * (M + 1) * (M + 1) + 2) * sizeof *bp);
+    if (!bp) return -1;
+    bp[nb++] = 2.0 * R0;
+    bp[nb++] = h;
+    for (int n = 0; n <= M; n++)
+        for (int m = 0; m <= M; m++) {
+            double lmin, lmax;
+            lminmax(m, n, hx, hy, &lmin, &lmax);
+            bp[nb++] = 2.0 * (lmin - rs);
+            bp[nb++] = 2.0 * (lmax - R0i);
+        }
+    qsort(bp, (size_t)nb, sizeof *bp, cmp_double);
+    int k = 0;
+    double last = -1;
+    for (int b = 0; b < nb && k + 2 < cap; b++) {
+        double d = bp[b];
+        if (d < 2.0 * R0 || d > dmax || d == last) continue;
+        if (last >= 0) out[k++] = (sizept){0.5 * (last + d), last, d};
+        out[k++] = (sizept){d, d, d};
+        last = d;
+    }
+    free(bp);
+    return k;
 }
 
 static int make_sizes(double *out, int cap, double R0, double dmax, double step, int with_small)
@@ -238,6 +321,38 @@ static int make_sizes(double *out, int cap, double R0, double dmax, double step,
         if (d >= 2.0 * R0 - 1e-12 && (k == 0 || d > out[k - 1] + 1e-12)) out[k++] = d;
     }
     return k;
+}
+
+static const char *pol_name(int pol)
+{
+    return pol == HDMD_HOSTS_DENSE ? "dense" : pol == HDMD_HOSTS_SPARSE ? "sparse" : "symmetric";
+}
+
+/* One configuration: build every size, check the structure, then the pairs. */
+static int run_config(int pol, const char *mode, double r0, double hx, double hy, double dmax,
+                      const sizept *sz, int ns, int symcheck, long *tot_struct, long *tot_fail, long *tot_asym)
+{
+    geo *gs = calloc((size_t)ns, sizeof *gs);
+    if (!gs) return 1;
+    nexamples = 0;
+    long sbad = 0;
+    size_t hmin = (size_t)-1, hmax = 0;
+    for (int i = 0; i < ns; i++) {
+        if (build(&gs[i], sz[i].D, r0, hx, hy, (hdmd_host_policy)pol)) return 1;
+        sbad += structure(&gs[i], r0, hx, hy, (hdmd_host_policy)pol);
+    }
+    (void)hmin; (void)hmax;
+    tally t = invariant(gs, sz, ns, hx, hy, 1, symcheck);
+    printf("config policy=%s mode=%s r0=%g hx=%g hy=%g sizes=%d dmin=%g dmax=%g pairs=%ld offsets=%ld "
+           "structure_failures=%ld invariant_failures=%ld asymmetric=%ld symcheck=%d\n",
+           pol_name(pol), mode, r0, hx, hy, ns, sz[0].D, dmax, t.pairs, t.offsets, sbad, t.fail,
+           t.asym, symcheck);
+    for (int e = 0; e < nexamples; e++) fputs(exbuf[e], stdout);
+    fflush(stdout);
+    *tot_struct += sbad; *tot_fail += t.fail; *tot_asym += t.asym;
+    for (int i = 0; i < ns; i++) drop(&gs[i]);
+    free(gs);
+    return 0;
 }
 
 int main(int argc, char **argv)
@@ -261,43 +376,44 @@ int main(int argc, char **argv)
         cfg[0].dmax = atof(argv[5]); cfg[0].step = atof(argv[6]);
         ncfg = 1;
     }
-    long total[2] = {0, 0}, total_struct[2] = {0, 0};
-    for (int pol = 0; pol < 2; pol++)
+    enum { NPOL = 3, CAP = 20000 };
+    long total[NPOL] = {0}, total_struct[NPOL] = {0}, total_asym[NPOL] = {0};
+    sizept *sz = malloc(CAP * sizeof *sz);
+    double *grid = malloc(CAP * sizeof *grid);
+    if (!sz || !grid) return 1;
+    for (int pol = 0; pol < NPOL; pol++)
         for (int c = 0; c < ncfg; c++) {
             double r0 = cfg[c].r0, hx = cfg[c].hx, hy = cfg[c].hy;
+            /* a grid of sizes (independent of the breakpoint analysis) ... */
             double step = quick ? cfg[c].step * 5 : cfg[c].step;
-            double sizes[2000];
-            int ns = make_sizes(sizes, 2000, r0, cfg[c].dmax, step, 1);
-            geo *gs = calloc((size_t)ns, sizeof *gs);
-            if (!gs) return 1;
-            nexamples = 0;
-            long sbad = 0;
-            for (int i = 0; i < ns; i++) {
-                if (build(&gs[i], sizes[i], r0, hx, hy, pol ? HDMD_HOSTS_SPARSE : HDMD_HOSTS_DENSE)) return 1;
-                sbad += structure(&gs[i], r0, hx, hy);
-            }
-            tally t = invariant(gs, ns, hx, hy, 1);
-            printf("config policy=%s r0=%g hx=%g hy=%g sizes=%d dmin=%g dmax=%g pairs=%ld offsets=%ld "
-                   "structure_failures=%ld invariant_failures=%ld\n",
-                   pol ? "sparse" : "dense", r0, hx, hy, ns, sizes[0], sizes[ns - 1], t.pairs, t.offsets,
-                   sbad, t.fail);
-            for (int e = 0; e < nexamples; e++) fputs(exbuf[e], stdout);
-            fflush(stdout);
-            total[pol] += t.fail; total_struct[pol] += sbad;
-            for (int i = 0; i < ns; i++) drop(&gs[i]);
-            free(gs);
+            int ng = make_sizes(grid, CAP, r0, cfg[c].dmax, step, 1);
+            for (int i = 0; i < ng; i++) sz[i] = (sizept){grid[i], grid[i], grid[i]};
+            if (run_config(pol, "grid", r0, hx, hy, cfg[c].dmax, sz, ng, pol == HDMD_HOSTS_SYMMETRIC,
+                           &total_struct[pol], &total[pol], &total_asym[pol])) return 1;
+            /* ... and every piece of the continuum (the proof) */
+            if (quick && c > 2) continue;
+            int np = make_pieces(sz, CAP, r0, hx, hy, quick ? 0.5 * cfg[c].dmax : cfg[c].dmax);
+            if (np < 0) return 1;
+            if (run_config(pol, "pieces", r0, hx, hy, cfg[c].dmax, sz, np, 0,
+                           &total_struct[pol], &total[pol], &total_asym[pol])) return 1;
         }
-    for (int pol = 0; pol < 2; pol++)
-        printf("total policy=%s structure_failures=%ld invariant_failures=%ld\n",
-               pol ? "sparse" : "dense", total_struct[pol], total[pol]);
-    /* the documented case (geometry/cells.c): D_A = 2, D_B = 18, offset (9, 0), R0 = 0.495 */
-    for (int pol = 0; pol < 2; pol++) {
-        geo g2[2];
-        if (build(&g2[0], 2.0, 0.495, 1, 1, pol ? HDMD_HOSTS_SPARSE : HDMD_HOSTS_DENSE) ||
-            build(&g2[1], 18.0, 0.495, 1, 1, pol ? HDMD_HOSTS_SPARSE : HDMD_HOSTS_DENSE)) return 1;
-        printf("case policy=%s D_A=2 D_B=18 offset=(9,0) r0=0.495 A_sees_B=%d B_sees_A=%d\n",
-               pol ? "sparse" : "dense", sees(&g2[0], &g2[1], 9, 0), sees(&g2[1], &g2[0], -9, 0));
-        drop(&g2[0]); drop(&g2[1]);
-    }
+    for (int pol = 0; pol < NPOL; pol++)
+        printf("total policy=%s structure_failures=%ld invariant_failures=%ld asymmetric=%ld\n",
+               pol_name(pol), total_struct[pol], total[pol], total_asym[pol]);
+    /* the documented cases: D_A = 2, D_B = 18, offset (9, 0) (the sparse
+     * hosts' interior miss) and D_A = D_B = 11, offset (7, 7) (the issue's
+     * case no minimum cover of the paper's rule sees), R0 = 0.495 */
+    static const struct { double a, b; int m, n; } cases[2] = {{2, 18, 9, 0}, {11, 11, 7, 7}};
+    for (int pol = 0; pol < NPOL; pol++)
+        for (int c = 0; c < 2; c++) {
+            geo g2[2];
+            if (build(&g2[0], cases[c].a, 0.495, 1, 1, (hdmd_host_policy)pol) ||
+                build(&g2[1], cases[c].b, 0.495, 1, 1, (hdmd_host_policy)pol)) return 1;
+            printf("case policy=%s D_A=%g D_B=%g offset=(%d,%d) r0=0.495 hosts=%zu A_sees_B=%d B_sees_A=%d\n",
+                   pol_name(pol), cases[c].a, cases[c].b, cases[c].m, cases[c].n, g2[1].g.host.n,
+                   sees(&g2[0], &g2[1], cases[c].m, cases[c].n), sees(&g2[1], &g2[0], -cases[c].m, -cases[c].n));
+            drop(&g2[0]); drop(&g2[1]);
+        }
+    free(sz); free(grid);
     return 0;
 }
