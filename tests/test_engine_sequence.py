@@ -17,7 +17,12 @@ the time in the log can be right while the dynamics went backwards in time.
 Scenes (tests/lib/states.py, fixed seeds): monodisperse; one huge disk
 (D = 25 among D = 0.49, ratio 51); large disks of D 1..12 grown into clusters
 of touching disks among small ones (zero-time collision chains from t = 0);
-log-normal sizes (median 1, sigma_g 1.45); log-normal in a rectangular box.
+log-normal sizes (median 1, sigma_g 1.45); log-normal in a rectangular box;
+"linear": 40 large disks of D 1..10 among D 0.5 at area fraction 0.45 (many
+large-large encounters, row 4 in small).  Every host rule (--hosts
+symmetric, dense) runs with both crossing scans (full, forward) at several
+scales: forward scans are only safe with symmetric visibility
+(geometry/cells.c), so the symmetric rule is run with them at every scale.
 Then hand-placed scenes with known answers.
 """
 import math
@@ -37,7 +42,15 @@ SCENES = {
     "touching": lambda: states.touching(seed=103),  # D 1..12 in contact + D 0.5
     "lognormal": lambda: states.lognormal(2000, seed=104, eta=0.3),
     "rectangular": lambda: states.lognormal(1500, seed=105, eta=0.35, aspect=1.03),
+    "linear": lambda: _linear(seed=107),
 }
+
+
+def _linear(seed, L=60.0, eta=0.45):
+    big = 0.5 * np.linspace(1.0, 10.0, 40)
+    nsmall = int(round((eta * L * L - np.pi * np.sum(big ** 2)) / (np.pi * 0.25 ** 2)))
+    x, y, r = states.insert(L, L, np.concatenate([big, np.full(nsmall, 0.25)]), seed)
+    return states.make_state(L, L, x, y, r, seed=seed)
 
 VARIANTS = {}
 for cf, q in ((1, "calendar"), (1, "heap4"), (1.5, "calendar")):
@@ -48,14 +61,26 @@ for sc in SCALES:
         for q in ("calendar", "heap4"):
             VARIANTS[f"generalized-s{sc}-{mult}-{q}"] = (
                 "generalized", "--scale", sc, "--multiplicity", mult, "--queue", q)
-# the paper's economy after a crossing (geometry/cells.c says when it could
-# be unsafe; on these scenes it is not)
+# the host rules and crossing scans by name (whatever the defaults are): the
+# symmetric rule with the paper's forward-only scans at every scale, the
+# dense rule with both scans (forward is unsafe there in principle: its
+# visibility is not symmetric; on these scenes it has not failed)
+for sc in SCALES:
+    VARIANTS[f"generalized-s{sc}-symmetric-forward"] = (
+        "generalized", "--scale", sc, "--hosts", "symmetric", "--crossing-scan", "forward")
 for sc in (1, 3):
-    VARIANTS[f"generalized-s{sc}-forward"] = ("generalized", "--scale", sc, "--crossing-scan", "forward")
+    VARIANTS[f"generalized-s{sc}-symmetric-full"] = (
+        "generalized", "--scale", sc, "--hosts", "symmetric", "--crossing-scan", "full")
+    VARIANTS[f"generalized-s{sc}-symmetric-forward-recheck"] = (
+        "generalized", "--scale", sc, "--hosts", "symmetric", "--crossing-scan", "forward",
+        "--multiplicity", "recheck")
+    for scan in ("full", "forward"):
+        VARIANTS[f"generalized-s{sc}-dense-{scan}"] = (
+            "generalized", "--scale", sc, "--hosts", "dense", "--crossing-scan", scan)
 
 # the rectangular-box scene runs a subset (it is there for hx != hy)
 RECT_VARIANTS = {"standard-cf1-calendar"} | {f"generalized-s{sc}-dedup-calendar" for sc in SCALES} \
-    | {"generalized-s3-recheck-heap4"}
+    | {"generalized-s3-recheck-heap4"} | {f"generalized-s{sc}-symmetric-forward" for sc in SCALES}
 
 
 def variants_of(scene):
@@ -119,6 +144,8 @@ def test_scenes_are_what_they_claim():
     both_big = [p for p in close if p[0] in set(big) and p[1] in set(big)]
     assert len(both_big) >= 15, "touching scene: large disks in contact"
     assert 2 * t["radius"].max() >= 11.9
+    li = SCENES["linear"]()
+    assert np.sum(li["radius"] >= 0.5) == 40 and states.area_fraction(li) == pytest.approx(0.45, abs=0.01)
     ln = SCENES["lognormal"]()
     dd = 2 * ln["radius"]
     assert abs(np.median(dd) - 1) < 0.05 and abs(math.exp(np.std(np.log(dd))) - 1.45) < 0.05
@@ -336,9 +363,11 @@ def _sparse_scene():
                              vx=[0, 0, u[0]], vy=[0, 0, u[1]])
 
 
-def test_dense_hosts_find_the_sparse_case(hdmd, tmp_path):
+def test_dense_and_symmetric_hosts_find_the_sparse_case(hdmd, tmp_path):
     res = run_all(hdmd, tmp_path, _sparse_scene(), 2,
-                  methods=[("allpairs",), ("generalized",), ("generalized", "--crossing-scan", "forward")])
+                  methods=[("allpairs",), ("generalized",), ("generalized", "--crossing-scan", "forward"),
+                           ("generalized", "--hosts", "dense"), ("generalized", "--hosts", "symmetric"),
+                           ("generalized", "--hosts", "symmetric", "--crossing-scan", "forward")])
     for r in res:
         enginerun.compare_logs(res[0].log, r.log)
         enginerun.check_log_consistency(r, 2)
