@@ -11,7 +11,9 @@
  *
  *   N  (neighbour)  Lmin <  R + rs  and  Lmax >= R + R0        -- Eq. (1)
  *   I  (interior)   Lmax <  R + R0: no disk of radius >= R0 can have its
- *                   centre there without overlapping, so nobody reads from it
+ *                   centre there without overlapping, so no small disk is
+ *                   there to be read (another large disk's hosts can be: see
+ *                   SYMMETRIC below, which reads the I cells next to a host)
  *   H  (host)       a subset of N chosen so that
  *        (immersion) every cell within one cell of a host is in N or I, so a
  *                    small disk that reads a host from its 3x3 block is itself
@@ -23,19 +25,20 @@
  *                    exist (2 R0 >= cell) immersion is moot and not asked;
  *        (covering)  every cell of N is within one cell of some host, so a
  *                    small disk centred anywhere in N finds a host in its 3x3;
- *        (density)   SPARSE: as few hosts as a greedy cover finds, so a disk
- *                    shows up few times in another's candidate list (the
- *                    paper's rule); DENSE (default): every immersed cell of N
+ *        (density)   SPARSE and SYMMETRIC: as few hosts as a greedy cover
+ *                    finds, so a disk shows up few times in another's candidate
+ *                    list (the paper's rule); DENSE: every immersed cell of N
  *                    is a host, plus the sparse cover's picks for what they
- *                    leave uncovered.  SPARSE breaks the large-large
- *                    invariant below: the host of B that A should read can
- *                    sit in A's interior I(A) -- for D_A = 2, D_B = 18 at
- *                    offset (9, 0) it is A's own centre cell -- and A never
- *                    reads I(A).  DENSE puts a host in every cell of B's band,
- *                    so one of them always lies in A's band;
+ *                    leave uncovered;
  *        (symmetry)  H is a union of orbits of the cell's symmetry group
  *                    (D4 for square cells, reflections for rectangles), so the
  *                    lists have the symmetry of the disk.
+ *   N, SYMMETRIC    after the cover, N becomes exactly H + 3x3, the cells within
+ *                   one cell (Chebyshev) of a host: Eq. (1)'s N (covering) plus
+ *                   the interior cells next to a host.  Then "A reads a host of
+ *                   B" holds iff a host of A and a host of B are within one cell
+ *                   of each other -- symmetric in A and B, and a small disk
+ *                   (H = its centre cell, N = its 3x3) is the same form.
  *   P  (projection) forward[d] = { c in N : c + e_d not in N }: the cells that
  *                   enter N when the centre moves by e_d (in the new centre's
  *                   frame); backward[d] = { c in N : c - e_d not in N } (old
@@ -47,16 +50,23 @@
  * The invariant the event loop relies on (REPLICATION.md sec. 1) -- for any
  * two disks A, B that can touch while both keep their centre cells, a host of
  * B lies in N(A) and a host of A lies in N(B) -- follows from immersion and
- * covering when one of them is small.  For two large disks the paper argues it
- * without proof; tests/c/test_geometry.c checks it exhaustively over sizes
- * and offsets: it holds for DENSE and fails in rare cases for SPARSE.
+ * covering when one of them is small, for every rule.  For two large disks the
+ * paper argues it without proof; tests/c/test_geometry.c checks it
+ * exhaustively over every piece of the continuum of sizes on which this
+ * geometry is constant (the breakpoints of D are where an Lmin or Lmax crosses
+ * R + rs or R + R0; docs/ENGINE.md): it holds for SYMMETRIC and DENSE and
+ * fails in rare cases for SPARSE: the host of B that A should read can sit in
+ * A's interior I(A) (for D_A = 2, D_B = 18 at offset (9, 0) it is A's own
+ * centre cell; for D_A = D_B = 11 at (7, 7) neither sees the other), and A
+ * never reads I(A).  SYMMETRIC reads exactly those interior cells that lie
+ * next to its own hosts.
  *
- * Why the dynamics still rescans the whole N of a large disk after a crossing
- * by default: the relation "A sees a host of B" is not symmetric for two large
- * disks, so a crossing of A can make B see A while A's forward projection does
- * not contain any host of B; a forward-only scan then relies on B discovering
- * A later, which it may not (see docs/ENGINE.md).  HDMD_SCAN_FORWARD keeps the
- * paper's economy for measurement.
+ * Crossings: forward-only scans after a crossing (HDMD_SCAN_FORWARD) are
+ * complete iff visibility is symmetric: the crossing that makes the pair
+ * visible brings a host of the other into the crossing disk's forward cells
+ * (docs/ENGINE.md has the argument).  That holds for SYMMETRIC; for DENSE and
+ * SPARSE a crossing of B can make A see B while nobody scans, so they keep
+ * full scans after a large disk's crossing.
  */
 #include <math.h>
 #include <stdlib.h>
