@@ -32,10 +32,12 @@ static void run_help(FILE *out)
 "  --cell-factor F       standard: cell side >= F * largest diameter, F >= 1 (default 1)\n"
 "  --multiplicity P      dedup (default) or recheck: repeated large-disk candidates\n"
 "  --root R              stable (default) or textbook collision-time root\n"
-"  --crossing-scan C     full (default) or forward: what a large disk scans after a crossing\n"
+"  --crossing-scan C     what a large disk scans after a crossing: forward (the default with\n"
+"                        symmetric hosts: complete there) or full (the default with the others)\n"
 "  --reset-every N       collisions between time-origin resets (default 0: never)\n"
-"  --hosts H             large-disk host cells: dense (default, safe), sparse (the paper's) or\n"
-"                        symmetric (sparse hosts, N = the cells next to a host: safe, symmetric)\n"
+"  --hosts H             large-disk host cells: symmetric (default: the paper's sparse hosts, N =\n"
+"                        the cells next to a host; safe), dense (every immersed cell; safe) or\n"
+"                        sparse (the paper's rule: misses some large-large collisions)\n"
 "  --queue Q             event calendar: calendar (default, bucketed O(1)) or heap4\n"
 "  --kernel K            candidate kernel: auto (default: the widest this CPU runs), scalar, avx2\n"
 "                        or avx512;\n"
@@ -365,7 +367,7 @@ int hdmd_cli_run(int argc, char **argv)
     const char *state_path = NULL, *log_path = NULL, *dump_path = NULL, *summary_path = NULL;
     int64_t ncoll = -1, warmup = 0;
     double progress = 0, max_wall = 0;
-    int have_method = 0, quiet = 0;
+    int have_method = 0, have_scan = 0, quiet = 0;
     hdmd_options opt;
     hdmd_options_default(&opt);
     observers obs;
@@ -427,6 +429,7 @@ int hdmd_cli_run(int argc, char **argv)
             if (!strcmp(v, "full")) opt.crossing_scan = HDMD_SCAN_FULL;
             else if (!strcmp(v, "forward")) opt.crossing_scan = HDMD_SCAN_FORWARD;
             else { fprintf(stderr, "hdmd run: --crossing-scan = '%s' is not full or forward\n", v); return 2; }
+            have_scan = 1;
         } else if (!strcmp(a, "--hosts")) {
             if (hdmd_host_policy_parse(v, &opt.hosts)) {
                 fprintf(stderr, "hdmd run: --hosts = '%s' is not symmetric, dense or sparse\n", v);
@@ -462,6 +465,9 @@ int hdmd_cli_run(int argc, char **argv)
     }
     if (!state_path) { fprintf(stderr, "hdmd run: --state is required (see hdmd run --help)\n"); return 2; }
     if (!have_method) { fprintf(stderr, "hdmd run: --method is required (allpairs, standard, generalized)\n"); return 2; }
+    /* forward-only crossing scans are complete only with symmetric visibility
+     * (geometry/cells.c): the other host rules rescan in full unless asked */
+    if (!have_scan && opt.hosts != HDMD_HOSTS_SYMMETRIC) opt.crossing_scan = HDMD_SCAN_FULL;
     if (ncoll < 0) { fprintf(stderr, "hdmd run: --collisions is required\n"); return 2; }
     if ((obs.want & OBS_SAMPLED) && !obs.prefix) {
         fprintf(stderr, "hdmd run: --observe velocity, gr, overlap and frames write files: "

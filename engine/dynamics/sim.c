@@ -18,9 +18,9 @@ void hdmd_options_default(hdmd_options *opt)
     opt->cell_factor = 1.0;
     opt->multiplicity = HDMD_MULT_DEDUP;
     opt->root = HDMD_ROOT_STABLE;
-    opt->crossing_scan = HDMD_SCAN_FULL;
+    opt->crossing_scan = HDMD_SCAN_FORWARD; /* complete with symmetric hosts */
     opt->queue = HDMD_QUEUE_CALENDAR;
-    opt->hosts = HDMD_HOSTS_DENSE;
+    opt->hosts = HDMD_HOSTS_SYMMETRIC;
     opt->reset_every = 0;
     opt->observe_pressure = 1;
 }
