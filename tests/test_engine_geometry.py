@@ -7,12 +7,18 @@
   host lies in N u I (immersion); forward projections are
   { c in N : c + e not in N } (backward: c - e); N follows Eq. (1) and I is
   { Lmax < R + R0 }.
+* The symmetric rule (the default): the paper's sparse hosts, and N exactly
+  the cells within one cell (Chebyshev) of a host, so that "A sees a host of
+  B" is symmetric; host counts for D = 2, 9.1, 11, 18, 22, 25.
 * REPLICATION.md sec. 1's invariant, checked exhaustively in C
   (tests/c/test_geometry.c, linked against engine/build/double/libhdmd.a):
-  for all pairs of diameters on a grid and every centre-cell offset at which
-  the two can touch, each sees a host of the other.  It must hold for the
-  default dense hosts; for the paper's sparse hosts it is known to fail in
-  rare cases, and the counts are printed (run pytest with -s to see them).
+  for all pairs of diameters -- on a grid, and on every piece of the
+  continuum between the breakpoints where the geometry changes -- and every
+  centre-cell offset at which the two can touch, each sees a host of the
+  other.  It must hold for the symmetric and the dense hosts, and for the
+  symmetric ones visibility must be symmetric at every offset; for the
+  paper's sparse hosts it is known to fail in rare cases, and the counts are
+  printed (run pytest with -s to see them).
 """
 import json
 import math
@@ -64,7 +70,7 @@ def image_dir(op, d):
     return next(k for k, e in DIRS.items() if e == v)
 
 
-@pytest.fixture(params=["dense", "sparse"])
+@pytest.fixture(params=["symmetric", "dense", "sparse"])
 def fig2(request, hdmd, tmp_path):
     g, s = geometry(hdmd, tmp_path, "--diameter", 22, "--hosts", request.param)
     return request.param, g, s
@@ -95,19 +101,61 @@ def test_fig2_roles(fig2):
     for (m, n) in H:
         block = {(m + a, n + b) for a in (-1, 0, 1) for b in (-1, 0, 1)}
         assert block <= N | I, f"{policy}: host {(m, n)} is not immersed: {sorted(block - N - I)}"
-    # Eq. (1) and the interior, with the paper's numbers
+    # Eq. (1) and the interior, with the paper's numbers; the symmetric rule
+    # reads the interior cells next to its hosts as well
     K = 16
     for m in range(-K, K + 1):
         for n in range(-K, K + 1):
             lmin, lmax = lminmax(m, n)
             if lmin < R + 0.5 and lmax >= R + R0:
                 assert (m, n) in N, f"Eq. (1) cell {(m, n)} missing from N"
-            assert ((m, n) in I) == (lmax < R + R0), f"interior rule at {(m, n)}"
+            if policy == "symmetric":
+                assert ((m, n) in I | N) == (lmax < R + R0 or (m, n) in N), f"interior rule at {(m, n)}"
+                assert ((m, n) in I) <= (lmax < R + R0), f"interior rule at {(m, n)}"
+            else:
+                assert ((m, n) in I) == (lmax < R + R0), f"interior rule at {(m, n)}"
             if (m, n) in N and not lmin < R + 0.5:
                 assert any((m + a, n + b) in H for a in (-1, 0, 1) for b in (-1, 0, 1))
     # N is an annulus: its size grows with R, not R^2
     assert len(N) < 0.5 * (len(N) + len(I))
     print(f"D=22 {policy}: |N|={len(N)} |H|={len(H)} |I|={len(I)} |forward_px|={len(s['forward_px'])}")
+
+
+def near_hosts(H):
+    return {(m + a, n + b) for (m, n) in H for a in (-1, 0, 1) for b in (-1, 0, 1)}
+
+
+def test_fig2_host_counts(fig2):
+    """The issue's targets for D = 22: at most 40 hosts (the symmetric rule
+    has the paper's 32), against 88 dense."""
+    policy, g, s = fig2
+    assert len(s["host"]) == {"symmetric": 32, "dense": 88, "sparse": 32}[policy]
+    if policy == "symmetric":
+        assert s["neighbour"] == near_hosts(s["host"]), "N is the cells within one cell of a host"
+
+
+@pytest.mark.parametrize("diameter", [2, 9.1, 11, 18, 22, 25])
+def test_symmetric_rule_is_the_sparse_cover_read_one_cell_around(diameter, hdmd, tmp_path):
+    """Same hosts as the paper's greedy cover; N = H dilated by one cell,
+    which is Eq. (1)'s N plus the interior cells next to a host."""
+    counts = {}
+    for policy in ("symmetric", "dense", "sparse"):
+        g, s = geometry(hdmd, tmp_path, "--diameter", diameter, "--hosts", policy)
+        assert g["hosts"] == policy
+        counts[policy] = s
+    sym, sp = counts["symmetric"], counts["sparse"]
+    assert sym["host"] == sp["host"]
+    assert sym["neighbour"] == near_hosts(sym["host"])
+    assert sp["neighbour"] <= sym["neighbour"] <= sp["neighbour"] | sp["interior"]
+    assert sym["interior"] == sp["interior"] - sym["neighbour"]
+    print(f"D={diameter}: hosts symmetric {len(sym['host'])}, dense {len(counts['dense']['host'])}, "
+          f"paper {len(sp['host'])}; |N| symmetric {len(sym['neighbour'])}, "
+          f"Eq. (1) {len(sp['neighbour'])}")
+
+
+def test_default_hosts_are_symmetric(hdmd, tmp_path):
+    g, _ = geometry(hdmd, tmp_path, "--diameter", 22)
+    assert g["hosts"] == "symmetric"
 
 
 def test_fig2_projections(fig2):
@@ -151,8 +199,8 @@ def test_rectangular_cells_have_the_rectangle_symmetry(hdmd, tmp_path):
 
 # --------------------------------------------------------------- C program ---
 @pytest.fixture(scope="module")
-def c_geometry(tmp_path_factory):
-    """Build tests/c/test_geometry.c against the engine library and run it."""
+def c_geometry_exe(tmp_path_factory):
+    """tests/c/test_geometry.c built against the engine library."""
     subprocess.run(["make", "-s", "-C", str(ROOT / "engine"), "lib"], check=True,
                    capture_output=True, text=True)
     exe = tmp_path_factory.mktemp("cgeom") / "test_geometry"
@@ -160,38 +208,86 @@ def c_geometry(tmp_path_factory):
                     f"-I{ROOT / 'engine' / 'include'}", str(ROOT / "tests" / "c" / "test_geometry.c"),
                     str(ROOT / "engine" / "build" / "double" / "libhdmd.a"), "-lm", "-o", str(exe)],
                    check=True, capture_output=True, text=True)
-    proc = subprocess.run([str(exe)], capture_output=True, text=True, timeout=300, check=True)
+    return exe
+
+
+@pytest.mark.slow
+def test_symmetric_rule_every_size_up_to_60(c_geometry_exe):
+    """Table 1's R0 = 0.495: every piece of the continuum of D in [0.99, 60]
+    against every other (about 450 million pair-offsets), both directions;
+    about a minute of CPU."""
+    proc = subprocess.run([str(c_geometry_exe), "--config", "0.495", "1", "1", "60", "1", "symmetric"],
+                          capture_output=True, text=True, timeout=1800, check=True)
+    lines = [ln for ln in proc.stdout.splitlines() if ln.startswith("config ")]
+    pieces = [dict(re.findall(r"(\w+)=(\S+)", ln)) for ln in lines if "mode=pieces" in ln]
+    assert pieces and int(pieces[0]["sizes"]) > 1000
+    assert all(int(c["invariant_failures"]) == 0 and int(c["structure_failures"]) == 0 and
+               int(c["asymmetric"]) == 0 for c in map(lambda ln: dict(re.findall(r"(\w+)=(\S+)", ln)), lines)), \
+        proc.stdout[:3000]
+    print(lines)
+
+
+@pytest.fixture(scope="module")
+def c_geometry(c_geometry_exe):
+    """Run tests/c/test_geometry.c over every configuration."""
+    proc = subprocess.run([str(c_geometry_exe)], capture_output=True, text=True, timeout=900, check=True)
     configs = []
     for line in proc.stdout.splitlines():
         if line.startswith("config "):
             configs.append({k: v for k, v in re.findall(r"(\w+)=(\S+)", line)})
         elif line.startswith("example ") and configs:
             configs[-1].setdefault("examples", []).append(line)
-    totals = {m.group(1): (int(m.group(2)), int(m.group(3))) for m in re.finditer(
-        r"total policy=(\w+) structure_failures=(\d+) invariant_failures=(\d+)", proc.stdout)}
-    cases = {m.group(1): (int(m.group(2)), int(m.group(3))) for m in re.finditer(
-        r"case policy=(\w+) .*A_sees_B=(\d) B_sees_A=(\d)", proc.stdout)}
-    return {"configs": configs, "totals": totals, "cases": cases, "stdout": proc.stdout}
+    totals = {m.group(1): (int(m.group(2)), int(m.group(3)), int(m.group(4))) for m in re.finditer(
+        r"total policy=(\w+) structure_failures=(\d+) invariant_failures=(\d+) asymmetric=(\d+)",
+        proc.stdout)}
+    cases, hosts = {}, {}
+    for m in re.finditer(r"case policy=(\w+) D_A=(\S+) D_B=(\S+) .*hosts=(\d+) A_sees_B=(\d) B_sees_A=(\d)",
+                         proc.stdout):
+        cases[m.group(1, 2, 3)] = (int(m.group(5)), int(m.group(6)))
+        hosts[m.group(1, 2, 3)] = int(m.group(4))
+    return {"configs": configs, "totals": totals, "cases": cases, "hosts": hosts, "stdout": proc.stdout}
 
 
 def test_c_grid_covers_what_was_asked(c_geometry):
-    cf = [c for c in c_geometry["configs"] if c["policy"] == "dense"]
+    cf = [c for c in c_geometry["configs"] if c["policy"] == "dense" and c["mode"] == "grid"]
     r0s = {float(c["r0"]) for c in cf if c["hx"] == c["hy"]}
     assert {0.1, 0.3, 0.495} <= r0s
     assert any(c["hx"] != c["hy"] for c in cf), "a rectangular-cell case"
     main = [c for c in cf if float(c["r0"]) == 0.1 and c["hx"] == c["hy"]][0]
     assert float(main["dmin"]) == pytest.approx(0.2) and float(main["dmax"]) == pytest.approx(30)
     assert int(main["sizes"]) >= 290 and int(main["offsets"]) > 10 ** 7
+    # every piece of the continuum, for every policy and configuration
+    for pol in ("symmetric", "dense", "sparse"):
+        grid = [(c["r0"], c["hx"], c["hy"]) for c in c_geometry["configs"]
+                if c["policy"] == pol and c["mode"] == "grid"]
+        pieces = [(c["r0"], c["hx"], c["hy"]) for c in c_geometry["configs"]
+                  if c["policy"] == pol and c["mode"] == "pieces"]
+        assert grid == pieces and len(grid) >= 9, pol
+    sym = [c for c in c_geometry["configs"] if c["policy"] == "symmetric" and c["mode"] == "grid"]
+    assert sym and all(c["symcheck"] == "1" for c in sym)
 
 
-def test_invariant_holds_for_dense_hosts(c_geometry):
-    bad = [c for c in c_geometry["configs"] if c["policy"] == "dense" and
-           (int(c["invariant_failures"]) or int(c["structure_failures"]))]
+@pytest.mark.parametrize("policy", ["symmetric", "dense"])
+def test_invariant_holds(policy, c_geometry):
+    bad = [c for c in c_geometry["configs"] if c["policy"] == policy and
+           (int(c["invariant_failures"]) or int(c["structure_failures"]) or int(c["asymmetric"]))]
     assert not bad, "\n".join(
-        f"r0={c['r0']} cells {c['hx']}x{c['hy']}: {c['invariant_failures']} invariant and "
-        f"{c['structure_failures']} structure failures\n  " + "\n  ".join(c.get("examples", []))
+        f"{c['mode']} r0={c['r0']} cells {c['hx']}x{c['hy']}: {c['invariant_failures']} invariant, "
+        f"{c['asymmetric']} asymmetric and {c['structure_failures']} structure failures\n  "
+        + "\n  ".join(c.get("examples", []))
         for c in bad)
-    assert c_geometry["cases"]["dense"] == (1, 1)
+    assert c_geometry["cases"][(policy, "2", "18")] == (1, 1)
+    assert c_geometry["cases"][(policy, "11", "11")] == (1, 1)
+
+
+def test_documented_cases_fail_for_the_paper_rule(c_geometry):
+    """D_A = 2, D_B = 18 at (9, 0): A misses B; D = 11 and 11 at (7, 7): the
+    issue's case, neither sees the other (with the 16 hosts of a minimum
+    cover); both are seen under the symmetric rule with the same hosts."""
+    assert c_geometry["cases"][("sparse", "2", "18")] == (0, 1)
+    assert c_geometry["cases"][("sparse", "11", "11")] == (0, 0)
+    assert c_geometry["hosts"][("sparse", "11", "11")] == 16
+    assert c_geometry["hosts"][("symmetric", "11", "11")] == 16
 
 
 def test_sparse_hosts_structure_and_failure_counts(c_geometry, record_property):
@@ -203,9 +299,10 @@ def test_sparse_hosts_structure_and_failure_counts(c_geometry, record_property):
         "\n".join(c.get("examples", [""])[0] for c in sp if int(c["structure_failures"]))
     lines = []
     for c in sp:
-        lines.append(f"sparse r0={c['r0']} cells {c['hx']}x{c['hy']} D {c['dmin']}..{c['dmax']}: "
+        lines.append(f"sparse {c['mode']} r0={c['r0']} cells {c['hx']}x{c['hy']} D {c['dmin']}..{c['dmax']}: "
                      f"{c['invariant_failures']} failing (pair, offset) of {c['offsets']}")
-        record_property(f"sparse_failures_r0_{c['r0']}_{c['hx']}x{c['hy']}", int(c["invariant_failures"]))
+        record_property(f"sparse_{c['mode']}_failures_r0_{c['r0']}_{c['hx']}x{c['hy']}",
+                        int(c["invariant_failures"]))
     print("\n" + "\n".join(lines))
     print("documented case D_A=2 D_B=18 offset (9,0) R0=0.495, sparse: A sees B = %d, B sees A = %d"
-          % c_geometry["cases"]["sparse"])
+          % c_geometry["cases"][("sparse", "2", "18")])

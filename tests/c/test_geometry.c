@@ -368,20 +368,30 @@ int main(int argc, char **argv)
         {0.3, 1.0, 1.25, 12.0, 0.2},    /* rectangular cells */
         {0.3, 1.0, 1.01025, 12.0, 0.1}, /* rectangular: the D = 9.1 pair ten rows apart */
         {0.495, 1.0, 1.003, 12.0, 0.2}, /* almost square: D4 broken by a hair */
+        /* Table 1's small disks (D = 0.99) at the scaling factors 0.5, 2, 3 */
+        {0.2475, 1.0, 1.0, 30.0, 0.1},
+        {0.99, 1.0, 1.0, 20.0, 0.25},
+        {1.485, 1.0, 1.0, 20.0, 0.25},
     };
-    int ncfg = 9;
-    /* --config R0 HX HY DMAX STEP: that one configuration only */
-    if (argc == 7 && !strcmp(argv[1], "--config")) {
+    int ncfg = 12;
+    enum { NPOL = 3, CAP = 20000 };
+    int pol0 = 0, pol1 = NPOL - 1;
+    /* --config R0 HX HY DMAX STEP [POLICY]: that one configuration only */
+    if ((argc == 7 || argc == 8) && !strcmp(argv[1], "--config")) {
         cfg[0].r0 = atof(argv[2]); cfg[0].hx = atof(argv[3]); cfg[0].hy = atof(argv[4]);
         cfg[0].dmax = atof(argv[5]); cfg[0].step = atof(argv[6]);
         ncfg = 1;
+        hdmd_host_policy p;
+        if (argc == 8) {
+            if (hdmd_host_policy_parse(argv[7], &p)) { fprintf(stderr, "unknown policy %s\n", argv[7]); return 1; }
+            pol0 = pol1 = (int)p;
+        }
     }
-    enum { NPOL = 3, CAP = 20000 };
     long total[NPOL] = {0}, total_struct[NPOL] = {0}, total_asym[NPOL] = {0};
     sizept *sz = malloc(CAP * sizeof *sz);
     double *grid = malloc(CAP * sizeof *grid);
     if (!sz || !grid) return 1;
-    for (int pol = 0; pol < NPOL; pol++)
+    for (int pol = pol0; pol <= pol1; pol++)
         for (int c = 0; c < ncfg; c++) {
             double r0 = cfg[c].r0, hx = cfg[c].hx, hy = cfg[c].hy;
             /* a grid of sizes (independent of the breakpoint analysis) ... */
@@ -397,7 +407,7 @@ int main(int argc, char **argv)
             if (run_config(pol, "pieces", r0, hx, hy, cfg[c].dmax, sz, np, 0,
                            &total_struct[pol], &total[pol], &total_asym[pol])) return 1;
         }
-    for (int pol = 0; pol < NPOL; pol++)
+    for (int pol = pol0; pol <= pol1; pol++)
         printf("total policy=%s structure_failures=%ld invariant_failures=%ld asymmetric=%ld\n",
                pol_name(pol), total_struct[pol], total[pol], total_asym[pol]);
     /* the documented cases: D_A = 2, D_B = 18, offset (9, 0) (the sparse
