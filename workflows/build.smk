@@ -62,19 +62,22 @@ rule machine_info:
 
 
 rule geometry:
-    """The engine's own offset lists for the Fig. 2 disk (`hdmd geometry`)."""
+    """The engine's own offset lists for the Fig. 2 disk (`hdmd geometry`), for one
+    host rule: symmetric (the engine's default) or sparse (the paper's), dense."""
     input:
         engine=ENGINE,
     output:
-        "results/geometry/d{diameter}.json",
+        "results/geometry/d{diameter}-{hosts}.json",
+    wildcard_constraints:
+        hosts="symmetric|dense|sparse",
     params:
         r0=config["figures"]["fig2_r0"],
     log:
-        "results/logs/geometry_d{diameter}.log",
+        "results/logs/geometry_d{diameter}-{hosts}.log",
     threads: 1
     resources:
         mem_mb=500,
         runtime=5,
     shell:
         "{input.engine} geometry --diameter {wildcards.diameter} --r0 {params.r0} "
-        "--out {output} > {log} 2>&1"
+        "--hosts {wildcards.hosts} --out {output} > {log} 2>&1"

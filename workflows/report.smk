@@ -65,7 +65,8 @@ rule figure_ratios:
 
 rule figure_fig2:
     input:
-        geometry=f"results/geometry/d{FIG2_D}.json",
+        geometry=f"results/geometry/d{FIG2_D}-symmetric.json",
+        paper=f"results/geometry/d{FIG2_D}-sparse.json",
         script=f"{SCRIPTS}/figures.py",
     output:
         report(
@@ -80,7 +81,7 @@ rule figure_fig2:
         mem_mb=1000,
         runtime=5,
     shell:
-        "{PY} {SCRIPTS}/figures.py fig2 --geometry {input.geometry} --diameter {FIG2_D} "
+        "{PY} {SCRIPTS}/figures.py fig2 --geometry {input.geometry} --paper {input.paper} --diameter {FIG2_D} "
         "--out {output} 2> {log}"
 
 
@@ -117,7 +118,7 @@ def report_inputs(wildcards):
         "machine": "results/machine.json",
         "generation": generation_reports(),
         "fig2": "results/figures/fig2.png",
-        "geometry": f"results/geometry/d{FIG2_D}.json",
+        "geometry": f"results/geometry/d{FIG2_D}-symmetric.json",
         "initial": initial_figures(),
         "script": f"{SCRIPTS}/render_report.py",
         "templates": [

@@ -4,7 +4,7 @@
   figures.py initial --state S.xyz --out F.png      disks to scale, coloured by diameter
   figures.py sweep   --sweep sweep.csv --summary summary.csv --out F.png
   figures.py ratios  --summary summary.csv --out F.png --out-normalised G.png
-  figures.py fig2    --geometry g.json --diameter 22 --out F.png
+  figures.py fig2    --geometry g.json [--paper p.json] --diameter 22 --out F.png
   figures.py scaling --scaling scaling.csv --out F.png
 """
 import argparse
@@ -182,44 +182,59 @@ def cmd_ratios(a):
 
 
 # ---- Fig. 2 ----------------------------------------------------------------------
-def cmd_fig2(a):
-    g = read_json(a.geometry)
-    need = ["neighbour", "host", "interior", "forward_px", "forward_mx", "forward_py", "forward_my"]
-    missing = [k for k in need if k not in g]
+FIG2_KEYS = ["neighbour", "host", "interior", "forward_px", "forward_mx", "forward_py", "forward_my"]
+
+
+def _fig2_cells(path):
+    g = read_json(path)
+    missing = [k for k in FIG2_KEYS if k not in g]
     if missing:
-        raise InputError(f"{a.geometry}: missing key(s) {', '.join(missing)}")
-    cells = {k: [tuple(map(int, c)) for c in g[k]] for k in need}
-    fig, ax = plt.subplots(figsize=(7.5, 8.4))
+        raise InputError(f"{path}: missing key(s) {', '.join(missing)}")
+    cells = {k: [tuple(map(int, c)) for c in g[k]] for k in FIG2_KEYS}
+    cells["backward_px"] = [tuple(map(int, c)) for c in g.get("backward_px", [])]
+    return g.get("hosts", "?"), cells
+
+
+def _fig2_panel(ax, cells, diameter, title, eq1=None):
+    """One disk's cell roles.  eq1: the paper's (Eq. 1) neighbour set, to mark
+    the cells this rule reads beyond it."""
 
     def squares(lst, **kw):
-        pc = PatchCollection([Rectangle((dx, dy), 1, 1) for dx, dy in lst], **kw)
-        ax.add_collection(pc)
+        ax.add_collection(PatchCollection([Rectangle((dx, dy), 1, 1) for dx, dy in lst], **kw))
 
+    from matplotlib.patches import Patch
+
+    extra = sorted(set(cells["neighbour"]) - set(eq1)) if eq1 is not None else []
     squares(cells["interior"], facecolor="#f2f3f4", edgecolor="#d5d8dc", lw=0.4)
     squares(cells["neighbour"], facecolor="#aed6f1", edgecolor="#5d6d7e", lw=0.4)
+    if extra:
+        squares(extra, facecolor="#f9e79f", edgecolor="#5d6d7e", lw=0.4)
     squares(cells["host"], facecolor="#1f618d", edgecolor="#5d6d7e", lw=0.4)
     # The engine gives forward[+x] in the frame of the NEW centre cell (after the crossing);
     # drawn here around the current centre, i.e. shifted by +1 in x: the cells that join the
     # neighbour set when the centre crosses into the cell at +x.  backward[+x] is already in
     # the old frame: the cells that leave it.
     gained = [(dx + 1, dy) for dx, dy in cells["forward_px"]]
-    lost = [tuple(map(int, c)) for c in g.get("backward_px", [])]
+    lost = cells["backward_px"]
     squares(gained, facecolor="none", edgecolor="#e67e22", lw=1.6, hatch="////")
     if lost:
         squares(lost, facecolor="none", edgecolor="#27ae60", lw=1.0, hatch="\\\\", linestyle="--")
     squares([(0, 0)], facecolor="#c0392b", edgecolor="k", lw=0.8)
-    R = a.diameter / 2.0
-    ax.add_patch(Circle((0.5, 0.5), R, fill=False, lw=1.5, ec="k"))
+    ax.add_patch(Circle((0.5, 0.5), diameter / 2.0, fill=False, lw=1.5, ec="k"))
     allc = np.array(cells["neighbour"] + cells["interior"] + gained + [(0, 0)])
     lo, hi = allc.min() - 1, allc.max() + 2
     ax.set_xlim(lo, hi)
     ax.set_ylim(lo, hi)
     ax.set_aspect("equal")
-    from matplotlib.patches import Patch
-
+    n_label = "neighbour cells" + (" of Eq. (1)" if extra else "")
     handles = [
         Patch(facecolor="#c0392b", edgecolor="k", label="centre cell"),
-        Patch(facecolor="#aed6f1", edgecolor="#5d6d7e", label=f"neighbour cells ({len(cells['neighbour'])})"),
+        Patch(facecolor="#aed6f1", edgecolor="#5d6d7e", label=f"{n_label} ({len(cells['neighbour']) - len(extra)})"),
+    ]
+    if extra:
+        handles.append(Patch(facecolor="#f9e79f", edgecolor="#5d6d7e",
+                             label=f"interior cells next to a host, read too ({len(extra)})"))
+    handles += [
         Patch(facecolor="#1f618d", label=f"host cells ({len(cells['host'])})"),
         Patch(facecolor="#f2f3f4", edgecolor="#d5d8dc", label=f"interior cells ({len(cells['interior'])})"),
         Patch(facecolor="none", edgecolor="#e67e22", hatch="////",
@@ -228,12 +243,30 @@ def cmd_fig2(a):
     if lost:
         handles.append(Patch(facecolor="none", edgecolor="#27ae60", hatch="\\\\", linestyle="--",
                              label=f"backward projection +x: leaves N ({len(lost)})"))
-    ax.legend(handles=handles, fontsize=8, loc="upper center", bbox_to_anchor=(0.5, -0.08),
+    ax.legend(handles=handles, fontsize=7, loc="upper center", bbox_to_anchor=(0.5, -0.08),
               ncol=2, framealpha=0.95)
-    ax.set_title(f"Fig. 2 redrawn from `hdmd geometry`: disk of diameter {a.diameter:g} cells "
-                 f"(centre drawn at the centre-cell middle)", fontsize=9)
+    ax.set_title(title, fontsize=9)
     ax.set_xlabel("cell offset x")
     ax.set_ylabel("cell offset y")
+
+
+def cmd_fig2(a):
+    """The engine's rule (--geometry), beside the paper's (--paper) when given."""
+    rule, cells = _fig2_cells(a.geometry)
+    paper = _fig2_cells(a.paper) if a.paper else None
+    fig, axes = plt.subplots(1, 2 if paper else 1, figsize=(15, 8.6) if paper else (7.5, 8.4),
+                             squeeze=False)
+    axes = axes[0]
+    if paper:
+        _fig2_panel(axes[0], paper[1], a.diameter,
+                    f"the paper's rule (`--hosts {paper[0]}`): hosts sparse, neighbour cells Eq. (1)")
+        _fig2_panel(axes[1], cells, a.diameter,
+                    f"the engine's rule (`--hosts {rule}`): the same hosts, neighbour cells = "
+                    "every cell within one cell of a host", eq1=paper[1]["neighbour"])
+    else:
+        _fig2_panel(axes[0], cells, a.diameter, f"`--hosts {rule}`")
+    fig.suptitle(f"Fig. 2 redrawn from `hdmd geometry`: disk of diameter {a.diameter:g} cells "
+                 f"(centre drawn at the centre-cell middle)", fontsize=10)
     fig.tight_layout()
     atomic_save_figure(fig, a.out, dpi=130)
 
@@ -292,7 +325,8 @@ def main(argv=None):
     p.add_argument("--out", required=True)
     p.add_argument("--out-normalised", required=True)
     p = sub.add_parser("fig2")
-    p.add_argument("--geometry", required=True)
+    p.add_argument("--geometry", required=True, help="hdmd geometry JSON of the rule drawn")
+    p.add_argument("--paper", help="hdmd geometry JSON of the paper's rule (--hosts sparse), drawn beside it")
     p.add_argument("--diameter", type=float, required=True)
     p.add_argument("--out", required=True)
     p = sub.add_parser("scaling")
