@@ -277,8 +277,11 @@ def figure_entry(path, out_figures, caption):
 
 CAPTIONS = {
     "fig2.png": "The paper's Fig. 2 redrawn from the engine's own offset lists "
-                "(`hdmd geometry`): centre, neighbour, host and interior cells, and the projection "
-                "cells of a +x crossing (forward: join the neighbour set; backward: leave it).",
+                "(`hdmd geometry`), the paper's rule (left: sparse hosts, Eq. (1) neighbour cells) "
+                "beside the engine's (right: the same hosts, neighbour cells = every cell within one "
+                "cell of a host): centre, neighbour, host and interior cells, and the projection "
+                "cells of a +x crossing (forward: join the neighbour set; backward: leave it). "
+                "Counts below: the engine's rule.",
     "sweep.png": "Collision rate against the scaling factor s (generalized) and the cell factor "
                  "(standard) for each population; dots are single runs, lines the medians, "
                  "stars the chosen optimum.",
