@@ -64,13 +64,16 @@ rule machine_info:
 
 
 rule geometry:
-    """The engine's own offset lists for the Fig. 2 disk (`hdmd geometry`)."""
+    """The engine's own offset lists for the Fig. 2 disk (`hdmd geometry`), for one
+    host rule: symmetric (the engine's default) or sparse (the paper's), dense."""
     input:
         engine=ENGINE,
     output:
-        "results/geometry/d{diameter}.json",
+        "results/geometry/d{diameter}-{hosts}.json",
     log:
-        "results/logs/geometry_d{diameter}.log",
+        "results/logs/geometry_d{diameter}-{hosts}.log",
+    wildcard_constraints:
+        hosts="symmetric|dense|sparse",
     conda:
         CONDA_ENV
     threads: 1
@@ -81,4 +84,4 @@ rule geometry:
         r0=config["figures"]["fig2_r0"],
     shell:
         "{input.engine} geometry --diameter {wildcards.diameter} --r0 {params.r0} "
-        "--out {output} > {log} 2>&1"
+        "--hosts {wildcards.hosts} --out {output} > {log} 2>&1"

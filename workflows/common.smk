@@ -385,7 +385,7 @@ def report_inputs(wildcards):
         "machine": "results/machine.json",
         "generation": generation_reports(),
         "fig2": "results/figures/fig2.png",
-        "geometry": f"results/geometry/d{FIG2_D}.json",
+        "geometry": f"results/geometry/d{FIG2_D}-symmetric.json",
         "initial": initial_figures(),
         "script": f"{SCRIPTS}/render_report.py",
         "templates": [

@@ -59,7 +59,8 @@ rule figure_ratios:
 
 rule figure_fig2:
     input:
-        geometry=f"results/geometry/d{FIG2_D}.json",
+        geometry=f"results/geometry/d{FIG2_D}-symmetric.json",
+        paper=f"results/geometry/d{FIG2_D}-sparse.json",
         script=f"{SCRIPTS}/figures.py",
     output:
         report(
@@ -79,7 +80,8 @@ rule figure_fig2:
         py=PY,
         fig2_d=FIG2_D,
     shell:
-        "{params.py} {input.script} fig2 --geometry {input.geometry} --diameter {params.fig2_d} "
+        "{params.py} {input.script} fig2 --geometry {input.geometry} --paper {input.paper} "
+        "--diameter {params.fig2_d} "
         "--out {output} 2> {log}"
 
 

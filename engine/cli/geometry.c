@@ -13,15 +13,16 @@
 
 static void geometry_help(FILE *out)
 {
-    fputs(
-        "usage: hdmd geometry --diameter D [--r0 R0] [--cell H] [--cell-y HY] [--hosts dense|sparse] [--out OUT.json]\n"
-        "\n"
-        "Prints (or writes) the generalized cell method's cell roles around a disk of\n"
-        "diameter D whose centre lies in cell (0,0), for cells H by HY (default 1 x 1)\n"
-        "and smallest radius R0 in the system (default 0.495, Table 1's small disks).\n"
-        "JSON keys: diameter, r0, cell, cell_y, small, neighbour, host, interior,\n"
-        "forward_px, forward_mx, forward_py, forward_my, backward_px, ... (lists of [dx, dy]).\n",
-        out);
+    fputs("usage: hdmd geometry --diameter D [--r0 R0] [--cell H] [--cell-y HY] [--hosts symmetric|dense|sparse]\n"
+          "                     [--out OUT.json]\n"
+          "\n"
+          "Prints (or writes) the generalized cell method's cell roles around a disk of\n"
+          "diameter D whose centre lies in cell (0,0), for cells H by HY (default 1 x 1)\n"
+          "and smallest radius R0 in the system (default 0.495, Table 1's small disks),\n"
+          "with the host rule of --hosts (default: hdmd run's; see docs/ENGINE.md).\n"
+          "JSON keys: diameter, r0, cell, cell_y, small, hosts, neighbour, host, interior,\n"
+          "forward_px, forward_mx, forward_py, forward_my, backward_px, ... (lists of [dx, dy]).\n",
+          out);
 }
 
 static void put_offsets(hdmd_json *j, const char *key, const hdmd_offsets *o)
@@ -40,7 +41,9 @@ int hdmd_cli_geometry(int argc, char **argv)
 {
     double D = -1, r0 = 0.495, h = 1, hy = -1;
     const char *out = NULL;
-    hdmd_host_policy hosts = HDMD_HOSTS_DENSE;
+    hdmd_options defaults;
+    hdmd_options_default(&defaults);
+    hdmd_host_policy hosts = defaults.hosts; /* the same default as hdmd run */
     for (int k = 0; k < argc; k++) {
         const char *a = argv[k];
         if (!strcmp(a, "--help") || !strcmp(a, "-h")) {
@@ -62,10 +65,8 @@ int hdmd_cli_geometry(int argc, char **argv)
             if (num(a, v, &hy)) return 2;
         } else if (!strcmp(a, "--out")) out = v;
         else if (!strcmp(a, "--hosts")) {
-            if (!strcmp(v, "dense")) hosts = HDMD_HOSTS_DENSE;
-            else if (!strcmp(v, "sparse")) hosts = HDMD_HOSTS_SPARSE;
-            else {
-                fprintf(stderr, "hdmd geometry: --hosts = '%s' is not dense or sparse\n", v);
+            if (hdmd_host_policy_parse(v, &hosts)) {
+                fprintf(stderr, "hdmd geometry: --hosts = '%s' is not symmetric, dense or sparse\n", v);
                 return 2;
             }
         } else {
@@ -99,7 +100,7 @@ int hdmd_cli_geometry(int argc, char **argv)
     hdmd_json_num(&j, "cell", h);
     hdmd_json_num(&j, "cell_y", hy);
     hdmd_json_bool(&j, "small", g.small);
-    hdmd_json_str(&j, "hosts", hosts == HDMD_HOSTS_DENSE ? "dense" : "sparse");
+    hdmd_json_str(&j, "hosts", hdmd_host_policy_name(hosts));
     put_offsets(&j, "neighbour", &g.neighbour);
     put_offsets(&j, "host", &g.host);
     put_offsets(&j, "interior", &g.interior);

@@ -34,9 +34,13 @@ static void run_help(FILE *out)
         "  --cell-factor F       standard: cell side >= F * largest diameter, F >= 1 (default 1)\n"
         "  --multiplicity P      dedup (default) or recheck: repeated large-disk candidates\n"
         "  --root R              stable (default) or textbook collision-time root\n"
-        "  --crossing-scan C     full (default) or forward: what a large disk scans after a crossing\n"
+        "  --crossing-scan C     what a large disk scans after a crossing: auto (default: forward with\n"
+        "                        symmetric hosts, where it is complete, full with the others), forward\n"
+        "                        or full\n"
         "  --reset-every N       collisions between time-origin resets (default 0: never)\n"
-        "  --hosts H             large-disk host cells: dense (default, safe) or sparse (the paper's)\n"
+        "  --hosts H             large-disk host cells: symmetric (default: the paper's sparse hosts, N =\n"
+        "                        the cells next to a host; safe), dense (every immersed cell; safe) or\n"
+        "                        sparse (the paper's rule: misses some large-large collisions)\n"
         "  --queue Q             event calendar: calendar (default, bucketed O(1)) or heap4\n"
         "  --kernel K            candidate kernel: auto (default: the widest this CPU runs), scalar,\n"
         "                        avx2 or avx512; speed only, every kernel gives the same bits\n"
@@ -437,11 +441,14 @@ static int parse_option(run_args *r, const char *a, const char *v)
         if ((c = choice(a, v, "stable", "textbook")) < 0) return 2;
         opt->root = c ? HDMD_ROOT_TEXTBOOK : HDMD_ROOT_STABLE;
     } else if (!strcmp(a, "--crossing-scan")) {
-        if ((c = choice(a, v, "full", "forward")) < 0) return 2;
-        opt->crossing_scan = c ? HDMD_SCAN_FORWARD : HDMD_SCAN_FULL;
+        if (!strcmp(v, "auto")) opt->crossing_scan = HDMD_SCAN_AUTO;
+        else if ((c = choice(a, v, "full", "forward")) < 0) return 2;
+        else opt->crossing_scan = c ? HDMD_SCAN_FORWARD : HDMD_SCAN_FULL;
     } else if (!strcmp(a, "--hosts")) {
-        if ((c = choice(a, v, "dense", "sparse")) < 0) return 2;
-        opt->hosts = c ? HDMD_HOSTS_SPARSE : HDMD_HOSTS_DENSE;
+        if (hdmd_host_policy_parse(v, &opt->hosts)) {
+            fprintf(stderr, "hdmd run: --hosts = '%s' is not symmetric, dense or sparse\n", v);
+            return 2;
+        }
     } else if (!strcmp(a, "--kernel")) {
         if (hdmd_kernel_parse(v, &opt->kernel)) {
             fprintf(stderr, "hdmd run: --kernel = '%s' is not auto, scalar, avx2 or avx512\n", v);
@@ -577,7 +584,9 @@ static int load(run_ctx *x)
         x->s = NULL;
         return rc == HDMD_ENOMEM ? 1 : 2;
     }
-    a->opt.kernel = hdmd_sim_kernel(x->s); /* the summary names the kernel that ran */
+    /* the summary names what ran, auto choices resolved */
+    a->opt.kernel = hdmd_sim_kernel(x->s);
+    a->opt.crossing_scan = hdmd_sim_crossing_scan(x->s);
     /* return to run_phase now and then even when nothing collides, so that
      * --max-wall and --progress are honoured */
     hdmd_sim_set_event_limit(x->s, 1 << 20);
@@ -662,7 +671,7 @@ static void write_summary(hdmd_json *j, const run_args *a, const hdmd_state *st,
     hdmd_json_str(j, "multiplicity", opt->multiplicity == HDMD_MULT_DEDUP ? "dedup" : "recheck");
     hdmd_json_str(j, "root", opt->root == HDMD_ROOT_STABLE ? "stable" : "textbook");
     hdmd_json_str(j, "crossing_scan", opt->crossing_scan == HDMD_SCAN_FULL ? "full" : "forward");
-    hdmd_json_str(j, "hosts", opt->hosts == HDMD_HOSTS_DENSE ? "dense" : "sparse");
+    hdmd_json_str(j, "hosts", hdmd_host_policy_name(opt->hosts));
     hdmd_json_str(j, "queue", opt->queue == HDMD_QUEUE_CALENDAR ? "calendar" : "heap4");
     hdmd_json_str(j, "kernel", hdmd_kernel_name(opt->kernel));
     hdmd_json_int(j, "reset_every", (long long)opt->reset_every);

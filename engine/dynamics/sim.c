@@ -18,9 +18,9 @@ void hdmd_options_default(hdmd_options *opt)
     opt->cell_factor = 1.0;
     opt->multiplicity = HDMD_MULT_DEDUP;
     opt->root = HDMD_ROOT_STABLE;
-    opt->crossing_scan = HDMD_SCAN_FULL;
+    opt->crossing_scan = HDMD_SCAN_AUTO; /* forward with symmetric hosts (complete there) */
     opt->queue = HDMD_QUEUE_CALENDAR;
-    opt->hosts = HDMD_HOSTS_DENSE;
+    opt->hosts = HDMD_HOSTS_SYMMETRIC;
     opt->reset_every = 0;
     opt->observe_pressure = 1;
 }
@@ -219,6 +219,8 @@ int hdmd_sim_create(hdmd_sim **out, const hdmd_state *st, const hdmd_options *op
     size_t n = st->n;
     s->n = n;
     s->opt = *opt;
+    if (s->opt.crossing_scan == HDMD_SCAN_AUTO)   /* forward is complete only with symmetric hosts */
+        s->opt.crossing_scan = opt->hosts == HDMD_HOSTS_SYMMETRIC ? HDMD_SCAN_FORWARD : HDMD_SCAN_FULL;
     s->lx = (hdmd_real)st->lx; s->ly = (hdmd_real)st->ly;
     s->hlx = s->lx / 2; s->hly = s->ly / 2;
     s->origin = st->time;
@@ -474,6 +476,7 @@ void hdmd_sim_reset_counters(hdmd_sim *s)
 
 double hdmd_sim_time(const hdmd_sim *s) { return s->origin + (double)s->now; }
 hdmd_kernel hdmd_sim_kernel(const hdmd_sim *s) { return s->kernel; }
+hdmd_crossing_scan hdmd_sim_crossing_scan(const hdmd_sim *s) { return s->opt.crossing_scan; }
 size_t hdmd_sim_cells_x(const hdmd_sim *s) { return (size_t)s->ncx; }
 size_t hdmd_sim_cells_y(const hdmd_sim *s) { return (size_t)s->ncy; }
 
