@@ -575,6 +575,19 @@ static int load(run_ctx *x)
         return rc == HDMD_ENOMEM ? 1 : 2;
     }
     x->have_state = 1;
+    { /* a double state in the float build: touching pairs overlap by rounding */
+        size_t moved;
+        double worst;
+        if ((rc = hdmd_state_separate_rounded(&x->st, &moved, &worst))) {
+            fprintf(stderr, "hdmd run: out of memory\n");
+            return 1;
+        }
+        if (moved)
+            fprintf(stderr,
+                    "hdmd run: %s: %zu pairs overlapped by rounding to this build's precision "
+                    "(at most %.3g) and were moved apart by that much\n",
+                    a->state_path, moved, worst);
+    }
     if ((rc = hdmd_state_validate(&x->st, 1, 1e-9, x->err, sizeof x->err))) {
         fprintf(stderr, "hdmd run: %s: %s\n", a->state_path, x->err);
         return 2;

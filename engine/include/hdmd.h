@@ -83,6 +83,13 @@ void hdmd_state_free(hdmd_state *st);
  * disks overlap by more than tol (relative to the sum of radii). */
 int hdmd_state_validate(const hdmd_state *st, int check_overlap, double tol, char *err, size_t errlen);
 double hdmd_state_area_fraction(const hdmd_state *st);
+/* A state read into a lower precision than it was written in: pairs that
+ * overlap by no more than the rounding of the box's coordinates (pairs that
+ * had just collided) are moved apart along their line of centres by the
+ * least amount that separates them (io/precision.c).  *pairs and *worst say
+ * how many moves and the deepest overlap removed; a no-op in the double and
+ * long double builds.  0, or HDMD_ENOMEM. */
+int hdmd_state_separate_rounded(hdmd_state *st, size_t *pairs, double *worst);
 /* Largest overlap r_i + r_j - |r_ij| over all pairs (0 if none), checked with
  * the independent grid of check/grid.c; the pair's indices in wi, wj. */
 int hdmd_state_max_overlap(const hdmd_state *st, double *worst, size_t *wi, size_t *wj);
