@@ -42,8 +42,8 @@ $defs:
       queue: {enum: [calendar, heap4]}
       multiplicity: {enum: [dedup, recheck]}
       scale: {type: number, exclusiveMinimum: 0}
-      hosts: {enum: [dense, sparse]}
-      crossing_scan: {enum: [full, forward]}
+      hosts: {enum: [symmetric, dense, sparse]}
+      crossing_scan: {enum: [auto, full, forward]}
   to_collisions_override:
     type: object
     additionalProperties: false
