@@ -5,6 +5,8 @@
 #   make all-precisions       bin/hdmd, bin/hdmd-float, bin/hdmd-longdouble
 #   make lib                  build/libhdmd.a (for C unit tests)
 #   make debug                bin/hdmd-debug: checks sim.h's invariants at every event
+#   make sanitize             bin/hdmd-sanitize: ASan + UBSan, any finding aborts
+#                             (-fno-sanitize-recover=all); objects in build/sanitize
 #
 # Every engine/<room>/*.c is compiled; rooms are the folders: geometry (cells),
 # registry (who is registered where), queue (event calendar), dynamics (the
@@ -36,11 +38,13 @@ CC_VER   := $(shell $(CC) --version 2>/dev/null | head -n1)
 # rewritten only when they change, so that changing OPTFLAGS rebuilds
 # everything and a new commit rebuilds only io/buildinfo.c.
 
-.PHONY: all lib all-precisions debug clean FORCE
+.PHONY: all lib all-precisions debug sanitize clean FORCE
 all: bin/hdmd
 FORCE:
 
 # One object directory per precision so that the three builds never mix.
+# $(1) directory, $(2) extra compiler flags, $(3) binary, $(4) flags recorded
+# in the build info besides OPTFLAGS (the sanitizer's).
 define PRECISION_RULES
 build/$(1)/flags.stamp: FORCE
 	@mkdir -p build/$(1)
@@ -49,7 +53,7 @@ build/$(1)/flags.stamp: FORCE
 build/$(1)/buildinfo.h: FORCE
 	@mkdir -p build/$(1)
 	@printf '#define HDMD_BUILD_COMPILER "%s"\n#define HDMD_BUILD_FLAGS "%s"\n#define HDMD_BUILD_REVISION "%s"\n' \
-	  '$$(CC_VER)' '$$(OPTFLAGS) $$(EXTRA_CFLAGS)' '$$(GIT_REV)' > $$@.new
+	  '$$(CC_VER)' '$$(OPTFLAGS) $$(EXTRA_CFLAGS)$(4)' '$$(GIT_REV)' > $$@.new
 	@cmp -s $$@.new $$@ || mv $$@.new $$@; rm -f $$@.new
 build/$(1)/io/buildinfo.o: build/$(1)/buildinfo.h
 build/$(1)/%.o: %.c $(HEADERS) build/$(1)/flags.stamp
@@ -67,6 +71,18 @@ $(eval $(call PRECISION_RULES,float,-DHDMD_PRECISION_FLOAT,hdmd-float))
 $(eval $(call PRECISION_RULES,longdouble,-DHDMD_PRECISION_LONGDOUBLE,hdmd-longdouble))
 # the debug build: sim.h's invariants checked at every event (dynamics/invariants.c)
 $(eval $(call PRECISION_RULES,debug,-O1 -g -DHDMD_DEBUG,hdmd-debug))
+
+# The sanitizer build: the double engine with AddressSanitizer and
+# UndefinedBehaviorSanitizer; the first finding aborts the process (exit
+# status non-zero, a report on stderr).  -O1 keeps it usable for the tests;
+# float-cast-overflow is added because a hostile state file is exactly what
+# reaches it (float-divide-by-zero is not: the event loop divides by zero on
+# purpose, to get infinite times).  Its own object directory, so it never
+# mixes with the normal build.
+SANFLAGS := -O1 -g -fno-omit-frame-pointer -fsanitize=address,undefined \
+  -fsanitize=float-cast-overflow -fno-sanitize-recover=all
+$(eval $(call PRECISION_RULES,sanitize,$(SANFLAGS),hdmd-sanitize, $(SANFLAGS)))
+sanitize: bin/hdmd-sanitize
 
 lib: build/double/libhdmd.a
 all-precisions: bin/hdmd bin/hdmd-float bin/hdmd-longdouble

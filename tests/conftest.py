@@ -3,6 +3,12 @@
 Every test that runs the engine takes the `hdmd` fixture (path to the binary).
 `make test` builds the engine before pytest starts; the fixture only checks
 that the binary is there, or builds it with the default flags when missing.
+HDMD_EXE=PATH makes `hdmd` that binary instead (`make test` runs a selection
+of the engine tests against engine/bin/hdmd-sanitize that way).
+
+`engine_build(name)` (session) runs `make -C engine bin/NAME` once per session
+and returns the path: a test that needs hdmd-float, hdmd-longdouble or
+hdmd-sanitize builds it itself instead of skipping on a clean clone.
 """
 import importlib.util
 import pathlib
@@ -30,8 +36,28 @@ def root():
 
 
 @pytest.fixture(scope="session")
+def engine_build():
+    """engine_build("hdmd-float") -> path of engine/bin/hdmd-float, made
+    (`make -C engine bin/hdmd-float`, up to date) at most once per session."""
+    done = {}
+
+    def _build(name):
+        if name not in done:
+            subprocess.run(["make", "-s", "-C", str(ENGINE), f"bin/{name}"], check=True,
+                           stdout=subprocess.DEVNULL)
+            done[name] = str(ENGINE / "bin" / name)
+        return done[name]
+    return _build
+
+
+@pytest.fixture(scope="session")
 def hdmd():
-    """Path to engine/bin/hdmd (built with `make -C engine` if absent)."""
+    """Path to engine/bin/hdmd (built with `make -C engine` if absent), or
+    $HDMD_EXE when set."""
+    if os.environ.get("HDMD_EXE"):
+        exe = pathlib.Path(os.environ["HDMD_EXE"]).resolve()
+        assert exe.exists(), f"HDMD_EXE={exe} does not exist"
+        return str(exe)
     exe = ENGINE / "bin" / "hdmd"
     if not exe.exists():
         subprocess.run(["make", "-C", str(ENGINE)], check=True)

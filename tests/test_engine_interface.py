@@ -208,13 +208,8 @@ def test_warmup_is_not_logged(hdmd, small_state, tmp_path):
 
 @pytest.mark.parametrize("binary,precision", [("hdmd", "double"), ("hdmd-float", "float"),
                                               ("hdmd-longdouble", "longdouble")])
-def test_version_names_the_precision(binary, precision):
-    exe = ROOT / "engine" / "bin" / binary
-    if not exe.exists():
-        if binary == "hdmd":
-            subprocess.run(["make", "-s", "-C", str(ROOT / "engine")], check=True)
-        else:
-            pytest.skip(f"{binary} not built (make -C engine all-precisions)")
+def test_version_names_the_precision(binary, precision, engine_build):
+    exe = engine_build(binary)
     out = subprocess.run([str(exe), "version"], capture_output=True, text=True, check=True).stdout
     assert re.search(r"^precision: " + precision + r"$", out, re.M), out
     assert out.startswith("hdmd ")

@@ -70,15 +70,13 @@ def test_dilute_gas_in_a_small_box(hdmd, tmp_path):
 
 
 @pytest.mark.parametrize("binary,npairs,tol50", [("hdmd-float", 100, 1e-3), ("hdmd-longdouble", NCOLL, 1e-11)])
-def test_other_precisions_match_the_oracle(binary, npairs, tol50, tmp_path):
-    """The float and long double builds (make -C engine all-precisions) on
+def test_other_precisions_match_the_oracle(binary, npairs, tol50, tmp_path, engine_build):
+    """The float and long double builds (built here if missing) on
     the same scene: float keeps the oracle's pairs for ~150 collisions here
     (the state itself is rounded to float on reading, so a collision of a
     close pair moves by up to ~1e-4 of the mean free time), long double as
     well as double."""
-    exe = enginerun.pathlib.Path(__file__).resolve().parent.parent / "engine" / "bin" / binary
-    if not exe.exists():
-        pytest.skip(f"{binary} not built (make -C engine all-precisions)")
+    exe = engine_build(binary)
     st = SCENES["lognormal"]()
     t_ref, p_ref, _ = refmd.simulate(st, NCOLL)
     path = states.write(tmp_path / "s.xyz", st)
