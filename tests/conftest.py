@@ -11,6 +11,7 @@ and returns the path: a test that needs hdmd-float, hdmd-longdouble or
 hdmd-sanitize builds it itself instead of skipping on a clean clone.
 """
 import importlib.util
+import os
 import pathlib
 import subprocess
 

@@ -557,6 +557,49 @@ static int check_args(run_args *r)
     return 0;
 }
 
+/* A state that can never give a collision asked for is bad input, not a
+ * run that fails (or never ends) later: fewer than two disks, no motion
+ * relative to the centre of mass, or relative speeds so small against the
+ * box that the times of its collisions leave the double range.  0 and a
+ * message naming the field if so. */
+static int can_collide(const hdmd_state *st, char *err, size_t errlen)
+{
+    if (st->n < 2) {
+        snprintf(err, errlen, "number of disks %zu: a collision needs at least 2", st->n);
+        return 0;
+    }
+    double M = 0, px = 0, py = 0, ke = 0;
+    for (size_t i = 0; i < st->n; i++) {
+        M += (double)st->mass[i];
+        px += (double)st->mass[i] * (double)st->vx[i];
+        py += (double)st->mass[i] * (double)st->vy[i];
+    }
+    /* speeds relative to the centre of mass, scaled by the largest so that
+     * squares of tiny speeds do not underflow to a system at rest */
+    double ux = px / M, uy = py / M, vmax = 0;
+    for (size_t i = 0; i < st->n; i++)
+        vmax = fmax(vmax, fmax(fabs((double)st->vx[i] - ux), fabs((double)st->vy[i] - uy)));
+    for (size_t i = 0; vmax > 0 && i < st->n; i++) {
+        double dx = ((double)st->vx[i] - ux) / vmax, dy = ((double)st->vy[i] - uy) / vmax;
+        ke += 0.5 * (double)st->mass[i] * (dx * dx + dy * dy);
+    }
+    double vrms = vmax * sqrt(2.0 * ke / M), lmin = st->lx < st->ly ? st->lx : st->ly;
+    if (!(ke > 0)) {
+        snprintf(err, errlen,
+                 "velo: no disk moves relative to the others (kinetic energy in the "
+                 "centre-of-mass frame is 0): nothing can collide");
+        return 0;
+    }
+    if (!(lmin / vrms <= 1e50)) {
+        snprintf(err, errlen,
+                 "velo: relative speeds (rms %g) so small against the box (%g) that "
+                 "collision times exceed 1e50 (change the time unit)",
+                 vrms, lmin);
+        return 0;
+    }
+    return 1;
+}
+
 /* The state, validated, and the simulation on it: 0 or the exit status. */
 static int load(run_ctx *x)
 {
@@ -572,6 +615,11 @@ static int load(run_ctx *x)
         fprintf(stderr, "hdmd run: %s: %s\n", a->state_path, x->err);
         return 2;
     }
+    if (a->ncoll + a->warmup > 0 && !can_collide(&x->st, x->err, sizeof x->err)) {
+        fprintf(stderr, "hdmd run: %s: %s (--collisions %lld, --warmup %lld)\n", a->state_path, x->err,
+                (long long)a->ncoll, (long long)a->warmup);
+        return 2;
+    }
     if ((rc = hdmd_sim_create(&x->s, &x->st, &a->opt, x->err, sizeof x->err))) {
         fprintf(stderr, "hdmd run: %s\n", x->err);
         x->s = NULL;
@@ -579,8 +627,10 @@ static int load(run_ctx *x)
     }
     a->opt.kernel = hdmd_sim_kernel(x->s); /* the summary names the kernel that ran */
     /* return to run_phase now and then even when nothing collides, so that
-     * --max-wall and --progress are honoured */
-    hdmd_sim_set_event_limit(x->s, 1 << 20);
+     * --max-wall and --progress are honoured; with either, more often: a
+     * large disk's crossing can scan thousands of cells, and 2^20 such events
+     * ran 90 s past --max-wall 0.3 (found by tests/test_fuzz.py) */
+    hdmd_sim_set_event_limit(x->s, a->progress > 0 || a->max_wall > 0 ? 1 << 14 : 1 << 20);
     return 0;
 }
 

@@ -134,6 +134,26 @@ int hdmd_state_validate(const hdmd_state *st, int check_overlap, double tol, cha
         snprintf(err, errlen, "Time = %g is not finite", st->time);
         return HDMD_EINVAL;
     }
+    /* Magnitudes.  Every value above may be finite and still make the event
+     * loop overflow or underflow: a collision time squares a length times a
+     * speed, an impulse multiplies two masses, a contact divides by a sum of
+     * radii squared.  So lengths, speeds and masses are kept within
+     * 1e-50 .. 1e50 of the units (any physical state fits after a change of
+     * units; the squares and products of four stay far inside the double
+     * range) and a radius must be resolvable by the positions of its box. */
+    const double LIM = 1e50;
+    double lmax = st->lx > st->ly ? st->lx : st->ly;
+    if (!(st->lx >= 1 / LIM && st->lx <= LIM) || !(st->ly >= 1 / LIM && st->ly <= LIM)) {
+        snprintf(err, errlen,
+                 "box: Lx = %g, Ly = %g: box sides must lie between 1e-50 and 1e50 "
+                 "(change the length unit)",
+                 st->lx, st->ly);
+        return HDMD_EINVAL;
+    }
+    if (!(fabs(st->time) <= LIM)) {
+        snprintf(err, errlen, "Time = %g: |Time| must be at most 1e50", st->time);
+        return HDMD_EINVAL;
+    }
     double half = 0.5 * (st->lx < st->ly ? st->lx : st->ly);
     for (size_t i = 0; i < st->n; i++) {
         const struct {
@@ -157,6 +177,27 @@ int hdmd_state_validate(const hdmd_state *st, int check_overlap, double tol, cha
         if (!(st->mass[i] > 0)) {
             snprintf(err, errlen, "disk id %lld: mass = %g must be positive", (long long)st->id[i],
                      (double)st->mass[i]);
+            return HDMD_EINVAL;
+        }
+        if (!((double)st->mass[i] >= 1 / LIM && (double)st->mass[i] <= LIM)) {
+            snprintf(err, errlen,
+                     "disk id %lld: mass = %g must lie between 1e-50 and 1e50 "
+                     "(change the mass unit)",
+                     (long long)st->id[i], (double)st->mass[i]);
+            return HDMD_EINVAL;
+        }
+        if (!(fabs((double)st->vx[i]) <= LIM && fabs((double)st->vy[i]) <= LIM)) {
+            snprintf(err, errlen,
+                     "disk id %lld: velo = (%g, %g): components must be at most 1e50 "
+                     "(change the time unit)",
+                     (long long)st->id[i], (double)st->vx[i], (double)st->vy[i]);
+            return HDMD_EINVAL;
+        }
+        if (!((double)st->radius[i] >= 1e-12 * lmax)) {
+            snprintf(err, errlen,
+                     "disk id %lld: radius = %g is below 1e-12 of the box side %g, "
+                     "finer than its positions resolve",
+                     (long long)st->id[i], (double)st->radius[i], lmax);
             return HDMD_EINVAL;
         }
         if (2.0 * (double)st->radius[i] >= half) {

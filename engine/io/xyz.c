@@ -9,6 +9,7 @@
 #include <stdlib.h>
 #include <string.h>
 #include <stdio.h>
+#include <sys/stat.h>
 
 #include "hdmd.h"
 #include "io/atomic.h"
@@ -364,13 +365,31 @@ int hdmd_xyz_read(const char *path, hdmd_state *st, char *err, size_t errlen)
     r.line[strcspn(r.line, "\r\n")] = 0;
     int nkv = parse_header(r.line, hdr, 64, err, errlen);
     if (nkv < 0) goto done;
-    char *e2 = malloc(errlen + 1);
-    if ((rc = hdmd_state_alloc(st, (size_t)nn, e2 ? e2 : err, errlen))) {
-        free(e2);
+    if ((rc = read_header(&r, hdr, nkv, st))) goto done;
+    rc = HDMD_EFORMAT;
+    /* The count on line 1 is checked against the file's size before it is
+     * allocated: a disk's line holds ncols numbers, so it takes at least
+     * 2 ncols bytes (a digit and a separator each); a huge count with a few
+     * lines is a short file (exit 2), not an attempt to allocate it. */
+    struct stat sb;
+    if (fstat(fileno(r.f), &sb) == 0 && S_ISREG(sb.st_mode) &&
+        (unsigned long long)nn > (unsigned long long)sb.st_size / (2u * (unsigned)r.ncols)) {
+        snprintf(err, errlen,
+                 "%s: line 1: number of disks %lld, but the file (%lld bytes) has room for at most %lld disk lines",
+                 path, nn, (long long)sb.st_size, (long long)(sb.st_size / (2 * r.ncols)));
         goto done;
     }
-    free(e2);
-    if ((rc = read_header(&r, hdr, nkv, st))) goto done;
+    hdmd_state hd = *st; /* the header's fields, kept across the allocation */
+    if ((rc = hdmd_state_alloc(st, (size_t)nn, err, errlen))) goto done;
+    hd.n = st->n;
+    hd.id = st->id;
+    hd.x = st->x;
+    hd.y = st->y;
+    hd.vx = st->vx;
+    hd.vy = st->vy;
+    hd.radius = st->radius;
+    hd.mass = st->mass;
+    *st = hd;
     rc = read_disks(&r, st);
 done:
     if (rc) hdmd_state_free(st);

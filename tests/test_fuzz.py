@@ -1,0 +1,499 @@
+"""Hostile input, fuzzed (Hypothesis): state files, population files and the
+command lines of `hdmd run`, `hdmd generate` and `hdmd geometry`.
+
+The contract (docs/INTERFACE.md, docs/POPULATIONS.md): every input ends in
+  * exit 0 with a valid result: every output file asked for is there, the
+    summary is strict JSON whose energies, momenta and overlap are finite
+    numbers, the dump reads back with the disks announced, the event log has
+    one row per collision; or
+  * exit 2 with a short message on stderr that names the field (the line, the
+    key or the option), and no output file at all -- no result, no .tmp;
+never a signal (crash), a hang (every run has a timeout, and `run` gets
+--max-wall so that a legal state that never collides ends), exit 1, an
+empty message or half-written output.  Sanitizer findings abort with exit
+1 and a report (`make test` runs this file against bin/hdmd-sanitize too).
+`generate` may also exit 1 with "could not reach" for a density that is
+merely too high to pack (documented in docs/POPULATIONS.md); the fuzzer
+keeps its populations dilute enough that this is rare.
+
+The values include ones that parse but make no physical sense: velocities and
+masses whose kinetic energy overflows, radii near the largest double, boxes of
+1e-300, counts past int64, NaN and infinity spelled in several ways, huge
+disk-count headers with few lines.
+
+Budget: CI runs a few hundred examples in all, derandomized (the same
+examples every run).  A long session (random, more examples):
+    make fuzz                       # HDMD_FUZZ_EXAMPLES=2000 by default
+    HDMD_FUZZ_EXAMPLES=20000 .venv/bin/python -m pytest tests/test_fuzz.py
+HDMD_EXE=engine/bin/hdmd-sanitize runs it against the sanitizer build.
+"""
+import json
+import math
+import os
+import pathlib
+import subprocess
+import tempfile
+
+import numpy as np
+import pytest
+from hypothesis import HealthCheck, assume, event, given, settings
+from hypothesis import strategies as st
+
+import hdmdio
+
+LONG = int(os.environ.get("HDMD_FUZZ_EXAMPLES", "0") or 0)
+SANITIZED = "sanitize" in os.environ.get("HDMD_EXE", "")
+TIMEOUT = 120 if SANITIZED else 30     # a hang, not a slow run: --max-wall is 0.3 s
+
+
+def budget(n):
+    """CI: n examples, derandomized; long session: HDMD_FUZZ_EXAMPLES, random."""
+    return settings(max_examples=LONG or n, derandomize=not LONG, deadline=None, database=None,
+                    print_blob=True,
+                    suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large,
+                                           HealthCheck.function_scoped_fixture])
+
+
+# ---------------------------------------------------------------- values ---
+NAN_INF = ["nan", "NaN", "NAN", "-nan", "+nan", "nan(0x7ff)", "inf", "-inf", "+inf", "Inf", "INF",
+           "infinity", "-Infinity", "INFINITY", "1e309", "-1e309", "1e99999", "0x1p1024"]
+HUGE = ["1.7976931348623157e308", "-1.7976931348623157e308", "1e308", "8.98846567431158e307", "1e300",
+        "1e200", "1e155", "1e150", "1e100", "1e30"]
+TINY = ["1e-300", "-1e-300", "4.9e-324", "5e-324", "2.2250738585072014e-308", "1e-320", "0x1p-1074",
+        "1e-200", "1e-150", "1e-100", "1e-30", "0", "-0", "0.0", "-0.0", "0e10"]
+INTS = ["9223372036854775807", "9223372036854775808", "-9223372036854775808", "-9223372036854775809",
+        "18446744073709551615", "18446744073709551616", "99999999999999999999999", "2147483648",
+        "4294967296", "-1", "-2", "1", "2", "3", "1000000000000"]
+JUNK = ["", " ", "abc", "1,5", "1e", "e5", "+", "-", "--", ".", "1..2", "0x", "0x10", "1_000", "1e+",
+        "\t", "1 2", "\"", "\"3\"", "'3'", "\u0661", "\u00a0" "1", "1\x00", "=", "#", "[fixed]", "3#"]
+HOSTILE = NAN_INF + HUGE + TINY + INTS + JUNK
+
+finite = st.floats(allow_nan=False, allow_infinity=False)
+number_token = st.one_of(
+    st.sampled_from(HOSTILE),
+    finite.map(lambda v: f"{v:.17g}"),
+    st.integers(min_value=-2 ** 70, max_value=2 ** 70).map(str),
+    st.floats(min_value=-10, max_value=10).map(lambda v: f"{v:.17g}"),
+)
+# text the engine must survive anywhere (control characters, odd Unicode, no NUL
+# because argv cannot carry it)
+garbage = st.text(st.characters(blacklist_categories=("Cs",), blacklist_characters="\x00"), max_size=40)
+
+
+# ------------------------------------------------------------- the check ---
+def _strict_json(path):
+    def bad(c):
+        raise ValueError(f"{path.name}: non-JSON constant {c}")
+    return json.loads(path.read_text(), parse_constant=bad)
+
+
+def check_outcome(proc, outdir, outputs, fields=(), allow1=()):
+    """Assert the contract for one engine call; outputs: the files (names in
+    outdir) asked for; fields: words of which a rejection must name one."""
+    err = proc.stderr or ""
+    rc = proc.returncode
+    left = sorted(p.name for p in pathlib.Path(outdir).iterdir())
+    assert rc >= 0, f"killed by signal {-rc}:\n{err[-3000:]}"
+    assert "runtime error" not in err and "Sanitizer" not in err, err[-3000:]
+    assert not [n for n in left if n.endswith(".tmp")], f"exit {rc}: .tmp files left: {left}\n{err}"
+    if rc == 1 and any(a in err for a in allow1):
+        assert err.strip(), "exit 1 without a message"
+        assert not left, f"exit 1 left files: {left}"
+        return "allowed-1"
+    assert rc in (0, 2), f"exit {rc} (0 or 2 expected):\n{err[-3000:]}"
+    event(f"exit {rc}")
+    if rc == 2:
+        lines = err.strip().splitlines()
+        assert lines, "exit 2 without a message"
+        assert len(lines) <= 3 and "Traceback" not in err, err
+        assert not left, f"exit 2 left files: {left}\n{err}"
+        if fields:
+            assert any(f in err for f in fields), f"message names none of {fields}: {err!r}"
+        return "rejected"
+    missing = [o for o in outputs if o not in left]
+    assert not missing, f"exit 0 but {missing} missing (have {left})\n{err}"
+    return "ok"
+
+
+def check_run_result(outdir, summary="s.json", dump="d.xyz", log="e.csv"):
+    outdir = pathlib.Path(outdir)
+    s = _strict_json(outdir / summary)
+    for k in ("kinetic_energy_initial", "kinetic_energy_final", "max_overlap", "sim_time"):
+        assert isinstance(s[k], (int, float)) and math.isfinite(s[k]), (k, s[k])
+    for k in ("momentum_initial", "momentum_final"):
+        assert all(isinstance(v, (int, float)) and math.isfinite(v) for v in s[k]), (k, s[k])
+    assert s["kinetic_energy_initial"] > 0
+    assert abs(s["energy_drift_rel"]) < 1e-6, s["energy_drift_rel"]
+    d = hdmdio.read_xyz(outdir / dump)
+    assert d["n"] == s["n"] == len(d["id"])
+    for k in ("x", "y", "vx", "vy", "radius", "mass"):
+        assert np.all(np.isfinite(d[k])), k
+    rows = (outdir / log).read_text().splitlines()
+    assert rows[0] == "time,i,j" and len(rows) - 1 == s["collisions"]
+    return s
+
+
+def call(exe, args, outdir):
+    try:
+        # argv cannot carry NUL (files can): cut an argument there
+        return subprocess.run([exe, *(str(a).split("\x00")[0] for a in args)], capture_output=True, text=True, errors="replace",
+                              timeout=TIMEOUT, cwd=outdir.parent, stdin=subprocess.DEVNULL)
+    except subprocess.TimeoutExpired:
+        pytest.fail(f"hang: hdmd {' '.join(map(str, args))} still running after {TIMEOUT} s")
+
+
+# ------------------------------------------------------------ state files ---
+ROW_FIELDS = ["id", "x", "y", "z", "vx", "vy", "vz", "radius", "mass"]
+HEADER_TMPL = ('Lattice="{lx} 0 0 0 {ly} 0 0 0 1" '
+               'Properties=id:I:1:pos:R:3:velo:R:3:radius:R:1:mass:R:1 Time={time}')
+
+
+@st.composite
+def base_state(draw):
+    """A small valid state (2..6 disks on a grid, well apart, moving), with its
+    lengths, speeds and masses scaled by factors that may be extreme."""
+    n = draw(st.integers(2, 6))
+    lscale = draw(st.sampled_from([1.0, 1.0, 1.0, 1e-3, 1e-30, 1e30, 1e-150, 1e150, 1e-300, 1e300]))
+    vscale = draw(st.sampled_from([1.0, 1.0, 1.0, 1e-8, 1e8, 1e-150, 1e150, 1e-300, 1e300]))
+    mscale = draw(st.sampled_from([1.0, 1.0, 1.0, 1e-10, 1e10, 1e-300, 1e300]))
+    L = 12.0
+    rows = []
+    for k in range(n):
+        cx, cy = 2.0 + 4.0 * (k % 3), 2.0 + 4.0 * (k // 3)
+        r = draw(st.floats(0.2, 0.9))
+        vx, vy = draw(st.floats(-1, 1)), draw(st.floats(-1, 1))
+        m = draw(st.floats(0.1, 10))
+        rows.append([str(10 + 3 * k), repr(cx * lscale), repr(cy * lscale), "0", repr(vx * vscale),
+                     repr(vy * vscale), "0", repr(r * lscale), repr(m * mscale)])
+    return {"n": n, "lx": repr(L * lscale), "ly": repr(L * lscale), "time": "0", "rows": rows,
+            "props": None}
+
+
+def render(s):
+    header = HEADER_TMPL.format(lx=s["lx"], ly=s["ly"], time=s["time"])
+    if s["props"] is not None:
+        header = header.replace("Properties=id:I:1:pos:R:3:velo:R:3:radius:R:1:mass:R:1",
+                                f"Properties={s['props']}")
+    header += s.get("extra", "")
+    lines = [str(s["count"]) if "count" in s else str(s["n"]), header]
+    lines += [" ".join(r) for r in s["rows"]]
+    return "\n".join(lines) + "\n"
+
+
+PROPS = ["id:I:1:pos:R:2:velo:R:2:radius:R:1:mass:R:1", "id:I:1:pos:R:3:velo:R:3:radius:R:1",
+         "id:I:1:pos:R:3:velo:R:3:radius:R:1:mass:R:1:mass:R:1", "id:I:1:pos:R:4:velo:R:3:radius:R:1:mass:R:1",
+         "id:I:1:pos:R:3:velo:R:3:radius:R:1:mass:R", "id:I:-1:pos:R:3:velo:R:3:radius:R:1:mass:R:1",
+         "id:I:99999999999:pos:R:3:velo:R:3:radius:R:1:mass:R:1", ":::", "", "pos:R:3:id:I:1:velo:R:3:radius:R:1:mass:R:1",
+         "id:I:1:pos:R:3:velo:R:3:radius:R:1:mass:R:1:charge:R:1"]
+
+
+@st.composite
+def hostile_state(draw):
+    """Returns (file text, words of which a rejection must name one)."""
+    s = draw(base_state())
+    # what the base state itself may be refused for (its scales are extreme)
+    fields = {"velo", "box", "mass", "radius", "disk id", "overlap", "Time"}
+    for _ in range(draw(st.integers(0, 3))):
+        what = draw(st.sampled_from(["cell", "cell", "cell", "count", "lattice", "time", "props", "drop",
+                                     "dup", "extra", "garbage_row", "cut", "header_kv"]))
+        n = len(s["rows"])
+        if what == "cell" and n:
+            i = draw(st.integers(0, n - 1))
+            if not s["rows"][i]:
+                continue
+            c = draw(st.integers(0, len(s["rows"][i]) - 1))
+            s["rows"][i][c] = draw(number_token)
+            fields |= {f"line {i + 3}", ROW_FIELDS[min(c, 8)], "id:"}
+        elif what == "count":
+            s["count"] = draw(st.one_of(st.sampled_from(INTS + JUNK + NAN_INF + ["1e3", " 4", "4 ", "0x4", "+4"]),
+                                        st.integers(0, 10 ** 12).map(str)))
+            fields |= {"line 1", "line ", "more lines", "disks", "out of memory"}
+        elif what == "lattice":
+            vals = draw(st.lists(number_token, min_size=1, max_size=10))
+            if draw(st.booleans()) and len(vals) >= 2:
+                s["lx"], s["ly"] = vals[0], vals[1]
+                fields |= {"Lattice", "box", "Lx", "Ly", "radius", "overlap", "disk id"}
+            else:
+                s["lx"] = " ".join(vals)
+                fields |= {"Lattice", "box", "Lx"}
+        elif what == "time":
+            s["time"] = draw(number_token)
+            fields |= {"Time"}
+        elif what == "props":
+            s["props"] = draw(st.sampled_from(PROPS))
+            fields |= {"Properties", "line ", "columns"}
+        elif what == "drop" and n:
+            del s["rows"][draw(st.integers(0, n - 1))]
+            fields |= {"line ", "ends after", "disks"}
+        elif what == "dup" and n:
+            s["rows"].append(list(s["rows"][draw(st.integers(0, n - 1))]))
+            fields |= {"more lines", "line "}
+        elif what == "extra":
+            k = draw(st.sampled_from(["seed", "population", "kT", "temperature_K", "unit_length_m", "pbc",
+                                      "foo", "Time", "Lattice"]))
+            s["extra"] = s.get("extra", "") + f" {k}={draw(number_token).replace(' ', '')}"
+            fields |= {k, "header"}
+        elif what == "garbage_row" and n:
+            s["rows"][draw(st.integers(0, n - 1))] = [draw(garbage).replace("\n", " ").replace("\r", " ")]
+            fields |= {"line ", "column"}
+        elif what == "cut" and n:
+            i = draw(st.integers(0, n - 1))
+            s["rows"][i] = s["rows"][i][:draw(st.integers(0, 8))]
+            fields |= {"line ", "column"}
+        elif what == "header_kv":
+            s["extra"] = s.get("extra", "") + " " + draw(garbage).replace("\n", " ").replace("\r", " ")
+            fields |= {"header", "line 2", "Lattice", "Properties", "Time"}
+    return render(s), sorted(fields)
+
+
+METHODS = [["--method", "allpairs"], ["--method", "standard"], ["--method", "generalized"],
+           ["--method", "generalized", "--scale", "3"]]
+
+
+def run_state(exe, text, fields, method, collisions=40):
+    with tempfile.TemporaryDirectory(prefix="hdmd-fuzz-") as d:
+        d = pathlib.Path(d)
+        (d / "in.xyz").write_text(text, errors="surrogateescape")
+        out = d / "out"
+        out.mkdir()
+        args = ["run", "--state", d / "in.xyz", *method, "--collisions", collisions,
+                "--summary", out / "s.json", "--dump", out / "d.xyz", "--event-log", out / "e.csv",
+                "--max-wall", "0.3", "--quiet"]
+        proc = call(exe, args, out)
+        what = check_outcome(proc, out, ["s.json", "d.xyz", "e.csv"], fields)
+        if what == "ok":
+            check_run_result(out)
+        return what, proc
+
+
+@budget(120)
+@given(case=hostile_state(), method=st.sampled_from(METHODS))
+def test_fuzz_state_files(hdmd, case, method):
+    text, fields = case
+    run_state(hdmd, text, fields, method)
+
+
+@budget(40)
+@given(blob=st.one_of(st.binary(max_size=300),
+                      st.lists(garbage, max_size=6).map("\n".join).map(str.encode)))
+def test_fuzz_state_files_unstructured(hdmd, blob):
+    with tempfile.TemporaryDirectory(prefix="hdmd-fuzz-") as d:
+        d = pathlib.Path(d)
+        (d / "in.xyz").write_bytes(blob)
+        out = d / "out"
+        out.mkdir()
+        proc = call(hdmd, ["run", "--state", d / "in.xyz", "--method", "generalized", "--collisions", 10,
+                           "--summary", out / "s.json", "--max-wall", "0.3"], out)
+        check_outcome(proc, out, ["s.json"], ["line ", "header", "disks"])
+
+
+# ---------------------------------------------------- run's command line ---
+GOOD_STATE = ("6\n" + HEADER_TMPL.format(lx="12", ly="12", time="0") + "\n" + "".join(
+    f"{k} {2 + 4 * (k % 3)} {2 + 4 * (k // 3)} 0 {0.3 - 0.1 * k} {0.2 * (k % 2) - 0.1} 0 0.8 1\n"
+    for k in range(6)))
+
+RUN_FLAGS = {
+    "--method": ["allpairs", "standard", "generalized"],
+    "--collisions": ["0", "50", "100000000000"],
+    "--warmup": ["0", "10"],
+    "--scale": ["0.5", "1", "3", "6", "1e-3", "1e3"],
+    "--cell-factor": ["1", "1.5", "4", "1e6"],
+    "--multiplicity": ["dedup", "recheck"],
+    "--root": ["stable", "textbook"],
+    "--crossing-scan": ["full", "forward"],
+    "--reset-every": ["0", "1", "7"],
+    "--hosts": ["dense", "sparse"],
+    "--queue": ["calendar", "heap4"],
+    "--observe": ["pressure", "none", "velocity,gr,overlap,frames,events", "gr", "frames", "pressure,,gr",
+                  ",", "velocity,velocity"],
+    "--observe-every": ["1", "7", "1000"],
+    "--frames-format": ["xyz", "gsd"],
+    "--gr-rmax": ["0.5", "2", "5.9", "6", "1e9"],
+    "--gr-bins": ["1", "10", "200", "100000"],
+    "--velocity-bins": ["1", "60", "1000"],
+    "--progress": ["0", "0.05"],
+    "--max-wall": ["0", "0.2"],
+}
+
+
+@st.composite
+def run_command_line(draw):
+    args, fields = [], set()
+    flags = draw(st.lists(st.sampled_from(sorted(RUN_FLAGS) + ["--bogus", "-x", "--state", "--help", ""]),
+                          max_size=7))
+    for f in flags:
+        if f in RUN_FLAGS:
+            v = draw(st.one_of(st.sampled_from(RUN_FLAGS[f]), st.sampled_from(RUN_FLAGS[f]),
+                               number_token, garbage))
+            args += [f, v]
+            fields.add(f)
+        elif f == "--state":
+            args += [f, draw(st.sampled_from(["missing.xyz", ".", "/dev/null", "", "in.xyz"]))]
+            fields |= {"--state", "line", "cannot open", "missing", "empty"}
+        else:
+            args.append(f)
+            fields |= {"unknown option", "unexpected argument", "needs a value", "usage"}
+    if draw(st.booleans()) and args:
+        args = args[:-1]                       # a flag left without its value
+        fields |= {"needs a value"}
+    return args, sorted(fields | {"required", "--observe"})
+
+
+@budget(120)
+@given(case=run_command_line())
+def test_fuzz_run_command_line(hdmd, case):
+    extra, fields = case
+    with tempfile.TemporaryDirectory(prefix="hdmd-fuzz-") as d:
+        d = pathlib.Path(d)
+        (d / "in.xyz").write_text(GOOD_STATE)
+        out = d / "out"
+        out.mkdir()
+        # defaults first (a later flag overrides them); the wall limit last, so
+        # that a legal huge --collisions still ends
+        args = ["run", "--state", d / "in.xyz", "--method", "generalized", "--collisions", 30,
+                "--summary", out / "s.json", "--dump", out / "d.xyz", "--event-log", out / "e.csv",
+                "--observe-out", out / "o", "--quiet", *extra, "--max-wall", "0.3"]
+        proc = call(hdmd, args, out)
+        if "--help" in extra and proc.returncode == 0:
+            assert "usage" in proc.stdout and not list(out.iterdir())
+            return
+        what = check_outcome(proc, out, ["s.json", "d.xyz", "e.csv"], fields)
+        if what == "ok":
+            check_run_result(out)
+
+
+# ------------------------------------------------------- population files ---
+POP_COUNT = st.one_of(*[st.integers(1, 40).map(str)] * 6,
+                      st.sampled_from(INTS + JUNK + NAN_INF + ["1e3", "2.5", "100000001"]))
+
+
+@st.composite
+def population_file(draw):
+    fields = set()
+
+    def val(good):
+        # mostly good values, so that the rest of the file gets its chance
+        return draw(st.one_of(*[st.sampled_from(good)] * 8, number_token))
+
+    lines = []
+    box = val(["60", "60 40", "100", "1e3 1e3", "1e300", "1e-300", "20 1e-300"])
+    if draw(st.integers(0, 9)):
+        lines.append(f"box = {box}")
+    for k, good in (("name", ["fz", "a+b", "x y", "\u00e9", "a" * 300]), ("temperature_K", ["300", "1"]),
+                    ("density_kg_m3", ["1000", "1e-300"]), ("unit_length_m", ["1e-8", "1e300", "1e-300"])):
+        if draw(st.integers(0, 5)) == 0:
+            lines.append(f"{k} = {val(good) if k != 'name' else draw(st.sampled_from(good + [draw(garbage)]))}")
+    for _ in range(draw(st.integers(1, 3))):
+        sec = draw(st.sampled_from(["fixed"] * 3 + ["linear"] * 2 + ["lognormal"] * 2 + ["bogus", "fixed]", ""]))
+        lines.append(f"[{sec}]")
+        lines.append(f"count = {draw(POP_COUNT)}")
+        if sec == "fixed":
+            lines.append(f"diameter = {val(['1', '0.5', '3', '1e-300', '1e300', '29.9', '30'])}")
+        elif sec == "linear":
+            lines.append(f"dmin = {val(['0.5', '1', '2'])}")
+            lines.append(f"dmax = {val(['1', '2', '5'])}")
+        elif sec == "lognormal":
+            lines.append(f"median = {val(['1', '0.5'])}")
+            lines.append(f"sigma_g = {val(['1', '1.45', '1e300', '0.5'])}")
+            if draw(st.booleans()):
+                lines.append(f"dmin = {val(['0.2', '1'])}")
+                lines.append(f"dmax = {val(['3', '1'])}")
+            if draw(st.booleans()):
+                lines.append(f"sampling = {draw(st.sampled_from(['random', 'stratified', 'x', '']))}")
+    if draw(st.integers(0, 5)) == 0:
+        lines.insert(draw(st.integers(0, len(lines))), draw(garbage).replace("\n", " "))
+    if draw(st.integers(0, 5)) == 0 and lines:
+        lines.append(lines[draw(st.integers(0, len(lines) - 1))])   # a repeated key
+    fields |= {"line ", "box", "count", "diameter", "dmin", "dmax", "median", "sigma_g", "sampling",
+               "section", "disks", "area fraction", "temperature_K", "density_kg_m3", "unit_length_m",
+               "name", "key", "velocities", "mass", "radius", "NUL", "population file"}
+    return "\n".join(lines) + "\n", sorted(fields)
+
+
+@budget(100)
+@given(case=population_file(),
+       seed=st.sampled_from(["1", "0", "18446744073709551615"]),   # bad seeds: the command-line test
+       placement=st.sampled_from([[], ["--placement", "insert"], ["--placement", "compress"]]))
+def test_fuzz_population_files(hdmd, case, seed, placement):
+    text, fields = case
+    with tempfile.TemporaryDirectory(prefix="hdmd-fuzz-") as d:
+        d = pathlib.Path(d)
+        (d / "pop.txt").write_text(text, errors="surrogateescape")
+        out = d / "out"
+        out.mkdir()
+        args = ["generate", "--population", d / "pop.txt", "--seed", seed, "--out", out / "s.xyz",
+                "--report", out / "r.json", "--quiet", "--max-insertion-attempts", 2000,
+                "--max-compression-collisions", 200000, *placement]
+        proc = call(hdmd, args, out)
+        if os.environ.get("HDMD_FUZZ_VERBOSE"):
+            print(proc.returncode, proc.stderr.strip()[:200])
+        what = check_outcome(proc, out, ["s.xyz", "r.json"], fields + ["--seed", "--placement"],
+                             allow1=("could not reach", "could not place", "cannot place"))
+        if what == "ok":
+            _strict_json(out / "r.json")
+            s = hdmdio.read_xyz(out / "s.xyz")
+            for k in ("x", "y", "vx", "vy", "radius", "mass"):
+                assert np.all(np.isfinite(s[k])), k
+            assert np.all(s["radius"] > 0) and np.all(s["mass"] > 0)
+            # what generate writes, run accepts
+            res = out / "run"
+            res.mkdir()
+            proc = call(hdmd, ["run", "--state", out / "s.xyz", "--method", "generalized", "--collisions", 20,
+                               "--summary", res / "s.json", "--dump", res / "d.xyz", "--event-log", res / "e.csv",
+                               "--max-wall", "0.3", "--quiet"], res)
+            if check_outcome(proc, res, ["s.json", "d.xyz", "e.csv"]) == "ok":
+                check_run_result(res)
+
+
+# ------------------------------------------------- generate / geometry CLI ---
+@budget(40)
+@given(extra=st.lists(st.one_of(st.sampled_from(["--population", "--seed", "--out", "--placement",
+                                                 "--max-insertion-attempts", "--max-compression-collisions",
+                                                 "--progress", "--report", "--verify-growth", "--quiet",
+                                                 "--bogus", "mono", "lognormal"]),
+                                number_token, garbage), max_size=6))
+def test_fuzz_generate_command_line(hdmd, extra):
+    pop = "count = 30\n"
+    with tempfile.TemporaryDirectory(prefix="hdmd-fuzz-") as d:
+        d = pathlib.Path(d)
+        (d / "p.txt").write_text("box = 40\n[fixed]\n" + pop + "diameter = 1\n")
+        out = d / "out"
+        out.mkdir()
+        # a small population by default; a built-in one named by the fuzzer is
+        # 10^4 disks, fine; --out always inside out/
+        extra = [e if not e.startswith("/") else "x" for e in extra]
+        args = ["generate", "--population", d / "p.txt", "--seed", "3", *extra, "--out", out / "s.xyz"]
+        proc = call(hdmd, args, out)
+        if proc.returncode == 0 and not list(out.iterdir()):
+            assert proc.stdout, "exit 0, no state and nothing printed"
+            return
+        check_outcome(proc, out, ["s.xyz"], ["--", "line ", "box", "count", "population", "unknown", "seed"],
+                      allow1=("could not reach", "could not place", "cannot place"))
+
+
+@budget(60)
+@given(args=st.lists(st.tuples(st.sampled_from(["--diameter", "--r0", "--cell", "--cell-y", "--hosts", "--bogus"]),
+                               st.one_of(number_token, st.sampled_from(["1", "3", "0.5", "25", "dense", "sparse"]))),
+                     max_size=4))
+def test_fuzz_geometry_command_line(hdmd, args):
+    """(Disks of more than ~2000 cells are legal but take seconds and hundreds
+    of MB, growing as (D/h)^2 up to the geometry's limit of 20000 cells of
+    radius: left out, not a bug of input handling.)"""
+    flat = [x for a in args for x in a]
+    last = {f: v for f, v in args}
+
+    def num(f, default):
+        try:
+            return float(last.get(f, default))
+        except ValueError:
+            return math.nan
+    for cell in ("--cell", "--cell-y"):
+        with np.errstate(all="ignore"):
+            ratio = np.float64(num("--diameter", "nan")) / np.float64(num(cell, last.get("--cell", 1)))
+        assume(not (ratio > 2000 and ratio <= 4e4))
+    with tempfile.TemporaryDirectory(prefix="hdmd-fuzz-") as d:
+        out = pathlib.Path(d) / "out"
+        out.mkdir()
+        proc = call(hdmd, ["geometry", *flat, "--out", out / "g.json"], out)
+        if check_outcome(proc, out, ["g.json"], ["--", "diameter", "cell", "r0", "unknown"]) == "ok":
+            _strict_json(out / "g.json")
