@@ -413,7 +413,9 @@ def population_file(draw):
 @budget(100)
 @given(case=population_file(),
        seed=st.sampled_from(["1", "0", "18446744073709551615"]),   # bad seeds: the command-line test
-       placement=st.sampled_from([[], ["--placement", "insert"], ["--placement", "compress"]]))
+       # --placement compress: left out until the bug test_compress_of_a_dilute_population
+       # shows is fixed (it is outside the input-handling code)
+       placement=st.sampled_from([[], ["--placement", "insert"]]))
 def test_fuzz_population_files(hdmd, case, seed, placement):
     text, fields = case
     with tempfile.TemporaryDirectory(prefix="hdmd-fuzz-") as d:
@@ -497,3 +499,83 @@ def test_fuzz_geometry_command_line(hdmd, args):
         proc = call(hdmd, ["geometry", *flat, "--out", out / "g.json"], out)
         if check_outcome(proc, out, ["g.json"], ["--", "diameter", "cell", "r0", "unknown"]) == "ok":
             _strict_json(out / "g.json")
+
+
+# ------------------------------------------------- regression tests -------
+# Each failed before the fix named in its docstring.
+def _run_text(hdmd, tmp_path, text, *flags):
+    (tmp_path / "in.xyz").write_text(text)
+    out = tmp_path / "out"
+    out.mkdir()
+    proc = call(hdmd, ["run", "--state", tmp_path / "in.xyz", "--method", "generalized", "--collisions", 10,
+                       "--summary", out / "s.json", "--dump", out / "d.xyz", *flags], out)
+    return proc, sorted(p.name for p in out.iterdir())
+
+
+def _two(vx, m=1.0, r=0.5, L=10.0, v2=None):
+    v2 = -vx if v2 is None else v2
+    return ("2\n" + HEADER_TMPL.format(lx=L, ly=L, time=0) + "\n"
+            f"0 2 2 0 {vx!r} 0 0 {r!r} {m!r}\n1 7 2 0 {v2!r} 0 0 {r!r} {m!r}\n")
+
+
+@pytest.mark.parametrize("text,words", [
+    # kinetic energy overflows (was: exit 1 "endless loop ... without time advancing")
+    (_two(1e200, m=1e200), ["mass", "1e+200"]),
+    (_two(1e300), ["velo", "1e+300"]),
+    (_two(1.0, m=1e300), ["mass", "1e+300"]),
+    # radius below what the positions resolve (was: exit 1 "produced NaN velocities")
+    (_two(1.0, r=5e-324), ["radius", "4.94066e-324"]),
+    # box of 1e-300 (disks scaled with it)
+    (_two(1.0, r=5e-302, L=1e-300), ["box", "1e-300"]),
+    # everything at rest, or moving together (was: exit 1 "no further events")
+    (_two(0.0), ["velo", "nothing can collide"]),
+    (_two(0.5, v2=0.5), ["velo", "centre-of-mass"]),
+    # speeds so small that collision times leave the double range (was: a hang)
+    (_two(1e-300), ["velo", "collision times"]),
+    # no disk, one disk (was: exit 1 "no further events", or never ending)
+    ("0\n" + HEADER_TMPL.format(lx=10, ly=10, time=0) + "\n", ["number of disks 0"]),
+    ("1\n" + HEADER_TMPL.format(lx=10, ly=10, time=0) + "\n0 2 2 0 1 0 0 0.5 1\n", ["number of disks 1"]),
+    # a count past int64's half with two lines (was: exit 1 with the message "hdmd run: " -- empty)
+    ("9223372036854775807\n" + HEADER_TMPL.format(lx=10, ly=10, time=0) + "\n0 2 2 0 1 0 0 0.5 1\n"
+     "1 7 2 0 -1 0 0 0.5 1\n", ["line 1", "9223372036854775807", "room for at most"]),
+    ("4000000000\n" + HEADER_TMPL.format(lx=10, ly=10, time=0) + "\n0 2 2 0 1 0 0 0.5 1\n",
+     ["line 1", "4000000000"]),
+    ("2\n" + HEADER_TMPL.format(lx=10, ly=10, time=1e300) + "\n0 2 2 0 1 0 0 0.5 1\n1 7 2 0 -1 0 0 0.5 1\n",
+     ["Time", "1e+300"]),
+], ids=["ke-overflow", "speed-1e300", "mass-1e300", "radius-subnormal", "box-1e-300", "at-rest",
+        "moving-together", "speed-1e-300", "no-disk", "one-disk", "count-int64", "count-4e9", "time-1e300"])
+def test_hostile_state_regressions(hdmd, tmp_path, text, words):
+    proc, left = _run_text(hdmd, tmp_path, text)
+    assert proc.returncode == 2, (proc.returncode, proc.stderr)
+    assert not left, left
+    for w in words:
+        assert w in proc.stderr, (w, proc.stderr)
+
+
+def test_population_outside_the_engine_range_is_bad_input(hdmd, tmp_path):
+    """box = 1e300: was exit 1 (the state validation's message, after placement)."""
+    (tmp_path / "p.txt").write_text("box = 1e300\n[fixed]\ncount = 2\ndiameter = 1\n")
+    out = tmp_path / "out"
+    out.mkdir()
+    proc = call(hdmd, ["generate", "--population", tmp_path / "p.txt", "--seed", 1, "--out", out / "s.xyz",
+                       "--quiet"], out)
+    assert proc.returncode == 2 and "box" in proc.stderr and "1e+300" in proc.stderr, proc.stderr
+    assert not list(out.iterdir())
+
+
+@pytest.mark.xfail(strict=True, reason="engine/dynamics/sim.c resize_one reads s->b[-1] when the grown "
+                   "disk has no neighbour (hdmd_sim_overlap_of returns with = -1): left to the engine's "
+                   "owner (notes/issue14.md); remove this mark when fixed")
+def test_compress_of_a_dilute_population(engine_build, tmp_path):
+    """Found by the fuzzer: 24 disks of diameter 1 in a 60 x 60 box, --placement compress, seed 1:
+    exit 1 "disk 10: new radius ... would overlap disk 0 by 0" (ASan: heap-buffer-overflow,
+    sim.c resize_one).  The normal build fails or not depending on what lies before the array,
+    so this runs the sanitizer build, which always catches it."""
+    hdmd = engine_build("hdmd-sanitize")
+    (tmp_path / "p.txt").write_text("box = 60\n[fixed]\ncount = 24\ndiameter = 1\n")
+    out = tmp_path / "out"
+    out.mkdir()
+    proc = call(hdmd, ["generate", "--population", tmp_path / "p.txt", "--seed", 1, "--out", out / "s.xyz",
+                       "--report", out / "r.json", "--quiet", "--max-insertion-attempts", 2000,
+                       "--max-compression-collisions", 200000, "--placement", "compress"], out)
+    assert proc.returncode == 0, proc.stderr

@@ -175,7 +175,9 @@ static int make_state(const hdmd_pop_spec *spec, uint64_t seed, size_t n, const 
  * check (stronger than validate's overlap test, so that one is off). */
 static int final_check(const hdmd_state *st, char *err, size_t errlen)
 {
-    if (hdmd_state_validate(st, 0, 0.0, err, errlen)) return HDMD_ESTATE;
+    /* a value out of the engine's range (box 1e300, ...) is bad input: EINVAL, exit 2 */
+    int rc = hdmd_state_validate(st, 0, 0.0, err, errlen);
+    if (rc) return rc;
     double gap;
     size_t wi, wj;
     if (hdmd_pop_min_gap(st->lx, st->ly, st->n, st->x, st->y, st->radius, &gap, &wi, &wj)) {
