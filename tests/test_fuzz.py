@@ -336,7 +336,7 @@ def run_command_line(draw):
     if draw(st.booleans()) and args:
         args = args[:-1]                       # a flag left without its value
         fields |= {"needs a value"}
-    return args, sorted(fields | {"required", "--observe"})
+    return args, sorted(fields | {"required", "--observe", "unexpected argument"})
 
 
 @budget(120)
