@@ -579,3 +579,15 @@ def test_compress_of_a_dilute_population(engine_build, tmp_path):
                        "--report", out / "r.json", "--quiet", "--max-insertion-attempts", 2000,
                        "--max-compression-collisions", 200000, "--placement", "compress"], out)
     assert proc.returncode == 0, proc.stderr
+
+
+@pytest.mark.parametrize("args", [["--diameter", "1.7976931348623157e308"], ["--diameter", "1", "--cell", "1e-300"],
+                                  ["--diameter", "3", "--cell", "1", "--cell-y", "1e-300"]])
+def test_geometry_of_a_huge_disk_is_refused(engine_build, tmp_path, args):
+    """Found by the fuzzer on the sanitizer build: geometry/cells.c converted
+    (R + rs) / h to int before its 20000-cell limit (UBSan: float-cast-overflow);
+    cli/geometry.c now refuses a ratio past 1e6 first."""
+    exe = engine_build("hdmd-sanitize")
+    proc = subprocess.run([exe, "geometry", *args], capture_output=True, text=True, timeout=60)
+    assert proc.returncode == 2 and "too large" in proc.stderr, proc.stderr
+    assert "runtime error" not in proc.stderr

@@ -79,6 +79,14 @@ int hdmd_cli_geometry(int argc, char **argv)
     }
     if (hy < 0) hy = h;
     if (r0 > D / 2) r0 = D / 2;
+    /* geometry/cells.c refuses a disk of more than 20000 cells, but converts
+     * the count to int first; a ratio past 1e6 is refused here, before that
+     * conversion can overflow */
+    if (!(D / h <= 1e6) || !(D / hy <= 1e6) || !(r0 / h <= 1e6)) {
+        fprintf(stderr, "hdmd geometry: --diameter = %g is %g cells of --cell = %g: too large\n", D,
+                D / (h < hy ? h : hy), h < hy ? h : hy);
+        return 2;
+    }
     hdmd_geometry g;
     char err[256];
     if (hdmd_geometry_build(&g, D / 2, r0, h, hy, hosts, err, sizeof err)) {
