@@ -2,9 +2,13 @@
 # itself is done by Snakemake (reproduce), pytest (test, bench-check) and the
 # engine's own Makefile (build).
 #
-#   make test                              venv + engine + lint + pytest tests
+#   make test                              venv + engine + lint + pytest tests, then a selection
+#                                          (SANITIZE_TESTS) against the ASan+UBSan build
 #   make lint                              ruff, snakefmt, snakemake --lint, clang-format (check only)
 #   make format                            apply ruff's fixes, snakefmt and clang-format
+#   make test-slow                         the tests marked slow (pytest --runslow -m slow;
+#                                          long engine runs, ~10 minutes on 2 cores; not in CI)
+#   make fuzz [FUZZ_EXAMPLES=2000]         a long random fuzz session (tests/test_fuzz.py)
 #   make reproduce [CONFIG=configs/quick.yaml] [CORES=2]   the Table 1 workflow
 #   make tradeoff [TRADEOFF_CONFIG=configs/tradeoff-quick.yaml]   the speed-against-accuracy study
 #   make bench-check                       the benchmark gate (benchmarks/check.py)
@@ -36,7 +40,7 @@ LINT_C := $(filter-out $(LINT_C_EXCLUDE),$(sort $(wildcard engine/*/*.c engine/*
 # every config the workflow ships, for snakemake --lint
 LINT_CONFIGS := $(wildcard configs/*.yaml)
 
-.PHONY: all test lint format clang-format reproduce tradeoff bench-check engine venv clean distclean
+.PHONY: all test test-slow fuzz lint format clang-format reproduce tradeoff bench-check engine venv clean distclean
 
 all: test
 
@@ -60,8 +64,26 @@ venv: $(STAMP)
 engine:
 	$(MAKE) -C engine
 
+# The engine tests that exercise input handling and every method, run again
+# against bin/hdmd-sanitize (any ASan or UBSan finding aborts the engine, so
+# the test fails); the fuzz suite at its CI budget.
+SANITIZE_TESTS ?= tests/test_engine_errors.py tests/test_engine_interface.py \
+  tests/test_engine_sequence.py tests/test_fuzz.py
+FUZZ_EXAMPLES  ?= 2000
+
 test: $(STAMP) engine lint
 	$(VPY) -m pytest tests
+	$(MAKE) -C engine sanitize
+	HDMD_EXE=engine/bin/hdmd-sanitize $(VPY) -m pytest -q $(SANITIZE_TESTS)
+
+test-slow: $(STAMP) engine
+	$(VPY) -m pytest tests --runslow -m slow
+
+fuzz: $(STAMP) engine
+	HDMD_FUZZ_EXAMPLES=$(FUZZ_EXAMPLES) $(VPY) -m pytest tests/test_fuzz.py -k fuzz_ -p no:cacheprovider
+	$(MAKE) -C engine sanitize
+	HDMD_EXE=engine/bin/hdmd-sanitize HDMD_FUZZ_EXAMPLES=$(FUZZ_EXAMPLES) \
+	  $(VPY) -m pytest tests/test_fuzz.py -k fuzz_ -p no:cacheprovider
 
 # clang-format is Debian's (apt-get), not a pip package: installed when missing, as
 # python3-venv above.  ruff and snakefmt are pinned in requirements.txt.
