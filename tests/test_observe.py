@@ -116,35 +116,91 @@ def test_velocity_is_maxwell_boltzmann_after_warmup(scene, hdmd, tmp_path):
     cold = json.loads((tmp_path / "cold.velocity.json").read_text())
     assert cold["ks_distance"] > 0.3, "equal speeds should be far from Maxwell-Boltzmann"
     run(hdmd, "--state", path, "--method", "generalized", "--warmup", 20 * st["n"], "--collisions",
-        60 * st["n"], "--observe", "velocity", "--observe-out", tmp_path / "warm",
+        60 * st["n"], "--observe", "velocity,frames", "--observe-out", tmp_path / "warm",
         "--observe-every", 2 * st["n"], "--summary", tmp_path / "warm.json")
     h = json.loads((tmp_path / "warm.velocity.json").read_text())
     s = formats.read_summary(tmp_path / "warm.json")
     assert h["samples"] == 31 and h["values"] == 31 * st["n"]
-    assert h["ks_distance"] < 0.02, h["ks_distance"]
-    assert h["kurtosis_ratio"] == pytest.approx(2.0, abs=0.06)
+    # the reference, computed here from the sampled states themselves (the frames are
+    # taken at the same samples): reduced speeds, their histogram, moments, and the
+    # Kolmogorov distance of the raw speeds (not binned) from the 2D Maxwell-Boltzmann CDF
+    frames = read_xyz_frames(tmp_path / "warm.frames.xyz")
+    assert len(frames) == 31
+    u = []
+    for f in frames:
+        v2 = f["vx"] ** 2 + f["vy"] ** 2
+        kT = 0.5 * np.sum(f["mass"] * v2) / f["n"]
+        u.append(np.sqrt(v2 * f["mass"] / kT))
+    u = np.concatenate(u)
+    us = np.sort(u)
+    cdf = 1.0 - np.exp(-us ** 2 / 2)
+    k = np.arange(1, len(us) + 1)
+    ks = max(np.max(k / len(us) - cdf), np.max(cdf - (k - 1) / len(us)))
+    kurt = np.mean(u ** 4) / np.mean(u ** 2) ** 2
+    assert ks < 0.02, ks
+    assert kurt == pytest.approx(2.0, abs=0.06)
+    counts, _ = np.histogram(u, bins=len(h["density"]), range=(0.0, 6.0))
+    dens_ref = counts / (len(u) * h["bin_width"])
+    # the engine's numbers are these (bins may differ by a count where a speed falls on an edge)
+    dens = np.array(h["density"])
+    assert np.max(np.abs(dens - dens_ref)) * len(u) * h["bin_width"] <= 2
+    assert h["kurtosis_ratio"] == pytest.approx(kurt, rel=1e-9)
+    assert h["ks_distance"] == pytest.approx(ks, abs=2e-3)   # binned vs raw
     assert h["mean_u2"] == pytest.approx(2.0, rel=1e-9)  # u^2 sums to 2 N by definition of kT_kin
     assert s["velocity_ks_distance"] == h["ks_distance"]
-    dens = np.array(h["density"])
-    mb = np.array(h["density_mb"])
+    edges = np.linspace(0.0, 6.0, len(dens) + 1)
+    mb_ref = np.diff(1.0 - np.exp(-edges ** 2 / 2)) / h["bin_width"]
+    np.testing.assert_allclose(h["density_mb"], mb_ref, rtol=1e-9, atol=1e-12)
     assert np.sum(dens) * h["bin_width"] == pytest.approx(1.0 - h["beyond_range"] / h["values"])
-    assert np.max(np.abs(dens - mb)) < 0.05
+    assert np.max(np.abs(dens_ref - mb_ref)) < 0.05
 
 
 def test_gr_and_contact_pressure(hdmd, mono_state, tmp_path):
     st, path = mono_state
     run(hdmd, "--state", path, "--method", "generalized", "--warmup", 20000, "--collisions", 300000,
-        "--observe", "pressure,gr", "--observe-out", tmp_path / "g", "--observe-every", 3000,
+        "--observe", "pressure,gr,frames", "--observe-out", tmp_path / "g", "--observe-every", 3000,
         "--gr-bins", 250, "--summary", tmp_path / "g.json")
     g = json.loads((tmp_path / "g.gr.json").read_text())
     s = formats.read_summary(tmp_path / "g.json")
     r, gr = np.array(g["r"]), np.array(g["g"])
+    dr, rmax = g["bin_width"], g["r_max"]
+    # the reference g(r), computed here from the sampled states (all pairs, minimum image)
+    frames = read_xyz_frames(tmp_path / "g.frames.xyz")
+    assert len(frames) == g["samples"] == 101
+    counts = np.zeros(len(r))
+    norm = 0.0
+    for f in frames:
+        x, y, n = f["x"], f["y"], f["n"]
+        for i0 in range(0, n, 500):
+            dx = x[i0:i0 + 500, None] - x[None, :]
+            dy = y[i0:i0 + 500, None] - y[None, :]
+            dx -= f["lx"] * np.round(dx / f["lx"])
+            dy -= f["ly"] * np.round(dy / f["ly"])
+            d = np.hypot(dx, dy)
+            i = np.arange(i0, min(i0 + 500, n))[:, None]
+            d = d[np.arange(n)[None, :] > i]
+            counts += np.bincount(np.floor(d[d < rmax] / dr).astype(int), minlength=len(r))[:len(r)]
+        norm += n * (n - 1) / (2 * f["lx"] * f["ly"])
+    shell = np.pi * ((np.arange(len(r)) + 1) ** 2 - np.arange(len(r)) ** 2) * dr ** 2
+    gref = counts / (norm * shell)
+    # the engine's g(r) is this one (a pair on a bin edge may land one bin off)
+    assert np.max(np.abs(gr - gref) * norm * shell) <= 2
     assert g["sigma"] == pytest.approx(1.0)
-    assert np.all(gr[r + 0.5 * g["bin_width"] < 1.0] == 0), "pairs closer than a diameter"
-    assert np.mean(gr[r > 0.8 * g["r_max"]]) == pytest.approx(1.0, abs=0.03)
-    assert gr.max() == pytest.approx(g["g_contact"], rel=0.1)
-    # Z = 1 + 2 eta g(sigma+) against the collisional virial: two independent routes
-    assert s["gr_pressure_Z"] == pytest.approx(s["pressure_Z"], rel=0.03)
+    assert np.all(gref[r + 0.5 * dr < 1.0] == 0), "pairs closer than a diameter"
+    assert np.mean(gref[r > 0.8 * rmax]) == pytest.approx(1.0, abs=0.03)
+    # contact value: the linear fit to the first four bins beyond sigma, done here
+    k0 = int(np.ceil(1.0 / dr - 1e-9))
+    slope, icpt = np.polyfit(r[k0:k0 + 4], gref[k0:k0 + 4], 1)
+    gc = icpt + slope * 1.0
+    assert g["g_contact"] == pytest.approx(gc, rel=1e-6)
+    # Z = 1 + 2 eta g(sigma+) against the collisional virial and the virial series (two routes)
+    eta = states.area_fraction(st)
+    z_contact = 1 + 2 * eta * gc
+    zref = 1.0 + sum(b * (2 * eta) ** (k + 1) for k, b in enumerate(
+        (1.0, 0.78200443, 0.53223180, 0.33355604, 0.1988425, 0.1148728, 0.0649930, 0.0362193, 0.0199537)))
+    assert s["gr_pressure_Z"] == pytest.approx(z_contact, rel=1e-6)
+    assert z_contact == pytest.approx(s["pressure_Z"], rel=0.03)
+    assert z_contact == pytest.approx(zref, rel=0.03)
 
 
 def test_overlap_series(hdmd, mono_state, tmp_path):
