@@ -520,9 +520,9 @@ def _two(vx, m=1.0, r=0.5, L=10.0, v2=None):
 
 @pytest.mark.parametrize("text,words", [
     # kinetic energy overflows (was: exit 1 "endless loop ... without time advancing")
-    (_two(1e200, m=1e200), ["mass", "1e+200"]),
+    (_two(1e200, m=1e200), ["velo", "1e+200"]),
     (_two(1e300), ["velo", "1e+300"]),
-    (_two(1.0, m=1e300), ["mass", "1e+300"]),
+    (_two(1e5, m=1e300), ["kinetic energy", "1e+300"]),
     # radius below what the positions resolve (was: exit 1 "produced NaN velocities")
     (_two(1.0, r=5e-324), ["radius", "4.94066e-324"]),
     # box of 1e-300 (disks scaled with it)
@@ -542,7 +542,7 @@ def _two(vx, m=1.0, r=0.5, L=10.0, v2=None):
      ["line 1", "4000000000"]),
     ("2\n" + HEADER_TMPL.format(lx=10, ly=10, time=1e300) + "\n0 2 2 0 1 0 0 0.5 1\n1 7 2 0 -1 0 0 0.5 1\n",
      ["Time", "1e+300"]),
-], ids=["ke-overflow", "speed-1e300", "mass-1e300", "radius-subnormal", "box-1e-300", "at-rest",
+], ids=["ke-overflow", "speed-1e300", "ke-overflow-mass", "radius-subnormal", "box-1e-300", "at-rest",
         "moving-together", "speed-1e-300", "no-disk", "one-disk", "count-int64", "count-4e9", "time-1e300"])
 def test_hostile_state_regressions(hdmd, tmp_path, text, words):
     proc, left = _run_text(hdmd, tmp_path, text)

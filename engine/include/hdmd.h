@@ -79,8 +79,9 @@ typedef struct hdmd_state {
 int hdmd_state_alloc(hdmd_state *st, size_t n, char *err, size_t errlen);
 void hdmd_state_free(hdmd_state *st);
 /* Checks finiteness, positive radii and masses, unique ids, box sizes,
- * magnitudes the event loop computes with safely (lengths, speeds, masses
- * and |Time| within 1e-50 .. 1e50, radii at least 1e-12 of the box side),
+ * magnitudes the event loop computes with safely (lengths, speeds and |Time|
+ * within 1e-50 .. 1e50, finite kinetic energy and momentum, radii at least
+ * 1e-12 of the box side),
  * disks no wider than half the box, and (when check_overlap) that no two
  * disks overlap by more than tol (relative to the sum of radii). */
 int hdmd_state_validate(const hdmd_state *st, int check_overlap, double tol, char *err, size_t errlen);

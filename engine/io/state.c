@@ -137,10 +137,11 @@ int hdmd_state_validate(const hdmd_state *st, int check_overlap, double tol, cha
     /* Magnitudes.  Every value above may be finite and still make the event
      * loop overflow or underflow: a collision time squares a length times a
      * speed, an impulse multiplies two masses, a contact divides by a sum of
-     * radii squared.  So lengths, speeds and masses are kept within
-     * 1e-50 .. 1e50 of the units (any physical state fits after a change of
-     * units; the squares and products of four stay far inside the double
-     * range) and a radius must be resolvable by the positions of its box. */
+     * radii squared.  So lengths and speeds are kept within 1e-50 .. 1e50
+     * of the units (any physical state fits after a change of units), the
+     * kinetic energy and momentum must be finite (masses enter the dynamics
+     * only as ratios, so they are not bounded otherwise), and a radius must
+     * be resolvable by the positions of its box. */
     const double LIM = 1e50;
     double lmax = st->lx > st->ly ? st->lx : st->ly;
     if (!(st->lx >= 1 / LIM && st->lx <= LIM) || !(st->ly >= 1 / LIM && st->ly <= LIM)) {
@@ -155,6 +156,7 @@ int hdmd_state_validate(const hdmd_state *st, int check_overlap, double tol, cha
         return HDMD_EINVAL;
     }
     double half = 0.5 * (st->lx < st->ly ? st->lx : st->ly);
+    double ke = 0, pabs = 0;
     for (size_t i = 0; i < st->n; i++) {
         const struct {
             const char *name;
@@ -179,12 +181,18 @@ int hdmd_state_validate(const hdmd_state *st, int check_overlap, double tol, cha
                      (double)st->mass[i]);
             return HDMD_EINVAL;
         }
-        if (!((double)st->mass[i] >= 1 / LIM && (double)st->mass[i] <= LIM)) {
-            snprintf(err, errlen,
-                     "disk id %lld: mass = %g must lie between 1e-50 and 1e50 "
-                     "(change the mass unit)",
-                     (long long)st->id[i], (double)st->mass[i]);
-            return HDMD_EINVAL;
+        { /* the dynamics forms only mass ratios, so huge masses are fine
+             * as long as energy and momentum stay finite */
+            double m = (double)st->mass[i], vx = (double)st->vx[i], vy = (double)st->vy[i];
+            ke += 0.5 * m * (vx * vx + vy * vy);
+            pabs += m * (fabs(vx) + fabs(vy));
+            if (!isfinite(ke) || !isfinite(pabs)) {
+                snprintf(err, errlen,
+                         "disk id %lld: mass = %g, velo = (%g, %g): the kinetic energy or "
+                         "momentum (summed up to this disk) overflows (change the units)",
+                         (long long)st->id[i], m, vx, vy);
+                return HDMD_EINVAL;
+            }
         }
         if (!(fabs((double)st->vx[i]) <= LIM && fabs((double)st->vy[i]) <= LIM)) {
             snprintf(err, errlen,
