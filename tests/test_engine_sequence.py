@@ -46,6 +46,13 @@ for sc in SCALES:
         for q in ("calendar", "heap4"):
             VARIANTS[f"generalized-s{sc}-{mult}-{q}"] = (
                 "generalized", "--scale", sc, "--multiplicity", mult, "--queue", q)
+# large scaling factors (3 to 6 cells per unit length: the D = 25 disk of "huge"
+# spans 150 cells at s = 6, lognormal disks up to ~30) on the polydisperse scenes
+LARGE_SCALES = (4.5, 6)
+for sc in LARGE_SCALES:
+    VARIANTS[f"generalized-s{sc}-dedup-calendar"] = ("generalized", "--scale", sc)
+    VARIANTS[f"generalized-s{sc}-recheck-heap4"] = ("generalized", "--scale", sc, "--multiplicity", "recheck",
+                                                    "--queue", "heap4")
 # the paper's economy after a crossing (geometry/cells.c says when it could
 # be unsafe; on these scenes it is not)
 for sc in (1, 3):
@@ -56,8 +63,15 @@ RECT_VARIANTS = {"standard-cf1-calendar"} | {f"generalized-s{sc}-dedup-calendar"
     | {"generalized-s3-recheck-heap4"}
 
 
+LARGE_S_VARIANTS = {v for v in VARIANTS if any(v.startswith(f"generalized-s{sc}-") for sc in LARGE_SCALES)}
+
+
 def variants_of(scene):
-    return RECT_VARIANTS if scene == "rectangular" else set(VARIANTS)
+    if scene == "rectangular":
+        return RECT_VARIANTS | {f"generalized-s{sc}-dedup-calendar" for sc in LARGE_SCALES}
+    if scene == "mono":
+        return set(VARIANTS) - LARGE_S_VARIANTS
+    return set(VARIANTS)
 
 
 CASES = [(sc, v) for sc in SCENES for v in VARIANTS if v in variants_of(sc)]

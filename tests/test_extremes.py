@@ -486,7 +486,8 @@ def resize_checks(tmp_path_factory):
 
 
 RESIZE_CHECKS = ["runs", "resize_ok", "no_overlap", "energy", "refuses_overlap", "refuses_half_box",
-                 "same_sequence"]
+                 "same_sequence", "standard_resize_ok", "standard_same_sequence",
+                 "standard_refuses_wider_than_cells"]
 
 
 @pytest.mark.parametrize("check", RESIZE_CHECKS)

@@ -28,6 +28,12 @@
  *   refuses_overlap    growing disk 0 into its nearest neighbour is refused with
  *                      HDMD_ESTATE, as hdmd.h documents (then nothing changed)
  *   refuses_half_box   a radius wider than half the box is refused
+ *   standard_resize_ok, standard_same_sequence, standard_refuses_wider_than_cells
+ *                      the same on a polydisperse scene (radii 0.14 .. 0.3) with
+ *                      two disks shrinking and growing back within the standard
+ *                      cells (schedule_std): allpairs, standard at cell factors
+ *                      1 and 1.5, generalized at s = 3 and 6 (recheck), then a
+ *                      disk wider than the standard cells refused
  *
  * Exit status 0 when all hold, 1 otherwise.
  */
@@ -67,6 +73,8 @@ static uint64_t lcg(uint64_t *s)
 static double uni(uint64_t *s) { return (double)lcg(s) / 9007199254740992.0; }
 
 /* a square lattice with random velocities: reproducible, no overlaps */
+static int poly = 0; /* 1: radii 0.3, 0.22, 0.14, 0.26, 0.18 by turns (the standard-method section) */
+
 static void make_state(hdmd_state *st)
 {
     char err[256];
@@ -83,7 +91,8 @@ static void make_state(hdmd_state *st)
         double ang = 2 * HDMD_PI * uni(&seed);
         st->vx[k] = (hdmd_real)cos(ang);
         st->vy[k] = (hdmd_real)sin(ang);
-        st->radius[k] = (hdmd_real)0.3;
+        static const double pr[5] = {0.3, 0.22, 0.14, 0.26, 0.18};
+        st->radius[k] = (hdmd_real)(poly ? pr[k % 5] : 0.3);
         st->mass[k] = (hdmd_real)1.0;
         px += (double)st->vx[k]; py += (double)st->vy[k];
     }
@@ -122,10 +131,16 @@ static void check(const char *name, int ok, const char *detail)
     if (!ok) failures++;
 }
 
-typedef struct { const char *name; hdmd_method method; double scale; hdmd_multiplicity mult; } variant;
+typedef struct { const char *name; hdmd_method method; double scale; hdmd_multiplicity mult; double cf; } variant;
 
-static const double schedule[] = {0.45, 0.55, 1.2, 2.5, 0.8, 0.49, 0.2, 0.05, 0.3};
-#define NSCHED (sizeof schedule / sizeof schedule[0])
+static const double schedule_gen[] = {0.45, 0.55, 1.2, 2.5, 0.8, 0.49, 0.2, 0.05, 0.3};
+/* the standard method's cells are sized for the largest disk at the start
+ * (0.3: side 0.6), so under it disks only shrink and grow back within that;
+ * disks 0 and 1 (radii 0.3, 0.22) follow these, below the smallest radius
+ * (0.14) and back */
+static const double schedule_std[] = {0.2, 0.05, 0.28, 0.1, 0.3, 0.12, 0.25, 0.3, 0.08};
+static const double *schedule = schedule_gen;
+static int resize_both = 0;  /* also resize disk 1 (standard section) */
 #define STEPS 18 /* two chunks per schedule entry */
 
 static int run_variant(const variant *v, events *ev, double *max_ov, double *ke_drift, int *bad_resize,
@@ -139,6 +154,7 @@ static int run_variant(const variant *v, events *ev, double *max_ov, double *ke_
     opt.method = v->method;
     opt.scale = v->scale;
     opt.multiplicity = v->mult;
+    if (v->cf >= 1) opt.cell_factor = v->cf;
     hdmd_sim *s;
     if (hdmd_sim_create(&s, &st, &opt, err, sizeof err)) {
         snprintf(detail, dlen, "%s: create: %s", v->name, err);
@@ -159,13 +175,15 @@ static int run_variant(const variant *v, events *ev, double *max_ov, double *ke_
         double ov = hdmd_sim_max_overlap(s, &oi, &oj);
         if (ov > *max_ov) *max_ov = ov;
         if (step % 2 == 1) {
-            double target = schedule[step / 2];
-            hdmd_sim_sync(s, &st);
-            double cap = 0.999 * room(&st, 0, NULL);
-            double r = target < cap ? target : cap;
-            if (hdmd_sim_set_radius(s, 0, r, err, sizeof err)) {
-                (*bad_resize)++;
-                fprintf(stderr, "%s: set_radius(0, %g): %s\n", v->name, r, err);
+            for (size_t who = 0; who <= (size_t)resize_both; who++) {
+                double target = schedule[(step / 2 + 3 * who) % 9];
+                hdmd_sim_sync(s, &st);
+                double cap = 0.999 * room(&st, who, NULL);
+                double r = target < cap ? target : cap;
+                if (hdmd_sim_set_radius(s, who, r, err, sizeof err)) {
+                    (*bad_resize)++;
+                    fprintf(stderr, "%s: set_radius(%zu, %g): %s\n", v->name, who, r, err);
+                }
             }
             ov = hdmd_sim_max_overlap(s, &oi, &oj);
             if (ov > *max_ov) *max_ov = ov;
@@ -177,13 +195,94 @@ static int run_variant(const variant *v, events *ev, double *max_ov, double *ke_
     return 0;
 }
 
+/* every variant logged the same collisions, bit for bit, as vs[0] */
+static void check_same(const char *name, const variant *vs, events *ev, int nv)
+{
+    char detail[256];
+    int same = 1;
+    size_t first = 0;
+    const char *who = "";
+    for (int k = 1; k < nv && same; k++) {
+        size_t n = ev[0].n < ev[k].n ? ev[0].n : ev[k].n;
+        if (ev[0].n != ev[k].n) { same = 0; first = n; who = vs[k].name; }
+        for (size_t q = 0; q < n; q++)
+            if (ev[0].t[q] != ev[k].t[q] || ev[0].i[q] != ev[k].i[q] || ev[0].j[q] != ev[k].j[q]) {
+                same = 0; first = q; who = vs[k].name;
+                break;
+            }
+    }
+    snprintf(detail, sizeof detail, same ? "collisions=%zu" : "first_difference=%zu variant=%s",
+             same ? ev[0].n : first, who);
+    check(name, same, detail);
+}
+
+/* Resizes under the standard method: a polydisperse scene, two disks
+ * shrinking below the smallest radius and growing back (within the standard
+ * cells), allpairs as the reference against standard (cell factors 1 and
+ * 1.5) and generalized at s = 3 and 6; then a disk grown wider than the
+ * standard cells is refused. */
+static void standard_section(void)
+{
+    const variant vs[] = {
+        {"std-allpairs", HDMD_ALLPAIRS, 1.0, HDMD_MULT_DEDUP, 0},
+        {"std-standard-cf1", HDMD_STANDARD, 1.0, HDMD_MULT_DEDUP, 1.0},
+        {"std-standard-cf1.5", HDMD_STANDARD, 1.0, HDMD_MULT_DEDUP, 1.5},
+        {"std-generalized-s3", HDMD_GENERALIZED, 3.0, HDMD_MULT_DEDUP, 0},
+        {"std-generalized-s6", HDMD_GENERALIZED, 6.0, HDMD_MULT_RECHECK, 0},
+    };
+    enum { NV = sizeof vs / sizeof vs[0] };
+    events ev[NV];
+    memset(ev, 0, sizeof ev);
+    char detail[1024];
+    poly = 1; schedule = schedule_std; resize_both = 1;
+    double worst_ov = 0, worst_ke = 0;
+    int bad_total = 0, run_fail = 0;
+    for (int k = 0; k < NV; k++) {
+        double ov, ke;
+        int bad;
+        detail[0] = 0;
+        if (run_variant(&vs[k], &ev[k], &ov, &ke, &bad, detail, sizeof detail)) {
+            printf("variant %s FAILED: %s\n", vs[k].name, detail);
+            run_fail++;
+            continue;
+        }
+        printf("variant %s collisions=%zu max_overlap=%.3g ke_drift=%.3g resize_failures=%d\n",
+               vs[k].name, ev[k].n, ov, ke, bad);
+        if (ov > worst_ov) worst_ov = ov;
+        if (ke > worst_ke) worst_ke = ke;
+        bad_total += bad;
+    }
+    snprintf(detail, sizeof detail, "runs_failed=%d resize_failures=%d max_overlap=%.3g ke_drift=%.3g",
+             run_fail, bad_total, worst_ov, worst_ke);
+    check("standard_resize_ok", run_fail == 0 && bad_total == 0 && worst_ov <= 1e-12 * 0.13 &&
+          worst_ke <= 1e-12, detail);
+    check_same("standard_same_sequence", vs, ev, NV);
+    {
+        char err[256];
+        hdmd_state st;
+        make_state(&st);
+        hdmd_options opt;
+        hdmd_options_default(&opt);
+        opt.method = HDMD_STANDARD;
+        hdmd_sim *s;
+        if (hdmd_sim_create(&s, &st, &opt, err, sizeof err)) { fprintf(stderr, "%s\n", err); exit(2); }
+        int rc = hdmd_sim_set_radius(s, 2, 0.45, err, sizeof err);
+        snprintf(detail, sizeof detail, "rc=%d: %s", rc, rc ? err : "accepted");
+        check("standard_refuses_wider_than_cells", rc == HDMD_EINVAL, detail);
+        hdmd_sim_free(s);
+        hdmd_state_free(&st);
+    }
+    for (int k = 0; k < NV; k++) { free(ev[k].t); free(ev[k].i); free(ev[k].j); }
+    poly = 0; schedule = schedule_gen; resize_both = 0;
+}
+
 int main(void)
 {
     const variant vs[] = {
-        {"allpairs", HDMD_ALLPAIRS, 1.0, HDMD_MULT_DEDUP},
-        {"generalized-s1", HDMD_GENERALIZED, 1.0, HDMD_MULT_DEDUP},
-        {"generalized-s2", HDMD_GENERALIZED, 2.0, HDMD_MULT_DEDUP},
-        {"generalized-s1-recheck", HDMD_GENERALIZED, 1.0, HDMD_MULT_RECHECK},
+        {"allpairs", HDMD_ALLPAIRS, 1.0, HDMD_MULT_DEDUP, 0},
+        {"generalized-s1", HDMD_GENERALIZED, 1.0, HDMD_MULT_DEDUP, 0},
+        {"generalized-s2", HDMD_GENERALIZED, 2.0, HDMD_MULT_DEDUP, 0},
+        {"generalized-s1-recheck", HDMD_GENERALIZED, 1.0, HDMD_MULT_RECHECK, 0},
     };
     enum { NV = sizeof vs / sizeof vs[0] };
     events ev[NV];
@@ -215,21 +314,8 @@ int main(void)
     check("no_overlap", worst_ov <= 1e-12 * 0.35, detail);
     snprintf(detail, sizeof detail, "ke_drift=%.3g", worst_ke);
     check("energy", worst_ke <= 1e-12, detail);
-    int same = 1;
-    size_t first = 0;
-    const char *who = "";
-    for (int k = 1; k < NV && same; k++) {
-        size_t n = ev[0].n < ev[k].n ? ev[0].n : ev[k].n;
-        if (ev[0].n != ev[k].n) { same = 0; first = n; who = vs[k].name; }
-        for (size_t q = 0; q < n; q++)
-            if (ev[0].t[q] != ev[k].t[q] || ev[0].i[q] != ev[k].i[q] || ev[0].j[q] != ev[k].j[q]) {
-                same = 0; first = q; who = vs[k].name;
-                break;
-            }
-    }
-    snprintf(detail, sizeof detail, same ? "collisions=%zu" : "first_difference=%zu variant=%s",
-             same ? ev[0].n : first, who);
-    check("same_sequence", same, detail);
+    check_same("same_sequence", vs, ev, NV);
+    standard_section();
 
     /* past the edge: growing into a neighbour, wider than half the box */
     {
