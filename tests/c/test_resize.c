@@ -195,6 +195,30 @@ static int run_variant(const variant *v, events *ev, double *max_ov, double *ke_
     return 0;
 }
 
+/* run every variant; the worst overlap and energy drift, resize and run failures */
+static void run_all(const variant *vs, int nv, events *ev, double *worst_ov, double *worst_ke,
+                    int *bad_total, int *run_fail)
+{
+    char detail[1024];
+    *worst_ov = *worst_ke = 0;
+    *bad_total = *run_fail = 0;
+    for (int k = 0; k < nv; k++) {
+        double ov, ke;
+        int bad;
+        detail[0] = 0;
+        if (run_variant(&vs[k], &ev[k], &ov, &ke, &bad, detail, sizeof detail)) {
+            printf("variant %s FAILED: %s\n", vs[k].name, detail);
+            (*run_fail)++;
+            continue;
+        }
+        printf("variant %s collisions=%zu max_overlap=%.3g ke_drift=%.3g resize_failures=%d\n",
+               vs[k].name, ev[k].n, ov, ke, bad);
+        if (ov > *worst_ov) *worst_ov = ov;
+        if (ke > *worst_ke) *worst_ke = ke;
+        *bad_total += bad;
+    }
+}
+
 /* every variant logged the same collisions, bit for bit, as vs[0] */
 static void check_same(const char *name, const variant *vs, events *ev, int nv)
 {
@@ -235,23 +259,9 @@ static void standard_section(void)
     memset(ev, 0, sizeof ev);
     char detail[1024];
     poly = 1; schedule = schedule_std; resize_both = 1;
-    double worst_ov = 0, worst_ke = 0;
-    int bad_total = 0, run_fail = 0;
-    for (int k = 0; k < NV; k++) {
-        double ov, ke;
-        int bad;
-        detail[0] = 0;
-        if (run_variant(&vs[k], &ev[k], &ov, &ke, &bad, detail, sizeof detail)) {
-            printf("variant %s FAILED: %s\n", vs[k].name, detail);
-            run_fail++;
-            continue;
-        }
-        printf("variant %s collisions=%zu max_overlap=%.3g ke_drift=%.3g resize_failures=%d\n",
-               vs[k].name, ev[k].n, ov, ke, bad);
-        if (ov > worst_ov) worst_ov = ov;
-        if (ke > worst_ke) worst_ke = ke;
-        bad_total += bad;
-    }
+    double worst_ov, worst_ke;
+    int bad_total, run_fail;
+    run_all(vs, NV, ev, &worst_ov, &worst_ke, &bad_total, &run_fail);
     snprintf(detail, sizeof detail, "runs_failed=%d resize_failures=%d max_overlap=%.3g ke_drift=%.3g",
              run_fail, bad_total, worst_ov, worst_ke);
     check("standard_resize_ok", run_fail == 0 && bad_total == 0 && worst_ov <= 1e-12 * 0.13 &&
@@ -290,21 +300,7 @@ int main(void)
     char detail[1024];
     double worst_ov = 0, worst_ke = 0;
     int resize_fail = 0, run_fail = 0;
-    for (int k = 0; k < NV; k++) {
-        double ov, ke;
-        int bad;
-        detail[0] = 0;
-        if (run_variant(&vs[k], &ev[k], &ov, &ke, &bad, detail, sizeof detail)) {
-            printf("variant %s FAILED: %s\n", vs[k].name, detail);
-            run_fail++;
-            continue;
-        }
-        printf("variant %s collisions=%zu max_overlap=%.3g ke_drift=%.3g resize_failures=%d\n",
-               vs[k].name, ev[k].n, ov, ke, bad);
-        if (ov > worst_ov) worst_ov = ov;
-        if (ke > worst_ke) worst_ke = ke;
-        resize_fail += bad;
-    }
+    run_all(vs, NV, ev, &worst_ov, &worst_ke, &resize_fail, &run_fail);
     snprintf(detail, sizeof detail, "runs_failed=%d", run_fail);
     check("runs", run_fail == 0, detail);
     snprintf(detail, sizeof detail, "failures=%d", resize_fail);
