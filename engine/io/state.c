@@ -136,8 +136,7 @@ int hdmd_state_validate(const hdmd_state *st, int check_overlap, double tol, cha
     }
     /* Magnitudes.  Every value above may be finite and still make the event
      * loop overflow or underflow: a collision time squares a length times a
-     * speed, an impulse multiplies two masses, a contact divides by a sum of
-     * radii squared.  So lengths and speeds are kept within 1e-50 .. 1e50
+     * speed, a contact divides by a sum of radii squared.  So lengths and speeds are kept within 1e-50 .. 1e50
      * of the units (any physical state fits after a change of units), the
      * kinetic energy and momentum must be finite (masses enter the dynamics
      * only as ratios, so they are not bounded otherwise), and a radius must
