@@ -39,7 +39,7 @@ import pytest
 from hypothesis import HealthCheck, assume, event, given, settings
 from hypothesis import strategies as st
 
-import hdmdio
+from hdmdpy import formats
 
 LONG = int(os.environ.get("HDMD_FUZZ_EXAMPLES", "0") or 0)
 SANITIZED = "sanitize" in os.environ.get("HDMD_EXE", "")
@@ -124,7 +124,7 @@ def check_run_result(outdir, summary="s.json", dump="d.xyz", log="e.csv"):
         assert all(isinstance(v, (int, float)) and math.isfinite(v) for v in s[k]), (k, s[k])
     assert s["kinetic_energy_initial"] > 0
     assert abs(s["energy_drift_rel"]) < 1e-6, s["energy_drift_rel"]
-    d = hdmdio.read_xyz(outdir / dump)
+    d = formats.read_xyz(outdir / dump)
     assert d["n"] == s["n"] == len(d["id"])
     for k in ("x", "y", "vx", "vy", "radius", "mass"):
         assert np.all(np.isfinite(d[k])), k
@@ -433,7 +433,7 @@ def test_fuzz_population_files(hdmd, case, seed, placement):
                              allow1=("could not reach", "could not place", "cannot place"))
         if what == "ok":
             _strict_json(out / "r.json")
-            s = hdmdio.read_xyz(out / "s.xyz")
+            s = formats.read_xyz(out / "s.xyz")
             for k in ("x", "y", "vx", "vy", "radius", "mass"):
                 assert np.all(np.isfinite(s[k])), k
             assert np.all(s["radius"] > 0) and np.all(s["mass"] > 0)
