@@ -66,6 +66,13 @@ for sc in SCALES:
 for sc in SCALES:
     VARIANTS[f"generalized-s{sc}-symmetric-forward"] = (
         "generalized", "--scale", sc, "--hosts", "symmetric", "--crossing-scan", "forward")
+# large scaling factors (3 to 6 cells per unit length: the D = 25 disk of "huge"
+# spans 150 cells at s = 6, lognormal disks up to ~30) on the polydisperse scenes
+LARGE_SCALES = (4.5, 6)
+for sc in LARGE_SCALES:
+    VARIANTS[f"generalized-s{sc}-dedup-calendar"] = ("generalized", "--scale", sc)
+    VARIANTS[f"generalized-s{sc}-recheck-heap4"] = ("generalized", "--scale", sc, "--multiplicity", "recheck",
+                                                    "--queue", "heap4")
 for sc in (1, 3):
     VARIANTS[f"generalized-s{sc}-symmetric-full"] = (
         "generalized", "--scale", sc, "--hosts", "symmetric", "--crossing-scan", "full")
@@ -81,8 +88,15 @@ RECT_VARIANTS = {"standard-cf1-calendar"} | {f"generalized-s{sc}-dedup-calendar"
     | {"generalized-s3-recheck-heap4"} | {f"generalized-s{sc}-symmetric-forward" for sc in SCALES}
 
 
+LARGE_S_VARIANTS = {v for v in VARIANTS if any(v.startswith(f"generalized-s{sc}-") for sc in LARGE_SCALES)}
+
+
 def variants_of(scene):
-    return RECT_VARIANTS if scene == "rectangular" else set(VARIANTS)
+    if scene == "rectangular":
+        return RECT_VARIANTS | {f"generalized-s{sc}-dedup-calendar" for sc in LARGE_SCALES}
+    if scene == "mono":
+        return set(VARIANTS) - LARGE_S_VARIANTS
+    return set(VARIANTS)
 
 
 CASES = [(sc, v) for sc in SCENES for v in VARIANTS if v in variants_of(sc)]
