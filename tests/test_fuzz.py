@@ -413,9 +413,7 @@ def population_file(draw):
 @budget(100)
 @given(case=population_file(),
        seed=st.sampled_from(["1", "0", "18446744073709551615"]),   # bad seeds: the command-line test
-       # --placement compress: left out until the bug test_compress_of_a_dilute_population
-       # shows is fixed (it is outside the input-handling code)
-       placement=st.sampled_from([[], ["--placement", "insert"]]))
+       placement=st.sampled_from([[], ["--placement", "insert"], ["--placement", "compress"]]))
 def test_fuzz_population_files(hdmd, case, seed, placement):
     text, fields = case
     with tempfile.TemporaryDirectory(prefix="hdmd-fuzz-") as d:
@@ -563,13 +561,10 @@ def test_population_outside_the_engine_range_is_bad_input(hdmd, tmp_path):
     assert not list(out.iterdir())
 
 
-@pytest.mark.xfail(strict=True, reason="engine/dynamics/sim.c resize_one reads s->b[-1] when the grown "
-                   "disk has no neighbour (hdmd_sim_overlap_of returns with = -1): left to the engine's "
-                   "owner (notes/issue14.md); remove this mark when fixed")
 def test_compress_of_a_dilute_population(engine_build, tmp_path):
     """Found by the fuzzer: 24 disks of diameter 1 in a 60 x 60 box, --placement compress, seed 1:
     exit 1 "disk 10: new radius ... would overlap disk 0 by 0" (ASan: heap-buffer-overflow,
-    sim.c resize_one).  The normal build fails or not depending on what lies before the array,
+    sim.c resize_one read the radius of disk -1 when the grown disk had no neighbour; fixed).  The normal build fails or not depending on what lies before the array,
     so this runs the sanitizer build, which always catches it."""
     hdmd = engine_build("hdmd-sanitize")
     (tmp_path / "p.txt").write_text("box = 60\n[fixed]\ncount = 24\ndiameter = 1\n")

@@ -395,7 +395,7 @@ static int resize_one(hdmd_sim *s, size_t i, double r, char *err, size_t errlen)
     if (r > r_old) { /* growing: refuse an overlap (relative tolerance 1e-9) */
         int32_t k;
         double ov = hdmd_sim_overlap_of(s, (int32_t)i, &k);
-        if (ov > 1e-9 * (r + (double)s->b[k].r)) {
+        if (k >= 0 && ov > 1e-9 * (r + (double)s->b[k].r)) { /* k < 0: no neighbour at all */
             snprintf(err, errlen, "disk %d: new radius %.17g would overlap disk %d by %.6g",
                      (int)s->orig[i], r, (int)s->orig[k], ov);
             hdmd_sim_unregister(s, (int32_t)i);
