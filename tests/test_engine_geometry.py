@@ -231,12 +231,16 @@ def test_symmetric_rule_every_size_up_to_60(c_geometry_exe):
 def c_geometry(c_geometry_exe):
     """Run tests/c/test_geometry.c over every configuration."""
     proc = subprocess.run([str(c_geometry_exe)], capture_output=True, text=True, timeout=900, check=True)
-    configs = []
+    configs, forward = [], []
     for line in proc.stdout.splitlines():
         if line.startswith("config "):
             configs.append({k: v for k, v in re.findall(r"(\w+)=(\S+)", line)})
+            last = configs
+        elif line.startswith("forward "):
+            forward.append({k: v for k, v in re.findall(r"(\w+)=(\S+)", line)})
+            last = forward
         elif line.startswith("example ") and configs:
-            configs[-1].setdefault("examples", []).append(line)
+            last[-1].setdefault("examples", []).append(line)
     totals = {m.group(1): (int(m.group(2)), int(m.group(3)), int(m.group(4))) for m in re.finditer(
         r"total policy=(\w+) structure_failures=(\d+) invariant_failures=(\d+) asymmetric=(\d+)",
         proc.stdout)}
@@ -245,7 +249,8 @@ def c_geometry(c_geometry_exe):
                          proc.stdout):
         cases[m.group(1, 2, 3)] = (int(m.group(5)), int(m.group(6)))
         hosts[m.group(1, 2, 3)] = int(m.group(4))
-    return {"configs": configs, "totals": totals, "cases": cases, "hosts": hosts, "stdout": proc.stdout}
+    return {"configs": configs, "forward": forward, "totals": totals, "cases": cases, "hosts": hosts,
+            "stdout": proc.stdout}
 
 
 def test_c_grid_covers_what_was_asked(c_geometry):
@@ -278,6 +283,27 @@ def test_invariant_holds(policy, c_geometry):
         for c in bad)
     assert c_geometry["cases"][(policy, "2", "18")] == (1, 1)
     assert c_geometry["cases"][(policy, "11", "11")] == (1, 1)
+
+
+def test_forward_scans_against_an_adversary(c_geometry, record_property):
+    """Forward-only crossing scans (docs/ENGINE.md): third disks may make
+    either disk rescan wherever it does not see the other; no path of
+    crossings that pick nothing up may then reach an offset at which the two
+    can touch.  Proven for the symmetric rule and required here; the search
+    fails for the paper's rule (at touching offsets it does not see: its pair
+    invariant), which shows it can fail; for the dense rule the counts are
+    recorded (its visibility is not symmetric, but no failing path has been
+    found)."""
+    fw = {(c["policy"], c["r0"], c["hx"], c["hy"]): c for c in c_geometry["forward"]}
+    assert len({k[1:] for k in fw}) >= 4 and {"0.495", "0.1", "0.99"} <= {k[1] for k in fw}
+    for key, c in fw.items():
+        policy = key[0]
+        record_property(f"forward_failing_{'_'.join(key)}", int(c["failing"]))
+        if policy == "symmetric":
+            assert int(c["failing"]) == 0, "\n".join(c.get("examples", []))
+        print(f"forward scans, {policy} r0={c['r0']} cells {c['hx']}x{c['hy']}: {c['failing']} failing "
+              f"(pair, quadrants) of {16 * int(c['ordered_pairs'])}, {c['failing_after_crossings']} after crossings")
+    assert sum(int(c["failing"]) for k, c in fw.items() if k[0] == "sparse") > 0
 
 
 def test_documented_cases_fail_for_the_paper_rule(c_geometry):

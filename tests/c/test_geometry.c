@@ -262,6 +262,90 @@ static tally invariant(geo *gs, const sizept *sz, int ns, double hx, double hy, 
     return t;
 }
 
+/* Forward-only crossing scans, against an adversary (docs/ENGINE.md).  A
+ * pair is "held" when one of the two disks holds a prediction of it.  Third
+ * disks can make either disk rescan its whole N at any moment: it then holds
+ * the pair iff it sees the other, and the other's prediction goes stale.  So
+ * the adversary can drop the pair wherever one of the two does not see the
+ * other.  From there the disks fly (A's crossings in the quadrant (sax, say),
+ * B's in (sbx, sby)); a crossing picks the pair up again iff a host of the
+ * other enters the crossing disk's N (its forward cells).  A failure is an
+ * offset at which the two can touch reached with the pair dropped: a
+ * collision nobody predicted.  Breadth-first over the offsets of a box
+ * around the touching ones, for every pair of sizes and the 16 quadrant
+ * choices.  Returns the number of (pair, quadrants) with a failing path;
+ * *after counts those that needed at least one crossing (the others start
+ * at a touching offset that one of the two does not see). */
+static int finds_on_crossing(const geo *X, const geo *P, int wm, int wn, int ex, int ey)
+{
+    /* w: P's centre cell from X's new one; X's old frame is shifted by e */
+    for (size_t k = 0; k < P->g.host.n; k++) {
+        int cm = wm + P->g.host.dx[k], cn = wn + P->g.host.dy[k];
+        if (inN(X, cm, cn) && !inN(X, cm + ex, cn + ey)) return 1;
+    }
+    return 0;
+}
+
+static long forward_paths(geo *gs, int ns, double hx, double hy, int report, long *after)
+{
+    long fail = 0;
+    for (int i = 0; i < ns; i++)
+        for (int j = 0; j < ns; j++) {
+            const geo *A = &gs[i], *B = &gs[j];
+            double sig = A->R + B->R;
+            int Mx = (int)ceil(sig / hx) + 4, My = (int)ceil(sig / hy) + 4;
+            int W = 2 * Mx + 1, H = 2 * My + 1;
+            unsigned char *vis = malloc((size_t)W * H);
+            int *q = malloc(2 * sizeof *q * (size_t)W * H);
+            if (!vis || !q) { free(vis); free(q); return -1; }
+            for (int quad = 0; quad < 16; quad++) {
+                int sax = quad & 1 ? -1 : 1, say = quad & 2 ? -1 : 1;
+                int sbx = quad & 4 ? -1 : 1, sby = quad & 8 ? -1 : 1;
+                int mv[4][2] = {{-sax, 0}, {0, -say}, {sbx, 0}, {0, sby}}; /* A crosses: v - e; B: v + e */
+                memset(vis, 0, (size_t)W * H);
+                int h = 0, t = 0, failed = 0, starts;
+                for (int n = -My; n <= My; n++)
+                    for (int m = -Mx; m <= Mx; m++) {
+                        double lmin, lmax;
+                        lminmax(m, n, hx, hy, &lmin, &lmax);
+                        if (lmax < sig || (sees(A, B, m, n) && sees(B, A, -m, -n))) continue;
+                        vis[(n + My) * W + m + Mx] = 1;
+                        q[t++] = m; q[t++] = n;
+                    }
+                starts = t;
+                while (h < t && !failed) {
+                    int m = q[h++], n = q[h++];
+                    double lmin, lmax;
+                    lminmax(m, n, hx, hy, &lmin, &lmax);
+                    if (lmin < sig && sig <= lmax) {
+                        /* dropped at a touching offset: a failure of the pair
+                         * invariant itself; after crossings: of the scans */
+                        failed = h <= starts ? 1 : 2;
+                        if (report) EXAMPLE("forward D_A=%g D_B=%g quadrants A (%d,%d) B (%d,%d): offset (%d,%d) reached unpredicted\n",
+                                            A->D, B->D, sax, say, sbx, sby, m, n);
+                        break;
+                    }
+                    for (int k = 0; k < 4; k++) {
+                        int m2 = m + mv[k][0], n2 = n + mv[k][1];
+                        if (abs(m2) > Mx || abs(n2) > My || vis[(n2 + My) * W + m2 + Mx]) continue;
+                        double l2, h2;
+                        lminmax(m2, n2, hx, hy, &l2, &h2);
+                        if (h2 < sig) continue; /* the two would overlap */
+                        int found = k < 2 ? finds_on_crossing(A, B, m2, n2, -mv[k][0], -mv[k][1])
+                                          : finds_on_crossing(B, A, -m2, -n2, mv[k][0], mv[k][1]);
+                        if (found) continue;
+                        vis[(n2 + My) * W + m2 + Mx] = 1;
+                        q[t++] = m2; q[t++] = n2;
+                    }
+                }
+                *after += failed == 2;
+                fail += failed != 0;
+            }
+            free(vis); free(q);
+        }
+    return fail;
+}
+
 static int cmp_double(const void *a, const void *b)
 {
     double x = *(const double *)a, y = *(const double *)b;
@@ -358,20 +442,21 @@ static int run_config(int pol, const char *mode, double r0, double hx, double hy
 int main(int argc, char **argv)
 {
     int quick = argc > 1 && !strcmp(argv[1], "--quick");
-    struct { double r0, hx, hy, dmax, step; } cfg[16] = {
-        {0.1, 1.0, 1.0, 30.0, 0.1},
-        {0.3, 1.0, 1.0, 30.0, 0.1},
-        {0.495, 1.0, 1.0, 30.0, 0.1},
-        {0.75, 1.0, 1.0, 20.0, 0.25},   /* no small disk can exist (2 R0 >= cell) */
-        {2.0, 1.0, 1.0, 16.0, 0.25},    /* every disk large, R0 = 2 cells */
-        {3.0, 1.0, 1.0, 16.0, 0.5},     /* R0 = 3 cells (D = 6: N once vanished) */
-        {0.3, 1.0, 1.25, 12.0, 0.2},    /* rectangular cells */
-        {0.3, 1.0, 1.01025, 12.0, 0.1}, /* rectangular: the D = 9.1 pair ten rows apart */
-        {0.495, 1.0, 1.003, 12.0, 0.2}, /* almost square: D4 broken by a hair */
+    /* fwd: also the forward-scan search (sizes every 0.5 up to 16) */
+    struct { double r0, hx, hy, dmax, step; int fwd; } cfg[16] = {
+        {0.1, 1.0, 1.0, 30.0, 0.1, 1},
+        {0.3, 1.0, 1.0, 30.0, 0.1, 0},
+        {0.495, 1.0, 1.0, 30.0, 0.1, 1},
+        {0.75, 1.0, 1.0, 20.0, 0.25, 0},   /* no small disk can exist (2 R0 >= cell) */
+        {2.0, 1.0, 1.0, 16.0, 0.25, 0},    /* every disk large, R0 = 2 cells */
+        {3.0, 1.0, 1.0, 16.0, 0.5, 0},     /* R0 = 3 cells (D = 6: N once vanished) */
+        {0.3, 1.0, 1.25, 12.0, 0.2, 0},    /* rectangular cells */
+        {0.3, 1.0, 1.01025, 12.0, 0.1, 1}, /* rectangular: the D = 9.1 pair ten rows apart */
+        {0.495, 1.0, 1.003, 12.0, 0.2, 0}, /* almost square: D4 broken by a hair */
         /* Table 1's small disks (D = 0.99) at the scaling factors 0.5, 2, 3 */
-        {0.2475, 1.0, 1.0, 30.0, 0.1},
-        {0.99, 1.0, 1.0, 20.0, 0.25},
-        {1.485, 1.0, 1.0, 20.0, 0.25},
+        {0.2475, 1.0, 1.0, 30.0, 0.1, 0},
+        {0.99, 1.0, 1.0, 20.0, 0.25, 1},
+        {1.485, 1.0, 1.0, 20.0, 0.25, 0},
     };
     int ncfg = 12;
     enum { NPOL = 3, CAP = 20000 };
@@ -379,7 +464,7 @@ int main(int argc, char **argv)
     /* --config R0 HX HY DMAX STEP [POLICY]: that one configuration only */
     if ((argc == 7 || argc == 8) && !strcmp(argv[1], "--config")) {
         cfg[0].r0 = atof(argv[2]); cfg[0].hx = atof(argv[3]); cfg[0].hy = atof(argv[4]);
-        cfg[0].dmax = atof(argv[5]); cfg[0].step = atof(argv[6]);
+        cfg[0].dmax = atof(argv[5]); cfg[0].step = atof(argv[6]); cfg[0].fwd = 1;
         ncfg = 1;
         hdmd_host_policy p;
         if (argc == 8) {
@@ -406,6 +491,24 @@ int main(int argc, char **argv)
             if (np < 0) return 1;
             if (run_config(pol, "pieces", r0, hx, hy, cfg[c].dmax, sz, np, 0,
                            &total_struct[pol], &total[pol], &total_asym[pol])) return 1;
+            /* forward-only crossing scans against the adversary, sizes every
+             * 0.5 up to 16 (quick: every 1.5) */
+            if (!cfg[c].fwd) continue;
+            double fmax = cfg[c].dmax < 16 ? cfg[c].dmax : 16;
+            int nf = make_sizes(grid, CAP, r0, fmax, quick ? 1.5 : 0.5, 1);
+            geo *gs = calloc((size_t)nf, sizeof *gs);
+            if (!gs) return 1;
+            nexamples = 0;
+            for (int i = 0; i < nf; i++)
+                if (build(&gs[i], grid[i], r0, hx, hy, (hdmd_host_policy)pol)) return 1;
+            long after = 0, ff = forward_paths(gs, nf, hx, hy, 1, &after);
+            if (ff < 0) return 1;
+            printf("forward policy=%s r0=%g hx=%g hy=%g sizes=%d dmax=%g ordered_pairs=%d failing=%ld "
+                   "failing_after_crossings=%ld\n", pol_name(pol), r0, hx, hy, nf, fmax, nf * nf, ff, after);
+            for (int e = 0; e < nexamples; e++) fputs(exbuf[e], stdout);
+            fflush(stdout);
+            for (int i = 0; i < nf; i++) drop(&gs[i]);
+            free(gs);
         }
     for (int pol = pol0; pol <= pol1; pol++)
         printf("total policy=%s structure_failures=%ld invariant_failures=%ld asymmetric=%ld\n",
