@@ -237,8 +237,10 @@ typedef struct hdmd_geometry {
 } hdmd_geometry;
 
 /* Build the geometry of a disk of radius R in a grid of cells hx by hy with
- * smallest radius R0 in the system.  Eq. (1) of the paper for N; hosts dense
- * or by a symmetric greedy cover (see geometry/cells.c for the invariants). */
+ * smallest radius R0 in the system, under host rule `hosts`: Eq. (1) of the
+ * paper for N (SYMMETRIC: the cells within one cell of a host, which contain
+ * it); hosts dense or by a greedy cover with the cell's symmetry (see
+ * geometry/cells.c for the invariants). */
 int hdmd_geometry_build(hdmd_geometry *g, double R, double R0, double hx, double hy, hdmd_host_policy hosts, char *err,
                         size_t errlen);
 void hdmd_geometry_free(hdmd_geometry *g);
