@@ -32,16 +32,19 @@ rule tradeoff_population_file:
         "results/populations/{topop}.pop",
     log:
         "results/logs/population_file/{topop}.log",
+    conda:
+        CONDA_ENV
     threads: 1
     resources:
         mem_mb=200,
         runtime=5,
     params:
+        py=PY,
         text=lambda w: TO_TEXT_POPS[w.topop],
-    run:
-        from hdmdpy.common import atomic_write_text
-
-        atomic_write_text(output[0], params.text)
+    shell:
+        # a job like the others (PY: the venv's or, with --sdm conda, the environment's)
+        "{params.py} -c 'import sys; from hdmdpy.common import atomic_write_text; "
+        "atomic_write_text(sys.argv[1], sys.argv[2])' {output} {params.text:q} 2> {log}"
 
 
 rule generate:
