@@ -430,8 +430,8 @@ TO_DEFAULT_KNOBS = dict(
     queue="calendar",
     multiplicity="dedup",
     scale=1.0,
-    hosts="dense",
-    crossing_scan="full",
+    hosts="symmetric",  # the engine's defaults (hdmd run --help)
+    crossing_scan="auto",
 )
 TO_OBSERVABLES = [
     "none",
@@ -463,9 +463,9 @@ def to_slug(k):
         s += f"-{k['multiplicity']}"
     if k["scale"] != 1.0:
         s += f"-s{k['scale']:g}"
-    if k["hosts"] != "dense":
+    if k["hosts"] != TO_DEFAULT_KNOBS["hosts"]:
         s += f"-{k['hosts']}"
-    if k["crossing_scan"] != "full":
+    if k["crossing_scan"] != TO_DEFAULT_KNOBS["crossing_scan"]:
         s += f"-{k['crossing_scan']}"
     return s
 

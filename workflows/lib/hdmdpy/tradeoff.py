@@ -176,6 +176,12 @@ def _grng(values):
     return g(min(v)) if g(min(v)) == g(max(v)) else f"{g(min(v))} to {g(max(v))}"
 
 
+def safe_pairing(r):
+    """The host rule and crossing scan find every collision (docs/ENGINE.md): symmetric or
+    dense hosts, and forward-only scans only with symmetric hosts (auto picks that)."""
+    return r.hosts != "sparse" and not (r.crossing_scan == "forward" and r.hosts != "symmetric")
+
+
 def conclusion(df, scenes, sc_rows, baseline, reference):
     """The 'What to do' bullets, every number taken from the table."""
     out = []
@@ -198,7 +204,7 @@ def conclusion(df, scenes, sc_rows, baseline, reference):
         if len(d) < len(scenes):
             continue
         r0 = d.iloc[0]
-        if r0.hosts != "dense" or r0.crossing_scan != "full" or float(r0.scale) != 1.0:
+        if not safe_pairing(r0) or float(r0.scale) != 1.0:
             continue
         if (d.worst_error > 1e-9).any() or (d["overlap_pairs_1e-9"] > 0).any():
             continue
@@ -255,7 +261,9 @@ def conclusion(df, scenes, sc_rows, baseline, reference):
     bits = []
     for sc in scenes:
         d = rows(scene=sc)
-        sp = d[(d.kind == "variation") & (d.hosts == "dense") & (d.crossing_scan == "full")]
+        b = base[base.scene == sc]
+        bh, bs = (b.hosts.iloc[0], b.crossing_scan.iloc[0]) if len(b) else ("symmetric", "auto")
+        sp = d[(d.kind == "variation") & (d.hosts == bh) & (d.crossing_scan == bs)]
         if not len(sp):
             continue
         best = sp.sort_values("speed_rel", ascending=False).iloc[0]
@@ -272,9 +280,10 @@ def conclusion(df, scenes, sc_rows, baseline, reference):
                    "with the Table 1 sweep); the calendar queue and dedup are the right defaults: "
                    + "; ".join(bits) + ".")
     # 6. the paper's economies
-    eco = ok[(ok.hosts == "sparse") | (ok.crossing_scan == "forward")]
+    eco = ok[[not safe_pairing(r) for r in ok.itertuples()]]
     if len(eco):
-        out.append("* **The paper's economies** (sparse hosts, forward-only crossing scans) run at "
+        out.append("* **The paper's economies** (sparse hosts; forward-only crossing scans without symmetric "
+                   "hosts) run at "
                    + "; ".join(f"`{r.setting}` {r.speed_rel:.2f}x on {r.scene}" for r in eco.itertuples())
                    + f" with no overlap deeper than {g(eco.overlap_depth_rel.max())} and the baseline's agreement "
                    "in these scenes, but both are unsafe for some geometries (docs/ENGINE.md: sparse hosts miss "
