@@ -56,8 +56,8 @@ tradeoff:
     - {scale: 0.5}
     - {scale: 2}
     - {hosts: sparse}
-    - {crossing_scan: forward}
-    - {hosts: symmetric, crossing_scan: forward}   # the engine's defaults since issue 10
+    - {crossing_scan: full}
+    - {hosts: dense}
 
   baseline: {precision: double, root: stable, reset_every: 0}
   reference: {precision: longdouble, root: stable, reset_every: 0}
