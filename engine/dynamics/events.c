@@ -82,15 +82,22 @@ static inline void scan_begin_best(const hdmd_sim *s, int32_t i, scan_state *sc)
     sc->n = 0;
 }
 
+/* Keep partner j at time t if it is earlier than the best (*bt, *bj) so far,
+ * ties broken by the pair key: the one selection rule of every scan. */
+static inline __attribute__((always_inline)) void keep_earlier(const hdmd_sim *s, int32_t i, hdmd_real t,
+                                                                int32_t j, hdmd_real *bt, int32_t *bj)
+{
+    if (t < *bt || (t == *bt && t < INF && pair_key(s, i, j) < pair_key(s, i, *bj))) {
+        *bt = t;
+        *bj = j;
+    }
+}
+
 /* Keep the earliest of the n candidates cand[] with times t[]. */
 static inline void scan_select(const hdmd_sim *s, int32_t i, scan_state *sc, const int32_t *cand,
                                const hdmd_real *t, size_t n)
 {
-    for (size_t q = 0; q < n; q++)
-        if (t[q] < sc->t || (t[q] == sc->t && t[q] < INF && pair_key(s, i, cand[q]) < pair_key(s, i, sc->j))) {
-            sc->t = t[q];
-            sc->j = cand[q];
-        }
+    for (size_t q = 0; q < n; q++) keep_earlier(s, i, t[q], cand[q], &sc->t, &sc->j);
 }
 
 /* Predict the waiting candidates and keep the best. */
@@ -106,33 +113,30 @@ static void scan_flush(const hdmd_sim *s, int32_t i, scan_state *sc)
     sc->n = 0;
 }
 
-/* A crowded cell (registry.h): the kernel reads the cell's own array, in
- * pieces of SCAN_CAP; i itself, if there, predicts INFINITY and is not
- * counted as a check. */
-static void scan_crowd(hdmd_sim *s, int32_t i, hdmd_crowd *cr, scan_state *sc)
+/* A crowded cell c (registry.h): the kernel reads the cell's own array, in
+ * pieces of SCAN_CAP.  i itself is there when c is its centre cell (small
+ * disks only live in crowded cells): it predicts INFINITY and is not counted
+ * as a check. */
+static void scan_crowd(hdmd_sim *s, int32_t i, int32_t c, scan_state *sc)
 {
+    hdmd_crowd *cr = &s->reg.crowd[c];
     hdmd_real t[SCAN_CAP + HDMD_KERNEL_PAD];
-    int self = 0;
     for (int32_t off = 0; off < cr->n; off += SCAN_CAP) {
         size_t n = (size_t)(cr->n - off < SCAN_CAP ? cr->n - off : SCAN_CAP);
-        /* the read-ahead past the last member: the self pair (room: cap) */
+        /* the read-ahead past the last member: the self pair, in the
+         * array's scratch room (cap >= n + HDMD_CROWD_PAD) */
         for (size_t q = n; q % HDMD_KERNEL_PAD; q++) cr->m[off + (int32_t)q] = i;
         hdmd_kernel_times(s->kernel, &sc->kp, s->b, &sc->bi, cr->m + off, n, t);
         scan_select(s, i, sc, cr->m + off, t, n);
-        for (size_t q = 0; q < n; q++) self += cr->m[off + (int32_t)q] == i;
     }
-    sc->checks += cr->n - self;
+    sc->checks += cr->n - (c == s->d[i].cy * s->ncx + s->d[i].cx);
 }
 
 static inline __attribute__((always_inline)) void direct_take(const hdmd_sim *s, int32_t i, scan_direct *sd,
                                                                int32_t j)
 {
-    hdmd_real t = hdmd_predict(&sd->kp, &sd->bi, &s->b[j]);
     sd->checks++;
-    if (t < sd->t || (t == sd->t && t < INF && pair_key(s, i, j) < pair_key(s, i, sd->j))) {
-        sd->t = t;
-        sd->j = j;
-    }
+    keep_earlier(s, i, hdmd_predict(&sd->kp, &sd->bi, &s->b[j]), j, &sd->t, &sd->j);
 }
 
 static inline void scan_push(const hdmd_sim *s, int32_t i, scan_state *sc, int32_t j)
@@ -183,7 +187,7 @@ static inline __attribute__((always_inline)) void scan_cells(hdmd_sim *s, int32_
     const hdmd_cell *cell = s->reg.cell;
     const int dedup = scan != 0;
     if (s->reg.crowd) {   /* crowded cells always go as a batch (scan_small) */
-        for (size_t o = 0; o < nc; o++) scan_crowd(s, i, &s->reg.crowd[cells[o]], sc);
+        for (size_t o = 0; o < nc; o++) scan_crowd(s, i, cells[o], sc);
         return;
     }
     for (size_t o = 0; o < nc; o++) {

@@ -27,7 +27,8 @@
  * dependent loads that no kernel can hide, while an array of indices hands
  * the kernel independent loads.  Invariants: crowd[c].m[0 .. n-1] are the
  * (small) disks registered in cell c, each once, and at[i] is i's position
- * there; cap >= n + HDMD_CROWD_PAD so a kernel may read past the end (the
+ * there; cap >= n + HDMD_CROWD_PAD, and the entries past n are scratch: a
+ * scan writes its own padding there for the kernel's read-ahead (the
  * slots and lists are then unused; large disks do not exist in the
  * standard method).
  */
