@@ -183,6 +183,12 @@ static void small_block(hdmd_sim *s)
 int hdmd_sim_create(hdmd_sim **out, const hdmd_state *st, const hdmd_options *opt,
                     char *err, size_t errlen)
 {
+    return hdmd_sim_create_ordered(out, st, opt, NULL, err, errlen);
+}
+
+int hdmd_sim_create_ordered(hdmd_sim **out, const hdmd_state *st, const hdmd_options *opt,
+                            const int32_t *order, char *err, size_t errlen)
+{
     *out = NULL;
     int rc = hdmd_state_validate(st, 0, 0, err, errlen);
     if (rc) return rc;
@@ -282,6 +288,7 @@ int hdmd_sim_create(hdmd_sim **out, const hdmd_state *st, const hdmd_options *op
         size_t k = count[key[i]]++;
         s->orig[k] = (int32_t)i;
     }
+    if (order) memcpy(s->orig, order, n * sizeof *s->orig);  /* a restored run's order */
     free(key); free(count);
     for (size_t k = 0; k < n; k++) {
         size_t i = (size_t)s->orig[k];

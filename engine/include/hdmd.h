@@ -219,6 +219,54 @@ void hdmd_sim_momentum(const hdmd_sim *s, double p[2]);
  * independent grid (used by compression); 1e300 if no pair is close. */
 double hdmd_sim_min_gap_ratio(const hdmd_sim *s, double margin);
 
+/* ---- checkpoints (io/checkpoint.c: the file; dynamics/checkpoint.c: the
+ * simulation's part).  Format in docs/INTERFACE.md, "Checkpoints". ------- */
+#define HDMD_CHECKPOINT_VERSION 1
+#define HDMD_CHECKPOINT_MAXSEC 8
+/* A growable byte buffer: put appends (bad = 1 on out of memory, later puts
+ * do nothing), get reads from pos (-1 and bad = 1 when fewer than len bytes
+ * remain; dst is then zeroed). */
+typedef struct hdmd_buf { unsigned char *p; size_t len, cap, pos; int bad; } hdmd_buf;
+void hdmd_buf_put(hdmd_buf *b, const void *src, size_t len);
+int hdmd_buf_get(hdmd_buf *b, void *dst, size_t len);
+void hdmd_buf_free(hdmd_buf *b);
+/* A checkpoint in memory: n disks and up to HDMD_CHECKPOINT_MAXSEC named
+ * sections (names < 16 characters).  Zero-initialise before the first add. */
+typedef struct hdmd_checkpoint {
+    size_t n;
+    int nsec;
+    char name[HDMD_CHECKPOINT_MAXSEC][16];
+    hdmd_buf sec[HDMD_CHECKPOINT_MAXSEC];
+} hdmd_checkpoint;
+/* A new empty section (NULL if full or the name is too long). */
+hdmd_buf *hdmd_checkpoint_add(hdmd_checkpoint *ck, const char *name);
+/* The section of that name, rewound to its start; NULL if absent. */
+hdmd_buf *hdmd_checkpoint_section(hdmd_checkpoint *ck, const char *name);
+void hdmd_checkpoint_free(hdmd_checkpoint *ck);
+/* Write atomically (PATH.tmp, then rename): either the old file or the
+ * complete new one is on disk, never half of one. */
+int hdmd_checkpoint_write(const char *path, const hdmd_checkpoint *ck, char *err, size_t errlen);
+/* Read and verify a checkpoint: HDMD_EFORMAT, with a message naming what
+ * is wrong, for another file type, format version, precision or byte
+ * order, a truncated file, trailing bytes or a checksum mismatch;
+ * HDMD_EIO if unreadable.  On failure ck is left empty. */
+int hdmd_checkpoint_read(const char *path, hdmd_checkpoint *ck, char *err, size_t errlen);
+/* Append everything the event loop needs to go on exactly as if never
+ * stopped: every disk's record with its own lazy clock, the disk order,
+ * the options, the time origin and now, the counters and the loop's own
+ * counters (events since a collision, same-time events, since reset).
+ * Call between calls of hdmd_sim_run.  Returns 0 or HDMD_ENOMEM. */
+int hdmd_sim_save(const hdmd_sim *s, hdmd_buf *out);
+/* A simulation that continues a saved one bit for bit: the registry is
+ * rebuilt and every disk's pending event is filed again as it was (not
+ * predicted again: a re-prediction would drop stale events and change the
+ * event count).  n: the disks the caller expects.  HDMD_EFORMAT (message
+ * names the field) if the section is short, inconsistent or not of n disks.  Hooks and the event limit are not saved: set
+ * them again. */
+int hdmd_sim_restore(hdmd_sim **out, hdmd_buf *in, size_t n, char *err, size_t errlen);
+/* The options the simulation runs with. */
+void hdmd_sim_options(const hdmd_sim *s, hdmd_options *opt);
+
 /* ---- cell geometry (geometry/cells.c), exposed for tests and plots ------- */
 /* Offsets (dx, dy) relative to the centre cell, for one disk radius R. */
 typedef struct hdmd_offsets {
