@@ -4,12 +4,25 @@
  * (x, y, vx, vy, t, r, ivx, ivy: its lazy clock included) and event record
  * (ct, xt, rt, m, cj, ccnt, cnt, cx, cy, kx, ky, xd), the internal order
  * orig[], the options, origin and now, refresh_len, R0, the counters and the
- * loop's own counters.  Not saved, because it is rebuilt from the above:
- * geom (from r), the registry (from cx, cy and the geometry), the calendar
- * (each disk's one entry is a pure function of ct, cj, rt and xt: events.c
- * schedule), the multiplicity stamps (a stamp is only compared within one
- * scan).  The calendar's bucket width does not matter: it orders by
- * (t, key) whatever the width (queue.h).
+ * loop's own counters, and the calendar as it is (below).  Not saved,
+ * because it is rebuilt from the above: geom (from r), the registry (from
+ * cx, cy and the geometry; the order of a cell's registrations only changes
+ * the order of a scan, whose result is a minimum by (t, key)), the
+ * multiplicity stamps (a stamp is only compared within one scan).
+ *
+ * Why the calendar is saved verbatim and not rebuilt by filing every
+ * disk's event again (events.c schedule, a pure function of ct, cj, rt, xt):
+ * two disks i and j can hold events of the same pair at the same time, one
+ * of them stale (j's clock was refreshed, and j predicted i again at the
+ * same t).  Both have the same (t, key), so which is popped first depends
+ * on the heap's history; popping the stale one first costs one more event
+ * and a rescan.  The collisions are the same either way, but the counters
+ * are not: a rebuilt calendar gave 26672 events where the run never cut
+ * gave 26676 (tests/test_checkpoint.py, allpairs on one huge disk, where
+ * refreshes are frequent).  Saving the heap order, the lists and the
+ * bucket state keeps even those ties.  The bucket width itself never
+ * changes the order (queue.h: by (t, key)); the test compares calendar and
+ * heap too.
  *
  * Invariant: restore(save(s)) processes the same events in the same order
  * with the same bits as s would have, and its counters continue s's.
@@ -51,6 +64,82 @@ static void get_options(hdmd_buf *in, hdmd_options *o)
     GET(o->scale); GET(o->cell_factor); GET(o->reset_every); GET(o->observe_pressure);
 }
 
+/* The calendar, verbatim (see the top of the file). */
+static void put_queue(hdmd_buf *out, const hdmd_queue *q)
+{
+    int32_t kind = (int32_t)q->kind;
+    uint64_t m = q->m, nb = q->nb, nlist = q->nlist, nover = q->nover_finite;
+    PUT(kind); PUT(m); PUT(nb); PUT(q->w); PUT(q->iw); PUT(q->cur); PUT(q->year_end);
+    PUT(nlist); PUT(nover); PUT(q->since_tune); PUT(q->tune_t0);
+    for (size_t k = 0; k < q->m; k++) { PUT(q->e[k].t); PUT(q->e[k].id); PUT(q->e[k].partner); }
+    for (size_t k = 0; k < q->n; k++) {
+        const hdmd_qnode *nd = &q->nd[k];
+        PUT(nd->t); PUT(nd->partner); PUT(nd->next); PUT(nd->prev); PUT(nd->where);
+    }
+    if (q->kind != HDMD_QUEUE_HEAP4) hdmd_buf_put(out, q->head, (q->nb + 1) * sizeof *q->head);
+}
+
+/* Read the calendar into q (made by hdmd_queue_init for the same n and
+ * kind) and check that it is one: every disk held exactly once, in the heap
+ * or a list, links in range.  Returns 0 or -1 (message in err). */
+static int get_queue(hdmd_buf *in, hdmd_queue *q, char *err, size_t errlen)
+{
+    int32_t kind = 0;
+    uint64_t m = 0, nb = 0, nlist = 0, nover = 0;
+    GET(kind); GET(m); GET(nb);
+    if (in->bad || kind != (int32_t)q->kind || nb != q->nb || m > q->n + 1) {
+        snprintf(err, errlen, "checkpoint: calendar of kind %d, %llu buckets, %llu in the heap does not fit "
+                 "this run (kind %d, %zu buckets, n = %zu)", (int)kind, (unsigned long long)nb,
+                 (unsigned long long)m, (int)q->kind, q->nb, q->n);
+        return -1;
+    }
+    GET(q->w); GET(q->iw); GET(q->cur); GET(q->year_end);
+    GET(nlist); GET(nover); GET(q->since_tune); GET(q->tune_t0);
+    q->nlist = (size_t)nlist;
+    q->nover_finite = (size_t)nover;
+    if (q->ecap < m) {
+        hdmd_qentry *ne = realloc(q->e, (size_t)m * sizeof *ne);
+        if (!ne) { snprintf(err, errlen, "checkpoint: out of memory for the calendar"); return -1; }
+        q->e = ne;
+        q->ecap = (size_t)m;
+    }
+    q->m = (size_t)m;
+    for (size_t k = 0; k < q->m; k++) { GET(q->e[k].t); GET(q->e[k].id); GET(q->e[k].partner); }
+    for (size_t k = 0; k < q->n; k++) {
+        hdmd_qnode *nd = &q->nd[k];
+        GET(nd->t); GET(nd->partner); GET(nd->next); GET(nd->prev); GET(nd->where);
+    }
+    if (q->kind != HDMD_QUEUE_HEAP4) hdmd_buf_get(in, q->head, (q->nb + 1) * sizeof *q->head);
+    if (in->bad) { snprintf(err, errlen, "checkpoint: the calendar is truncated"); return -1; }
+    /* every disk exactly once: in the heap at its recorded place, or on the
+     * list of one slot (walked from the heads, at most n steps in all) */
+    const int32_t n = (int32_t)q->n;
+    uint8_t *seen = calloc(q->n ? q->n : 1, 1);
+    if (!seen) { snprintf(err, errlen, "checkpoint: out of memory"); return -1; }
+    int bad = 0;
+    size_t held = 0;
+    for (size_t k = 0; k < q->m && !bad; k++) {
+        int32_t id = q->e[k].id;
+        bad = id < 0 || id >= n || seen[id] || q->nd[id].prev != (int32_t)k ||
+              (q->kind != HDMD_QUEUE_HEAP4 && q->nd[id].where != 0);
+        if (!bad) { seen[id] = 1; held++; }
+    }
+    if (q->kind != HDMD_QUEUE_HEAP4)
+        for (size_t slot = 0; slot <= q->nb && !bad; slot++) {
+            int32_t prev = -1 - (int32_t)slot;
+            for (int32_t id = q->head[slot]; id >= 0 && !bad; id = q->nd[id].next) {
+                bad = id >= n || seen[id] || q->nd[id].where == 0 || q->nd[id].prev != prev;
+                if (!bad) { seen[id] = 1; held++; prev = id; }
+            }
+        }
+    free(seen);
+    if (bad || held != q->n) {
+        snprintf(err, errlen, "checkpoint: the calendar is inconsistent (%zu of %zu disks held once)", held, q->n);
+        return -1;
+    }
+    return 0;
+}
+
 static void put_counters(hdmd_buf *out, const hdmd_counters *c)
 {
     PUT(c->collisions); PUT(c->cell_crossings); PUT(c->events); PUT(c->pair_checks);
@@ -83,6 +172,7 @@ int hdmd_sim_save(const hdmd_sim *s, hdmd_buf *out)
         PUT(d->ct); PUT(d->xt); PUT(d->rt); PUT(d->m);
         PUT(d->cj); PUT(d->ccnt); PUT(d->cnt); PUT(d->cx); PUT(d->cy); PUT(d->kx); PUT(d->ky); PUT(d->xd);
     }
+    put_queue(out, &s->q);
     return out->bad ? HDMD_ENOMEM : HDMD_OK;
 }
 
@@ -133,7 +223,6 @@ int hdmd_sim_restore(hdmd_sim **out, hdmd_buf *in, size_t n_expected, char *err,
         GET(q->cj); GET(q->ccnt); GET(q->cnt); GET(q->cx); GET(q->cy); GET(q->kx); GET(q->ky); GET(q->xd);
     }
     if (in->bad) BAD("checkpoint: the simulation section is truncated (n = %zu)", n);
-    if (in->pos != in->len) BAD("checkpoint: %zu unexpected bytes after the simulation section", in->len - in->pos);
     /* what the event loop indexes with must be in range (the checksum
      * catches accidents; this catches a forged or foreign file) */
     if (!(isfinite((double)now) && isfinite(origin) && refresh_len > 0 && R0 > 0))
@@ -189,11 +278,28 @@ int hdmd_sim_restore(hdmd_sim **out, hdmd_buf *in, size_t n_expected, char *err,
     s->origin = origin; s->now = now; s->last_time = last_time;
     s->since_reset = since_reset; s->same_time_events = same_time; s->events_since_collision = lonely;
     s->c = c;
-    /* every disk's pending event, exactly as it was (not re-predicted) */
+    /* every disk's pending event, exactly as it was, in the calendar as it
+     * was (not re-predicted: that drops stale events) */
+    if (get_queue(in, &s->q, err, errlen)) { rc = HDMD_EFORMAT; goto fail; }
+    if (in->pos != in->len) BAD("checkpoint: %zu unexpected bytes after the simulation section", in->len - in->pos);
+    for (size_t k = 0; k < n; k++) {    /* each entry is the disk's own event */
+        hdmd_real t = s->d[k].ct;
+        int32_t what = s->d[k].cj;
+        if (s->d[k].rt <= t) { t = s->d[k].rt; what = -2; }
+        if (s->d[k].xt <= t) { t = s->d[k].xt; what = -1; }
+        /* the heap keeps its entries in e[] only; the calendar in nd[] */
+        hdmd_real qt = s->q.kind == HDMD_QUEUE_HEAP4 ? s->q.e[s->q.nd[k].prev].t : s->q.nd[k].t;
+        int32_t qp = s->q.kind == HDMD_QUEUE_HEAP4 ? s->q.e[s->q.nd[k].prev].partner : s->q.nd[k].partner;
+        if (!(qt == t || (isnan((double)t) && isnan((double)qt))) || qp != what)
+            BAD("checkpoint: disk %d: its calendar entry (t = %g, partner %d) is not its event (t = %g, %d)",
+                (int)orig[k], (double)qt, (int)qp, (double)t, (int)what);
+    }
+#ifdef HDMD_MUTANT_CKPT_REPREDICT
+    /* the wrong way, for tests/test_checkpoint.py to show it catches it */
     hdmd_queue_clear(&s->q, (double)now, 0);
-    for (size_t k = 0; k < n; k++) hdmd_sim_schedule(s, (int32_t)k);
+    hdmd_sim_predict_all(s);
     hdmd_queue_tune(&s->q, (double)now);
-    if (s->q.oom) { snprintf(err, errlen, "checkpoint: out of memory for the calendar"); rc = HDMD_ENOMEM; goto fail; }
+#endif
     free(orig); free(b); free(d);
     hdmd_state_free(&st);
     *out = s;

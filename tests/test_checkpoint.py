@@ -1,0 +1,339 @@
+"""Checkpoints and resume (issue 14, part 1; docs/INTERFACE.md "Checkpoints").
+
+A run cut at any checkpoint -- in the warm-up, at its end, in the
+measurement -- and resumed must give the same event log, byte for byte, and
+the same summary (rates and timings aside) as the run never cut, for every
+method, on states with large disks, with time-origin resets and with either
+event calendar.  A run killed by SIGTERM stops cleanly (exit 3, checkpoint,
+summary saying so) and resumes to the same result.  A checkpoint that is
+truncated, corrupted, of another format version or precision, or not a
+checkpoint at all is refused with exit 2, a message naming what is wrong and
+no outputs.
+
+The tests can fail: restoring the calendar by filing every disk's event
+again (the first design) failed allpairs-huge on the event count (26672
+against 26676: a tie between a stale and a valid event of one pair, see
+engine/dynamics/checkpoint.c); test_repredicting_resume_is_caught builds an engine whose
+restore re-predicts every disk's event (-DHDMD_MUTANT_CKPT_REPREDICT) and
+shows that the comparison catches it; test_dump_is_not_a_checkpoint shows
+that continuing from a --dump (what users had before) does not give the same
+log, so identical logs are not a given.
+"""
+import json
+import os
+import pathlib
+import signal
+import subprocess
+import time
+
+import pytest
+
+import states
+
+ROOT = pathlib.Path(__file__).resolve().parent.parent
+
+# summary keys that describe this process, not the run
+NOT_COMPARED = {"wall_seconds", "collisions_per_minute", "collisions_per_second", "cpu_seconds",
+                "collisions_per_cpu_second", "peak_rss_bytes", "checkpoints_written", "resumes",
+                "checkpoint_every"}
+
+
+def run(exe, *args, timeout=600):
+    return subprocess.run([exe, "run", *map(str, args)], capture_output=True, text=True, timeout=timeout)
+
+
+def compared(path):
+    d = json.loads(pathlib.Path(path).read_text())
+    return {k: v for k, v in d.items() if k not in NOT_COMPARED}
+
+
+@pytest.fixture(scope="module")
+def scenes(tmp_path_factory, hdmd):
+    """name -> state file: two Table 1 populations from the engine's own
+    generator and two small scenes for allpairs (O(N) per scan)."""
+    d = tmp_path_factory.mktemp("ckpt_states")
+    out = {}
+    for pop in ("mono+1x50", "mono+30lin"):
+        p = d / f"{pop}.xyz"
+        subprocess.run([hdmd, "generate", "--population", pop, "--seed", "1", "--out", p, "--quiet"],
+                       check=True)
+        out[pop] = p
+    out["small-mono"] = states.write(d / "small-mono.xyz", states.mono(400, 0.45, seed=7))
+    out["small-huge"] = states.write(d / "small-huge.xyz", states.huge(seed=8))
+    return out
+
+
+def reference(exe, tmp, args):
+    """The run never cut, and without any checkpoint flag."""
+    log, summ = tmp / "full.csv", tmp / "full.json"
+    p = run(exe, *args, "--event-log", log, "--summary", summ, "--quiet")
+    assert p.returncode == 0, p.stderr
+    return log, summ
+
+
+def cut_and_resume(exe, tmp, args, stops, every):
+    """Stop at each run-collision count in stops (exit 3), resume, finish."""
+    ck, log, summ = tmp / "c.ck", tmp / "cut.csv", tmp / "cut.json"
+    p = run(exe, *args, "--event-log", log, "--summary", summ, "--checkpoint", ck,
+            "--checkpoint-every", every, "--stop-after", stops[0], "--quiet")
+    assert p.returncode == 3, p.stderr
+    for k, at in enumerate(stops):
+        s = json.loads(summ.read_text())
+        assert s["completed"] is False and s["stopped_by"] == "stop-after"
+        assert s["run_collisions"] == at and s["checkpoint"] == str(ck)
+        assert ck.exists() and not log.exists()   # the log so far is in its temp file
+        more = ["--stop-after", stops[k + 1]] if k + 1 < len(stops) else []
+        p = run(exe, "--resume", ck, "--summary", summ, *more, "--quiet")
+        assert p.returncode == (3 if more else 0), p.stderr
+    assert not ck.exists()            # removed once the run completed
+    return log, summ
+
+
+WARMUP = 5001
+NCOLL = 20000
+
+CASES = {
+    # name: (scene, run arguments[, warm-up, collisions]: fewer where a scan is long)
+    "allpairs-mono": ("small-mono", ["--method", "allpairs"]),
+    "allpairs-huge": ("small-huge", ["--method", "allpairs"], 1001, 8000),
+    "standard-1x50": ("mono+1x50", ["--method", "standard", "--cell-factor", "1.25"], 501, 2000),
+    "standard-30lin": ("mono+30lin", ["--method", "standard"]),
+    "generalized-1x50": ("mono+1x50", ["--method", "generalized", "--scale", "1"]),
+    "generalized-30lin": ("mono+30lin", ["--method", "generalized", "--scale", "2"]),
+    "generalized-1x50-recheck-heap4": ("mono+1x50", ["--method", "generalized", "--scale", "0.75",
+                                                       "--multiplicity", "recheck", "--queue", "heap4"]),
+    "generalized-30lin-resets": ("mono+30lin", ["--method", "generalized", "--scale", "1",
+                                                "--reset-every", "3000"]),
+}
+
+
+@pytest.mark.parametrize("case", sorted(CASES))
+def test_cut_anywhere_same_log_and_summary(case, scenes, hdmd, tmp_path):
+    scene, extra, warmup, ncoll = (CASES[case] + (WARMUP, NCOLL))[:4]
+    args = ["--state", scenes[scene], "--collisions", ncoll, "--warmup", warmup, *extra]
+    full_log, full_summ = reference(hdmd, tmp_path, args)
+    # in the warm-up, at its very end, twice in the measurement (off the
+    # periodic grid), and periodic checkpoints in between
+    stops = [warmup // 3, warmup, warmup + ncoll // 5 + 123, warmup + 3 * ncoll // 4 + 777]
+    log, summ = cut_and_resume(hdmd, tmp_path, args, stops, every=ncoll // 8)
+    assert log.read_bytes() == full_log.read_bytes()
+    a, b = compared(full_summ), compared(summ)
+    assert a == b, {k: (a.get(k), b.get(k)) for k in set(a) | set(b) if a.get(k) != b.get(k)}
+    assert b["collisions"] == ncoll and b["warmup_collisions"] == warmup
+    assert json.loads(summ.read_text())["resumes"] == 4
+
+
+def test_killed_after_a_checkpoint_resumes_from_it(scenes, hdmd, tmp_path):
+    """A process killed (SIGKILL) after a checkpoint left rows beyond it in the
+    log's temp file; the resume cuts them off and continues."""
+    args = ["--state", scenes["mono+1x50"], "--method", "generalized", "--collisions", NCOLL,
+            "--warmup", WARMUP]
+    full_log, full_summ = reference(hdmd, tmp_path, args)
+    ck, log, summ = tmp_path / "c.ck", tmp_path / "cut.csv", tmp_path / "cut.json"
+    p = run(hdmd, *args, "--event-log", log, "--summary", summ, "--checkpoint", ck,
+            "--stop-after", 12000, "--quiet")
+    assert p.returncode == 3, p.stderr
+    tmp_log = pathlib.Path(str(log) + ".tmp")
+    with open(tmp_log, "a") as f:       # what the killed process wrote after the checkpoint
+        f.write("1.5,1,2\n1.6,3,4\n")
+    p = run(hdmd, "--resume", ck, "--summary", summ, "--quiet")
+    assert p.returncode == 0, p.stderr
+    assert log.read_bytes() == full_log.read_bytes()
+    assert compared(summ) == compared(full_summ)
+
+
+def test_sigterm_stops_cleanly_and_resumes(scenes, hdmd, tmp_path):
+    args = ["--state", scenes["mono+1x50"], "--method", "generalized", "--collisions", 1000000,
+            "--warmup", WARMUP, "--observe", "pressure"]
+    full_log, full_summ = reference(hdmd, tmp_path, args)
+    ck, log, summ = tmp_path / "c.ck", tmp_path / "cut.csv", tmp_path / "cut.json"
+    proc = subprocess.Popen([hdmd, "run", *map(str, [*args, "--event-log", log, "--summary", summ,
+                                                     "--checkpoint", ck, "--checkpoint-every", 100000])],
+                            stderr=subprocess.PIPE, text=True)
+    deadline = time.time() + 120
+    while not ck.exists() and time.time() < deadline and proc.poll() is None:
+        time.sleep(0.02)
+    assert proc.poll() is None, "the run finished before it could be signalled; make it longer"
+    proc.send_signal(signal.SIGTERM)
+    _, err = proc.communicate(timeout=120)
+    assert proc.returncode == 3, err
+    assert "stopped (SIGTERM)" in err and "--resume" in err
+    s = json.loads(summ.read_text())
+    assert s["completed"] is False and s["stopped_by"] == "SIGTERM"
+    assert 0 < s["run_collisions"] < WARMUP + 1000000
+    p = run(hdmd, "--resume", ck, "--summary", summ, "--quiet")
+    assert p.returncode == 0, p.stderr
+    assert log.read_bytes() == full_log.read_bytes()
+    assert compared(summ) == compared(full_summ)
+
+
+def test_queue_bucket_width_does_not_order_events(scenes, hdmd, tmp_path):
+    """A restored calendar is re-tuned (its bucket width differs from the
+    uninterrupted run's); ordering is by (t, key) whatever the width: the
+    bucketed calendar and the bucket-free heap give the same log and counts."""
+    args = ["--state", scenes["mono+30lin"], "--method", "generalized", "--collisions", NCOLL,
+            "--warmup", WARMUP]
+    logs, summs = [], []
+    for q in ("calendar", "heap4"):
+        p = run(hdmd, *args, "--queue", q, "--event-log", tmp_path / f"{q}.csv",
+                "--summary", tmp_path / f"{q}.json", "--quiet")
+        assert p.returncode == 0, p.stderr
+        logs.append((tmp_path / f"{q}.csv").read_bytes())
+        s = compared(tmp_path / f"{q}.json")
+        s.pop("queue")
+        summs.append(s)
+    assert logs[0] == logs[1]
+    assert summs[0] == summs[1]
+
+
+def test_dump_is_not_a_checkpoint(scenes, hdmd, tmp_path):
+    """Continuing from a --dump loses the lazy clocks and pending events: the
+    log differs.  (So the byte-for-byte comparisons above can fail.)"""
+    st = scenes["mono+1x50"]
+    args = ["--method", "generalized", "--warmup", 0]
+    p = run(hdmd, "--state", st, *args, "--collisions", 20000, "--event-log", tmp_path / "full.csv", "--quiet")
+    assert p.returncode == 0, p.stderr
+    p = run(hdmd, "--state", st, *args, "--collisions", 8000, "--event-log", tmp_path / "a.csv",
+            "--dump", tmp_path / "d.xyz", "--quiet")
+    assert p.returncode == 0, p.stderr
+    p = run(hdmd, "--state", tmp_path / "d.xyz", *args, "--collisions", 12000, "--event-log",
+            tmp_path / "b.csv", "--quiet")
+    assert p.returncode == 0, p.stderr
+    joined = (tmp_path / "a.csv").read_text() + (tmp_path / "b.csv").read_text().split("\n", 1)[1]
+    assert joined != (tmp_path / "full.csv").read_text()
+
+
+@pytest.fixture(scope="module")
+def mutant(tmp_path_factory):
+    """An engine whose restore re-predicts every event instead of re-filing it."""
+    d = tmp_path_factory.mktemp("mutant")
+    (d / "buildinfo.h").write_text('#define HDMD_BUILD_COMPILER "gcc"\n#define HDMD_BUILD_FLAGS "mutant"\n'
+                                   '#define HDMD_BUILD_REVISION "mutant"\n')
+    eng = ROOT / "engine"
+    src = [str(p) for room in ("memory", "geometry", "registry", "queue", "dynamics", "io", "check",
+                               "populations", "observe", "cli") for p in sorted((eng / room).glob("*.c"))]
+    exe = d / "hdmd-mutant"
+    subprocess.run(["gcc", "-std=c11", "-D_POSIX_C_SOURCE=200809L", "-O1", "-ffp-contract=off",
+                    "-DHDMD_MUTANT_CKPT_REPREDICT", f"-I{eng / 'include'}", f"-I{eng}", f"-I{d}",
+                    *src, "-lm", "-o", exe], check=True)
+    return str(exe)
+
+
+def test_repredicting_resume_is_caught(mutant, scenes, tmp_path):
+    args = ["--state", scenes["mono+1x50"], "--method", "generalized", "--collisions", NCOLL,
+            "--warmup", WARMUP]
+    full_log, full_summ = reference(mutant, tmp_path, args)
+    log, summ = cut_and_resume(mutant, tmp_path, args, [9123], every=0)
+    a, b = compared(full_summ), compared(summ)
+    assert a != b or log.read_bytes() != full_log.read_bytes()
+
+
+# ---- refusals -----------------------------------------------------------------
+
+@pytest.fixture
+def checkpoint(scenes, hdmd, tmp_path):
+    ck = tmp_path / "c.ck"
+    p = run(hdmd, "--state", scenes["mono+1x50"], "--method", "generalized", "--collisions", NCOLL,
+            "--warmup", WARMUP, "--checkpoint", ck, "--stop-after", 8000, "--quiet")
+    assert p.returncode == 3, p.stderr
+    return ck
+
+
+def header_payload(ck):
+    raw = ck.read_bytes()
+    k = raw.index(b"\n", raw.index(b"\n") + 1) + 1
+    return raw[:k], raw[k:]
+
+
+def spoil_truncate(ck):
+    ck.write_bytes(ck.read_bytes()[:-100])
+
+
+def spoil_flip(ck):
+    h, p = header_payload(ck)
+    p = bytearray(p)
+    p[len(p) // 2] ^= 0x01
+    ck.write_bytes(h + bytes(p))
+
+
+def spoil_version(ck):
+    ck.write_bytes(ck.read_bytes().replace(b"hdmd-checkpoint 1\n", b"hdmd-checkpoint 7\n", 1))
+
+
+def spoil_precision(ck):
+    ck.write_bytes(ck.read_bytes().replace(b"precision=double real_bytes=8",
+                                           b"precision=float real_bytes=4", 1))
+
+
+def spoil_header(ck):
+    h, p = header_payload(ck)
+    ck.write_bytes(h.split(b"\n")[0] + b"\n" + b"precision=double\n" + p)
+
+
+def spoil_not_checkpoint(ck):
+    ck.write_text("10\nLattice=...\n")
+
+
+def spoil_empty(ck):
+    ck.write_bytes(b"")
+
+
+REFUSALS = {
+    "truncated": (spoil_truncate, "truncated"),
+    "corrupted": (spoil_flip, "corrupted"),
+    "version": (spoil_version, "format version 7"),
+    "precision": (spoil_precision, "precision = float"),
+    "header": (spoil_header, "header line 2"),
+    "not-a-checkpoint": (spoil_not_checkpoint, "not an hdmd checkpoint"),
+    "empty": (spoil_empty, "not an hdmd checkpoint"),
+}
+
+
+@pytest.mark.parametrize("what", sorted(REFUSALS))
+def test_bad_checkpoint_refused(what, checkpoint, hdmd, tmp_path):
+    spoil, message = REFUSALS[what]
+    spoil(checkpoint)
+    before = checkpoint.read_bytes()
+    summ, dump = tmp_path / "s.json", tmp_path / "d.xyz"
+    p = run(hdmd, "--resume", checkpoint, "--summary", summ, "--dump", dump)
+    assert p.returncode == 2, p.stderr
+    assert message in p.stderr and str(checkpoint) in p.stderr, p.stderr
+    assert not summ.exists() and not dump.exists()
+    assert not list(tmp_path.glob("*.tmp"))
+    assert checkpoint.read_bytes() == before
+
+
+def test_missing_checkpoint_refused(hdmd, tmp_path):
+    p = run(hdmd, "--resume", tmp_path / "none.ck")
+    assert p.returncode == 2 and "cannot read" in p.stderr
+
+
+def test_other_precision_build_refuses(checkpoint, tmp_path):
+    """The float engine (if built: make -C engine all-precisions) refuses a
+    double checkpoint."""
+    exe = ROOT / "engine" / "bin" / "hdmd-float"
+    if not exe.exists():
+        pytest.skip("bin/hdmd-float not built")
+    p = run(str(exe), "--resume", checkpoint)
+    assert p.returncode == 2 and "precision = double" in p.stderr
+
+
+def test_resume_flags(checkpoint, hdmd, tmp_path):
+    p = run(hdmd, "--resume", checkpoint, "--method", "standard")
+    assert p.returncode == 2 and "--method comes from the checkpoint" in p.stderr
+    p = run(hdmd, "--state", "x.xyz", "--method", "generalized", "--collisions", 1, "--checkpoint-every", 5)
+    assert p.returncode == 2 and "need --checkpoint" in p.stderr
+    p = run(hdmd, "--state", "x.xyz", "--method", "generalized", "--collisions", 1, "--checkpoint",
+            tmp_path / "c", "--observe", "gr", "--observe-out", tmp_path / "o")
+    assert p.returncode == 2 and "not saved in checkpoints" in p.stderr
+
+
+def test_event_log_missing_refused(scenes, hdmd, tmp_path):
+    ck, log = tmp_path / "c.ck", tmp_path / "e.csv"
+    p = run(hdmd, "--state", scenes["mono+1x50"], "--method", "generalized", "--collisions", NCOLL,
+            "--warmup", 100, "--checkpoint", ck, "--stop-after", 3000, "--event-log", log, "--quiet")
+    assert p.returncode == 3, p.stderr
+    os.remove(str(log) + ".tmp")
+    p = run(hdmd, "--resume", ck, "--summary", tmp_path / "s.json")
+    assert p.returncode == 2 and "is missing" in p.stderr
+    assert not (tmp_path / "s.json").exists() and not log.exists()
