@@ -337,3 +337,18 @@ def test_event_log_missing_refused(scenes, hdmd, tmp_path):
     p = run(hdmd, "--resume", ck, "--summary", tmp_path / "s.json")
     assert p.returncode == 2 and "is missing" in p.stderr
     assert not (tmp_path / "s.json").exists() and not log.exists()
+
+
+@pytest.mark.parametrize("precision", ["float", "longdouble"])
+def test_other_precisions_resume_exactly(precision, scenes, tmp_path):
+    """The float and long double builds (make -C engine all-precisions) cut
+    and resume exactly too."""
+    exe = ROOT / "engine" / "bin" / f"hdmd-{precision}"
+    if not exe.exists():
+        pytest.skip(f"bin/hdmd-{precision} not built")
+    args = ["--state", scenes["mono+30lin"], "--method", "generalized", "--collisions", 8000,
+            "--warmup", 2001]
+    full_log, full_summ = reference(str(exe), tmp_path, args)
+    log, summ = cut_and_resume(str(exe), tmp_path, args, [1000, 5555], every=1500)
+    assert log.read_bytes() == full_log.read_bytes()
+    assert compared(summ) == compared(full_summ)
