@@ -35,7 +35,7 @@ ROOT = pathlib.Path(__file__).resolve().parent.parent
 # summary keys that describe this process, not the run
 NOT_COMPARED = {"wall_seconds", "collisions_per_minute", "collisions_per_second", "cpu_seconds",
                 "collisions_per_cpu_second", "peak_rss_bytes", "checkpoints_written", "resumes",
-                "checkpoint_every"}
+                "checkpoint_every", "checkpoint_seconds"}
 
 
 def run(exe, *args, timeout=600):
@@ -81,6 +81,7 @@ def cut_and_resume(exe, tmp, args, stops, every):
         s = json.loads(summ.read_text())
         assert s["completed"] is False and s["stopped_by"] == "stop-after"
         assert s["run_collisions"] == at and s["checkpoint"] == str(ck)
+        assert 0 <= s["max_overlap"] < 1e-9   # the independent overlap grid, at the checkpoint
         assert ck.exists() and not log.exists()   # the log so far is in its temp file
         more = ["--stop-after", stops[k + 1]] if k + 1 < len(stops) else []
         p = run(exe, "--resume", ck, "--summary", summ, *more, "--quiet")
