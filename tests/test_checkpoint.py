@@ -353,3 +353,37 @@ def test_other_precisions_resume_exactly(precision, scenes, tmp_path):
     log, summ = cut_and_resume(str(exe), tmp_path, args, [1000, 5555], every=1500)
     assert log.read_bytes() == full_log.read_bytes()
     assert compared(summ) == compared(full_summ)
+
+
+def test_workflow_wrapper_resumes_after_a_kill(scenes, hdmd, tmp_path):
+    """workflows/scripts/run_engine.py (every timed workflow run): SIGTERM to
+    the wrapper reaches the engine, which checkpoints; the job fails (exit 3);
+    the rerun resumes and ends as the uninterrupted run."""
+    import sys
+    script = ROOT / "workflows" / "scripts" / "run_engine.py"
+    base = [sys.executable, str(script), "--engine", hdmd, "--state", str(scenes["mono+1x50"]),
+            "--variant", "generalized-dedup", "--value", "1", "--collisions", "1500000",
+            "--phase", "scaling"]
+    ref = tmp_path / "ref.json"
+    subprocess.run([*base, "--summary", str(ref), "--log", str(tmp_path / "ref.log")], check=True,
+                   capture_output=True)
+    ck, out, log = tmp_path / "ck" / "run.ckpt", tmp_path / "out.json", tmp_path / "out.log"
+    cmd = [*base, "--summary", str(out), "--log", str(log), "--checkpoint", str(ck),
+           "--checkpoint-every", "200000"]
+    proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    deadline = time.time() + 120
+    while not ck.exists() and time.time() < deadline and proc.poll() is None:
+        time.sleep(0.02)
+    assert proc.poll() is None, "the run finished before it could be signalled; make it longer"
+    proc.send_signal(signal.SIGTERM)
+    _, err = proc.communicate(timeout=120)
+    assert proc.returncode == 3, err
+    assert ck.exists() and not out.exists()
+    p = subprocess.run(cmd, capture_output=True, text=True)
+    assert p.returncode == 0, p.stderr
+    assert not ck.exists()
+    a, b = json.loads(ref.read_text()), json.loads(out.read_text())
+    assert b["workflow"]["resumed"] is True and b["resumes"] == 1
+    assert "--resume" in log.read_text()
+    drop = NOT_COMPARED | {"workflow", "summary"}
+    assert {k: v for k, v in a.items() if k not in drop} == {k: v for k, v in b.items() if k not in drop}

@@ -36,6 +36,12 @@ set-resources:
   build_engine:
     runtime: 20
     cpus_per_task: 2
+  # Long runs checkpoint (README, "Checkpoints"): SLURM sends SIGTERM 120 s before the
+  # time limit to every process of the job (no "B:": that would reach the batch shell
+  # only), the engine writes its checkpoint and stops, the job fails, and the rerun
+  # (retries, or the next snakemake call) resumes from the checkpoint.
+  scaling_run:
+    slurm_extra: "'--signal=TERM@120'"
   # Uncomment for exclusive nodes while timing:
   # sweep_run:
   #   slurm_extra: "'--exclusive'"
