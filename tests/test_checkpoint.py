@@ -387,3 +387,31 @@ def test_workflow_wrapper_resumes_after_a_kill(scenes, hdmd, tmp_path):
     assert "--resume" in log.read_text()
     drop = NOT_COMPARED | {"workflow", "summary"}
     assert {k: v for k, v in a.items() if k not in drop} == {k: v for k, v in b.items() if k not in drop}
+
+
+def test_soak_script_checks_every_checkpoint(scenes, hdmd, tmp_path):
+    """workflows/scripts/soak.py (docs/SOAK.md) on a small budget: one row per
+    checkpoint with the overlap grid's answer and the energy drift; a check
+    that fails fails the job and keeps the rows and the checkpoint."""
+    import sys
+    script = ROOT / "workflows" / "scripts" / "soak.py"
+    base = [sys.executable, str(script), "--engine", hdmd, "--state", str(scenes["mono+30lin"]),
+            "--collisions", "50000", "--checkpoint-every", "10000", "--population", "mono+30lin"]
+    ck, out = tmp_path / "s.ckpt", tmp_path / "soak.json"
+    p = subprocess.run([*base, "--checkpoint", str(ck), "--out", str(out), "--log", str(tmp_path / "s.log")],
+                       capture_output=True, text=True)
+    assert p.returncode == 0, p.stderr
+    s = json.loads(out.read_text())
+    assert [r["run_collisions"] for r in s["rows"]] == [10000, 20000, 30000, 40000, 50000]
+    assert s["passed"] and s["worst_max_overlap"] < 1e-9 and s["worst_abs_energy_drift_rel"] < 1e-8
+    assert s["final"]["resumes"] == 4 and not ck.exists()
+    csv_out = tmp_path / "soak.csv"
+    p = subprocess.run([sys.executable, str(script), "--table", str(out), str(csv_out)], capture_output=True, text=True)
+    assert p.returncode == 0, p.stderr
+    assert "mono+30lin" in csv_out.read_text()
+    # an impossible overlap limit: the first checkpoint fails the job
+    ck2, out2 = tmp_path / "f.ckpt", tmp_path / "fail.json"
+    p = subprocess.run([*base, "--checkpoint", str(ck2), "--out", str(out2), "--log", str(tmp_path / "f.log"),
+                        "--max-overlap", "-1"], capture_output=True, text=True)
+    assert p.returncode == 1 and "FAILED at 10000 collisions" in p.stderr
+    assert not out2.exists() and ck2.exists() and pathlib.Path(str(ck2) + ".rows.jsonl").exists()
