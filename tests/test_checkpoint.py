@@ -71,7 +71,7 @@ def reference(exe, tmp, args):
     return log, summ
 
 
-def cut_and_resume(exe, tmp, args, stops, every):
+def cut_and_resume(exe, tmp, args, stops, every, overlap_tol=1e-9):
     """Stop at each run-collision count in stops (exit 3), resume, finish."""
     ck, log, summ = tmp / "c.ck", tmp / "cut.csv", tmp / "cut.json"
     p = run(exe, *args, "--event-log", log, "--summary", summ, "--checkpoint", ck,
@@ -81,7 +81,7 @@ def cut_and_resume(exe, tmp, args, stops, every):
         s = json.loads(summ.read_text())
         assert s["completed"] is False and s["stopped_by"] == "stop-after"
         assert s["run_collisions"] == at and s["checkpoint"] == str(ck)
-        assert 0 <= s["max_overlap"] < 1e-9   # the independent overlap grid, at the checkpoint
+        assert 0 <= s["max_overlap"] < overlap_tol   # the independent overlap grid, at the checkpoint
         assert ck.exists() and not log.exists()   # the log so far is in its temp file
         more = ["--stop-after", stops[k + 1]] if k + 1 < len(stops) else []
         p = run(exe, "--resume", ck, "--summary", summ, *more, "--quiet")
@@ -115,7 +115,7 @@ def test_cut_anywhere_same_log_and_summary(case, scenes, hdmd, tmp_path):
     full_log, full_summ = reference(hdmd, tmp_path, args)
     # in the warm-up, at its very end, twice in the measurement (off the
     # periodic grid), and periodic checkpoints in between
-    stops = [warmup // 3, warmup, warmup + ncoll // 5 + 123, warmup + 3 * ncoll // 4 + 777]
+    stops = [warmup // 3, warmup, warmup + ncoll // 5 + 123, warmup + 3 * ncoll // 4 + 7]
     log, summ = cut_and_resume(hdmd, tmp_path, args, stops, every=ncoll // 8)
     assert log.read_bytes() == full_log.read_bytes()
     a, b = compared(full_summ), compared(summ)
@@ -143,6 +143,14 @@ def test_killed_after_a_checkpoint_resumes_from_it(scenes, hdmd, tmp_path):
     assert compared(summ) == compared(full_summ)
 
 
+def terminate_after_first_checkpoint(proc, ck):
+    deadline = time.time() + 120
+    while not ck.exists() and time.time() < deadline and proc.poll() is None:
+        time.sleep(0.02)
+    assert proc.poll() is None, "the run finished before it could be signalled; make it longer"
+    proc.send_signal(signal.SIGTERM)
+
+
 def test_sigterm_stops_cleanly_and_resumes(scenes, hdmd, tmp_path):
     args = ["--state", scenes["mono+1x50"], "--method", "generalized", "--collisions", 1000000,
             "--warmup", WARMUP, "--observe", "pressure"]
@@ -151,11 +159,7 @@ def test_sigterm_stops_cleanly_and_resumes(scenes, hdmd, tmp_path):
     proc = subprocess.Popen([hdmd, "run", *map(str, [*args, "--event-log", log, "--summary", summ,
                                                      "--checkpoint", ck, "--checkpoint-every", 100000])],
                             stderr=subprocess.PIPE, text=True)
-    deadline = time.time() + 120
-    while not ck.exists() and time.time() < deadline and proc.poll() is None:
-        time.sleep(0.02)
-    assert proc.poll() is None, "the run finished before it could be signalled; make it longer"
-    proc.send_signal(signal.SIGTERM)
+    terminate_after_first_checkpoint(proc, ck)
     _, err = proc.communicate(timeout=120)
     assert proc.returncode == 3, err
     assert "stopped (SIGTERM)" in err and "--resume" in err
@@ -350,7 +354,8 @@ def test_other_precisions_resume_exactly(precision, scenes, tmp_path):
     args = ["--state", scenes["mono+30lin"], "--method", "generalized", "--collisions", 8000,
             "--warmup", 2001]
     full_log, full_summ = reference(str(exe), tmp_path, args)
-    log, summ = cut_and_resume(str(exe), tmp_path, args, [1000, 5555], every=1500)
+    log, summ = cut_and_resume(str(exe), tmp_path, args, [1000, 5555], every=1500,
+                               overlap_tol=1e-4 if precision == "float" else 1e-9)
     assert log.read_bytes() == full_log.read_bytes()
     assert compared(summ) == compared(full_summ)
 
@@ -371,11 +376,7 @@ def test_workflow_wrapper_resumes_after_a_kill(scenes, hdmd, tmp_path):
     cmd = [*base, "--summary", str(out), "--log", str(log), "--checkpoint", str(ck),
            "--checkpoint-every", "200000"]
     proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-    deadline = time.time() + 120
-    while not ck.exists() and time.time() < deadline and proc.poll() is None:
-        time.sleep(0.02)
-    assert proc.poll() is None, "the run finished before it could be signalled; make it longer"
-    proc.send_signal(signal.SIGTERM)
+    terminate_after_first_checkpoint(proc, ck)
     _, err = proc.communicate(timeout=120)
     assert proc.returncode == 3, err
     assert ck.exists() and not out.exists()

@@ -31,18 +31,6 @@ static void get_str(hdmd_buf *b, char *s, size_t cap)
     s[n] = 0;
 }
 
-static void put_counters(hdmd_buf *b, const hdmd_counters *c)
-{
-    PUT(c->collisions); PUT(c->cell_crossings); PUT(c->events); PUT(c->pair_checks);
-    PUT(c->resets); PUT(c->refreshes); PUT(c->virial); PUT(c->sim_time);
-}
-
-static void get_counters(hdmd_buf *b, hdmd_counters *c)
-{
-    GET(c->collisions); GET(c->cell_crossings); GET(c->events); GET(c->pair_checks);
-    GET(c->resets); GET(c->refreshes); GET(c->virial); GET(c->sim_time);
-}
-
 int hdmd_cli_checkpoint_write(const char *path, const hdmd_run_record *rec, const hdmd_sim *s,
                               const hdmd_state *st, char *err, size_t errlen)
 {
@@ -51,7 +39,7 @@ int hdmd_cli_checkpoint_write(const char *path, const hdmd_run_record *rec, cons
     ck.n = st->n;
     hdmd_buf *b = hdmd_checkpoint_add(&ck, "run");
     PUT(rec->warmup); PUT(rec->ncoll); PUT(rec->phase);
-    put_counters(b, &rec->cw);
+    hdmd_counters_put(b, &rec->cw);
     PUT(rec->ke0); PUT(rec->p0[0]); PUT(rec->p0[1]); PUT(rec->t_meas0);
     PUT(rec->wall); PUT(rec->cpu); PUT(rec->every);
     PUT(rec->log_bytes); PUT(rec->log_rows); PUT(rec->resumes); PUT(rec->observe);
@@ -85,7 +73,7 @@ int hdmd_cli_checkpoint_read(const char *path, hdmd_run_record *rec, hdmd_sim **
     hdmd_buf *b = hdmd_checkpoint_section(&ck, "run");
     if (!b) { snprintf(err, errlen, "checkpoint %s: no 'run' section (not written by hdmd run?)", path); rc = HDMD_EFORMAT; goto out; }
     GET(rec->warmup); GET(rec->ncoll); GET(rec->phase);
-    get_counters(b, &rec->cw);
+    hdmd_counters_get(b, &rec->cw);
     GET(rec->ke0); GET(rec->p0[0]); GET(rec->p0[1]); GET(rec->t_meas0);
     GET(rec->wall); GET(rec->cpu); GET(rec->every);
     GET(rec->log_bytes); GET(rec->log_rows); GET(rec->resumes); GET(rec->observe);

@@ -140,13 +140,13 @@ static int get_queue(hdmd_buf *in, hdmd_queue *q, char *err, size_t errlen)
     return 0;
 }
 
-static void put_counters(hdmd_buf *out, const hdmd_counters *c)
+void hdmd_counters_put(hdmd_buf *out, const hdmd_counters *c)
 {
     PUT(c->collisions); PUT(c->cell_crossings); PUT(c->events); PUT(c->pair_checks);
     PUT(c->resets); PUT(c->refreshes); PUT(c->virial); PUT(c->sim_time);
 }
 
-static void get_counters(hdmd_buf *in, hdmd_counters *c)
+void hdmd_counters_get(hdmd_buf *in, hdmd_counters *c)
 {
     GET(c->collisions); GET(c->cell_crossings); GET(c->events); GET(c->pair_checks);
     GET(c->resets); GET(c->refreshes); GET(c->virial); GET(c->sim_time);
@@ -161,7 +161,7 @@ int hdmd_sim_save(const hdmd_sim *s, hdmd_buf *out)
     PUT(s->refresh_len); PUT(s->R0);
     PUT(s->origin); PUT(s->now); PUT(s->last_time);
     PUT(s->since_reset); PUT(s->same_time_events); PUT(s->events_since_collision);
-    put_counters(out, &s->c);
+    hdmd_counters_put(out, &s->c);
     hdmd_buf_put(out, s->orig, s->n * sizeof *s->orig);
     for (size_t k = 0; k < s->n; k++) {
         const hdmd_body *b = &s->b[k];
@@ -207,7 +207,7 @@ int hdmd_sim_restore(hdmd_sim **out, hdmd_buf *in, size_t n_expected, char *err,
     GET(refresh_len); GET(R0);
     GET(origin); GET(now); GET(last_time);
     GET(since_reset); GET(same_time); GET(lonely);
-    get_counters(in, &c);
+    hdmd_counters_get(in, &c);
     orig = malloc((n ? n : 1) * sizeof *orig);
     b = malloc((n ? n : 1) * sizeof *b);
     d = calloc(n ? n : 1, sizeof *d);

@@ -264,6 +264,9 @@ int hdmd_sim_save(const hdmd_sim *s, hdmd_buf *out);
  * names the field) if the section is short, inconsistent or not of n disks.  Hooks and the event limit are not saved: set
  * them again. */
 int hdmd_sim_restore(hdmd_sim **out, hdmd_buf *in, size_t n, char *err, size_t errlen);
+/* The work counters, field by field (the sim section and callers' own). */
+void hdmd_counters_put(hdmd_buf *out, const hdmd_counters *c);
+void hdmd_counters_get(hdmd_buf *in, hdmd_counters *c);
 /* The options the simulation runs with. */
 void hdmd_sim_options(const hdmd_sim *s, hdmd_options *opt);
 
