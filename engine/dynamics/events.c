@@ -326,8 +326,6 @@ static inline void schedule(hdmd_sim *s, int32_t i)
     hdmd_queue_update(&s->q, i, t, what);
 }
 
-void hdmd_sim_schedule(hdmd_sim *s, int32_t i) { schedule(s, i); } /* checkpoint restore */
-
 /* When disk i's clock must be refreshed: after a flight of refresh_len.
  * Why: a contact time is computed from the nearest periodic image at t_ref,
  * the later of the two clocks; that is the image that collides only while
