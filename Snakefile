@@ -31,6 +31,11 @@ if TO:
     include: "workflows/tradeoff.smk"  # the speed-against-accuracy study (`make tradeoff`)
 
 
+if SK:
+
+    include: "workflows/soak.smk"  # the soak: `snakemake soak` (docs/SOAK.md)
+
+
 report: "report/workflow.rst"
 
 

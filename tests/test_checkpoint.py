@@ -28,7 +28,7 @@ import time
 
 import pytest
 
-import states
+from hdmdpy import states
 
 ROOT = pathlib.Path(__file__).resolve().parent.parent
 

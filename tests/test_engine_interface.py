@@ -81,11 +81,14 @@ def flag_value(flag, tmp):
             "--frames-format": "xyz", "--gr-rmax": "3", "--gr-bins": "50", "--velocity-bins": "30",
             "--event-log": str(tmp / "e.csv"), "--dump": str(tmp / "d.xyz"),
             "--summary": str(tmp / "s.json"), "--progress": "0", "--max-wall": "0",
-            "--hosts": "sparse", "--queue": "heap4", "--kernel": "scalar"}.get(flag)
+            "--hosts": "sparse", "--queue": "heap4", "--kernel": "scalar",
+            "--checkpoint": str(tmp / "c.ck")}.get(flag)
 
 
 @pytest.mark.parametrize("flag", [f for f in documented_flags()
-                                  if f not in ("--state", "--method", "--collisions")])
+                                  if f not in ("--state", "--method", "--collisions",
+                                               # need --checkpoint or a checkpoint: tests/test_checkpoint.py
+                                               "--checkpoint-every", "--stop-after", "--resume")])
 def test_every_documented_flag_is_accepted(flag, run_hdmd, small_state, tmp_path):
     path, _ = small_state
     value = flag_value(flag, tmp_path)

@@ -61,7 +61,7 @@ def _check_config():
             if known:
                 msg += f" (known keys here: {', '.join(sorted(known))})"
         elif err.validator == "anyOf" and not where:
-            msg = "the config needs a 'table1' or a 'scaling' section, or a 'tradeoff' section"
+            msg = "the config needs a 'table1' or a 'scaling' section, or a 'tradeoff' or a 'soak' section"
         elif err.validator == "required":
             msg = f"config key '{where or '(top level)'}': {err.message}"
         else:
@@ -91,6 +91,7 @@ PAPER_REPLICATION = _paper_file("replication", "REPLICATION.md")
 # ---- names and helpers ------------------------------------------------------
 T1 = config.get("table1")
 SC = config.get("scaling")
+SK = config.get("soak")
 TO = config.get("tradeoff")  # the trade-off study (workflows/tradeoff.smk)
 
 # Defaults of the sweep collisions when a config gives only one method.
@@ -186,7 +187,8 @@ def scene_state(scene):
     return f"results/states/{scene_population(scene)}/seed{TO_SCENES[scene]['seed']}.xyz"
 
 
-ALL_POPS = list(dict.fromkeys(T1_POPS + SC_POPS + [scene_population(s) for s in TO_SCENES]))
+SK_POPS = list(SK["populations"]) if SK else []
+ALL_POPS = list(dict.fromkeys(T1_POPS + SC_POPS + [scene_population(s) for s in TO_SCENES] + SK_POPS))
 
 
 def _alternatives(names):
@@ -197,6 +199,7 @@ wildcard_constraints:
     population=_alternatives(ALL_POPS),
     t1pop=_alternatives(T1_POPS),
     scpop=_alternatives(SC_POPS),
+    soakpop=_alternatives(SK_POPS),
     topop=_alternatives(TO_TEXT_POPS),
     variant="standard|generalized-dedup|generalized-recheck",
     value=r"[0-9]+(\.[0-9]+)?",
@@ -244,6 +247,11 @@ def scaling_targets():
 
 def tradeoff_targets():
     return ["report/tradeoff.md", "report/tradeoff.html"] if TO else []
+
+
+def soak_targets():
+    """The soak (docs/SOAK.md): its own target, `snakemake soak`, never in `all`."""
+    return ["results/soak.csv"] if SK else []
 
 
 def all_targets():

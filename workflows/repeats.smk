@@ -56,10 +56,15 @@ rule scaling_run:
         warmup_factor=config["warmup_factor"],
         max_wall=lambda w: SC["max_wall_seconds"],
         progress=config["progress_seconds"],
+        # not an output: it must survive a failed (killed) job, so that the rerun
+        # resumes from it; the engine removes it when the run completes
+        checkpoint="results/checkpoints/scaling/{scpop}/{variant}/seed{seed}.ckpt",
+        checkpoint_every=lambda w: SC["checkpoint_every"],
     shell:
         "{params.py} {params.scripts}/run_engine.py --engine {input.engine} --state {input.state} "
         "--variant {wildcards.variant} --value {params.value} "
         "--collisions {params.collisions} --warmup-factor {params.warmup_factor} "
         "--max-wall {params.max_wall} --progress {params.progress} "
         "--phase scaling --population {wildcards.scpop} --rep {wildcards.seed} "
+        "--checkpoint {params.checkpoint} --checkpoint-every {params.checkpoint_every} "
         "--summary {output} --log {log} --state-bytes"

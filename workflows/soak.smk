@@ -16,6 +16,8 @@ rule soak_run:
     output:
         "results/soak/{soakpop}/seed{seed}.json",
     params:
+        py=PY,
+        scripts=SCRIPTS,
         collisions=soak_collisions,
         every=lambda w: SK["checkpoint_every"],
         method=lambda w: SK["method"],
@@ -26,13 +28,15 @@ rule soak_run:
         checkpoint="results/checkpoints/soak/{soakpop}/seed{seed}.ckpt",
     log:
         "results/logs/soak/{soakpop}/seed{seed}.log",
+    conda:
+        CONDA_ENV
     threads: 1
     resources:
         mem_mb=1000,
         # ~1 M collisions per second and core, the dense row slower: generous
         runtime=lambda w: 30 + int(soak_collisions(w) / 2e5 / 60),
     shell:
-        "{PY} {SCRIPTS}/soak.py --engine {input.engine} --state {input.state} "
+        "{params.py} {params.scripts}/soak.py --engine {input.engine} --state {input.state} "
         "--method {params.method} --scale {params.scale} --collisions {params.collisions} "
         "--checkpoint-every {params.every} --checkpoint {params.checkpoint} "
         "--max-overlap {params.max_overlap} --max-drift {params.max_drift} "
@@ -44,8 +48,14 @@ rule soak_table:
         lambda w: [f"results/soak/{p}/seed{SK['seed']}.json" for p in SK["populations"]],
     output:
         "results/soak.csv",
+    localrule: True
+    conda:
+        CONDA_ENV
+    params:
+        py=PY,
+        scripts=SCRIPTS,
     shell:
-        "{PY} {SCRIPTS}/soak.py --table {input} {output}"
+        "{params.py} {params.scripts}/soak.py --table {input} {output}"
 
 
 rule soak:

@@ -8,6 +8,7 @@
 #include <stdlib.h>
 #include <string.h>
 #include <stdio.h>
+#include <signal.h>
 #include <time.h>
 #include <sys/resource.h>
 
@@ -66,8 +67,21 @@ static void run_help(FILE *out)
         "  --progress SEC        a progress line on stderr every SEC wall seconds (default 0: off)\n"
         "  --max-wall SEC        end the measurement after SEC wall seconds (default 0: no limit)\n"
         "  --quiet               no closing line on stderr\n"
+        "  --checkpoint FILE     keep a checkpoint in FILE (written atomically every --checkpoint-every\n"
+        "                        collisions of the run, and when SIGTERM or SIGINT arrives: the run\n"
+        "                        then stops cleanly, see exit status 3); removed when the run completes\n"
+        "  --checkpoint-every K  collisions of the run (warm-up included) between checkpoints (default 0:\n"
+        "                        only at a signal or --stop-after)\n"
+        "  --stop-after N        stop, as at a signal, once the run (warm-up included, all processes) has\n"
+        "                        N collisions\n"
+        "  --resume FILE         continue the run saved in FILE toward its original targets: the same\n"
+        "                        events, bit for bit; the event log continues in its file (docs/INTERFACE.md).\n"
+        "                        Give only outputs and checkpoint flags with it (--summary, --dump,\n"
+        "                        --checkpoint [default FILE], --checkpoint-every [default: as saved],\n"
+        "                        --stop-after, --progress, --max-wall, --quiet)\n"
         "\n"
-        "Exit status: 0 ok, 2 bad input (the message names the field), 1 other failure.\n",
+        "Exit status: 0 ok, 2 bad input (the message names the field), 1 other failure,\n"
+        "3 stopped before the targets by a signal or --stop-after, checkpoint written.\n",
         out);
 }
 
@@ -319,20 +333,89 @@ static void obs_summary(const observers *o, hdmd_json *j)
     if (o->have_fr || (o->want & OBS_FRAMES)) hdmd_json_int(j, "frames_written", (long long)o->samples);
 }
 
+/* ---- checkpoints (cli/checkpoint.c) --------------------------------------
+ * The one global of the engine: a signal handler can reach nothing else.
+ * The handler only records the signal; run_phase looks at it between
+ * chunks, writes the checkpoint and stops. */
+static volatile sig_atomic_t run_signal = 0;
+static void on_signal(int sig) { run_signal = sig; }
+
+typedef struct ckpt_ctx {
+    const char *path;
+    int64_t every, stop_after;
+    int64_t base;                /* collisions of the run before this phase  */
+    int64_t last;                /* the run's collisions at the last write   */
+    hdmd_run_record *rec;
+    const hdmd_state *st;
+    event_log *elog;
+    double t0, cpu0;             /* this process's measurement start         */
+    int64_t written;
+    double seconds, cpu_seconds; /* spent writing in this process's measurement */
+    const char *stopped_by;      /* NULL, "SIGTERM", "SIGINT", "stop-after"  */
+} ckpt_ctx;
+
+static int ckpt_write(ckpt_ctx *ck, hdmd_sim *s, int64_t run_collisions, char *err, size_t errlen)
+{
+    hdmd_run_record r = *ck->rec;
+    double w0 = now_monotonic(), c0 = now_cpu();
+    if (ck->elog && ck->elog->f) { /* the log so far: what a resume keeps */
+        if (fflush(ck->elog->f)) {
+            snprintf(err, errlen, "--event-log: write failed");
+            return HDMD_EIO;
+        }
+        r.log_bytes = (int64_t)ftell(ck->elog->f);
+        r.log_rows = ck->elog->rows;
+    }
+    /* the measurement's time so far, without the time spent writing checkpoints */
+    if (r.phase == 1) {
+        r.wall += w0 - ck->t0 - ck->seconds;
+        r.cpu += c0 - ck->cpu0 - ck->cpu_seconds;
+    }
+    int rc = hdmd_cli_checkpoint_write(ck->path, &r, s, ck->st, err, errlen);
+    if (!rc) {
+        ck->written++;
+        ck->last = run_collisions;
+    }
+    if (r.phase == 1) {
+        ck->seconds += now_monotonic() - w0;
+        ck->cpu_seconds += now_cpu() - c0;
+    }
+    return rc;
+}
+
 /* Run ncoll collisions in chunks, printing progress, honouring the wall
  * limit and sampling the observables (obs may be NULL) every obs->every
- * collisions.  Returns 0, or the engine's error code. */
-static int run_phase(hdmd_sim *s, const char *phase, int64_t ncoll, double progress, double max_wall, double t0,
-                     int *stopped, observers *obs, char *err, size_t errlen)
+ * collisions; done0 of them are done already (a resumed run).  With ck,
+ * checkpoints every ck->every collisions of the run, and at a signal or
+ * ck->stop_after, after which it stops (ck->stopped_by).  Returns 0, or
+ * the engine's error code. */
+static int run_phase(hdmd_sim *s, const char *phase, int64_t ncoll, int64_t done0, double progress, double max_wall,
+                     double t0, int *stopped, observers *obs, ckpt_ctx *ck, char *err, size_t errlen)
 {
-    int64_t done = 0;
+    int64_t done = done0;
     double last = t0;
     hdmd_counters c0;
     hdmd_sim_counters(s, &c0);
     const int sampling = obs && (obs->want & OBS_SAMPLED);
     while (done < ncoll) {
         int64_t chunk = ncoll - done;
-        if ((progress > 0 || max_wall > 0) && chunk > 20000) chunk = 20000;
+        if ((progress > 0 || max_wall > 0 || ck) && chunk > 20000) chunk = 20000;
+        if (ck) {
+            int64_t run = ck->base + done;
+            int sig = run_signal;
+            if (sig || (ck->stop_after > 0 && run >= ck->stop_after)) {
+                int rc = ckpt_write(ck, s, run, err, errlen);
+                if (rc) return rc;
+                ck->stopped_by = sig == SIGTERM ? "SIGTERM" : sig == SIGINT ? "SIGINT" : "stop-after";
+                break;
+            }
+            if (ck->every > 0 && run % ck->every == 0 && run != ck->last) {
+                int rc = ckpt_write(ck, s, run, err, errlen);
+                if (rc) return rc;
+            }
+            if (ck->every > 0 && chunk > ck->every - run % ck->every) chunk = ck->every - run % ck->every;
+            if (ck->stop_after > 0 && chunk > ck->stop_after - run) chunk = ck->stop_after - run;
+        }
         if (sampling) {
             int64_t to_next = obs->every - done % obs->every;
             if (chunk > to_next) chunk = to_next;
@@ -373,6 +456,9 @@ typedef struct {
     hdmd_options opt;
     observers obs;
     char *events_path; /* owned: --observe events without --event-log */
+    /* checkpoints; defining: the first flag that a resumed run takes from its checkpoint */
+    const char *ckpt_path, *resume_path, *defining;
+    int64_t ckpt_every, stop_after;
 } run_args;
 
 /* What the measurement gives the summary. */
@@ -381,6 +467,8 @@ typedef struct {
     double wall, cpu, ke0, ke1, p0[2], p1[2], overlap, kT, Z, rate;
     size_t oi, oj, cells_x, cells_y;
     int stopped;
+    int64_t ckpt_written, resumes;
+    double ckpt_seconds;
 } run_result;
 
 typedef struct {
@@ -391,6 +479,8 @@ typedef struct {
     event_log elog;
     char *log_tmp, *sum_tmp;
     run_result r;
+    hdmd_run_record rec; /* what a checkpoint carries beside the simulation */
+    ckpt_ctx ck;
     char err[512];
 } run_ctx;
 
@@ -410,7 +500,13 @@ static int parse_option(run_args *r, const char *a, const char *v)
     hdmd_options *opt = &r->opt;
     observers *obs = &r->obs;
     int c;
-    if (!strcmp(a, "--state")) r->state_path = v;
+    if (!strcmp(a, "--checkpoint")) r->ckpt_path = v;
+    else if (!strcmp(a, "--resume")) r->resume_path = v;
+    else if (!strcmp(a, "--checkpoint-every")) {
+        if (hdmd_arg_i64("run", a, v, 0, &r->ckpt_every)) return 2;
+    } else if (!strcmp(a, "--stop-after")) {
+        if (hdmd_arg_i64("run", a, v, 1, &r->stop_after)) return 2;
+    } else if (!strcmp(a, "--state")) r->state_path = v;
     else if (!strcmp(a, "--event-log")) r->log_path = v;
     else if (!strcmp(a, "--dump")) r->dump_path = v;
     else if (!strcmp(a, "--summary")) r->summary_path = v;
@@ -495,9 +591,16 @@ static int parse_args(int argc, char **argv, run_args *r)
                                                "--max-wall",      "--observe-out",
                                                "--observe-every", "--frames-format",
                                                "--gr-rmax",       "--gr-bins",
-                                               "--velocity-bins", NULL };
+                                               "--velocity-bins", "--checkpoint",
+                                               "--checkpoint-every", "--stop-after",
+                                               "--resume",        NULL };
+    /* what a resumed run may be given: the rest comes from its checkpoint */
+    static const char *const outputs[] = { "--summary",    "--dump",           "--progress",   "--max-wall",
+                                           "--checkpoint", "--checkpoint-every", "--stop-after", "--resume",
+                                           NULL };
     memset(r, 0, sizeof *r);
     r->ncoll = -1;
+    r->ckpt_every = -1;
     hdmd_options_default(&r->opt);
     r->obs.want = OBS_PRESSURE;
     r->obs.gr_bins = 200;
@@ -524,6 +627,7 @@ static int parse_args(int argc, char **argv, run_args *r)
             fprintf(stderr, "hdmd run: option '%s' needs a value\n", a);
             return 2;
         }
+        if (!r->defining && !hdmd_arg_known(a, outputs)) r->defining = a;
         int rc = parse_option(r, a, argv[++k]);
         if (rc) return rc;
     }
@@ -534,6 +638,19 @@ static int parse_args(int argc, char **argv, run_args *r)
 static int check_args(run_args *r)
 {
     observers *obs = &r->obs;
+    if (r->resume_path && r->defining) {
+        fprintf(stderr,
+                "hdmd run: %s comes from the checkpoint: with --resume give only --summary, --dump, "
+                "--checkpoint, --checkpoint-every, --stop-after, --progress, --max-wall, --quiet\n",
+                r->defining);
+        return 2;
+    }
+    if (r->resume_path && !r->ckpt_path) r->ckpt_path = r->resume_path;
+    if (!r->ckpt_path && (r->ckpt_every > 0 || r->stop_after > 0)) {
+        fprintf(stderr, "hdmd run: --checkpoint-every and --stop-after need --checkpoint FILE\n");
+        return 2;
+    }
+    if (r->resume_path) return 0; /* the rest is the checkpoint's */
     if (!r->state_path) {
         fprintf(stderr, "hdmd run: --state is required (see hdmd run --help)\n");
         return 2;
@@ -561,6 +678,35 @@ static int check_args(run_args *r)
         r->log_path = r->events_path;
     }
     if (r->log_path) obs->want |= OBS_EVENTS;
+    if (r->ckpt_path && (obs->want & OBS_SAMPLED)) {
+        fprintf(stderr,
+                "hdmd run: --checkpoint with --observe velocity, gr, overlap or frames: their "
+                "accumulators are not saved in checkpoints yet (pressure and events are)\n");
+        return 2;
+    }
+    return 0;
+}
+
+/* A resumed run: simulation, state and record from the checkpoint, and the
+ * run's settings with them.  0 or the exit status. */
+static int load_checkpoint(run_ctx *x)
+{
+    run_args *a = &x->a;
+    int rc = hdmd_cli_checkpoint_read(a->resume_path, &x->rec, &x->s, &x->st, x->err, sizeof x->err);
+    if (rc) {
+        fprintf(stderr, "hdmd run: --resume %s\n", x->err);
+        x->s = NULL;
+        return rc == HDMD_ENOMEM ? 1 : 2;
+    }
+    x->have_state = 1;
+    hdmd_sim_options(x->s, &a->opt);
+    a->warmup = x->rec.warmup;
+    a->ncoll = x->rec.ncoll;
+    a->obs.want = x->rec.observe;
+    a->state_path = x->rec.state_path;
+    a->log_path = x->rec.log_path[0] ? x->rec.log_path : NULL;
+    if (a->ckpt_every < 0) a->ckpt_every = x->rec.every;
+    x->rec.resumes++;
     return 0;
 }
 
@@ -611,7 +757,12 @@ static int can_collide(const hdmd_state *st, char *err, size_t errlen)
 static int load(run_ctx *x)
 {
     run_args *a = &x->a;
-    int rc = hdmd_xyz_read(a->state_path, &x->st, x->err, sizeof x->err);
+    int rc;
+    if (a->resume_path) {
+        if ((rc = load_checkpoint(x))) return rc;
+        goto loaded;
+    }
+    rc = hdmd_xyz_read(a->state_path, &x->st, x->err, sizeof x->err);
     /* a state that cannot be read -- missing, unreadable, malformed -- is bad input */
     if (rc) {
         fprintf(stderr, "hdmd run: %s\n", x->err);
@@ -645,9 +796,17 @@ static int load(run_ctx *x)
         x->s = NULL;
         return rc == HDMD_ENOMEM ? 1 : 2;
     }
+    x->rec.warmup = a->warmup;
+    x->rec.ncoll = a->ncoll;
+    x->rec.observe = a->obs.want;
+    snprintf(x->rec.state_path, sizeof x->rec.state_path, "%s", a->state_path);
+    if (a->log_path) snprintf(x->rec.log_path, sizeof x->rec.log_path, "%s", a->log_path);
+loaded:
     /* the summary names what ran, auto choices resolved */
     a->opt.kernel = hdmd_sim_kernel(x->s);
     a->opt.crossing_scan = hdmd_sim_crossing_scan(x->s);
+    if (a->ckpt_every < 0) a->ckpt_every = 0;
+    x->rec.every = a->ckpt_every;
     /* return to run_phase now and then even when nothing collides, so that
      * --max-wall and --progress are honoured; with either, more often: a
      * large disk's crossing can scan thousands of cells, and 2^20 such events
@@ -657,52 +816,106 @@ static int load(run_ctx *x)
 }
 
 /* Warm-up, then the measurement with the event log and the observables;
- * the simulation is freed at the end.  0, or the exit status. */
+ * the simulation is freed at the end.  0, the exit status, or 3 when a
+ * signal or --stop-after stopped the run at a checkpoint (x->s kept). */
 static int run_measurement(run_ctx *x)
 {
     run_args *a = &x->a;
     run_result *r = &x->r;
+    hdmd_run_record *rec = &x->rec;
     hdmd_sim *s = x->s;
     int rc;
     double t_start = now_monotonic();
-    if (a->warmup > 0 &&
-        (rc = run_phase(s, "warm-up", a->warmup, a->progress, 0, t_start, &r->stopped, NULL, x->err, sizeof x->err))) {
-        fprintf(stderr, "hdmd run: warm-up: %s\n", x->err);
-        return 1;
+    ckpt_ctx *ck = NULL;
+    const int resumed_measuring = a->resume_path && rec->phase == 1;
+    hdmd_counters cnow;
+    hdmd_sim_counters(s, &cnow);
+    if (a->ckpt_path) {
+        ckpt_ctx c0 = { a->ckpt_path, a->ckpt_every, a->stop_after, 0, 0, rec, &x->st, &x->elog, 0, 0, 0, 0, 0, NULL };
+        x->ck = c0;
+        ck = &x->ck;
+        ck->last = (rec->phase == 1 ? rec->cw.collisions : 0) + cnow.collisions;
+        struct sigaction sa;
+        memset(&sa, 0, sizeof sa);
+        sa.sa_handler = on_signal;
+        sigemptyset(&sa.sa_mask);
+        sigaction(SIGTERM, &sa, NULL);
+        sigaction(SIGINT, &sa, NULL);
     }
-    hdmd_sim_counters(s, &r->warm);
-    hdmd_sim_reset_counters(s);
     x->elog.id = x->st.id;
-    if (a->log_path) {
-        if (hdmd_atomic_open(a->log_path, &x->elog.f, &x->log_tmp, x->err, sizeof x->err)) {
-            fprintf(stderr, "hdmd run: --event-log %s: %s\n", a->log_path, x->err);
+    if (rec->phase == 0) {
+        if (a->warmup > 0 && (rc = run_phase(s, "warm-up", a->warmup, cnow.collisions, a->progress, 0, t_start,
+                                             &r->stopped, NULL, ck, x->err, sizeof x->err))) {
+            fprintf(stderr, "hdmd run: warm-up: %s\n", x->err);
             return 1;
         }
-        fputs("time,i,j\n", x->elog.f);
+        if (ck && ck->stopped_by) return 3;
+        hdmd_sim_counters(s, &rec->cw);
+        hdmd_sim_reset_counters(s);
+        rec->phase = 1;
+        rec->ke0 = hdmd_sim_kinetic_energy(s);
+        hdmd_sim_momentum(s, rec->p0);
+        rec->t_meas0 = hdmd_sim_time(s);
+    }
+    r->warm = rec->cw;
+    if (ck) ck->base = rec->cw.collisions;
+    if (a->log_path) {
+        if (resumed_measuring) { /* the log so far, cut to the checkpoint */
+            if (!(x->log_tmp = hdmd_atomic_tmp_name(a->log_path))) return 1;
+            if (!(x->elog.f = hdmd_cli_log_continue(x->log_tmp, rec->log_bytes, x->err, sizeof x->err))) {
+                fprintf(stderr, "hdmd run: --resume: %s\n", x->err);
+                free(x->log_tmp);
+                x->log_tmp = NULL; /* not ours to remove */
+                return 2;
+            }
+            x->elog.rows = rec->log_rows;
+        } else {
+            if (hdmd_atomic_open(a->log_path, &x->elog.f, &x->log_tmp, x->err, sizeof x->err)) {
+                fprintf(stderr, "hdmd run: --event-log %s: %s\n", a->log_path, x->err);
+                return 1;
+            }
+            fputs("time,i,j\n", x->elog.f);
+        }
         hdmd_sim_set_collision_hook(s, log_collision, &x->elog);
     }
     if ((rc = obs_open(&a->obs, s, &x->st))) return rc;
-    r->ke0 = hdmd_sim_kinetic_energy(s);
-    hdmd_sim_momentum(s, r->p0);
+    r->ke0 = rec->ke0;
+    r->p0[0] = rec->p0[0];
+    r->p0[1] = rec->p0[1];
     double t0 = now_monotonic(), cpu0 = now_cpu();
+    if (ck) {
+        ck->t0 = t0;
+        ck->cpu0 = cpu0;
+    }
     if ((a->obs.want & OBS_SAMPLED) && (rc = obs_sample(&a->obs, 0, x->err, sizeof x->err))) {
         fprintf(stderr, "hdmd run: --observe: %s\n", x->err);
         return 1;
     }
-    rc = run_phase(s, "measure", a->ncoll, a->progress, a->max_wall, t0, &r->stopped, &a->obs, x->err, sizeof x->err);
+    hdmd_sim_counters(s, &cnow);
+    rc = run_phase(s, "measure", a->ncoll, cnow.collisions, a->progress, a->max_wall, t0, &r->stopped, &a->obs, ck,
+                   x->err, sizeof x->err);
+    if (!rc && ck && ck->stopped_by) return 3;
     if (!rc && (a->obs.want & OBS_SAMPLED)) {
         hdmd_counters cs;
         hdmd_sim_counters(s, &cs);
         if (cs.collisions != a->obs.last_sample) rc = obs_sample(&a->obs, cs.collisions, x->err, sizeof x->err);
     }
-    r->wall = now_monotonic() - t0;
-    r->cpu = now_cpu() - cpu0;
+    /* summed over the run's processes, without the time spent on checkpoints */
+    r->wall = rec->wall + now_monotonic() - t0 - (ck ? ck->seconds : 0);
+    r->cpu = rec->cpu + now_cpu() - cpu0 - (ck ? ck->cpu_seconds : 0);
+    if (ck) {
+        r->ckpt_written = ck->written;
+        r->ckpt_seconds = ck->seconds;
+    }
+    r->resumes = rec->resumes;
     if (rc) {
         fprintf(stderr, "hdmd run: %s\n", x->err);
         return 1;
     }
     hdmd_sim_set_collision_hook(s, NULL, NULL);
     hdmd_sim_counters(s, &r->c);
+    /* the measured time span, whatever the chunks (a resumed run's differ) */
+    r->c.sim_time = hdmd_sim_time(s) - rec->t_meas0;
     r->ke1 = hdmd_sim_kinetic_energy(s);
     hdmd_sim_momentum(s, r->p1);
     hdmd_sim_sync(s, &x->st);
@@ -721,6 +934,74 @@ static int run_measurement(run_ctx *x)
         r->Z = 1.0 + r->c.virial / (2.0 * (double)x->st.n * r->kT * r->c.sim_time);
     r->rate = r->wall > 0 ? (double)r->c.collisions / r->wall : NAN;
     return 0;
+}
+
+/* A run stopped at a checkpoint (signal or --stop-after): the event log so
+ * far stays in its temp file for the resume; the summary, if asked for,
+ * says where the run stands, with the physics checks at the checkpoint.
+ * Returns 3, or 1 when the summary cannot be written. */
+static int stop_at_checkpoint(run_ctx *x)
+{
+    run_args *a = &x->a;
+    const ckpt_ctx *ck = &x->ck;
+    const hdmd_run_record *rec = &x->rec;
+    hdmd_sim *s = x->s;
+    if (x->elog.f) {
+        fclose(x->elog.f);
+        x->elog.f = NULL;
+    }
+    free(x->log_tmp);
+    x->log_tmp = NULL;
+    hdmd_counters c;
+    hdmd_sim_counters(s, &c);
+    long long run = (long long)((rec->phase == 1 ? rec->cw.collisions : 0) + c.collisions);
+    fprintf(stderr,
+            "hdmd run: stopped (%s) after %lld collisions of the run (%s): checkpoint written to %s; "
+            "continue with: hdmd run --resume %s\n",
+            ck->stopped_by, run, rec->phase == 1 ? "measurement" : "warm-up", ck->path, ck->path);
+    if (!a->summary_path) return 3;
+    FILE *f;
+    if (hdmd_atomic_open(a->summary_path, &f, &x->sum_tmp, x->err, sizeof x->err)) {
+        fprintf(stderr, "hdmd run: --summary %s: %s\n", a->summary_path, x->err);
+        return 1;
+    }
+    size_t oi = 0, oj = 0;
+    double ov = hdmd_sim_max_overlap(s, &oi, &oj), ke = hdmd_sim_kinetic_energy(s), p[2];
+    hdmd_sim_momentum(s, p);
+    hdmd_json j;
+    hdmd_json_begin(&j, f);
+    hdmd_json_bool(&j, "completed", 0);
+    hdmd_json_str(&j, "stopped_by", ck->stopped_by);
+    hdmd_json_str(&j, "checkpoint", ck->path);
+    hdmd_json_str(&j, "phase", rec->phase == 1 ? "measurement" : "warm-up");
+    hdmd_json_int(&j, "run_collisions", run);
+    hdmd_json_int(&j, "warmup_target", (long long)a->warmup);
+    hdmd_json_int(&j, "collisions_target", (long long)a->ncoll);
+    hdmd_json_num(&j, "time", hdmd_sim_time(s));
+    hdmd_json_int(&j, "n", (long long)x->st.n);
+    /* the physics checks at the checkpoint (a soak looks at every one) */
+    hdmd_json_num(&j, "max_overlap", ov);
+    hdmd_json_open(&j, "max_overlap_pair", '[');
+    hdmd_json_int(&j, NULL, (long long)x->st.id[oi]);
+    hdmd_json_int(&j, NULL, (long long)x->st.id[oj]);
+    hdmd_json_close(&j, ']');
+    hdmd_json_num(&j, "kinetic_energy", ke);
+    hdmd_json_num(&j, "energy_drift_rel", rec->phase == 1 && rec->ke0 > 0 ? (ke - rec->ke0) / rec->ke0 : NAN);
+    hdmd_json_open(&j, "momentum", '[');
+    hdmd_json_num(&j, NULL, p[0]);
+    hdmd_json_num(&j, NULL, p[1]);
+    hdmd_json_close(&j, ']');
+    hdmd_json_int(&j, "late_collisions", (long long)(c.late_collisions + (rec->phase == 1 ? rec->cw.late_collisions : 0)));
+    hdmd_json_int(&j, "checkpoints_written", (long long)ck->written);
+    hdmd_json_int(&j, "resumes", (long long)rec->resumes);
+    hdmd_json_end(&j);
+    if (hdmd_atomic_commit(f, x->sum_tmp, a->summary_path, x->err, sizeof x->err)) {
+        fprintf(stderr, "hdmd run: --summary: %s\n", x->err);
+        return 1;
+    }
+    free(x->sum_tmp);
+    x->sum_tmp = NULL;
+    return 3;
 }
 
 /* The summary's keys (docs/INTERFACE.md), in their documented order. */
@@ -788,6 +1069,11 @@ static void write_summary(hdmd_json *j, const run_args *a, const hdmd_state *st,
     hdmd_json_str(j, "state", a->state_path);
     hdmd_json_int(j, "peak_rss_bytes", (long long)ru.ru_maxrss * 1024LL);
     hdmd_json_bool(j, "stopped_by_wall_limit", r->stopped);
+    hdmd_json_bool(j, "completed", 1);
+    hdmd_json_int(j, "checkpoint_every", (long long)a->ckpt_every);
+    hdmd_json_int(j, "checkpoints_written", (long long)r->ckpt_written);
+    hdmd_json_num(j, "checkpoint_seconds", r->ckpt_seconds);
+    hdmd_json_int(j, "resumes", (long long)r->resumes);
     hdmd_json_open(j, "build", '{');
     hdmd_json_str(j, "compiler", hdmd_build_compiler());
     hdmd_json_str(j, "flags", hdmd_build_flags());
@@ -861,8 +1147,11 @@ int hdmd_cli_run(int argc, char **argv)
         free(x);
         return status < 0 ? 0 : status;
     }
-    if ((status = check_args(a)) || (status = load(x)) || (status = run_measurement(x)) || (status = write_outputs(x)))
+    if ((status = check_args(a)) || (status = load(x)) || (status = run_measurement(x)) || (status = write_outputs(x))) {
+        if (status == 3) status = stop_at_checkpoint(x);
         goto out;
+    }
+    if (a->ckpt_path) remove(a->ckpt_path); /* the run is complete: nothing to resume */
     if (!a->quiet) {
         const run_result *r = &x->r;
         fprintf(stderr,

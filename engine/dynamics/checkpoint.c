@@ -143,13 +143,15 @@ static int get_queue(hdmd_buf *in, hdmd_queue *q, char *err, size_t errlen)
 void hdmd_counters_put(hdmd_buf *out, const hdmd_counters *c)
 {
     PUT(c->collisions); PUT(c->cell_crossings); PUT(c->events); PUT(c->pair_checks);
-    PUT(c->resets); PUT(c->refreshes); PUT(c->virial); PUT(c->sim_time);
+    PUT(c->resets); PUT(c->refreshes); PUT(c->late_collisions); PUT(c->late_max);
+    PUT(c->virial); PUT(c->sim_time);
 }
 
 void hdmd_counters_get(hdmd_buf *in, hdmd_counters *c)
 {
     GET(c->collisions); GET(c->cell_crossings); GET(c->events); GET(c->pair_checks);
-    GET(c->resets); GET(c->refreshes); GET(c->virial); GET(c->sim_time);
+    GET(c->resets); GET(c->refreshes); GET(c->late_collisions); GET(c->late_max);
+    GET(c->virial); GET(c->sim_time);
 }
 
 int hdmd_sim_save(const hdmd_sim *s, hdmd_buf *out)

@@ -115,7 +115,6 @@ double hdmd_sim_overlap_of(const hdmd_sim *s, int32_t i, int32_t *with);
 /* invariants.c: abort with a message at the first broken invariant (debug build) */
 void hdmd_sim_check_disk(const hdmd_sim *s, int32_t i);
 void hdmd_sim_check_all(const hdmd_sim *s);
-void hdmd_sim_schedule(hdmd_sim *s, int32_t i);
 /* sim.c */
 /* hdmd_sim_create with the internal order orig[] given (a permutation of
  * 0..n-1; NULL: the cell order), for restoring a checkpoint */

@@ -7,8 +7,8 @@
  *   payload  K sections: name (16 bytes, NUL-padded), length (8 bytes,
  *            little-endian), then that many bytes
  *
- * Invariants: a file on disk is complete (written to PATH.tmp, flushed,
- * renamed); the checksum is FNV-1a 64 over the payload bytes exactly as
+ * Invariants: a file on disk is complete (io/atomic.h: PATH.tmp, then
+ * rename); the checksum is FNV-1a 64 over the payload bytes exactly as
  * stored; a reader refuses, with a message naming what is wrong, any file
  * whose magic, version, precision, record size, length or checksum differs
  * from what this engine writes.  Values inside sections are raw bytes of
@@ -20,6 +20,7 @@
 #include <stdio.h>
 
 #include "hdmd.h"
+#include "io/atomic.h"
 
 void hdmd_buf_put(hdmd_buf *b, const void *src, size_t len)
 {
@@ -104,17 +105,10 @@ int hdmd_checkpoint_write(const char *path, const hdmd_checkpoint *ck, char *err
         h = fnv1a(h, ck->sec[k].p, ck->sec[k].len);
         total += sizeof hdr + ck->sec[k].len;
     }
-    size_t pl = strlen(path);
-    char *tmp = malloc(pl + 5);
-    if (!tmp) { snprintf(err, errlen, "checkpoint %s: out of memory", path); return HDMD_ENOMEM; }
-    memcpy(tmp, path, pl);
-    memcpy(tmp + pl, ".tmp", 5);
-    FILE *f = fopen(tmp, "wb");
-    if (!f) {
-        snprintf(err, errlen, "checkpoint %s: cannot write: %s", path, strerror(errno));
-        free(tmp);
-        return HDMD_EIO;
-    }
+    FILE *f;
+    char *tmp;
+    int rc = hdmd_atomic_open(path, &f, &tmp, err, errlen);
+    if (rc) return rc;
     fprintf(f, "hdmd-checkpoint %d\n", HDMD_CHECKPOINT_VERSION);
     fprintf(f, "precision=%s real_bytes=%zu endian=%s n=%zu sections=%d payload_bytes=%llu fnv1a64=%016llx\n",
             HDMD_PRECISION_NAME, sizeof(hdmd_real), little_endian() ? "little" : "big", ck->n, ck->nsec,
@@ -126,17 +120,9 @@ int hdmd_checkpoint_write(const char *path, const hdmd_checkpoint *ck, char *err
         fwrite(hdr, 1, sizeof hdr, f);
         if (ck->sec[k].len) fwrite(ck->sec[k].p, 1, ck->sec[k].len, f);
     }
-    int bad = ferror(f);
-    bad |= fflush(f) != 0;
-    bad |= fclose(f) != 0;
-    if (bad || rename(tmp, path)) {
-        snprintf(err, errlen, "checkpoint %s: write failed: %s", path, strerror(errno));
-        remove(tmp);
-        free(tmp);
-        return HDMD_EIO;
-    }
+    rc = hdmd_atomic_commit(f, tmp, path, err, errlen);
     free(tmp);
-    return HDMD_OK;
+    return rc;
 }
 
 int hdmd_checkpoint_read(const char *path, hdmd_checkpoint *ck, char *err, size_t errlen)

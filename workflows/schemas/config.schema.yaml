@@ -278,6 +278,53 @@ properties:
         type: number
         minimum: 0
         default: 120
+      checkpoint_every:
+        description: >
+          collisions between a run's checkpoints (0 = only when the job is signalled);
+          a rerun after a kill resumes from the last one (README, "Checkpoints")
+        type: integer
+        minimum: 0
+        default: 20000000
+  soak:
+    description: >
+      a long checkpointed run per Table 1 row with the physics checks at every
+      checkpoint (docs/SOAK.md); a target of its own (snakemake soak), not part of `all`
+    type: object
+    additionalProperties: false
+    properties:
+      populations:
+        type: array
+        minItems: 1
+        uniqueItems: true
+        items: {$ref: "#/$defs/population_name"}
+        default: [mono, mono+1x50, mono+30lin, mono+200lin, lognormal]
+      seed: {$ref: "#/$defs/seed", default: 1}
+      method: {type: string, enum: [generalized, standard], default: generalized}
+      scale:
+        description: "generalized method scaling factor (standard: the cell factor)"
+        type: number
+        exclusiveMinimum: 0
+        default: 1
+      collisions:
+        description: collisions over all the populations, shared equally
+        type: integer
+        minimum: 1
+        default: 1000000000
+      checkpoint_every:
+        description: collisions between checkpoints (and checks) of each run
+        type: integer
+        minimum: 1
+        default: 10000000
+      max_overlap:
+        description: deepest overlap allowed at a checkpoint (state units)
+        type: number
+        minimum: 0
+        default: 1.0e-9
+      max_drift:
+        description: largest relative kinetic-energy drift allowed at a checkpoint
+        type: number
+        minimum: 0
+        default: 1.0e-8
   tradeoff:
     description: >
       the speed-against-accuracy study (docs/TRADEOFF.md, `make tradeoff`): every setting
@@ -367,3 +414,4 @@ anyOf:
   - required: [table1]
   - required: [scaling]
   - required: [tradeoff]
+  - required: [soak]

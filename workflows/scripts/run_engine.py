@@ -21,6 +21,13 @@ Every run is also a physics check (no overlap above 1e-9, |energy drift| below 1
 a failed check is an error like the engine's own, unless --measure-accuracy says that
 the errors are what the run measures (the trade-off study).  An error fails the job;
 with --allow-failure it is recorded in the summary (`failed: true`, `error`) instead.
+
+With --checkpoint FILE the engine keeps a checkpoint of the run (every
+--checkpoint-every collisions, and when it gets SIGTERM or SIGINT, which this
+wrapper passes on to it); if FILE exists when the wrapper starts, the run resumes
+from it instead of starting over and ends as the uninterrupted run would have
+(docs/INTERFACE.md, "Checkpoints and resume").  A run stopped by a signal fails
+the job (exit 3): rerun it (Snakemake --rerun-incomplete, a retry) to go on.
 """
 import argparse
 import glob
@@ -59,6 +66,9 @@ def parse(argv):
     ap.add_argument("--summary", required=True)
     ap.add_argument("--log", required=True)
     ap.add_argument("--state-bytes", action="store_true", help="record the state file's size")
+    ap.add_argument("--checkpoint", help="keep a checkpoint here; resume from it if it exists")
+    ap.add_argument("--checkpoint-every", type=int, default=0,
+                    help="collisions between checkpoints (0: only when signalled)")
     ap.add_argument("--allow-failure", action="store_true",
                     help="an engine error is recorded in the summary (failed: true) instead of "
                          "failing the job: a sweep point the engine refuses is reported, not fatal")
@@ -122,6 +132,15 @@ def main(argv=None):
     if a.observe_every_factor:
         cmd += ["--observe-every", str(max(1, math.ceil(a.observe_every_factor * n)))]
     cmd += a.extra
+    resumed = bool(a.checkpoint) and os.path.exists(a.checkpoint)
+    if a.checkpoint:
+        os.makedirs(os.path.dirname(os.path.abspath(a.checkpoint)), exist_ok=True)
+        ck = ["--checkpoint", a.checkpoint, "--checkpoint-every", str(a.checkpoint_every)]
+        if resumed:  # the run's settings come from the checkpoint
+            keep = [x for k in ("--max-wall", "--progress") if k in cmd for x in (k, cmd[cmd.index(k) + 1])]
+            cmd = [a.engine, "run", "--resume", a.checkpoint, "--summary", engine_out, *ck, *keep]
+        else:
+            cmd += ck
 
     knob = {"standard": " f=", "generalized": " s="}.get(method, "")
     name = (a.setting or {}).get("name")
@@ -129,7 +148,7 @@ def main(argv=None):
              else f"[{a.phase}] {a.population} {name or a.variant}") + (f" #{a.rep}" if a.rep != "" else "")
     t0 = time.monotonic()
     ru0 = resource.getrusage(resource.RUSAGE_CHILDREN)
-    returncode = run_logged(cmd, a.log, label)
+    returncode = run_logged(cmd, a.log, label, append=resumed)
     elapsed = time.monotonic() - t0
     if a.remove_prefix:
         for p in glob.glob(glob.escape(a.remove_prefix) + "*"):
@@ -156,7 +175,13 @@ def main(argv=None):
         "process_cpu_seconds": cpu,
         "cpu_fraction": cpu / elapsed if elapsed > 0 else None,
         "command": shlex.join(cmd),
+        "resumed": resumed,
     }
+    if returncode == 3:  # stopped at a checkpoint: not a result, and not a physics failure
+        if os.path.exists(engine_out):
+            os.unlink(engine_out)
+        print(f"{label}: stopped by a signal; checkpoint {a.checkpoint}: rerun to resume", file=sys.stderr)
+        return 3
     if returncode != 0:
         if os.path.exists(engine_out):
             os.unlink(engine_out)

@@ -26,8 +26,7 @@ import shlex
 import subprocess
 import sys
 
-sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from common import InputError, atomic_write_json, atomic_write_text, die, read_json  # noqa: E402
+from hdmdpy.common import InputError, atomic_write_json, atomic_write_text, die, read_json
 
 ROW_KEYS = ("run_collisions", "time", "max_overlap", "energy_drift_rel", "kinetic_energy", "momentum",
             "segment_seconds")

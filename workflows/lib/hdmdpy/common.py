@@ -111,15 +111,18 @@ def state_count(path):
 PROGRESS_PREFIXES = ("hdmd run: ", "generate: compression step")
 
 
-def run_logged(cmd, log_path, label):
-    """Run cmd with stdout and stderr in log_path (a `$ command` line first); the engine's
-    progress lines also go to our stderr, prefixed with label.  Returns the exit status
-    (127 when cmd cannot be started)."""
+def run_logged(cmd, log_path, label, append=False):
+    """Run cmd with stdout and stderr in log_path (a `$ command` line first; append: after
+    what the log holds); the engine's progress lines also go to our stderr, prefixed with
+    label.  SIGTERM and SIGINT (a job's end, Ctrl-C) are passed on to cmd, which may then
+    stop cleanly (a checkpointed engine run: exit 3), and waited for.  Returns the exit
+    status (127 when cmd cannot be started)."""
     import shlex
+    import signal
     import subprocess
 
     os.makedirs(os.path.dirname(os.path.abspath(log_path)), exist_ok=True)
-    with open(log_path, "w") as log:
+    with open(log_path, "a" if append else "w") as log:
         log.write("$ " + shlex.join(cmd) + "\n")
         log.flush()
         try:
@@ -128,10 +131,16 @@ def run_logged(cmd, log_path, label):
         except OSError as e:
             log.write(f"cannot run: {e}\n")
             return 127
-        with proc.stdout:
-            for line in proc.stdout:
-                log.write(line)
-                if line.startswith(PROGRESS_PREFIXES):
-                    log.flush()
-                    print(f"{label} {line.rstrip()}", file=sys.stderr, flush=True)
-        return proc.wait()
+        old = {sig: signal.signal(sig, lambda sig, _frame: proc.send_signal(sig))
+               for sig in (signal.SIGTERM, signal.SIGINT)}
+        try:
+            with proc.stdout:
+                for line in proc.stdout:
+                    log.write(line)
+                    if line.startswith(PROGRESS_PREFIXES):
+                        log.flush()
+                        print(f"{label} {line.rstrip()}", file=sys.stderr, flush=True)
+            return proc.wait()
+        finally:
+            for sig, h in old.items():
+                signal.signal(sig, h)
