@@ -188,7 +188,9 @@ def scene_state(scene):
 
 
 SK_POPS = list(SK["populations"]) if SK else []
-ALL_POPS = list(dict.fromkeys(T1_POPS + SC_POPS + [scene_population(s) for s in TO_SCENES] + SK_POPS))
+ALL_POPS = list(
+    dict.fromkeys(T1_POPS + SC_POPS + [scene_population(s) for s in TO_SCENES] + SK_POPS)
+)
 
 
 def _alternatives(names):
@@ -247,6 +249,10 @@ def scaling_targets():
 
 def tradeoff_targets():
     return ["report/tradeoff.md", "report/tradeoff.html"] if TO else []
+
+
+def soak_collisions(wildcards):
+    return max(1, SK["collisions"] // len(SK["populations"]))
 
 
 def soak_targets():

@@ -5,16 +5,21 @@
 #   .venv/bin/snakemake soak --cores 2 --configfile configs/soak.yaml
 
 
-def soak_collisions(wildcards):
-    return max(1, SK["collisions"] // len(SK["populations"]))
-
-
 rule soak_run:
     input:
         engine=ENGINE,
         state="results/states/{soakpop}/seed{seed}.xyz",
     output:
         "results/soak/{soakpop}/seed{seed}.json",
+    log:
+        "results/logs/soak/{soakpop}/seed{seed}.log",
+    conda:
+        CONDA_ENV
+    threads: 1
+    resources:
+        mem_mb=1000,
+        # ~1 M collisions per second and core, the dense row slower: generous
+        runtime=lambda w: 30 + int(soak_collisions(w) / 2e5 / 60),
     params:
         py=PY,
         scripts=SCRIPTS,
@@ -26,15 +31,6 @@ rule soak_run:
         max_drift=lambda w: SK["max_drift"],
         # not an output: it survives a killed job, whose rerun goes on from it
         checkpoint="results/checkpoints/soak/{soakpop}/seed{seed}.ckpt",
-    log:
-        "results/logs/soak/{soakpop}/seed{seed}.log",
-    conda:
-        CONDA_ENV
-    threads: 1
-    resources:
-        mem_mb=1000,
-        # ~1 M collisions per second and core, the dense row slower: generous
-        runtime=lambda w: 30 + int(soak_collisions(w) / 2e5 / 60),
     shell:
         "{params.py} {params.scripts}/soak.py --engine {input.engine} --state {input.state} "
         "--method {params.method} --scale {params.scale} --collisions {params.collisions} "
@@ -48,6 +44,8 @@ rule soak_table:
         lambda w: [f"results/soak/{p}/seed{SK['seed']}.json" for p in SK["populations"]],
     output:
         "results/soak.csv",
+    log:
+        "results/logs/soak/table.log",
     localrule: True
     conda:
         CONDA_ENV
@@ -55,7 +53,7 @@ rule soak_table:
         py=PY,
         scripts=SCRIPTS,
     shell:
-        "{params.py} {params.scripts}/soak.py --table {input} {output}"
+        "{params.py} {params.scripts}/soak.py --table {input} {output} 2> {log}"
 
 
 rule soak:

@@ -26,32 +26,52 @@ static void get_str(hdmd_buf *b, char *s, size_t cap)
 {
     uint32_t n = 0;
     GET(n);
-    if (n >= cap) { b->bad = 1; s[0] = 0; return; }
+    if (n >= cap) {
+        b->bad = 1;
+        s[0] = 0;
+        return;
+    }
     hdmd_buf_get(b, s, n);
     s[n] = 0;
 }
 
-int hdmd_cli_checkpoint_write(const char *path, const hdmd_run_record *rec, const hdmd_sim *s,
-                              const hdmd_state *st, char *err, size_t errlen)
+int hdmd_cli_checkpoint_write(const char *path, const hdmd_run_record *rec, const hdmd_sim *s, const hdmd_state *st,
+                              char *err, size_t errlen)
 {
     hdmd_checkpoint ck;
     memset(&ck, 0, sizeof ck);
     ck.n = st->n;
     hdmd_buf *b = hdmd_checkpoint_add(&ck, "run");
-    PUT(rec->warmup); PUT(rec->ncoll); PUT(rec->phase);
+    PUT(rec->warmup);
+    PUT(rec->ncoll);
+    PUT(rec->phase);
     hdmd_counters_put(b, &rec->cw);
-    PUT(rec->ke0); PUT(rec->p0[0]); PUT(rec->p0[1]); PUT(rec->t_meas0);
-    PUT(rec->wall); PUT(rec->cpu); PUT(rec->every);
-    PUT(rec->log_bytes); PUT(rec->log_rows); PUT(rec->resumes); PUT(rec->observe);
+    PUT(rec->ke0);
+    PUT(rec->p0[0]);
+    PUT(rec->p0[1]);
+    PUT(rec->t_meas0);
+    PUT(rec->wall);
+    PUT(rec->cpu);
+    PUT(rec->every);
+    PUT(rec->log_bytes);
+    PUT(rec->log_rows);
+    PUT(rec->resumes);
+    PUT(rec->observe);
     put_str(b, rec->state_path);
     put_str(b, rec->log_path);
     b = hdmd_checkpoint_add(&ck, "state");
     uint64_t n = st->n;
-    PUT(n); PUT(st->lx); PUT(st->ly);
+    PUT(n);
+    PUT(st->lx);
+    PUT(st->ly);
     int32_t has_seed = st->has_seed;
-    PUT(has_seed); PUT(st->seed);
+    PUT(has_seed);
+    PUT(st->seed);
     put_str(b, st->population);
-    PUT(st->unit_length_m); PUT(st->temperature_K); PUT(st->density_kg_m3); PUT(st->kT);
+    PUT(st->unit_length_m);
+    PUT(st->temperature_K);
+    PUT(st->density_kg_m3);
+    PUT(st->kT);
     put_str(b, st->extra);
     hdmd_buf_put(b, st->id, st->n * sizeof *st->id);
     int rc = hdmd_sim_save(s, hdmd_checkpoint_add(&ck, "sim"));
@@ -61,8 +81,8 @@ int hdmd_cli_checkpoint_write(const char *path, const hdmd_run_record *rec, cons
     return rc;
 }
 
-int hdmd_cli_checkpoint_read(const char *path, hdmd_run_record *rec, hdmd_sim **s, hdmd_state *st,
-                             char *err, size_t errlen)
+int hdmd_cli_checkpoint_read(const char *path, hdmd_run_record *rec, hdmd_sim **s, hdmd_state *st, char *err,
+                             size_t errlen)
 {
     hdmd_checkpoint ck;
     *s = NULL;
@@ -71,41 +91,64 @@ int hdmd_cli_checkpoint_read(const char *path, hdmd_run_record *rec, hdmd_sim **
     int rc = hdmd_checkpoint_read(path, &ck, err, errlen);
     if (rc) return rc;
     hdmd_buf *b = hdmd_checkpoint_section(&ck, "run");
-    if (!b) { snprintf(err, errlen, "checkpoint %s: no 'run' section (not written by hdmd run?)", path); rc = HDMD_EFORMAT; goto out; }
-    GET(rec->warmup); GET(rec->ncoll); GET(rec->phase);
+    if (!b) {
+        snprintf(err, errlen, "checkpoint %s: no 'run' section (not written by hdmd run?)", path);
+        rc = HDMD_EFORMAT;
+        goto out;
+    }
+    GET(rec->warmup);
+    GET(rec->ncoll);
+    GET(rec->phase);
     hdmd_counters_get(b, &rec->cw);
-    GET(rec->ke0); GET(rec->p0[0]); GET(rec->p0[1]); GET(rec->t_meas0);
-    GET(rec->wall); GET(rec->cpu); GET(rec->every);
-    GET(rec->log_bytes); GET(rec->log_rows); GET(rec->resumes); GET(rec->observe);
+    GET(rec->ke0);
+    GET(rec->p0[0]);
+    GET(rec->p0[1]);
+    GET(rec->t_meas0);
+    GET(rec->wall);
+    GET(rec->cpu);
+    GET(rec->every);
+    GET(rec->log_bytes);
+    GET(rec->log_rows);
+    GET(rec->resumes);
+    GET(rec->observe);
     get_str(b, rec->state_path, sizeof rec->state_path);
     get_str(b, rec->log_path, sizeof rec->log_path);
     if (b->bad || b->pos != b->len || rec->warmup < 0 || rec->ncoll < 0 || rec->phase < 0 || rec->phase > 1 ||
         rec->log_bytes < 0 || rec->every < 0) {
-        snprintf(err, errlen, "checkpoint %s: the 'run' section is malformed (phase = %d, warmup = %lld, "
-                 "collisions = %lld)", path, (int)rec->phase, (long long)rec->warmup, (long long)rec->ncoll);
+        snprintf(err, errlen,
+                 "checkpoint %s: the 'run' section is malformed (phase = %d, warmup = %lld, "
+                 "collisions = %lld)",
+                 path, (int)rec->phase, (long long)rec->warmup, (long long)rec->ncoll);
         rc = HDMD_EFORMAT;
         goto out;
     }
     b = hdmd_checkpoint_section(&ck, "state");
     uint64_t n = 0;
     if (!b || hdmd_buf_get(b, &n, sizeof n) || n != ck.n) {
-        snprintf(err, errlen, "checkpoint %s: the 'state' section is missing or its n differs from the header's n = %zu",
-                 path, ck.n);
+        snprintf(err, errlen,
+                 "checkpoint %s: the 'state' section is missing or its n differs from the header's n = %zu", path,
+                 ck.n);
         rc = HDMD_EFORMAT;
         goto out;
     }
     if (n > (b->len - b->pos) / sizeof(int64_t)) {
-        snprintf(err, errlen, "checkpoint %s: the 'state' section is too short for n = %llu disks", path, (unsigned long long)n);
+        snprintf(err, errlen, "checkpoint %s: the 'state' section is too short for n = %llu disks", path,
+                 (unsigned long long)n);
         rc = HDMD_EFORMAT;
         goto out;
     }
     if ((rc = hdmd_state_alloc(st, (size_t)n, err, errlen))) goto out;
-    GET(st->lx); GET(st->ly);
+    GET(st->lx);
+    GET(st->ly);
     int32_t has_seed = 0;
-    GET(has_seed); GET(st->seed);
+    GET(has_seed);
+    GET(st->seed);
     st->has_seed = has_seed;
     get_str(b, st->population, sizeof st->population);
-    GET(st->unit_length_m); GET(st->temperature_K); GET(st->density_kg_m3); GET(st->kT);
+    GET(st->unit_length_m);
+    GET(st->temperature_K);
+    GET(st->density_kg_m3);
+    GET(st->kT);
     get_str(b, st->extra, sizeof st->extra);
     hdmd_buf_get(b, st->id, st->n * sizeof *st->id);
     if (b->bad || b->pos != b->len) {
@@ -114,9 +157,16 @@ int hdmd_cli_checkpoint_read(const char *path, hdmd_run_record *rec, hdmd_sim **
         goto out;
     }
     b = hdmd_checkpoint_section(&ck, "sim");
-    if (!b) { snprintf(err, errlen, "checkpoint %s: no 'sim' section", path); rc = HDMD_EFORMAT; goto out; }
+    if (!b) {
+        snprintf(err, errlen, "checkpoint %s: no 'sim' section", path);
+        rc = HDMD_EFORMAT;
+        goto out;
+    }
     char e2[400];
-    if ((rc = hdmd_sim_restore(s, b, st->n, e2, sizeof e2))) { snprintf(err, errlen, "%s: %s", path, e2); goto out; }
+    if ((rc = hdmd_sim_restore(s, b, st->n, e2, sizeof e2))) {
+        snprintf(err, errlen, "%s: %s", path, e2);
+        goto out;
+    }
     hdmd_sim_sync(*s, st);
 out:
     hdmd_checkpoint_free(&ck);
@@ -132,7 +182,8 @@ FILE *hdmd_cli_log_continue(const char *tmp, int64_t bytes, char *err, size_t er
 {
     struct stat sb;
     if (stat(tmp, &sb)) {
-        snprintf(err, errlen, "the event log so far, %s, is missing (%s): the run cannot continue it", tmp, strerror(errno));
+        snprintf(err, errlen, "the event log so far, %s, is missing (%s): the run cannot continue it", tmp,
+                 strerror(errno));
         return NULL;
     }
     if ((int64_t)sb.st_size < bytes) {
@@ -141,7 +192,8 @@ FILE *hdmd_cli_log_continue(const char *tmp, int64_t bytes, char *err, size_t er
         return NULL;
     }
     if (truncate(tmp, (off_t)bytes)) {
-        snprintf(err, errlen, "the event log so far, %s: cannot cut it to %lld bytes: %s", tmp, (long long)bytes, strerror(errno));
+        snprintf(err, errlen, "the event log so far, %s: cannot cut it to %lld bytes: %s", tmp, (long long)bytes,
+                 strerror(errno));
         return NULL;
     }
     FILE *f = fopen(tmp, "a");

@@ -15,25 +15,25 @@ void hdmd_cli_generate_help(FILE *out);
  * its targets and phase, the warm-up's counters, the measurement's
  * starting values, the event log written so far. */
 typedef struct hdmd_run_record {
-    int64_t warmup, ncoll;         /* targets of the run                       */
-    int32_t phase;                 /* 0 warm-up, 1 measurement                 */
-    hdmd_counters cw;              /* the warm-up's counters (phase 1)         */
-    double ke0, p0[2], t_meas0;    /* at the start of the measurement          */
-    double wall, cpu;              /* measurement seconds of earlier processes */
-    int64_t every;                 /* --checkpoint-every                       */
-    int64_t log_bytes, log_rows;   /* event log so far (phase 1)               */
-    int64_t resumes;               /* processes that continued this run        */
-    uint32_t observe;              /* --observe bits (cli/run.c)               */
-    char state_path[1024], log_path[1024];  /* log_path "": no event log        */
+    int64_t warmup, ncoll;                 /* targets of the run                       */
+    int32_t phase;                         /* 0 warm-up, 1 measurement                 */
+    hdmd_counters cw;                      /* the warm-up's counters (phase 1)         */
+    double ke0, p0[2], t_meas0;            /* at the start of the measurement          */
+    double wall, cpu;                      /* measurement seconds of earlier processes */
+    int64_t every;                         /* --checkpoint-every                       */
+    int64_t log_bytes, log_rows;           /* event log so far (phase 1)               */
+    int64_t resumes;                       /* processes that continued this run        */
+    uint32_t observe;                      /* --observe bits (cli/run.c)               */
+    char state_path[1024], log_path[1024]; /* log_path "": no event log        */
 } hdmd_run_record;
 /* Write record, simulation and the state's ids and metadata atomically to
  * path.  Returns 0 or an HDMD_E* code (message in err). */
-int hdmd_cli_checkpoint_write(const char *path, const hdmd_run_record *rec, const hdmd_sim *s,
-                              const hdmd_state *st, char *err, size_t errlen);
+int hdmd_cli_checkpoint_write(const char *path, const hdmd_run_record *rec, const hdmd_sim *s, const hdmd_state *st,
+                              char *err, size_t errlen);
 /* Read and verify path; on success *s is the restored simulation and st
  * holds the ids and metadata, positions etc. synced from *s. */
-int hdmd_cli_checkpoint_read(const char *path, hdmd_run_record *rec, hdmd_sim **s, hdmd_state *st,
-                             char *err, size_t errlen);
+int hdmd_cli_checkpoint_read(const char *path, hdmd_run_record *rec, hdmd_sim **s, hdmd_state *st, char *err,
+                             size_t errlen);
 /* Reopen the event log's temp file to append after its first `bytes`
  * bytes (what a checkpoint recorded; rows written after it by a killed
  * process are cut off).  NULL with a message if it is missing or shorter. */

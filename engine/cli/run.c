@@ -343,12 +343,12 @@ static void on_signal(int sig) { run_signal = sig; }
 typedef struct ckpt_ctx {
     const char *path;
     int64_t every, stop_after;
-    int64_t base;                /* collisions of the run before this phase  */
-    int64_t last;                /* the run's collisions at the last write   */
+    int64_t base; /* collisions of the run before this phase  */
+    int64_t last; /* the run's collisions at the last write   */
     hdmd_run_record *rec;
     const hdmd_state *st;
     event_log *elog;
-    double t0, cpu0;             /* this process's measurement start         */
+    double t0, cpu0; /* this process's measurement start         */
     int64_t written;
     double seconds, cpu_seconds; /* spent writing in this process's measurement */
     const char *stopped_by;      /* NULL, "SIGTERM", "SIGINT", "stop-after"  */
@@ -579,25 +579,17 @@ static int parse_option(run_args *r, const char *a, const char *v)
 /* The command line: 0, -1 (help printed: exit 0) or 2 (bad input). */
 static int parse_args(int argc, char **argv, run_args *r)
 {
-    static const char *const takes_value[] = { "--state",         "--method",
-                                               "--collisions",    "--warmup",
-                                               "--scale",         "--cell-factor",
-                                               "--multiplicity",  "--root",
-                                               "--crossing-scan", "--reset-every",
-                                               "--queue",         "--kernel",
-                                               "--hosts",         "--observe",
-                                               "--event-log",     "--dump",
-                                               "--summary",       "--progress",
-                                               "--max-wall",      "--observe-out",
-                                               "--observe-every", "--frames-format",
-                                               "--gr-rmax",       "--gr-bins",
-                                               "--velocity-bins", "--checkpoint",
-                                               "--checkpoint-every", "--stop-after",
-                                               "--resume",        NULL };
+    static const char *const takes_value[] = {
+        "--state",         "--method",      "--collisions",       "--warmup",        "--scale",   "--cell-factor",
+        "--multiplicity",  "--root",        "--crossing-scan",    "--reset-every",   "--queue",   "--kernel",
+        "--hosts",         "--observe",     "--event-log",        "--dump",          "--summary", "--progress",
+        "--max-wall",      "--observe-out", "--observe-every",    "--frames-format", "--gr-rmax", "--gr-bins",
+        "--velocity-bins", "--checkpoint",  "--checkpoint-every", "--stop-after",    "--resume",  NULL
+    };
     /* what a resumed run may be given: the rest comes from its checkpoint */
-    static const char *const outputs[] = { "--summary",    "--dump",           "--progress",   "--max-wall",
-                                           "--checkpoint", "--checkpoint-every", "--stop-after", "--resume",
-                                           NULL };
+    static const char *const outputs[] = { "--summary",    "--dump",       "--progress",
+                                           "--max-wall",   "--checkpoint", "--checkpoint-every",
+                                           "--stop-after", "--resume",     NULL };
     memset(r, 0, sizeof *r);
     r->ncoll = -1;
     r->ckpt_every = -1;
@@ -844,8 +836,9 @@ static int run_measurement(run_ctx *x)
     }
     x->elog.id = x->st.id;
     if (rec->phase == 0) {
-        if (a->warmup > 0 && (rc = run_phase(s, "warm-up", a->warmup, cnow.collisions, a->progress, 0, t_start,
-                                             &r->stopped, NULL, ck, x->err, sizeof x->err))) {
+        if (a->warmup > 0 &&
+            (rc = run_phase(s, "warm-up", a->warmup, cnow.collisions, a->progress, 0, t_start, &r->stopped, NULL, ck,
+                            x->err, sizeof x->err))) {
             fprintf(stderr, "hdmd run: warm-up: %s\n", x->err);
             return 1;
         }
@@ -991,7 +984,8 @@ static int stop_at_checkpoint(run_ctx *x)
     hdmd_json_num(&j, NULL, p[0]);
     hdmd_json_num(&j, NULL, p[1]);
     hdmd_json_close(&j, ']');
-    hdmd_json_int(&j, "late_collisions", (long long)(c.late_collisions + (rec->phase == 1 ? rec->cw.late_collisions : 0)));
+    hdmd_json_int(&j, "late_collisions",
+                  (long long)(c.late_collisions + (rec->phase == 1 ? rec->cw.late_collisions : 0)));
     hdmd_json_int(&j, "checkpoints_written", (long long)ck->written);
     hdmd_json_int(&j, "resumes", (long long)rec->resumes);
     hdmd_json_end(&j);
@@ -1147,7 +1141,8 @@ int hdmd_cli_run(int argc, char **argv)
         free(x);
         return status < 0 ? 0 : status;
     }
-    if ((status = check_args(a)) || (status = load(x)) || (status = run_measurement(x)) || (status = write_outputs(x))) {
+    if ((status = check_args(a)) || (status = load(x)) || (status = run_measurement(x)) ||
+        (status = write_outputs(x))) {
         if (status == 3) status = stop_at_checkpoint(x);
         goto out;
     }

@@ -226,7 +226,11 @@ double hdmd_sim_min_gap_ratio(const hdmd_sim *s, double margin);
 /* A growable byte buffer: put appends (bad = 1 on out of memory, later puts
  * do nothing), get reads from pos (-1 and bad = 1 when fewer than len bytes
  * remain; dst is then zeroed). */
-typedef struct hdmd_buf { unsigned char *p; size_t len, cap, pos; int bad; } hdmd_buf;
+typedef struct hdmd_buf {
+    unsigned char *p;
+    size_t len, cap, pos;
+    int bad;
+} hdmd_buf;
 void hdmd_buf_put(hdmd_buf *b, const void *src, size_t len);
 int hdmd_buf_get(hdmd_buf *b, void *dst, size_t len);
 void hdmd_buf_free(hdmd_buf *b);

@@ -29,7 +29,10 @@ void hdmd_buf_put(hdmd_buf *b, const void *src, size_t len)
         size_t cap = b->cap ? b->cap : 256;
         while (cap < b->len + len) cap *= 2;
         unsigned char *np = realloc(b->p, cap);
-        if (!np) { b->bad = 1; return; }
+        if (!np) {
+            b->bad = 1;
+            return;
+        }
         b->p = np;
         b->cap = cap;
     }
@@ -39,7 +42,11 @@ void hdmd_buf_put(hdmd_buf *b, const void *src, size_t len)
 
 int hdmd_buf_get(hdmd_buf *b, void *dst, size_t len)
 {
-    if (b->bad || len > b->len - b->pos) { b->bad = 1; memset(dst, 0, len); return -1; }
+    if (b->bad || len > b->len - b->pos) {
+        b->bad = 1;
+        memset(dst, 0, len);
+        return -1;
+    }
     memcpy(dst, b->p + b->pos, len);
     b->pos += len;
     return 0;
@@ -65,7 +72,10 @@ hdmd_buf *hdmd_checkpoint_add(hdmd_checkpoint *ck, const char *name)
 hdmd_buf *hdmd_checkpoint_section(hdmd_checkpoint *ck, const char *name)
 {
     for (int k = 0; k < ck->nsec; k++)
-        if (!strncmp(ck->name[k], name, sizeof ck->name[k])) { ck->sec[k].pos = 0; return &ck->sec[k]; }
+        if (!strncmp(ck->name[k], name, sizeof ck->name[k])) {
+            ck->sec[k].pos = 0;
+            return &ck->sec[k];
+        }
     return NULL;
 }
 
@@ -77,12 +87,18 @@ void hdmd_checkpoint_free(hdmd_checkpoint *ck)
 
 static uint64_t fnv1a(uint64_t h, const unsigned char *p, size_t n)
 {
-    for (size_t k = 0; k < n; k++) { h ^= p[k]; h *= 1099511628211ULL; }
+    for (size_t k = 0; k < n; k++) {
+        h ^= p[k];
+        h *= 1099511628211ULL;
+    }
     return h;
 }
 #define FNV_BASIS 14695981039346656037ULL
 
-static void le64(unsigned char *p, uint64_t v) { for (int k = 0; k < 8; k++) p[k] = (unsigned char)(v >> (8 * k)); }
+static void le64(unsigned char *p, uint64_t v)
+{
+    for (int k = 0; k < 8; k++) p[k] = (unsigned char)(v >> (8 * k));
+}
 static uint64_t rd64(const unsigned char *p)
 {
     uint64_t v = 0;
@@ -90,14 +106,21 @@ static uint64_t rd64(const unsigned char *p)
     return v;
 }
 
-static int little_endian(void) { const uint16_t one = 1; return *(const unsigned char *)&one == 1; }
+static int little_endian(void)
+{
+    const uint16_t one = 1;
+    return *(const unsigned char *)&one == 1;
+}
 
 int hdmd_checkpoint_write(const char *path, const hdmd_checkpoint *ck, char *err, size_t errlen)
 {
     uint64_t h = FNV_BASIS, total = 0;
     unsigned char hdr[24];
     for (int k = 0; k < ck->nsec; k++) {
-        if (ck->sec[k].bad) { snprintf(err, errlen, "checkpoint %s: out of memory", path); return HDMD_ENOMEM; }
+        if (ck->sec[k].bad) {
+            snprintf(err, errlen, "checkpoint %s: out of memory", path);
+            return HDMD_ENOMEM;
+        }
         memset(hdr, 0, sizeof hdr);
         memcpy(hdr, ck->name[k], 16);
         le64(hdr + 16, (uint64_t)ck->sec[k].len);
@@ -129,13 +152,17 @@ int hdmd_checkpoint_read(const char *path, hdmd_checkpoint *ck, char *err, size_
 {
     memset(ck, 0, sizeof *ck);
     FILE *f = fopen(path, "rb");
-    if (!f) { snprintf(err, errlen, "checkpoint %s: cannot read: %s", path, strerror(errno)); return HDMD_EIO; }
+    if (!f) {
+        snprintf(err, errlen, "checkpoint %s: cannot read: %s", path, strerror(errno));
+        return HDMD_EIO;
+    }
     char line[512];
     int rc = HDMD_EFORMAT;
     unsigned char *pay = NULL;
     int version = 0;
     if (!fgets(line, sizeof line, f) || sscanf(line, "hdmd-checkpoint %d", &version) != 1) {
-        snprintf(err, errlen, "checkpoint %s: not an hdmd checkpoint (its first line is not 'hdmd-checkpoint VERSION')", path);
+        snprintf(err, errlen, "checkpoint %s: not an hdmd checkpoint (its first line is not 'hdmd-checkpoint VERSION')",
+                 path);
         goto out;
     }
     if (version != HDMD_CHECKPOINT_VERSION) {
@@ -154,9 +181,10 @@ int hdmd_checkpoint_read(const char *path, hdmd_checkpoint *ck, char *err, size_
         goto out;
     }
     if (strcmp(prec, HDMD_PRECISION_NAME) || rb != sizeof(hdmd_real)) {
-        snprintf(err, errlen, "checkpoint %s: precision = %s (%zu-byte reals), but this engine is built for %s "
-                 "(%zu bytes): resume with the engine build that wrote it", path, prec, rb, HDMD_PRECISION_NAME,
-                 sizeof(hdmd_real));
+        snprintf(err, errlen,
+                 "checkpoint %s: precision = %s (%zu-byte reals), but this engine is built for %s "
+                 "(%zu bytes): resume with the engine build that wrote it",
+                 path, prec, rb, HDMD_PRECISION_NAME, sizeof(hdmd_real));
         goto out;
     }
     if (strcmp(endian, little_endian() ? "little" : "big")) {
@@ -168,38 +196,70 @@ int hdmd_checkpoint_read(const char *path, hdmd_checkpoint *ck, char *err, size_
         goto out;
     }
     long start = ftell(f);
-    if (fseek(f, 0, SEEK_END) || start < 0) { snprintf(err, errlen, "checkpoint %s: cannot seek", path); rc = HDMD_EIO; goto out; }
+    if (fseek(f, 0, SEEK_END) || start < 0) {
+        snprintf(err, errlen, "checkpoint %s: cannot seek", path);
+        rc = HDMD_EIO;
+        goto out;
+    }
     unsigned long long have = (unsigned long long)(ftell(f) - start);
     if (have != total) {
-        snprintf(err, errlen, "checkpoint %s: %s: payload is %llu bytes, the header says payload_bytes = %llu",
-                 path, have < total ? "truncated" : "trailing bytes", have, total);
+        snprintf(err, errlen, "checkpoint %s: %s: payload is %llu bytes, the header says payload_bytes = %llu", path,
+                 have < total ? "truncated" : "trailing bytes", have, total);
         goto out;
     }
     fseek(f, start, SEEK_SET);
     pay = malloc(total ? total : 1);
-    if (!pay) { snprintf(err, errlen, "checkpoint %s: out of memory (%llu bytes)", path, total); rc = HDMD_ENOMEM; goto out; }
-    if (fread(pay, 1, total, f) != total) { snprintf(err, errlen, "checkpoint %s: read failed", path); rc = HDMD_EIO; goto out; }
+    if (!pay) {
+        snprintf(err, errlen, "checkpoint %s: out of memory (%llu bytes)", path, total);
+        rc = HDMD_ENOMEM;
+        goto out;
+    }
+    if (fread(pay, 1, total, f) != total) {
+        snprintf(err, errlen, "checkpoint %s: read failed", path);
+        rc = HDMD_EIO;
+        goto out;
+    }
     uint64_t h = fnv1a(FNV_BASIS, pay, total);
     if (h != sum) {
-        snprintf(err, errlen, "checkpoint %s: corrupted: the payload's FNV-1a checksum is %016llx, the header says "
-                 "fnv1a64 = %016llx", path, (unsigned long long)h, sum);
+        snprintf(err, errlen,
+                 "checkpoint %s: corrupted: the payload's FNV-1a checksum is %016llx, the header says "
+                 "fnv1a64 = %016llx",
+                 path, (unsigned long long)h, sum);
         goto out;
     }
     size_t at = 0;
     for (int k = 0; k < nsec; k++) {
-        if (total - at < 24) { snprintf(err, errlen, "checkpoint %s: section %d: header beyond the payload", path, k); goto out; }
+        if (total - at < 24) {
+            snprintf(err, errlen, "checkpoint %s: section %d: header beyond the payload", path, k);
+            goto out;
+        }
         uint64_t len = rd64(pay + at + 16);
-        if (len > total - at - 24) { snprintf(err, errlen, "checkpoint %s: section %d: length %llu beyond the payload", path, k, (unsigned long long)len); goto out; }
+        if (len > total - at - 24) {
+            snprintf(err, errlen, "checkpoint %s: section %d: length %llu beyond the payload", path, k,
+                     (unsigned long long)len);
+            goto out;
+        }
         char name[17];
         memcpy(name, pay + at, 16);
         name[16] = 0;
         hdmd_buf *b = hdmd_checkpoint_add(ck, name);
-        if (!b) { snprintf(err, errlen, "checkpoint %s: section %d: bad name", path, k); goto out; }
+        if (!b) {
+            snprintf(err, errlen, "checkpoint %s: section %d: bad name", path, k);
+            goto out;
+        }
         hdmd_buf_put(b, pay + at + 24, (size_t)len);
-        if (b->bad) { snprintf(err, errlen, "checkpoint %s: out of memory", path); rc = HDMD_ENOMEM; goto out; }
+        if (b->bad) {
+            snprintf(err, errlen, "checkpoint %s: out of memory", path);
+            rc = HDMD_ENOMEM;
+            goto out;
+        }
         at += 24 + (size_t)len;
     }
-    if (at != total) { snprintf(err, errlen, "checkpoint %s: %llu bytes after the last section", path, (unsigned long long)(total - at)); goto out; }
+    if (at != total) {
+        snprintf(err, errlen, "checkpoint %s: %llu bytes after the last section", path,
+                 (unsigned long long)(total - at));
+        goto out;
+    }
     ck->n = n;
     rc = HDMD_OK;
 out:
