@@ -177,7 +177,7 @@ def main(argv=None):
         "command": shlex.join(cmd),
         "resumed": resumed,
     }
-    if returncode == 3:  # stopped at a checkpoint: not a result, and not a physics failure
+    if returncode == 3 and a.checkpoint:  # stopped at a checkpoint: not a result, nor a physics failure
         if os.path.exists(engine_out):
             os.unlink(engine_out)
         print(f"{label}: stopped by a signal; checkpoint {a.checkpoint}: rerun to resume", file=sys.stderr)
