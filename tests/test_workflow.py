@@ -242,13 +242,16 @@ def test_quick_tables(quick_run):
                             rel_tol=1e-9)
         assert math.isclose(r["normalised_to_row1"], r["mean_per_min"] / row1[r["variant"]],
                             rel_tol=1e-9)
-    # standard slower than generalized for rows 2-5.  Judged on the engine's CPU-time
-    # rates when it reports them: on a machine busy with other work the wall-clock rates
-    # of these short smoke runs are diluted at random, the CPU-time ones are not.
+    # the standard method does more work per collision than the generalized one on rows
+    # 2-5 (its cells are as wide as the largest disk).  Judged on the engine's work
+    # counters, which are deterministic: a speed comparison of these short smoke runs is
+    # a benchmark, not a test (with the vector kernels the standard method's short runs
+    # came close enough to flip under load).
     gen = s[(s["method"] == "generalized") & (s["row"] >= 2)]
     assert len(gen) == 8
-    col = "ratio_to_standard_cpu" if gen["ratio_to_standard_cpu"].notna().all() else "ratio_to_standard"
-    assert (gen[col] > 1).all(), gen[["population", "variant", "ratio_to_standard", col]]
+    work = (t["pair_checks"] / t["collisions"]).groupby([t["population"], t["variant"]]).mean()
+    for _, r in gen.iterrows():
+        assert work[(r["population"], "standard")] > work[(r["population"], r["variant"])], r["population"]
     # the paper's numbers beside ours
     paper = s[s["variant"] == "generalized-dedup"].set_index("population")
     assert math.isclose(paper.loc["mono+1x50", "paper_ratio"], 57)
