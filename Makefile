@@ -33,10 +33,7 @@ VENV_PATH  := PATH="$(CURDIR)/$(VENV)/bin:$$PATH"
 
 # The C files clang-format keeps in shape (.clang-format): this list is the one place
 # that says which.  Not benchmarks/reference/kernel.c: the gate's yardstick is hashed.
-# TODO(lead): format and remove at merge -- the four folders below are being edited
-# on other branches and are formatted when those are merged.
-LINT_C_EXCLUDE := engine/dynamics/% engine/queue/% engine/registry/% engine/geometry/%
-LINT_C := $(filter-out $(LINT_C_EXCLUDE),$(sort $(wildcard engine/*/*.c engine/*/*.h)))
+LINT_C := $(sort $(wildcard engine/*/*.c engine/*/*.h))
 # every config the workflow ships, for snakemake --lint
 LINT_CONFIGS := $(wildcard configs/*.yaml)
 

@@ -44,10 +44,13 @@ void hdmd_sim_options(const hdmd_sim *s, hdmd_options *opt) { *opt = s->opt; }
 
 static void put_options(hdmd_buf *out, const hdmd_options *o)
 {
-    int32_t e[6] = { (int32_t)o->method, (int32_t)o->multiplicity, (int32_t)o->root,
-                     (int32_t)o->crossing_scan, (int32_t)o->queue, (int32_t)o->hosts };
+    int32_t e[6] = { (int32_t)o->method,        (int32_t)o->multiplicity, (int32_t)o->root,
+                     (int32_t)o->crossing_scan, (int32_t)o->queue,        (int32_t)o->hosts };
     hdmd_buf_put(out, e, sizeof e);
-    PUT(o->scale); PUT(o->cell_factor); PUT(o->reset_every); PUT(o->observe_pressure);
+    PUT(o->scale);
+    PUT(o->cell_factor);
+    PUT(o->reset_every);
+    PUT(o->observe_pressure);
 }
 
 static void get_options(hdmd_buf *in, hdmd_options *o)
@@ -61,7 +64,10 @@ static void get_options(hdmd_buf *in, hdmd_options *o)
     o->crossing_scan = (hdmd_crossing_scan)e[3];
     o->queue = (hdmd_queue_kind)e[4];
     o->hosts = (hdmd_host_policy)e[5];
-    GET(o->scale); GET(o->cell_factor); GET(o->reset_every); GET(o->observe_pressure);
+    GET(o->scale);
+    GET(o->cell_factor);
+    GET(o->reset_every);
+    GET(o->observe_pressure);
 }
 
 /* The calendar, verbatim (see the top of the file). */
@@ -69,12 +75,29 @@ static void put_queue(hdmd_buf *out, const hdmd_queue *q)
 {
     int32_t kind = (int32_t)q->kind;
     uint64_t m = q->m, nb = q->nb, nlist = q->nlist, nover = q->nover_finite;
-    PUT(kind); PUT(m); PUT(nb); PUT(q->w); PUT(q->iw); PUT(q->cur); PUT(q->year_end);
-    PUT(nlist); PUT(nover); PUT(q->since_tune); PUT(q->tune_t0);
-    for (size_t k = 0; k < q->m; k++) { PUT(q->e[k].t); PUT(q->e[k].id); PUT(q->e[k].partner); }
+    PUT(kind);
+    PUT(m);
+    PUT(nb);
+    PUT(q->w);
+    PUT(q->iw);
+    PUT(q->cur);
+    PUT(q->year_end);
+    PUT(nlist);
+    PUT(nover);
+    PUT(q->since_tune);
+    PUT(q->tune_t0);
+    for (size_t k = 0; k < q->m; k++) {
+        PUT(q->e[k].t);
+        PUT(q->e[k].id);
+        PUT(q->e[k].partner);
+    }
     for (size_t k = 0; k < q->n; k++) {
         const hdmd_qnode *nd = &q->nd[k];
-        PUT(nd->t); PUT(nd->partner); PUT(nd->next); PUT(nd->prev); PUT(nd->where);
+        PUT(nd->t);
+        PUT(nd->partner);
+        PUT(nd->next);
+        PUT(nd->prev);
+        PUT(nd->where);
     }
     if (q->kind != HDMD_QUEUE_HEAP4) hdmd_buf_put(out, q->head, (q->nb + 1) * sizeof *q->head);
 }
@@ -86,50 +109,83 @@ static int get_queue(hdmd_buf *in, hdmd_queue *q, char *err, size_t errlen)
 {
     int32_t kind = 0;
     uint64_t m = 0, nb = 0, nlist = 0, nover = 0;
-    GET(kind); GET(m); GET(nb);
+    GET(kind);
+    GET(m);
+    GET(nb);
     if (in->bad || kind != (int32_t)q->kind || nb != q->nb || m > q->n + 1) {
-        snprintf(err, errlen, "checkpoint: calendar of kind %d, %llu buckets, %llu in the heap does not fit "
-                 "this run (kind %d, %zu buckets, n = %zu)", (int)kind, (unsigned long long)nb,
-                 (unsigned long long)m, (int)q->kind, q->nb, q->n);
+        snprintf(err, errlen,
+                 "checkpoint: calendar of kind %d, %llu buckets, %llu in the heap does not fit "
+                 "this run (kind %d, %zu buckets, n = %zu)",
+                 (int)kind, (unsigned long long)nb, (unsigned long long)m, (int)q->kind, q->nb, q->n);
         return -1;
     }
-    GET(q->w); GET(q->iw); GET(q->cur); GET(q->year_end);
-    GET(nlist); GET(nover); GET(q->since_tune); GET(q->tune_t0);
+    GET(q->w);
+    GET(q->iw);
+    GET(q->cur);
+    GET(q->year_end);
+    GET(nlist);
+    GET(nover);
+    GET(q->since_tune);
+    GET(q->tune_t0);
     q->nlist = (size_t)nlist;
     q->nover_finite = (size_t)nover;
     if (q->ecap < m) {
         hdmd_qentry *ne = realloc(q->e, (size_t)m * sizeof *ne);
-        if (!ne) { snprintf(err, errlen, "checkpoint: out of memory for the calendar"); return -1; }
+        if (!ne) {
+            snprintf(err, errlen, "checkpoint: out of memory for the calendar");
+            return -1;
+        }
         q->e = ne;
         q->ecap = (size_t)m;
     }
     q->m = (size_t)m;
-    for (size_t k = 0; k < q->m; k++) { GET(q->e[k].t); GET(q->e[k].id); GET(q->e[k].partner); }
+    for (size_t k = 0; k < q->m; k++) {
+        GET(q->e[k].t);
+        GET(q->e[k].id);
+        GET(q->e[k].partner);
+    }
     for (size_t k = 0; k < q->n; k++) {
         hdmd_qnode *nd = &q->nd[k];
-        GET(nd->t); GET(nd->partner); GET(nd->next); GET(nd->prev); GET(nd->where);
+        GET(nd->t);
+        GET(nd->partner);
+        GET(nd->next);
+        GET(nd->prev);
+        GET(nd->where);
     }
     if (q->kind != HDMD_QUEUE_HEAP4) hdmd_buf_get(in, q->head, (q->nb + 1) * sizeof *q->head);
-    if (in->bad) { snprintf(err, errlen, "checkpoint: the calendar is truncated"); return -1; }
+    if (in->bad) {
+        snprintf(err, errlen, "checkpoint: the calendar is truncated");
+        return -1;
+    }
     /* every disk exactly once: in the heap at its recorded place, or on the
      * list of one slot (walked from the heads, at most n steps in all) */
     const int32_t n = (int32_t)q->n;
     uint8_t *seen = calloc(q->n ? q->n : 1, 1);
-    if (!seen) { snprintf(err, errlen, "checkpoint: out of memory"); return -1; }
+    if (!seen) {
+        snprintf(err, errlen, "checkpoint: out of memory");
+        return -1;
+    }
     int bad = 0;
     size_t held = 0;
     for (size_t k = 0; k < q->m && !bad; k++) {
         int32_t id = q->e[k].id;
         bad = id < 0 || id >= n || seen[id] || q->nd[id].prev != (int32_t)k ||
-              (q->kind != HDMD_QUEUE_HEAP4 && q->nd[id].where != 0);
-        if (!bad) { seen[id] = 1; held++; }
+            (q->kind != HDMD_QUEUE_HEAP4 && q->nd[id].where != 0);
+        if (!bad) {
+            seen[id] = 1;
+            held++;
+        }
     }
     if (q->kind != HDMD_QUEUE_HEAP4)
         for (size_t slot = 0; slot <= q->nb && !bad; slot++) {
             int32_t prev = -1 - (int32_t)slot;
             for (int32_t id = q->head[slot]; id >= 0 && !bad; id = q->nd[id].next) {
                 bad = id >= n || seen[id] || q->nd[id].where == 0 || q->nd[id].prev != prev;
-                if (!bad) { seen[id] = 1; held++; prev = id; }
+                if (!bad) {
+                    seen[id] = 1;
+                    held++;
+                    prev = id;
+                }
             }
         }
     free(seen);
@@ -142,43 +198,88 @@ static int get_queue(hdmd_buf *in, hdmd_queue *q, char *err, size_t errlen)
 
 void hdmd_counters_put(hdmd_buf *out, const hdmd_counters *c)
 {
-    PUT(c->collisions); PUT(c->cell_crossings); PUT(c->events); PUT(c->pair_checks);
-    PUT(c->resets); PUT(c->refreshes); PUT(c->late_collisions); PUT(c->late_max);
-    PUT(c->virial); PUT(c->sim_time);
+    PUT(c->collisions);
+    PUT(c->cell_crossings);
+    PUT(c->events);
+    PUT(c->pair_checks);
+    PUT(c->resets);
+    PUT(c->refreshes);
+    PUT(c->late_collisions);
+    PUT(c->late_max);
+    PUT(c->virial);
+    PUT(c->sim_time);
 }
 
 void hdmd_counters_get(hdmd_buf *in, hdmd_counters *c)
 {
-    GET(c->collisions); GET(c->cell_crossings); GET(c->events); GET(c->pair_checks);
-    GET(c->resets); GET(c->refreshes); GET(c->late_collisions); GET(c->late_max);
-    GET(c->virial); GET(c->sim_time);
+    GET(c->collisions);
+    GET(c->cell_crossings);
+    GET(c->events);
+    GET(c->pair_checks);
+    GET(c->resets);
+    GET(c->refreshes);
+    GET(c->late_collisions);
+    GET(c->late_max);
+    GET(c->virial);
+    GET(c->sim_time);
 }
 
 int hdmd_sim_save(const hdmd_sim *s, hdmd_buf *out)
 {
     uint64_t tag = SIM_TAG, n = s->n;
-    PUT(tag); PUT(n);
+    PUT(tag);
+    PUT(n);
     put_options(out, &s->opt);
-    PUT(s->lx); PUT(s->ly); PUT(s->ncx); PUT(s->ncy);
-    PUT(s->refresh_len); PUT(s->R0);
-    PUT(s->origin); PUT(s->now); PUT(s->last_time);
-    PUT(s->since_reset); PUT(s->same_time_events); PUT(s->events_since_collision);
+    PUT(s->lx);
+    PUT(s->ly);
+    PUT(s->ncx);
+    PUT(s->ncy);
+    PUT(s->refresh_len);
+    PUT(s->R0);
+    PUT(s->origin);
+    PUT(s->now);
+    PUT(s->last_time);
+    PUT(s->since_reset);
+    PUT(s->same_time_events);
+    PUT(s->events_since_collision);
     hdmd_counters_put(out, &s->c);
     hdmd_buf_put(out, s->orig, s->n * sizeof *s->orig);
     for (size_t k = 0; k < s->n; k++) {
         const hdmd_body *b = &s->b[k];
-        PUT(b->x); PUT(b->y); PUT(b->vx); PUT(b->vy); PUT(b->t); PUT(b->r); PUT(b->ivx); PUT(b->ivy);
+        PUT(b->x);
+        PUT(b->y);
+        PUT(b->vx);
+        PUT(b->vy);
+        PUT(b->t);
+        PUT(b->r);
+        PUT(b->ivx);
+        PUT(b->ivy);
     }
     for (size_t k = 0; k < s->n; k++) {
         const hdmd_disk *d = &s->d[k];
-        PUT(d->ct); PUT(d->xt); PUT(d->rt); PUT(d->m);
-        PUT(d->cj); PUT(d->ccnt); PUT(d->cnt); PUT(d->cx); PUT(d->cy); PUT(d->kx); PUT(d->ky); PUT(d->xd);
+        PUT(d->ct);
+        PUT(d->xt);
+        PUT(d->rt);
+        PUT(d->m);
+        PUT(d->cj);
+        PUT(d->ccnt);
+        PUT(d->cnt);
+        PUT(d->cx);
+        PUT(d->cy);
+        PUT(d->kx);
+        PUT(d->ky);
+        PUT(d->xd);
     }
     put_queue(out, &s->q);
     return out->bad ? HDMD_ENOMEM : HDMD_OK;
 }
 
-#define BAD(...) do { snprintf(err, errlen, __VA_ARGS__); rc = HDMD_EFORMAT; goto fail; } while (0)
+#define BAD(...)                                                                                                       \
+    do {                                                                                                               \
+        snprintf(err, errlen, __VA_ARGS__);                                                                            \
+        rc = HDMD_EFORMAT;                                                                                             \
+        goto fail;                                                                                                     \
+    } while (0)
 
 int hdmd_sim_restore(hdmd_sim **out, hdmd_buf *in, size_t n_expected, char *err, size_t errlen)
 {
@@ -197,44 +298,81 @@ int hdmd_sim_restore(hdmd_sim **out, hdmd_buf *in, size_t n_expected, char *err,
     hdmd_state st;
     memset(&st, 0, sizeof st);
     hdmd_sim *s = NULL;
-    GET(tag); GET(n64);
+    GET(tag);
+    GET(n64);
     if (in->bad || tag != SIM_TAG) BAD("checkpoint: the simulation section is missing its tag");
     if (n64 > (uint64_t)INT32_MAX / 2 || n64 * (29 + 12 * sizeof(hdmd_real)) > (uint64_t)(in->len - in->pos))
-        BAD("checkpoint: the simulation section announces n = %llu disks but holds %zu bytes",
-            (unsigned long long)n64, in->len - in->pos);
+        BAD("checkpoint: the simulation section announces n = %llu disks but holds %zu bytes", (unsigned long long)n64,
+            in->len - in->pos);
     size_t n = (size_t)n64;
     if (n != n_expected) BAD("checkpoint: the simulation section has n = %zu disks, the file %zu", n, n_expected);
     get_options(in, &opt);
-    GET(lx); GET(ly); GET(ncx); GET(ncy);
-    GET(refresh_len); GET(R0);
-    GET(origin); GET(now); GET(last_time);
-    GET(since_reset); GET(same_time); GET(lonely);
+    GET(lx);
+    GET(ly);
+    GET(ncx);
+    GET(ncy);
+    GET(refresh_len);
+    GET(R0);
+    GET(origin);
+    GET(now);
+    GET(last_time);
+    GET(since_reset);
+    GET(same_time);
+    GET(lonely);
     hdmd_counters_get(in, &c);
     orig = malloc((n ? n : 1) * sizeof *orig);
     b = malloc((n ? n : 1) * sizeof *b);
     d = calloc(n ? n : 1, sizeof *d);
-    if (!orig || !b || !d) { snprintf(err, errlen, "checkpoint: out of memory for %zu disks", n); rc = HDMD_ENOMEM; goto fail; }
+    if (!orig || !b || !d) {
+        snprintf(err, errlen, "checkpoint: out of memory for %zu disks", n);
+        rc = HDMD_ENOMEM;
+        goto fail;
+    }
     hdmd_buf_get(in, orig, n * sizeof *orig);
     for (size_t k = 0; k < n; k++) {
         hdmd_body *p = &b[k];
-        GET(p->x); GET(p->y); GET(p->vx); GET(p->vy); GET(p->t); GET(p->r); GET(p->ivx); GET(p->ivy);
+        GET(p->x);
+        GET(p->y);
+        GET(p->vx);
+        GET(p->vy);
+        GET(p->t);
+        GET(p->r);
+        GET(p->ivx);
+        GET(p->ivy);
     }
     for (size_t k = 0; k < n; k++) {
         hdmd_disk *q = &d[k];
-        GET(q->ct); GET(q->xt); GET(q->rt); GET(q->m);
-        GET(q->cj); GET(q->ccnt); GET(q->cnt); GET(q->cx); GET(q->cy); GET(q->kx); GET(q->ky); GET(q->xd);
+        GET(q->ct);
+        GET(q->xt);
+        GET(q->rt);
+        GET(q->m);
+        GET(q->cj);
+        GET(q->ccnt);
+        GET(q->cnt);
+        GET(q->cx);
+        GET(q->cy);
+        GET(q->kx);
+        GET(q->ky);
+        GET(q->xd);
     }
     if (in->bad) BAD("checkpoint: the simulation section is truncated (n = %zu)", n);
     /* what the event loop indexes with must be in range (the checksum
      * catches accidents; this catches a forged or foreign file) */
     if (!(isfinite((double)now) && isfinite(origin) && refresh_len > 0 && R0 > 0))
-        BAD("checkpoint: now = %g, origin = %g, refresh_len = %g, R0 = %g are not a valid clock",
-            (double)now, origin, (double)refresh_len, R0);
+        BAD("checkpoint: now = %g, origin = %g, refresh_len = %g, R0 = %g are not a valid clock", (double)now, origin,
+            (double)refresh_len, R0);
     {
         uint8_t *seen = calloc(n ? n : 1, 1);
-        if (!seen) { snprintf(err, errlen, "checkpoint: out of memory"); rc = HDMD_ENOMEM; goto fail; }
+        if (!seen) {
+            snprintf(err, errlen, "checkpoint: out of memory");
+            rc = HDMD_ENOMEM;
+            goto fail;
+        }
         for (size_t k = 0; k < n; k++) {
-            if (orig[k] < 0 || (size_t)orig[k] >= n || seen[orig[k]]) { free(seen); BAD("checkpoint: orig[%zu] = %d is not a permutation of 0..n-1", k, (int)orig[k]); }
+            if (orig[k] < 0 || (size_t)orig[k] >= n || seen[orig[k]]) {
+                free(seen);
+                BAD("checkpoint: orig[%zu] = %d is not a permutation of 0..n-1", k, (int)orig[k]);
+            }
             seen[orig[k]] = 1;
         }
         free(seen);
@@ -253,23 +391,30 @@ int hdmd_sim_restore(hdmd_sim **out, hdmd_buf *in, size_t n_expected, char *err,
     /* a state in state order, from which the simulation is built as at
      * creation (same grid, same geometries, the saved disk order) */
     if ((rc = hdmd_state_alloc(&st, n, err, errlen))) goto fail;
-    st.lx = (double)lx; st.ly = (double)ly; st.time = origin;
+    st.lx = (double)lx;
+    st.ly = (double)ly;
+    st.time = origin;
     for (size_t k = 0; k < n; k++) {
         size_t i = (size_t)orig[k];
         st.id[i] = (int64_t)i;
-        st.x[i] = b[k].x; st.y[i] = b[k].y; st.vx[i] = b[k].vx; st.vy[i] = b[k].vy;
-        st.radius[i] = b[k].r; st.mass[i] = d[k].m;
+        st.x[i] = b[k].x;
+        st.y[i] = b[k].y;
+        st.vx[i] = b[k].vx;
+        st.vy[i] = b[k].vy;
+        st.radius[i] = b[k].r;
+        st.mass[i] = d[k].m;
     }
     if ((rc = hdmd_sim_create_ordered(&s, &st, &opt, orig, err, errlen))) goto fail;
     if (s->ncx != ncx || s->ncy != ncy)
-        BAD("checkpoint: grid %d x %d, but these options and radii make %d x %d", (int)ncx, (int)ncy,
-            (int)s->ncx, (int)s->ncy);
+        BAD("checkpoint: grid %d x %d, but these options and radii make %d x %d", (int)ncx, (int)ncy, (int)s->ncx,
+            (int)s->ncy);
     if (s->R0 != R0)
         BAD("checkpoint: R0 = %.17g differs from the smallest radius %.17g (disks resized since creation "
-            "cannot be restored)", R0, s->R0);
+            "cannot be restored)",
+            R0, s->R0);
     for (size_t k = 0; k < n; k++) hdmd_sim_unregister(s, (int32_t)k);
     for (size_t k = 0; k < n; k++) {
-        int32_t g = s->d[k].geom;           /* from the radius, as at creation */
+        int32_t g = s->d[k].geom; /* from the radius, as at creation */
         s->b[k] = b[k];
         s->d[k] = d[k];
         s->d[k].geom = g;
@@ -277,18 +422,31 @@ int hdmd_sim_restore(hdmd_sim **out, hdmd_buf *in, size_t n_expected, char *err,
     for (size_t k = 0; k < n; k++)
         if ((rc = hdmd_sim_register(s, (int32_t)k, err, errlen))) goto fail;
     s->refresh_len = refresh_len;
-    s->origin = origin; s->now = now; s->last_time = last_time;
-    s->since_reset = since_reset; s->same_time_events = same_time; s->events_since_collision = lonely;
+    s->origin = origin;
+    s->now = now;
+    s->last_time = last_time;
+    s->since_reset = since_reset;
+    s->same_time_events = same_time;
+    s->events_since_collision = lonely;
     s->c = c;
     /* every disk's pending event, exactly as it was, in the calendar as it
      * was (not re-predicted: that drops stale events) */
-    if (get_queue(in, &s->q, err, errlen)) { rc = HDMD_EFORMAT; goto fail; }
+    if (get_queue(in, &s->q, err, errlen)) {
+        rc = HDMD_EFORMAT;
+        goto fail;
+    }
     if (in->pos != in->len) BAD("checkpoint: %zu unexpected bytes after the simulation section", in->len - in->pos);
-    for (size_t k = 0; k < n; k++) {    /* each entry is the disk's own event */
+    for (size_t k = 0; k < n; k++) { /* each entry is the disk's own event */
         hdmd_real t = s->d[k].ct;
         int32_t what = s->d[k].cj;
-        if (s->d[k].rt <= t) { t = s->d[k].rt; what = -2; }
-        if (s->d[k].xt <= t) { t = s->d[k].xt; what = -1; }
+        if (s->d[k].rt <= t) {
+            t = s->d[k].rt;
+            what = -2;
+        }
+        if (s->d[k].xt <= t) {
+            t = s->d[k].xt;
+            what = -1;
+        }
         /* the heap keeps its entries in e[] only; the calendar in nd[] */
         hdmd_real qt = s->q.kind == HDMD_QUEUE_HEAP4 ? s->q.e[s->q.nd[k].prev].t : s->q.nd[k].t;
         int32_t qp = s->q.kind == HDMD_QUEUE_HEAP4 ? s->q.e[s->q.nd[k].prev].partner : s->q.nd[k].partner;
@@ -302,12 +460,16 @@ int hdmd_sim_restore(hdmd_sim **out, hdmd_buf *in, size_t n_expected, char *err,
     hdmd_sim_predict_all(s);
     hdmd_queue_tune(&s->q, (double)now);
 #endif
-    free(orig); free(b); free(d);
+    free(orig);
+    free(b);
+    free(d);
     hdmd_state_free(&st);
     *out = s;
     return HDMD_OK;
 fail:
-    free(orig); free(b); free(d);
+    free(orig);
+    free(b);
+    free(d);
     hdmd_state_free(&st);
     hdmd_sim_free(s);
     return rc ? rc : HDMD_EFORMAT;

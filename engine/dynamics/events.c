@@ -53,10 +53,10 @@ enum { SCAN_CAP = 256 };
 typedef struct {
     hdmd_kparams kp;
     hdmd_body bi;
-    hdmd_real t;          /* best so far */
+    hdmd_real t; /* best so far */
     int32_t j;
     int64_t checks;
-    size_t n;             /* candidates waiting in cand[] */
+    size_t n; /* candidates waiting in cand[] */
     int32_t cand[SCAN_CAP + HDMD_KERNEL_PAD];
 } scan_state;
 
@@ -84,8 +84,8 @@ static inline void scan_begin_best(const hdmd_sim *s, int32_t i, scan_state *sc)
 
 /* Keep partner j at time t if it is earlier than the best (*bt, *bj) so far,
  * ties broken by the pair key: the one selection rule of every scan. */
-static inline __attribute__((always_inline)) void keep_earlier(const hdmd_sim *s, int32_t i, hdmd_real t,
-                                                                int32_t j, hdmd_real *bt, int32_t *bj)
+static inline __attribute__((always_inline)) void keep_earlier(const hdmd_sim *s, int32_t i, hdmd_real t, int32_t j,
+                                                               hdmd_real *bt, int32_t *bj)
 {
     if (t < *bt || (t == *bt && t < INF && pair_key(s, i, j) < pair_key(s, i, *bj))) {
         *bt = t;
@@ -94,8 +94,8 @@ static inline __attribute__((always_inline)) void keep_earlier(const hdmd_sim *s
 }
 
 /* Keep the earliest of the n candidates cand[] with times t[]. */
-static inline void scan_select(const hdmd_sim *s, int32_t i, scan_state *sc, const int32_t *cand,
-                               const hdmd_real *t, size_t n)
+static inline void scan_select(const hdmd_sim *s, int32_t i, scan_state *sc, const int32_t *cand, const hdmd_real *t,
+                               size_t n)
 {
     for (size_t q = 0; q < n; q++) keep_earlier(s, i, t[q], cand[q], &sc->t, &sc->j);
 }
@@ -106,7 +106,7 @@ static void scan_flush(const hdmd_sim *s, int32_t i, scan_state *sc)
     size_t n = sc->n;
     if (!n) return;
     hdmd_real t[SCAN_CAP + HDMD_KERNEL_PAD];
-    for (size_t q = n; q % HDMD_KERNEL_PAD; q++) sc->cand[q] = i;   /* the self pair: INFINITY */
+    for (size_t q = n; q % HDMD_KERNEL_PAD; q++) sc->cand[q] = i; /* the self pair: INFINITY */
     hdmd_kernel_times(s->kernel, &sc->kp, s->b, &sc->bi, sc->cand, n, t);
     scan_select(s, i, sc, sc->cand, t, n);
     sc->checks += (int64_t)n;
@@ -132,8 +132,7 @@ static void scan_crowd(hdmd_sim *s, int32_t i, int32_t c, scan_state *sc)
     sc->checks += cr->n - (c == s->d[i].cy * s->ncx + s->d[i].cx);
 }
 
-static inline __attribute__((always_inline)) void direct_take(const hdmd_sim *s, int32_t i, scan_direct *sd,
-                                                               int32_t j)
+static inline __attribute__((always_inline)) void direct_take(const hdmd_sim *s, int32_t i, scan_direct *sd, int32_t j)
 {
     sd->checks++;
     keep_earlier(s, i, hdmd_predict(&sd->kp, &sd->bi, &s->b[j]), j, &sd->t, &sd->j);
@@ -141,7 +140,7 @@ static inline __attribute__((always_inline)) void direct_take(const hdmd_sim *s,
 
 static inline void scan_push(const hdmd_sim *s, int32_t i, scan_state *sc, int32_t j)
 {
-    if (sc->n >= SCAN_CAP) scan_flush(s, i, sc);   /* n never exceeds SCAN_CAP */
+    if (sc->n >= SCAN_CAP) scan_flush(s, i, sc); /* n never exceeds SCAN_CAP */
     sc->cand[sc->n++] = j;
 }
 
@@ -169,7 +168,10 @@ static inline uint32_t scan_begin(hdmd_sim *s, int32_t i)
 {
     /* no stamps without large disks: nothing can then appear twice */
     if (s->opt.multiplicity != HDMD_MULT_DEDUP || !s->stamp) return 0;
-    if (++s->scan == 0) { memset(s->stamp, 0, s->n * sizeof *s->stamp); s->scan = 1; }
+    if (++s->scan == 0) {
+        memset(s->stamp, 0, s->n * sizeof *s->stamp);
+        s->scan = 1;
+    }
     s->stamp[i] = s->scan;
     return s->scan;
 }
@@ -178,15 +180,19 @@ static inline uint32_t scan_begin(hdmd_sim *s, int32_t i)
  * repeats left out) into the batch sc, or predict each at once into sd
  * (exactly one of the two is given; the choice is a constant at every call,
  * so each caller gets its own loop). */
-#define TAKE(j) do { if (sd) direct_take(s, i, sd, (j)); else scan_push(s, i, sc, (j)); } while (0)
-static inline __attribute__((always_inline)) void scan_cells(hdmd_sim *s, int32_t i, size_t nc,
-                                                             const int32_t *cells, int dedup_all,
-                                                             uint32_t scan, scan_state *sc, scan_direct *sd)
+#define TAKE(j)                                                                                                        \
+    do {                                                                                                               \
+        if (sd) direct_take(s, i, sd, (j));                                                                            \
+        else scan_push(s, i, sc, (j));                                                                                 \
+    } while (0)
+static inline __attribute__((always_inline)) void scan_cells(hdmd_sim *s, int32_t i, size_t nc, const int32_t *cells,
+                                                             int dedup_all, uint32_t scan, scan_state *sc,
+                                                             scan_direct *sd)
 {
     const hdmd_node *node = s->reg.node;
     const hdmd_cell *cell = s->reg.cell;
     const int dedup = scan != 0;
-    if (s->reg.crowd) {   /* crowded cells always go as a batch (scan_small) */
+    if (s->reg.crowd) { /* crowded cells always go as a batch (scan_small) */
         for (size_t o = 0; o < nc; o++) scan_crowd(s, i, cells[o], sc);
         return;
     }
@@ -247,8 +253,8 @@ static inline __attribute__((always_inline)) void scan_cells(hdmd_sim *s, int32_
 
 /* Scan the cells at offsets (ox[k], oy[k]) from i's centre cell, all within
  * ext[0], ext[1] of it: away from the box edges no wrap is needed. */
-static void scan_offsets(hdmd_sim *s, int32_t i, size_t no, const int32_t *ox, const int32_t *oy,
-                         int dedup_all, const int32_t *ext)
+static void scan_offsets(hdmd_sim *s, int32_t i, size_t no, const int32_t *ox, const int32_t *oy, int dedup_all,
+                         const int32_t *ext)
 {
     enum { CHUNK = 256 };
     int32_t cells[CHUNK];
@@ -265,7 +271,7 @@ static void scan_offsets(hdmd_sim *s, int32_t i, size_t no, const int32_t *ox, c
         else
             for (size_t o = 0; o < nc; o++)
                 cells[o] = wrapcell(cy + oy[o0 + o], ncy) * ncx + wrapcell(cx + ox[o0 + o], ncx);
-        scan_cells(s, i, nc, cells, dedup_all, scan, &sc, NULL);  /* one stamp for all chunks */
+        scan_cells(s, i, nc, cells, dedup_all, scan, &sc, NULL); /* one stamp for all chunks */
     }
     scan_end(s, i, &sc);
 }
@@ -280,7 +286,7 @@ static inline void scan_small(hdmd_sim *s, int32_t i, int nsb, const int32_t *ox
     int32_t cells[9];
     for (int o = 0; o < nsb; o++) cells[o] = row[oy[o] + 1] + col[ox[o] + 1];
     const uint32_t scan = scan_begin(s, i);
-    if (s->reg.crowd) {   /* the standard method's crowded cells: batches pay */
+    if (s->reg.crowd) { /* the standard method's crowded cells: batches pay */
         scan_state sc;
         scan_begin_best(s, i, &sc);
         scan_cells(s, i, (size_t)nsb, cells, 0, scan, &sc, NULL);
@@ -304,15 +310,28 @@ static inline void next_crossing(hdmd_sim *s, int32_t i)
     hdmd_real t = INF;
     uint8_t d = 0;
     if (s->cross_x) {
-        if (bi->vx > 0) { t = bi->t + ((hdmd_real)(hdmd_cxu(s, i) + 1) * s->hx - bi->x) * bi->ivx; d = 0; }
-        else if (bi->vx < 0) { t = bi->t + ((hdmd_real)hdmd_cxu(s, i) * s->hx - bi->x) * bi->ivx; d = 1; }
+        if (bi->vx > 0) {
+            t = bi->t + ((hdmd_real)(hdmd_cxu(s, i) + 1) * s->hx - bi->x) * bi->ivx;
+            d = 0;
+        } else if (bi->vx < 0) {
+            t = bi->t + ((hdmd_real)hdmd_cxu(s, i) * s->hx - bi->x) * bi->ivx;
+            d = 1;
+        }
     }
     if (s->cross_y) {
         hdmd_real ty = INF;
         uint8_t dy = 2;
-        if (bi->vy > 0) { ty = bi->t + ((hdmd_real)(hdmd_cyu(s, i) + 1) * s->hy - bi->y) * bi->ivy; dy = 2; }
-        else if (bi->vy < 0) { ty = bi->t + ((hdmd_real)hdmd_cyu(s, i) * s->hy - bi->y) * bi->ivy; dy = 3; }
-        if (ty < t) { t = ty; d = dy; }
+        if (bi->vy > 0) {
+            ty = bi->t + ((hdmd_real)(hdmd_cyu(s, i) + 1) * s->hy - bi->y) * bi->ivy;
+            dy = 2;
+        } else if (bi->vy < 0) {
+            ty = bi->t + ((hdmd_real)hdmd_cyu(s, i) * s->hy - bi->y) * bi->ivy;
+            dy = 3;
+        }
+        if (ty < t) {
+            t = ty;
+            d = dy;
+        }
     }
     if (t < s->now) t = s->now; /* rounding at a boundary: cross now */
     s->d[i].xt = t;
@@ -325,8 +344,14 @@ static inline void schedule(hdmd_sim *s, int32_t i)
 {
     hdmd_real t = s->d[i].ct;
     int32_t what = s->d[i].cj;
-    if (s->d[i].rt <= t) { t = s->d[i].rt; what = -2; }
-    if (s->d[i].xt <= t) { t = s->d[i].xt; what = -1; }
+    if (s->d[i].rt <= t) {
+        t = s->d[i].rt;
+        what = -2;
+    }
+    if (s->d[i].xt <= t) {
+        t = s->d[i].xt;
+        what = -1;
+    }
     hdmd_queue_update(&s->q, i, t, what);
 }
 
@@ -355,11 +380,10 @@ static void scan_full(hdmd_sim *s, int32_t i)
         return;
     }
     int32_t g = hdmd_geom_of(s, i);
-    if (g < 0)
-        scan_small(s, i, s->nsb, s->sbx, s->sby);
+    if (g < 0) scan_small(s, i, s->nsb, s->sbx, s->sby);
     else
-        scan_offsets(s, i, s->geo[g].neighbour.n, s->geo[g].neighbour.dx,
-                     s->geo[g].neighbour.dy, s->geo_alias[g], &s->geo_ext[2 * g]);
+        scan_offsets(s, i, s->geo[g].neighbour.n, s->geo[g].neighbour.dx, s->geo[g].neighbour.dy, s->geo_alias[g],
+                     &s->geo_ext[2 * g]);
 }
 
 /* The overlap r_i + r_k - |r_ik| of disks i and k at now, kept if deepest. */
@@ -371,7 +395,10 @@ static inline void overlap_with(const hdmd_sim *s, int32_t i, int32_t k, double 
     double dx = (double)wrap(bk->x + bk->vx * (s->now - bk->t) - xi, s->lx, s->hlx);
     double dy = (double)wrap(bk->y + bk->vy * (s->now - bk->t) - yi, s->ly, s->hly);
     double ov = (double)bi->r + (double)bk->r - sqrt(dx * dx + dy * dy);
-    if (ov > *worst) { *worst = ov; *with = k; }
+    if (ov > *worst) {
+        *worst = ov;
+        *with = k;
+    }
 }
 
 /* Deepest overlap of disk i with the disks registered in its neighbour
@@ -388,8 +415,15 @@ double hdmd_sim_overlap_of(const hdmd_sim *s, int32_t i, int32_t *with)
     size_t no;
     const int32_t *ox, *oy;
     int32_t g = hdmd_geom_of(s, i);
-    if (g < 0) { no = (size_t)s->nsb; ox = s->sbx; oy = s->sby; }
-    else { no = s->geo[g].neighbour.n; ox = s->geo[g].neighbour.dx; oy = s->geo[g].neighbour.dy; }
+    if (g < 0) {
+        no = (size_t)s->nsb;
+        ox = s->sbx;
+        oy = s->sby;
+    } else {
+        no = s->geo[g].neighbour.n;
+        ox = s->geo[g].neighbour.dx;
+        oy = s->geo[g].neighbour.dy;
+    }
     for (size_t o = 0; o < no; o++) {
         int32_t c = wrapcell(s->d[i].cy + oy[o], s->ncy) * s->ncx + wrapcell(s->d[i].cx + ox[o], s->ncx);
         if (s->reg.crowd) {
@@ -441,11 +475,23 @@ void hdmd_sim_advance(hdmd_sim *s, int32_t i, hdmd_real t)
     bi->x += bi->vx * (t - bi->t);
     bi->y += bi->vy * (t - bi->t);
     bi->t = t;
-    while (bi->x >= s->lx) { bi->x -= s->lx; s->d[i].kx--; }
-    while (bi->x < 0) { bi->x += s->lx; s->d[i].kx++; }
+    while (bi->x >= s->lx) {
+        bi->x -= s->lx;
+        s->d[i].kx--;
+    }
+    while (bi->x < 0) {
+        bi->x += s->lx;
+        s->d[i].kx++;
+    }
     if (bi->x >= s->lx) bi->x = 0; /* -tiny + L rounded up to L */
-    while (bi->y >= s->ly) { bi->y -= s->ly; s->d[i].ky--; }
-    while (bi->y < 0) { bi->y += s->ly; s->d[i].ky++; }
+    while (bi->y >= s->ly) {
+        bi->y -= s->ly;
+        s->d[i].ky--;
+    }
+    while (bi->y < 0) {
+        bi->y += s->ly;
+        s->d[i].ky++;
+    }
     if (bi->y >= s->ly) bi->y = 0;
 }
 
@@ -455,11 +501,31 @@ static void crossing(hdmd_sim *s, int32_t i)
     const int32_t old_cell = s->d[i].cy * s->ncx + s->d[i].cx;
     s->c.cell_crossings++;
     hdmd_disk *di = &s->d[i];
-    switch (d) {   /* the unwrapped cell moves by one (invariant 4) */
-    case 0: if (++di->cx == s->ncx) { di->cx = 0; di->kx++; } break;
-    case 1: if (di->cx-- == 0) { di->cx = s->ncx - 1; di->kx--; } break;
-    case 2: if (++di->cy == s->ncy) { di->cy = 0; di->ky++; } break;
-    default: if (di->cy-- == 0) { di->cy = s->ncy - 1; di->ky--; } break;
+    switch (d) { /* the unwrapped cell moves by one (invariant 4) */
+    case 0:
+        if (++di->cx == s->ncx) {
+            di->cx = 0;
+            di->kx++;
+        }
+        break;
+    case 1:
+        if (di->cx-- == 0) {
+            di->cx = s->ncx - 1;
+            di->kx--;
+        }
+        break;
+    case 2:
+        if (++di->cy == s->ncy) {
+            di->cy = 0;
+            di->ky++;
+        }
+        break;
+    default:
+        if (di->cy-- == 0) {
+            di->cy = s->ncy - 1;
+            di->ky--;
+        }
+        break;
     }
     int32_t g = hdmd_geom_of(s, i);
     if (g < 0) {
@@ -472,14 +538,15 @@ static void crossing(hdmd_sim *s, int32_t i)
          * a missed candidate (tests/test_engine_late.py builds it) */
         if (s->c.cell_crossings % 1000 != 0)
 #endif
-        scan_small(s, i, s->nsf[d], s->sfx[d], s->sfy[d]);
+            scan_small(s, i, s->nsf[d], s->sfx[d], s->sfy[d]);
     } else {
         const hdmd_geometry *ge = &s->geo[g];
         for (size_t k = 0; k < ge->host.n; k++) {
             int32_t nd = s->hostnode[i] + (int32_t)k;
             hdmd_registry_unlink(&s->reg, nd);
-            hdmd_registry_link(&s->reg, nd, wrapcell(s->d[i].cy + ge->host.dy[k], s->ncy) * s->ncx +
-                                                  wrapcell(s->d[i].cx + ge->host.dx[k], s->ncx));
+            hdmd_registry_link(&s->reg, nd,
+                               wrapcell(s->d[i].cy + ge->host.dy[k], s->ncy) * s->ncx +
+                                   wrapcell(s->d[i].cx + ge->host.dx[k], s->ncx));
         }
         if (s->opt.crossing_scan == HDMD_SCAN_FULL)
             scan_offsets(s, i, ge->neighbour.n, ge->neighbour.dx, ge->neighbour.dy, s->geo_alias[g],
@@ -508,18 +575,20 @@ static int collide(hdmd_sim *s, int32_t i, int32_t j, hdmd_real t)
      * the normal component is reversed exactly even if rounding moved the
      * disks off contact */
     hdmd_real f = (hdmd_real)2 * b / ((mi + mj) * d2);
-    p->vx += mj * f * dx; p->vy += mj * f * dy;
-    q->vx -= mi * f * dx; q->vy -= mi * f * dy;
-    p->ivx = (hdmd_real)1 / p->vx; p->ivy = (hdmd_real)1 / p->vy;
-    q->ivx = (hdmd_real)1 / q->vx; q->ivy = (hdmd_real)1 / q->vy;
-    if (s->opt.observe_pressure)
-        /* 2 mi (mj / (mi + mj)): no overflow for huge masses */
+    p->vx += mj * f * dx;
+    p->vy += mj * f * dy;
+    q->vx -= mi * f * dx;
+    q->vy -= mi * f * dy;
+    p->ivx = (hdmd_real)1 / p->vx;
+    p->ivy = (hdmd_real)1 / p->vy;
+    q->ivx = (hdmd_real)1 / q->vx;
+    q->ivy = (hdmd_real)1 / q->vy;
+    if (s->opt.observe_pressure) /* 2 mi (mj / (mi + mj)): no overflow for huge masses */
         s->c.virial += 2.0 * (double)mi * ((double)mj / ((double)mi + (double)mj)) * fabs((double)b);
     s->d[i].cnt++;
     s->d[j].cnt++;
     s->c.collisions++;
-    if (!isfinite((double)p->vx) || !isfinite((double)p->vy) || !isfinite((double)q->vx) ||
-        !isfinite((double)q->vy))
+    if (!isfinite((double)p->vx) || !isfinite((double)p->vy) || !isfinite((double)q->vx) || !isfinite((double)q->vy))
         return -1;
     if (s->hook) s->hook(s->hook_ctx, s->origin + (double)t, (size_t)s->orig[i], (size_t)s->orig[j]);
     hdmd_sim_rescan(s, i);
@@ -586,8 +655,7 @@ int hdmd_sim_run(hdmd_sim *s, int64_t ncoll, double t_stop, char *err, size_t er
         s->c.events++;
         if (top.t == s->last_time) {
             if (++s->same_time_events > same_limit) {
-                snprintf(err, errlen,
-                         "endless loop: %lld events at t = %.17g without time advancing (disk %d)",
+                snprintf(err, errlen, "endless loop: %lld events at t = %.17g without time advancing (disk %d)",
                          (long long)s->same_time_events, s->origin + (double)top.t, (int)i);
                 return HDMD_ESTATE;
             }
@@ -610,7 +678,7 @@ int hdmd_sim_run(hdmd_sim *s, int64_t ncoll, double t_stop, char *err, size_t er
             crossing(s, i);
             continue;
         }
-        if (top.partner == -2) {                  /* clock refresh */
+        if (top.partner == -2) { /* clock refresh */
             hdmd_sim_advance(s, i, top.t);
             s->d[i].cnt++;
             s->c.refreshes++;
@@ -618,18 +686,18 @@ int hdmd_sim_run(hdmd_sim *s, int64_t ncoll, double t_stop, char *err, size_t er
             continue;
         }
         int32_t j = s->d[i].cj;
-        if (s->d[j].cnt != s->d[i].ccnt) {            /* stale: predict again */
+        if (s->d[j].cnt != s->d[i].ccnt) { /* stale: predict again */
             hdmd_sim_rescan(s, i);
             continue;
         }
-        if (top.t < s->now) {   /* found too late: the dynamics went back in time */
+        if (top.t < s->now) { /* found too late: the dynamics went back in time */
             s->c.late_collisions++;
             if ((double)(s->now - top.t) > s->c.late_max) s->c.late_max = (double)(s->now - top.t);
         }
         int32_t lo = i < j ? i : j, hi = i < j ? j : i;
         if (collide(s, lo, hi, top.t)) {
-            snprintf(err, errlen, "collision of disks %d and %d at t = %.17g produced NaN velocities",
-                     (int)lo, (int)hi, s->origin + (double)top.t);
+            snprintf(err, errlen, "collision of disks %d and %d at t = %.17g produced NaN velocities", (int)lo, (int)hi,
+                     s->origin + (double)top.t);
             return HDMD_ESTATE;
         }
         s->events_since_collision = 0;

@@ -13,8 +13,13 @@
 
 #include "dynamics/sim.h"
 
-#define FAIL(...) do { fprintf(stderr, "hdmd: invariant broken: "); fprintf(stderr, __VA_ARGS__); \
-                       fprintf(stderr, "\n"); abort(); } while (0)
+#define FAIL(...)                                                                                                      \
+    do {                                                                                                               \
+        fprintf(stderr, "hdmd: invariant broken: ");                                                                   \
+        fprintf(stderr, __VA_ARGS__);                                                                                  \
+        fprintf(stderr, "\n");                                                                                         \
+        abort();                                                                                                       \
+    } while (0)
 
 static int registered_small(const hdmd_sim *s, int32_t i, int32_t c)
 {
@@ -23,8 +28,10 @@ static int registered_small(const hdmd_sim *s, int32_t i, int32_t c)
         return s->reg.at[i] >= 0 && s->reg.at[i] < cr->n && cr->m[s->reg.at[i]] == i;
     }
     const hdmd_cell *cl = &s->reg.cell[c];
-    for (int k = 0; k < HDMD_CELL_SLOTS; k++) if (cl->slot[k] == i) return 1;
-    for (int32_t k = cl->list; k >= 0; k = s->reg.node[k].next) if (s->reg.node[k].owner == i) return 1;
+    for (int k = 0; k < HDMD_CELL_SLOTS; k++)
+        if (cl->slot[k] == i) return 1;
+    for (int32_t k = cl->list; k >= 0; k = s->reg.node[k].next)
+        if (s->reg.node[k].owner == i) return 1;
     return 0;
 }
 
@@ -42,8 +49,8 @@ void hdmd_sim_check_disk(const hdmd_sim *s, int32_t i)
     if (d->xt <= t) t = d->xt;
     /* (the 4-ary heap keeps the event in its entry, the calendar in the node) */
     hdmd_real filed = s->q.kind == HDMD_QUEUE_HEAP4 ? s->q.e[s->q.nd[i].prev].t : s->q.nd[i].t;
-    if (filed != t) FAIL("3 (one event): disk %d is filed at %.17g, its earliest event is %.17g", i,
-                         (double)filed, (double)t);
+    if (filed != t)
+        FAIL("3 (one event): disk %d is filed at %.17g, its earliest event is %.17g", i, (double)filed, (double)t);
     if (!s->use_cells) return;
     /* 4: the centre cell holds the position now (to rounding), the unwrapped
      * cell stays near the box, and the disk is registered where it should */

@@ -8,13 +8,13 @@
 
 #include "dynamics/kernel.h"
 
-#if defined(__x86_64__) && !defined(HDMD_PRECISION_FLOAT) && !defined(HDMD_PRECISION_LONGDOUBLE) && \
+#if defined(__x86_64__) && !defined(HDMD_PRECISION_FLOAT) && !defined(HDMD_PRECISION_LONGDOUBLE) &&                    \
     !defined(HDMD_NO_VECTOR_KERNELS)
 #define HAVE_AVX2_KERNEL 1
 #include <immintrin.h>
 #endif
 
-static const char *kernel_names[] = {"auto", "scalar", "avx2", "avx512"};
+static const char *kernel_names[] = { "auto", "scalar", "avx2", "avx512" };
 
 const char *hdmd_kernel_name(hdmd_kernel k)
 {
@@ -24,7 +24,10 @@ const char *hdmd_kernel_name(hdmd_kernel k)
 int hdmd_kernel_parse(const char *str, hdmd_kernel *k)
 {
     for (int q = 0; q < 4; q++)
-        if (!strcmp(str, kernel_names[q])) { *k = (hdmd_kernel)q; return 0; }
+        if (!strcmp(str, kernel_names[q])) {
+            *k = (hdmd_kernel)q;
+            return 0;
+        }
     return -1;
 }
 
@@ -47,8 +50,8 @@ hdmd_kernel hdmd_kernel_auto(void)
     return HDMD_KERNEL_SCALAR;
 }
 
-static void times_scalar(const hdmd_kparams *k, const hdmd_body *b, const hdmd_body *bi, const int32_t *cand,
-                         size_t n, hdmd_real *t)
+static void times_scalar(const hdmd_kparams *k, const hdmd_body *b, const hdmd_body *bi, const int32_t *cand, size_t n,
+                         hdmd_real *t)
 {
     for (size_t q = 0; q < n; q++) t[q] = hdmd_predict(k, bi, &b[cand[q]]);
 }
@@ -58,14 +61,13 @@ static void times_scalar(const hdmd_kparams *k, const hdmd_body *b, const hdmd_b
 __attribute__((target("avx2"))) static inline __m256d wrap4(__m256d d, __m256d l, __m256d hl, __m256d mhl)
 {
     __m256d far = _mm256_or_pd(_mm256_cmp_pd(d, hl, _CMP_GT_OQ), _mm256_cmp_pd(d, mhl, _CMP_LT_OQ));
-    if (!_mm256_movemask_pd(far)) return d;   /* nearly always: the division is the dearest step */
+    if (!_mm256_movemask_pd(far)) return d; /* nearly always: the division is the dearest step */
     __m256d r = _mm256_round_pd(_mm256_div_pd(d, l), _MM_FROUND_TO_NEAREST_INT | _MM_FROUND_NO_EXC);
     return _mm256_blendv_pd(d, _mm256_sub_pd(d, _mm256_mul_pd(l, r)), far);
 }
 
-__attribute__((target("avx2"))) static void times_avx2(const hdmd_kparams *k, const hdmd_body *b,
-                                                       const hdmd_body *bi, const int32_t *cand, size_t n,
-                                                       double *t)
+__attribute__((target("avx2"))) static void times_avx2(const hdmd_kparams *k, const hdmd_body *b, const hdmd_body *bi,
+                                                       const int32_t *cand, size_t n, double *t)
 {
     const __m256d px = _mm256_set1_pd(bi->x), py = _mm256_set1_pd(bi->y);
     const __m256d pvx = _mm256_set1_pd(bi->vx), pvy = _mm256_set1_pd(bi->vy);
@@ -99,19 +101,18 @@ __attribute__((target("avx2"))) static void times_avx2(const hdmd_kparams *k, co
         __m256d dvx = _mm256_sub_pd(qvx, pvx), dvy = _mm256_sub_pd(qvy, pvy);
         __m256d bb = _mm256_add_pd(_mm256_mul_pd(dx, dvx), _mm256_mul_pd(dy, dvy));
         __m256d sig = _mm256_add_pd(pr, qr);
-        __m256d c = _mm256_sub_pd(_mm256_add_pd(_mm256_mul_pd(dx, dx), _mm256_mul_pd(dy, dy)),
-                                  _mm256_mul_pd(sig, sig));
+        __m256d c = _mm256_sub_pd(_mm256_add_pd(_mm256_mul_pd(dx, dx), _mm256_mul_pd(dy, dy)), _mm256_mul_pd(sig, sig));
         __m256d a = _mm256_add_pd(_mm256_mul_pd(dvx, dvx), _mm256_mul_pd(dvy, dvy));
         __m256d disc = _mm256_sub_pd(_mm256_mul_pd(bb, bb), _mm256_mul_pd(a, c));
         /* the blends in reverse order of the scalar tests: the first that
          * fires there is applied last here */
-        __m256d res = inf;                                          /* disc < 0 */
+        __m256d res = inf; /* disc < 0 */
         __m256d root = _mm256_cmp_pd(disc, zero, _CMP_GE_OQ);
-        if (_mm256_movemask_pd(root)) {   /* most candidates miss: skip sqrt and division */
+        if (_mm256_movemask_pd(root)) {           /* most candidates miss: skip sqrt and division */
             __m256d mb = _mm256_xor_pd(bb, sign); /* -b, exactly */
             __m256d sq = _mm256_sqrt_pd(disc);
-            __m256d dt = k->textbook ? _mm256_div_pd(_mm256_sub_pd(mb, sq), a)
-                                     : _mm256_div_pd(c, _mm256_add_pd(mb, sq));
+            __m256d dt =
+                k->textbook ? _mm256_div_pd(_mm256_sub_pd(mb, sq), a) : _mm256_div_pd(c, _mm256_add_pd(mb, sq));
             dt = _mm256_blendv_pd(dt, zero, _mm256_cmp_pd(dt, zero, _CMP_LT_OQ));
             res = _mm256_blendv_pd(res, _mm256_add_pd(tr, dt), root);
         }
@@ -131,9 +132,8 @@ __attribute__((target("avx512f,avx2"))) static inline __m512d wrap8(__m512d d, _
     return _mm512_mask_blend_pd(far, d, _mm512_sub_pd(d, _mm512_mul_pd(l, r)));
 }
 
-__attribute__((target("avx512f,avx2"))) static void times_avx512(const hdmd_kparams *k, const hdmd_body *b,
-                                                                 const hdmd_body *bi, const int32_t *cand,
-                                                                 size_t n, double *t)
+__attribute__((target("avx512f,avx2"))) static void
+times_avx512(const hdmd_kparams *k, const hdmd_body *b, const hdmd_body *bi, const int32_t *cand, size_t n, double *t)
 {
     const __m512d px = _mm512_set1_pd(bi->x), py = _mm512_set1_pd(bi->y);
     const __m512d pvx = _mm512_set1_pd(bi->vx), pvy = _mm512_set1_pd(bi->vy);
@@ -160,17 +160,16 @@ __attribute__((target("avx512f,avx2"))) static void times_avx512(const hdmd_kpar
         __m512d dvx = _mm512_sub_pd(qvx, pvx), dvy = _mm512_sub_pd(qvy, pvy);
         __m512d bb = _mm512_add_pd(_mm512_mul_pd(dx, dvx), _mm512_mul_pd(dy, dvy));
         __m512d sig = _mm512_add_pd(pr, qr);
-        __m512d c = _mm512_sub_pd(_mm512_add_pd(_mm512_mul_pd(dx, dx), _mm512_mul_pd(dy, dy)),
-                                  _mm512_mul_pd(sig, sig));
+        __m512d c = _mm512_sub_pd(_mm512_add_pd(_mm512_mul_pd(dx, dx), _mm512_mul_pd(dy, dy)), _mm512_mul_pd(sig, sig));
         __m512d a = _mm512_add_pd(_mm512_mul_pd(dvx, dvx), _mm512_mul_pd(dvy, dvy));
         __m512d disc = _mm512_sub_pd(_mm512_mul_pd(bb, bb), _mm512_mul_pd(a, c));
-        __m512d res = inf;                                          /* disc < 0 */
+        __m512d res = inf; /* disc < 0 */
         __mmask8 root = _mm512_cmp_pd_mask(disc, zero, _CMP_GE_OQ);
         if (root) {
             __m512d mb = _mm512_castsi512_pd(_mm512_xor_si512(_mm512_castpd_si512(bb), sign)); /* -b */
             __m512d sq = _mm512_sqrt_pd(disc);
-            __m512d dt = k->textbook ? _mm512_div_pd(_mm512_sub_pd(mb, sq), a)
-                                     : _mm512_div_pd(c, _mm512_add_pd(mb, sq));
+            __m512d dt =
+                k->textbook ? _mm512_div_pd(_mm512_sub_pd(mb, sq), a) : _mm512_div_pd(c, _mm512_add_pd(mb, sq));
             dt = _mm512_mask_blend_pd(_mm512_cmp_pd_mask(dt, zero, _CMP_LT_OQ), dt, zero);
             res = _mm512_mask_blend_pd(root, res, _mm512_add_pd(tr, dt));
         }
@@ -185,8 +184,14 @@ void hdmd_kernel_times(hdmd_kernel kind, const hdmd_kparams *k, const hdmd_body 
                        const int32_t *cand, size_t n, hdmd_real *t)
 {
 #ifdef HAVE_AVX2_KERNEL
-    if (kind == HDMD_KERNEL_AVX2) { times_avx2(k, b, bi, cand, n, t); return; }
-    if (kind == HDMD_KERNEL_AVX512) { times_avx512(k, b, bi, cand, n, t); return; }
+    if (kind == HDMD_KERNEL_AVX2) {
+        times_avx2(k, b, bi, cand, n, t);
+        return;
+    }
+    if (kind == HDMD_KERNEL_AVX512) {
+        times_avx512(k, b, bi, cand, n, t);
+        return;
+    }
 #endif
     (void)kind;
     times_scalar(k, b, bi, cand, n, t);

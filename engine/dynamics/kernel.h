@@ -31,7 +31,7 @@ _Static_assert(HDMD_CROWD_PAD >= HDMD_KERNEL_PAD, "crowded cells must have room 
 /* What the arithmetic needs besides the two bodies. */
 typedef struct hdmd_kparams {
     hdmd_real lx, ly, hlx, hly;
-    int textbook;       /* HDMD_ROOT_TEXTBOOK */
+    int textbook; /* HDMD_ROOT_TEXTBOOK */
 } hdmd_kparams;
 
 static inline hdmd_real hdmd_kwrap(hdmd_real d, hdmd_real l, hdmd_real hl)
@@ -54,19 +54,18 @@ static inline __attribute__((always_inline)) hdmd_real hdmd_predict(const hdmd_k
     dy = hdmd_kwrap(dy, k->ly, k->hly);
     hdmd_real dvx = q->vx - p->vx, dvy = q->vy - p->vy;
     hdmd_real b = dx * dvx + dy * dvy;
-    if (b >= 0) return (hdmd_real)INFINITY;      /* receding or parallel */
+    if (b >= 0) return (hdmd_real)INFINITY; /* receding or parallel */
     hdmd_real sig = p->r + q->r;
     hdmd_real c = dx * dx + dy * dy - sig * sig;
-    if (c <= 0) return tr;                        /* touching (or rounded into
+    if (c <= 0)
+        return tr; /* touching (or rounded into
                                                      overlap) and approaching */
     hdmd_real a = dvx * dvx + dvy * dvy;
     hdmd_real disc = b * b - a * c;
-    if (disc < 0) return (hdmd_real)INFINITY;    /* they miss */
+    if (disc < 0) return (hdmd_real)INFINITY; /* they miss */
     hdmd_real dt;
-    if (!k->textbook)
-        dt = c / (-b + (hdmd_real)sqrt(disc));     /* no cancellation */
-    else
-        dt = (-b - (hdmd_real)sqrt(disc)) / a;     /* textbook: cancels near contact */
+    if (!k->textbook) dt = c / (-b + (hdmd_real)sqrt(disc)); /* no cancellation */
+    else dt = (-b - (hdmd_real)sqrt(disc)) / a;              /* textbook: cancels near contact */
     if (dt < 0) dt = 0;
     return tr + dt;
 }

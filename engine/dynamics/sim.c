@@ -25,7 +25,7 @@ void hdmd_options_default(hdmd_options *opt)
     opt->observe_pressure = 1;
 }
 
-static const char *method_names[] = {"allpairs", "standard", "generalized"};
+static const char *method_names[] = { "allpairs", "standard", "generalized" };
 
 const char *hdmd_method_name(hdmd_method m)
 {
@@ -35,7 +35,10 @@ const char *hdmd_method_name(hdmd_method m)
 int hdmd_method_parse(const char *str, hdmd_method *m)
 {
     for (int k = 0; k < 3; k++)
-        if (!strcmp(str, method_names[k])) { *m = (hdmd_method)k; return 0; }
+        if (!strcmp(str, method_names[k])) {
+            *m = (hdmd_method)k;
+            return 0;
+        }
     return -1;
 }
 
@@ -52,13 +55,22 @@ static int32_t geometry_for(hdmd_sim *s, double r, char *err, size_t errlen)
     if (s->ngeo == s->capgeo) {
         size_t cap = s->capgeo ? 2 * s->capgeo : 16;
         hdmd_geometry *ng = realloc(s->geo, cap * sizeof *ng);
-        if (!ng) { snprintf(err, errlen, "out of memory (geometries)"); return -2; }
+        if (!ng) {
+            snprintf(err, errlen, "out of memory (geometries)");
+            return -2;
+        }
         s->geo = ng;
         uint8_t *na = realloc(s->geo_alias, cap);
-        if (!na) { snprintf(err, errlen, "out of memory (geometries)"); return -2; }
+        if (!na) {
+            snprintf(err, errlen, "out of memory (geometries)");
+            return -2;
+        }
         s->geo_alias = na;
         int32_t *ne = realloc(s->geo_ext, 2 * cap * sizeof *ne);
-        if (!ne) { snprintf(err, errlen, "out of memory (geometries)"); return -2; }
+        if (!ne) {
+            snprintf(err, errlen, "out of memory (geometries)");
+            return -2;
+        }
         s->geo_ext = ne;
         s->capgeo = cap;
     }
@@ -116,14 +128,17 @@ int hdmd_sim_register(hdmd_sim *s, int32_t i, char *err, size_t errlen)
     }
     if ((size_t)s->hostcap[i] < ge->host.n) {
         int32_t first = hdmd_registry_block(&s->reg, ge->host.n, ~i);
-        if (first < 0) { snprintf(err, errlen, "out of memory (host registrations)"); return HDMD_ENOMEM; }
+        if (first < 0) {
+            snprintf(err, errlen, "out of memory (host registrations)");
+            return HDMD_ENOMEM;
+        }
         s->hostnode[i] = first;
         s->hostcap[i] = (int32_t)ge->host.n;
     }
     for (size_t k = 0; k < ge->host.n; k++)
         hdmd_registry_link(&s->reg, s->hostnode[i] + (int32_t)k,
-                             wrapc(s->d[i].cy + ge->host.dy[k], s->ncy) * s->ncx +
-                                 wrapc(s->d[i].cx + ge->host.dx[k], s->ncx));
+                           wrapc(s->d[i].cy + ge->host.dy[k], s->ncy) * s->ncx +
+                               wrapc(s->d[i].cx + ge->host.dx[k], s->ncx));
     return 0;
 }
 
@@ -131,21 +146,29 @@ void hdmd_sim_unregister(hdmd_sim *s, int32_t i)
 {
     if (!s->use_cells) return;
     int32_t g = hdmd_geom_of(s, i);
-    if (g < 0) { hdmd_registry_del_small(&s->reg, i, s->d[i].cy * s->ncx + s->d[i].cx); return; }
-    for (size_t k = 0; k < s->geo[g].host.n; k++)
-        hdmd_registry_unlink(&s->reg, s->hostnode[i] + (int32_t)k);
+    if (g < 0) {
+        hdmd_registry_del_small(&s->reg, i, s->d[i].cy * s->ncx + s->d[i].cx);
+        return;
+    }
+    for (size_t k = 0; k < s->geo[g].host.n; k++) hdmd_registry_unlink(&s->reg, s->hostnode[i] + (int32_t)k);
 }
 
 void hdmd_sim_free(hdmd_sim *s)
 {
     if (!s) return;
-    free(s->orig); free(s->inv);
-    hdmd_big_free(s->b); hdmd_big_free(s->d);
-    free(s->hostnode); free(s->hostcap); free(s->stamp);
+    free(s->orig);
+    free(s->inv);
+    hdmd_big_free(s->b);
+    hdmd_big_free(s->d);
+    free(s->hostnode);
+    free(s->hostcap);
+    free(s->stamp);
     hdmd_queue_free(&s->q);
     if (s->use_cells) hdmd_registry_free(&s->reg);
     for (size_t k = 0; k < s->ngeo; k++) hdmd_geometry_free(&s->geo[k]);
-    free(s->geo); free(s->geo_alias); free(s->geo_ext);
+    free(s->geo);
+    free(s->geo_alias);
+    free(s->geo_ext);
     free(s);
 }
 
@@ -155,7 +178,7 @@ static void small_block(hdmd_sim *s)
 {
     int nx = s->ncx >= 3 ? 3 : (int)s->ncx, ny = s->ncy >= 3 ? 3 : (int)s->ncy;
     /* ncx == 2: offsets -1 and +1 are one cell; keep {-1, 0} */
-    static const int32_t off[3][3] = {{0, 0, 0}, {-1, 0, 0}, {-1, 0, 1}};
+    static const int32_t off[3][3] = { { 0, 0, 0 }, { -1, 0, 0 }, { -1, 0, 1 } };
     s->nsb = 0;
     for (int b = 0; b < ny; b++)
         for (int a = 0; a < nx; a++) {
@@ -166,28 +189,35 @@ static void small_block(hdmd_sim *s)
     for (int d = 0; d < 4; d++) s->nsf[d] = 0;
     if (s->ncx >= 3)
         for (int b = 0; b < ny; b++) {
-            s->sfx[0][b] = 1; s->sfy[0][b] = off[ny - 1][b];
-            s->sfx[1][b] = -1; s->sfy[1][b] = off[ny - 1][b];
+            s->sfx[0][b] = 1;
+            s->sfy[0][b] = off[ny - 1][b];
+            s->sfx[1][b] = -1;
+            s->sfy[1][b] = off[ny - 1][b];
             s->nsf[0] = s->nsf[1] = ny;
         }
     if (s->ncy >= 3)
         for (int a = 0; a < nx; a++) {
-            s->sfx[2][a] = off[nx - 1][a]; s->sfy[2][a] = 1;
-            s->sfx[3][a] = off[nx - 1][a]; s->sfy[3][a] = -1;
+            s->sfx[2][a] = off[nx - 1][a];
+            s->sfy[2][a] = 1;
+            s->sfx[3][a] = off[nx - 1][a];
+            s->sfy[3][a] = -1;
             s->nsf[2] = s->nsf[3] = nx;
         }
 }
 
-#define ALLOC(p, k) do { (p) = calloc((k) ? (k) : 1, sizeof *(p)); if (!(p)) goto oom; } while (0)
+#define ALLOC(p, k)                                                                                                    \
+    do {                                                                                                               \
+        (p) = calloc((k) ? (k) : 1, sizeof *(p));                                                                      \
+        if (!(p)) goto oom;                                                                                            \
+    } while (0)
 
-int hdmd_sim_create(hdmd_sim **out, const hdmd_state *st, const hdmd_options *opt,
-                    char *err, size_t errlen)
+int hdmd_sim_create(hdmd_sim **out, const hdmd_state *st, const hdmd_options *opt, char *err, size_t errlen)
 {
     return hdmd_sim_create_ordered(out, st, opt, NULL, err, errlen);
 }
 
-int hdmd_sim_create_ordered(hdmd_sim **out, const hdmd_state *st, const hdmd_options *opt,
-                            const int32_t *order, char *err, size_t errlen)
+int hdmd_sim_create_ordered(hdmd_sim **out, const hdmd_state *st, const hdmd_options *opt, const int32_t *order,
+                            char *err, size_t errlen)
 {
     *out = NULL;
     int rc = hdmd_state_validate(st, 0, 0, err, errlen);
@@ -213,8 +243,7 @@ int hdmd_sim_create_ordered(hdmd_sim **out, const hdmd_state *st, const hdmd_opt
         return HDMD_EINVAL;
     }
     hdmd_kernel kernel = opt->kernel == HDMD_KERNEL_AUTO ? hdmd_kernel_auto() : opt->kernel;
-    if (kernel < HDMD_KERNEL_SCALAR || kernel > HDMD_KERNEL_AVX512 ||
-        !((hdmd_kernels_available() >> kernel) & 1)) {
+    if (kernel < HDMD_KERNEL_SCALAR || kernel > HDMD_KERNEL_AVX512 || !((hdmd_kernels_available() >> kernel) & 1)) {
         snprintf(err, errlen, "kernel = %s is not available in this build on this CPU (scalar always is)",
                  hdmd_kernel_name(opt->kernel));
         return HDMD_EINVAL;
@@ -225,10 +254,12 @@ int hdmd_sim_create_ordered(hdmd_sim **out, const hdmd_state *st, const hdmd_opt
     size_t n = st->n;
     s->n = n;
     s->opt = *opt;
-    if (s->opt.crossing_scan == HDMD_SCAN_AUTO)   /* forward is complete only with symmetric hosts */
+    if (s->opt.crossing_scan == HDMD_SCAN_AUTO) /* forward is complete only with symmetric hosts */
         s->opt.crossing_scan = opt->hosts == HDMD_HOSTS_SYMMETRIC ? HDMD_SCAN_FORWARD : HDMD_SCAN_FULL;
-    s->lx = (hdmd_real)st->lx; s->ly = (hdmd_real)st->ly;
-    s->hlx = s->lx / 2; s->hly = s->ly / 2;
+    s->lx = (hdmd_real)st->lx;
+    s->ly = (hdmd_real)st->ly;
+    s->hlx = s->lx / 2;
+    s->hly = s->ly / 2;
     s->origin = st->time;
     s->now = 0;
     s->b = hdmd_big_alloc((n ? n : 1) * sizeof *s->b);
@@ -241,7 +272,7 @@ int hdmd_sim_create_ordered(hdmd_sim **out, const hdmd_state *st, const hdmd_opt
         if ((double)st->radius[i] < rmin) rmin = (double)st->radius[i];
     }
     s->R0 = n ? rmin : 1;
-    {   /* flight between clock refreshes (events.c: next_refresh) */
+    { /* flight between clock refreshes (events.c: next_refresh) */
         double lmin = st->lx < st->ly ? st->lx : st->ly;
         s->refresh_len = (hdmd_real)(0.45 * (0.5 * lmin - 2.0 * rmax));
     }
@@ -249,15 +280,16 @@ int hdmd_sim_create_ordered(hdmd_sim **out, const hdmd_state *st, const hdmd_opt
     double ncx = 1, ncy = 1;
     if (opt->method == HDMD_STANDARD) {
         double side = opt->cell_factor * 2.0 * rmax;
-        ncx = floor(st->lx / side); ncy = floor(st->ly / side);
+        ncx = floor(st->lx / side);
+        ncy = floor(st->ly / side);
     } else if (opt->method == HDMD_GENERALIZED) {
-        ncx = floor(st->lx * opt->scale); ncy = floor(st->ly * opt->scale);
+        ncx = floor(st->lx * opt->scale);
+        ncy = floor(st->ly * opt->scale);
     }
     if (ncx < 1) ncx = 1;
     if (ncy < 1) ncy = 1;
     if (ncx * ncy > 1.0e9) {
-        snprintf(err, errlen, "scale = %g cuts the box into %.0f x %.0f cells: more than 1e9",
-                 opt->scale, ncx, ncy);
+        snprintf(err, errlen, "scale = %g cuts the box into %.0f x %.0f cells: more than 1e9", opt->scale, ncx, ncy);
         hdmd_sim_free(s);
         return HDMD_EINVAL;
     }
@@ -267,7 +299,13 @@ int hdmd_sim_create_ordered(hdmd_sim **out, const hdmd_state *st, const hdmd_opt
     size_t ncell = (size_t)ncx * (size_t)ncy;
     int32_t *key = malloc((n ? n : 1) * sizeof *key);
     uint32_t *count = calloc(ncell + 1, sizeof *count);
-    if (!wx || !wy || !key || !count) { free(wx); free(wy); free(key); free(count); goto oom; }
+    if (!wx || !wy || !key || !count) {
+        free(wx);
+        free(wy);
+        free(key);
+        free(count);
+        goto oom;
+    }
     hdmd_real lxr = (hdmd_real)st->lx, lyr = (hdmd_real)st->ly;
     for (size_t i = 0; i < n; i++) {
         hdmd_real x = (hdmd_real)fmod((double)st->x[i], st->lx);
@@ -276,7 +314,8 @@ int hdmd_sim_create_ordered(hdmd_sim **out, const hdmd_state *st, const hdmd_opt
         hdmd_real y = (hdmd_real)fmod((double)st->y[i], st->ly);
         if (y < 0) y += lyr;
         if (y >= lyr) y = 0;
-        wx[i] = x; wy[i] = y;
+        wx[i] = x;
+        wy[i] = y;
         long cxi = (long)floor((double)x / (st->lx / ncx)), cyi = (long)floor((double)y / (st->ly / ncy));
         if (cxi >= (long)ncx) cxi = (long)ncx - 1;
         if (cyi >= (long)ncy) cyi = (long)ncy - 1;
@@ -288,22 +327,30 @@ int hdmd_sim_create_ordered(hdmd_sim **out, const hdmd_state *st, const hdmd_opt
         size_t k = count[key[i]]++;
         s->orig[k] = (int32_t)i;
     }
-    if (order) memcpy(s->orig, order, n * sizeof *s->orig);  /* a restored run's order */
-    free(key); free(count);
+    if (order) memcpy(s->orig, order, n * sizeof *s->orig); /* a restored run's order */
+    free(key);
+    free(count);
     for (size_t k = 0; k < n; k++) {
         size_t i = (size_t)s->orig[k];
         hdmd_body *bk = &s->b[k];
-        bk->x = wx[i]; bk->y = wy[i];
-        bk->vx = st->vx[i]; bk->vy = st->vy[i];
-        bk->ivx = (hdmd_real)1 / bk->vx; bk->ivy = (hdmd_real)1 / bk->vy;
-        bk->t = 0; bk->r = st->radius[i];
+        bk->x = wx[i];
+        bk->y = wy[i];
+        bk->vx = st->vx[i];
+        bk->vy = st->vy[i];
+        bk->ivx = (hdmd_real)1 / bk->vx;
+        bk->ivy = (hdmd_real)1 / bk->vy;
+        bk->t = 0;
+        bk->r = st->radius[i];
         s->d[k].m = st->mass[i];
         s->d[k].cj = -1;
     }
-    free(wx); free(wy);
+    free(wx);
+    free(wy);
     s->use_cells = opt->method != HDMD_ALLPAIRS;
-    s->ncx = (int32_t)ncx; s->ncy = (int32_t)ncy;
-    s->hx = s->lx / (hdmd_real)s->ncx; s->hy = s->ly / (hdmd_real)s->ncy;
+    s->ncx = (int32_t)ncx;
+    s->ncy = (int32_t)ncy;
+    s->hx = s->lx / (hdmd_real)s->ncx;
+    s->hy = s->ly / (hdmd_real)s->ncy;
     /* with fewer than 3 cells along an axis every disk is small and its block
      * covers that whole axis: crossings along it change nothing */
     s->cross_x = s->use_cells && s->ncx >= 3;
@@ -322,8 +369,14 @@ int hdmd_sim_create_ordered(hdmd_sim **out, const hdmd_state *st, const hdmd_opt
         s->d[i].cx = cx;
         s->d[i].cy = cy;
         int32_t g = geometry_for(s, (double)s->b[i].r, err, errlen);
-        if (g < -1 || set_geom(s, i, g)) { hdmd_sim_free(s); return HDMD_ENOMEM; }
-        if ((rc = hdmd_sim_register(s, (int32_t)i, err, errlen))) { hdmd_sim_free(s); return rc; }
+        if (g < -1 || set_geom(s, i, g)) {
+            hdmd_sim_free(s);
+            return HDMD_ENOMEM;
+        }
+        if ((rc = hdmd_sim_register(s, (int32_t)i, err, errlen))) {
+            hdmd_sim_free(s);
+            return rc;
+        }
     }
     hdmd_sim_predict_all(s);
     hdmd_queue_tune(&s->q, 0);
@@ -363,7 +416,10 @@ static int rebuild_geometries(hdmd_sim *s, char *err, size_t errlen)
 static int make_inverse(hdmd_sim *s, char *err, size_t errlen)
 {
     s->inv = malloc((s->n ? s->n : 1) * sizeof *s->inv);
-    if (!s->inv) { snprintf(err, errlen, "out of memory"); return -1; }
+    if (!s->inv) {
+        snprintf(err, errlen, "out of memory");
+        return -1;
+    }
     for (size_t k = 0; k < s->n; k++) s->inv[s->orig[k]] = (int32_t)k;
     return 0;
 }
@@ -372,13 +428,15 @@ static int resize_one(hdmd_sim *s, size_t i, double r, char *err, size_t errlen)
 {
     double half = 0.5 * (double)(s->lx < s->ly ? s->lx : s->ly);
     if (!(r > 0) || !isfinite(r) || 2.0 * r >= half) {
-        snprintf(err, errlen, "disk %d: new radius %g must be positive and narrower than half the box",
-                 (int)s->orig[i], r);
+        snprintf(err, errlen, "disk %d: new radius %g must be positive and narrower than half the box", (int)s->orig[i],
+                 r);
         return HDMD_EINVAL;
     }
     if (s->opt.method == HDMD_STANDARD && 2.0 * r > (double)(s->hx < s->hy ? s->hx : s->hy)) {
-        snprintf(err, errlen, "disk %d: new radius %g is wider than the standard method's cells (%g); "
-                 "use the generalized method to grow disks", (int)s->orig[i], r, (double)s->hx);
+        snprintf(err, errlen,
+                 "disk %d: new radius %g is wider than the standard method's cells (%g); "
+                 "use the generalized method to grow disks",
+                 (int)s->orig[i], r, (double)s->hx);
         return HDMD_EINVAL;
     }
     /* processed as if it had collided: clock to now, counter bumped (every
@@ -394,7 +452,7 @@ static int resize_one(hdmd_sim *s, size_t i, double r, char *err, size_t errlen)
     if (g_new < -1 || set_geom(s, i, g_new)) return HDMD_ENOMEM;
     int rc = hdmd_sim_register(s, (int32_t)i, err, errlen);
     if (rc) return rc;
-    {   /* a larger disk shortens the safe flight between clock refreshes */
+    { /* a larger disk shortens the safe flight between clock refreshes */
         double lmin = (double)(s->lx < s->ly ? s->lx : s->ly);
         hdmd_real len = (hdmd_real)(0.45 * (0.5 * lmin - 2.0 * r));
         if (len < s->refresh_len) s->refresh_len = len;
@@ -403,8 +461,8 @@ static int resize_one(hdmd_sim *s, size_t i, double r, char *err, size_t errlen)
         int32_t k;
         double ov = hdmd_sim_overlap_of(s, (int32_t)i, &k);
         if (k >= 0 && ov > 1e-9 * (r + (double)s->b[k].r)) { /* k < 0: no neighbour at all */
-            snprintf(err, errlen, "disk %d: new radius %.17g would overlap disk %d by %.6g",
-                     (int)s->orig[i], r, (int)s->orig[k], ov);
+            snprintf(err, errlen, "disk %d: new radius %.17g would overlap disk %d by %.6g", (int)s->orig[i], r,
+                     (int)s->orig[k], ov);
             hdmd_sim_unregister(s, (int32_t)i);
             s->b[i].r = (hdmd_real)r_old;
             set_geom(s, i, g_old); /* the array exists: cannot fail */
@@ -417,7 +475,10 @@ static int resize_one(hdmd_sim *s, size_t i, double r, char *err, size_t errlen)
 
 int hdmd_sim_set_radius(hdmd_sim *s, size_t si, double r, char *err, size_t errlen)
 {
-    if (si >= s->n) { snprintf(err, errlen, "disk index %zu out of range (n = %zu)", si, s->n); return HDMD_EINVAL; }
+    if (si >= s->n) {
+        snprintf(err, errlen, "disk index %zu out of range (n = %zu)", si, s->n);
+        return HDMD_EINVAL;
+    }
     if (!s->inv && make_inverse(s, err, errlen)) return HDMD_ENOMEM;
     size_t i = (size_t)s->inv[si];
     if (r < s->R0) {
@@ -439,9 +500,10 @@ int hdmd_sim_set_radius(hdmd_sim *s, size_t si, double r, char *err, size_t errl
 int hdmd_sim_set_radii(hdmd_sim *s, const double *r, char *err, size_t errlen)
 {
     double rmin = INFINITY;
-    for (size_t i = 0; i < s->n; i++) if (r[i] < rmin) rmin = r[i];
+    for (size_t i = 0; i < s->n; i++)
+        if (r[i] < rmin) rmin = r[i];
     int shrink = rmin < s->R0;
-    for (size_t k = 0; k < s->n; k++) {              /* r[] is in state order */
+    for (size_t k = 0; k < s->n; k++) { /* r[] is in state order */
         double rk = r[s->orig[k]];
         if ((double)s->b[k].r == rk) continue;
         int rc = resize_one(s, k, rk, err, errlen);
@@ -463,23 +525,25 @@ void hdmd_sim_sync(const hdmd_sim *s, hdmd_state *st)
         size_t i = (size_t)s->orig[k];
         double x = (double)(bi->x + bi->vx * (s->now - bi->t));
         double y = (double)(bi->y + bi->vy * (s->now - bi->t));
-        x = fmod(x, st->lx); if (x < 0) x += st->lx;
+        x = fmod(x, st->lx);
+        if (x < 0) x += st->lx;
         if (x >= st->lx) x = 0;
-        y = fmod(y, st->ly); if (y < 0) y += st->ly;
+        y = fmod(y, st->ly);
+        if (y < 0) y += st->ly;
         if (y >= st->ly) y = 0;
-        st->x[i] = (hdmd_real)x; st->y[i] = (hdmd_real)y;
-        st->vx[i] = bi->vx; st->vy[i] = bi->vy;
-        st->radius[i] = bi->r; st->mass[i] = s->d[k].m;
+        st->x[i] = (hdmd_real)x;
+        st->y[i] = (hdmd_real)y;
+        st->vx[i] = bi->vx;
+        st->vy[i] = bi->vy;
+        st->radius[i] = bi->r;
+        st->mass[i] = s->d[k].m;
     }
     st->time = s->origin + (double)s->now;
 }
 
 void hdmd_sim_counters(const hdmd_sim *s, hdmd_counters *c) { *c = s->c; }
 
-void hdmd_sim_reset_counters(hdmd_sim *s)
-{
-    memset(&s->c, 0, sizeof s->c);
-}
+void hdmd_sim_reset_counters(hdmd_sim *s) { memset(&s->c, 0, sizeof s->c); }
 
 double hdmd_sim_time(const hdmd_sim *s) { return s->origin + (double)s->now; }
 hdmd_kernel hdmd_sim_kernel(const hdmd_sim *s) { return s->kernel; }
@@ -492,7 +556,7 @@ double hdmd_sim_kinetic_energy(const hdmd_sim *s)
     double e = 0;
     for (size_t i = 0; i < s->n; i++)
         e += 0.5 * (double)s->d[i].m *
-             ((double)s->b[i].vx * (double)s->b[i].vx + (double)s->b[i].vy * (double)s->b[i].vy);
+            ((double)s->b[i].vx * (double)s->b[i].vx + (double)s->b[i].vy * (double)s->b[i].vy);
     return e;
 }
 
@@ -510,7 +574,8 @@ static int scratch_state(const hdmd_sim *s, hdmd_state *st)
 {
     char err[64];
     if (hdmd_state_alloc(st, s->n, err, sizeof err)) return -1;
-    st->lx = (double)s->lx; st->ly = (double)s->ly;
+    st->lx = (double)s->lx;
+    st->ly = (double)s->ly;
     for (size_t i = 0; i < s->n; i++) st->id[i] = (int64_t)i;
     hdmd_sim_sync(s, st);
     return 0;
@@ -526,7 +591,11 @@ double hdmd_sim_max_overlap(const hdmd_sim *s, size_t *pi, size_t *pj)
     return worst;
 }
 
-typedef struct { const hdmd_state *st; size_t i; double best; } gap_ctx;
+typedef struct {
+    const hdmd_state *st;
+    size_t i;
+    double best;
+} gap_ctx;
 
 static int gap_visit(void *vctx, size_t j)
 {
@@ -555,7 +624,10 @@ double hdmd_sim_min_gap_ratio(const hdmd_sim *s, double margin)
     double cell = mean + margin;
     double minside = sqrt(st.lx * st.ly / (double)s->n) * 0.25;
     if (cell < minside) cell = minside;
-    if (hdmd_grid_create(&g, st.lx, st.ly, cell, err, sizeof err)) { hdmd_state_free(&st); return 1e300; }
+    if (hdmd_grid_create(&g, st.lx, st.ly, cell, err, sizeof err)) {
+        hdmd_state_free(&st);
+        return 1e300;
+    }
     for (size_t i = 0; i < s->n; i++) hdmd_grid_insert(g, i, (double)st.x[i], (double)st.y[i], (double)st.radius[i]);
     /* a pair not visited is farther apart than r_i + r_j + margin */
     gap_ctx c = { &st, 0, 1.0 + margin / (2.0 * rmax) };

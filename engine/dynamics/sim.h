@@ -44,17 +44,17 @@ typedef struct hdmd_body {
  * disk, and a dozen separate arrays meant a dozen misses.  Candidates read
  * only the body; the stale test reads the partner's cnt. */
 typedef struct hdmd_disk {
-    hdmd_real ct;       /* best collision time (INFINITY: none)          */
-    hdmd_real xt;       /* next crossing time                            */
-    hdmd_real rt;       /* next clock refresh (events.c: next_refresh)   */
-    hdmd_real m;        /* mass                                          */
-    int32_t cj;         /* partner of ct, -1 if none                     */
-    uint32_t ccnt;      /* partner's counter when predicted              */
-    uint32_t cnt;       /* this disk's counter (invariant 2)             */
-    int32_t geom;       /* index into geo[], -1: small (the 3x3 path)    */
-    int32_t cx, cy;     /* centre cell (invariant 4)                     */
-    int16_t kx, ky;     /* unwrapped cell = cx + kx ncx (invariant 4)    */
-    uint8_t xd;         /* next crossing's direction 0..3: +x, -x, +y, -y */
+    hdmd_real ct;   /* best collision time (INFINITY: none)          */
+    hdmd_real xt;   /* next crossing time                            */
+    hdmd_real rt;   /* next clock refresh (events.c: next_refresh)   */
+    hdmd_real m;    /* mass                                          */
+    int32_t cj;     /* partner of ct, -1 if none                     */
+    uint32_t ccnt;  /* partner's counter when predicted              */
+    uint32_t cnt;   /* this disk's counter (invariant 2)             */
+    int32_t geom;   /* index into geo[], -1: small (the 3x3 path)    */
+    int32_t cx, cy; /* centre cell (invariant 4)                     */
+    int16_t kx, ky; /* unwrapped cell = cx + kx ncx (invariant 4)    */
+    uint8_t xd;     /* next crossing's direction 0..3: +x, -x, +y, -y */
 } hdmd_disk;
 
 struct hdmd_sim {
@@ -62,7 +62,7 @@ struct hdmd_sim {
     int32_t *orig, *inv;
     hdmd_options opt;
     hdmd_real lx, ly, hlx, hly;
-    hdmd_kernel kernel;            /* resolved: never AUTO               */
+    hdmd_kernel kernel; /* resolved: never AUTO               */
     hdmd_body *b;
     hdmd_disk *d;
     hdmd_real refresh_len;
@@ -71,19 +71,19 @@ struct hdmd_sim {
     int use_cells;
     int32_t ncx, ncy;
     hdmd_real hx, hy;
-    int cross_x, cross_y;          /* crossings tracked along x / y      */
-    int32_t *hostnode, *hostcap;   /* large: first node, block capacity
+    int cross_x, cross_y;        /* crossings tracked along x / y      */
+    int32_t *hostnode, *hostcap; /* large: first node, block capacity
                                       (allocated with the first large disk) */
     hdmd_registry reg;
-    int nsb;                       /* the small block, distinct mod grid */
+    int nsb; /* the small block, distinct mod grid */
     int32_t sbx[9], sby[9];
-    int nsf[4];                    /* small forward projections          */
+    int nsf[4]; /* small forward projections          */
     int32_t sfx[4][3], sfy[4][3];
-    hdmd_geometry *geo;            /* cache of large geometries          */
-    uint8_t *geo_alias;            /* its N hits a cell twice (tiny box) */
-    int32_t *geo_ext;              /* 2 per geometry: max |dx|, max |dy| of N */
+    hdmd_geometry *geo; /* cache of large geometries          */
+    uint8_t *geo_alias; /* its N hits a cell twice (tiny box) */
+    int32_t *geo_ext;   /* 2 per geometry: max |dx|, max |dy| of N */
     size_t ngeo, capgeo;
-    double R0;                     /* smallest radius the geometries assume */
+    double R0; /* smallest radius the geometries assume */
     /* multiplicity */
     uint32_t *stamp;
     uint32_t scan;
@@ -92,11 +92,11 @@ struct hdmd_sim {
     hdmd_real now;
     int64_t since_reset;
     int64_t same_time_events;
-    int64_t event_limit;           /* per call of hdmd_sim_run, 0: none   */
+    int64_t event_limit; /* per call of hdmd_sim_run, 0: none   */
     int64_t events_since_collision;
     hdmd_real last_time;
     hdmd_counters c;
-    int oom;                       /* a registration failed for memory    */
+    int oom; /* a registration failed for memory    */
     hdmd_collision_fn hook;
     void *hook_ctx;
 };
@@ -118,8 +118,8 @@ void hdmd_sim_check_all(const hdmd_sim *s);
 /* sim.c */
 /* hdmd_sim_create with the internal order orig[] given (a permutation of
  * 0..n-1; NULL: the cell order), for restoring a checkpoint */
-int hdmd_sim_create_ordered(hdmd_sim **out, const hdmd_state *st, const hdmd_options *opt,
-                            const int32_t *order, char *err, size_t errlen);
+int hdmd_sim_create_ordered(hdmd_sim **out, const hdmd_state *st, const hdmd_options *opt, const int32_t *order,
+                            char *err, size_t errlen);
 int hdmd_sim_register(hdmd_sim *s, int32_t i, char *err, size_t errlen);
 void hdmd_sim_unregister(hdmd_sim *s, int32_t i);
 #endif

@@ -87,8 +87,10 @@ static int offsets_alloc(hdmd_offsets *o, size_t n)
 
 static void offsets_free(hdmd_offsets *o)
 {
-    free(o->dx); free(o->dy);
-    o->dx = o->dy = NULL; o->n = 0;
+    free(o->dx);
+    free(o->dy);
+    o->dx = o->dy = NULL;
+    o->n = 0;
 }
 
 void hdmd_geometry_free(hdmd_geometry *g)
@@ -96,10 +98,13 @@ void hdmd_geometry_free(hdmd_geometry *g)
     offsets_free(&g->neighbour);
     offsets_free(&g->host);
     offsets_free(&g->interior);
-    for (int d = 0; d < 4; d++) { offsets_free(&g->forward[d]); offsets_free(&g->backward[d]); }
+    for (int d = 0; d < 4; d++) {
+        offsets_free(&g->forward[d]);
+        offsets_free(&g->backward[d]);
+    }
 }
 
-static const char *const policy_names[3] = {"dense", "sparse", "symmetric"};
+static const char *const policy_names[3] = { "dense", "sparse", "symmetric" };
 
 const char *hdmd_host_policy_name(hdmd_host_policy p)
 {
@@ -109,12 +114,15 @@ const char *hdmd_host_policy_name(hdmd_host_policy p)
 int hdmd_host_policy_parse(const char *s, hdmd_host_policy *p)
 {
     for (int k = 0; k < 3; k++)
-        if (!strcmp(s, policy_names[k])) { *p = (hdmd_host_policy)k; return 0; }
+        if (!strcmp(s, policy_names[k])) {
+            *p = (hdmd_host_policy)k;
+            return 0;
+        }
     return -1;
 }
 
-static const int dir_dx[4] = {1, -1, 0, 0};
-static const int dir_dy[4] = {0, 0, 1, -1};
+static const int dir_dx[4] = { 1, -1, 0, 0 };
+static const int dir_dy[4] = { 0, 0, 1, -1 };
 
 /* A square table of cell classes over [-K, K]^2 (with a margin of one). */
 typedef struct {
@@ -132,17 +140,20 @@ static unsigned char tab_get(const table *t, int m, int n)
 static int build_projections(hdmd_geometry *g, const table *t)
 {
     for (int d = 0; d < 4; d++) {
-        if (offsets_alloc(&g->forward[d], g->neighbour.n) ||
-            offsets_alloc(&g->backward[d], g->neighbour.n)) return -1;
+        if (offsets_alloc(&g->forward[d], g->neighbour.n) || offsets_alloc(&g->backward[d], g->neighbour.n)) return -1;
         for (size_t k = 0; k < g->neighbour.n; k++) {
             int m = g->neighbour.dx[k], n = g->neighbour.dy[k];
             if (tab_get(t, m + dir_dx[d], n + dir_dy[d]) != CELL_N) {
                 hdmd_offsets *f = &g->forward[d];
-                f->dx[f->n] = m; f->dy[f->n] = n; f->n++;
+                f->dx[f->n] = m;
+                f->dy[f->n] = n;
+                f->n++;
             }
             if (tab_get(t, m - dir_dx[d], n - dir_dy[d]) != CELL_N) {
                 hdmd_offsets *b = &g->backward[d];
-                b->dx[b->n] = m; b->dy[b->n] = n; b->n++;
+                b->dx[b->n] = m;
+                b->dy[b->n] = n;
+                b->n++;
             }
         }
     }
@@ -152,26 +163,27 @@ static int build_projections(hdmd_geometry *g, const table *t)
 /* One build in progress: the class table over [-K, K]^2 and the hosts. */
 typedef struct {
     double R, R0, hx, hy;
-    double h, rs;              /* shorter cell side, largest small radius      */
+    double h, rs; /* shorter cell side, largest small radius      */
     int square, small_possible;
     hdmd_host_policy policy;
     table t;
-    unsigned char *covered;    /* 1: an N cell within one cell of a host       */
-    unsigned char *candidate;  /* 0: not a host candidate, 1: an N cell,
+    unsigned char *covered;   /* 1: an N cell within one cell of a host       */
+    unsigned char *candidate; /* 0: not a host candidate, 1: an N cell,
                                   2: an immersed N cell (or no small disk can
                                   exist, so immersion is not asked)            */
-    int32_t *hx_, *hy_;        /* the hosts so far (at most nN: cells of N)    */
+    int32_t *hx_, *hy_;       /* the hosts so far (at most nN: cells of N)    */
     size_t nH, nN, nI, uncovered;
 } builder;
 
-static size_t at(const table *t, int m, int n)
-{
-    return (size_t)(n + t->K) * (size_t)t->W + (size_t)(m + t->K);
-}
+static size_t at(const table *t, int m, int n) { return (size_t)(n + t->K) * (size_t)t->W + (size_t)(m + t->K); }
 
 static void builder_free(builder *b)
 {
-    free(b->t.cls); free(b->covered); free(b->candidate); free(b->hx_); free(b->hy_);
+    free(b->t.cls);
+    free(b->covered);
+    free(b->candidate);
+    free(b->hx_);
+    free(b->hy_);
     b->t.cls = b->covered = b->candidate = NULL;
     b->hx_ = b->hy_ = NULL;
 }
@@ -181,36 +193,43 @@ static void builder_free(builder *b)
 static void take_host(builder *b, int m, int n)
 {
     const table *t = &b->t;
-    b->hx_[b->nH] = m; b->hy_[b->nH] = n; b->nH++;
+    b->hx_[b->nH] = m;
+    b->hy_[b->nH] = n;
+    b->nH++;
     b->candidate[at(t, m, n)] = 0;
     for (int y = -1; y <= 1; y++)
         for (int x = -1; x <= 1; x++) {
             if (tab_get(t, m + x, n + y) != CELL_N) continue;
             unsigned char *cv = &b->covered[at(t, m + x, n + y)];
-            if (!*cv) { *cv = 1; b->uncovered--; }
+            if (!*cv) {
+                *cv = 1;
+                b->uncovered--;
+            }
         }
 }
 
 /* The orbit of (m, n) under the symmetry group of the cell, deduplicated. */
 static int orbit(int m, int n, int square, int *om, int *on)
 {
-    int cand[8][2] = {{m, n}, {-m, n}, {m, -n}, {-m, -n},
-                      {n, m}, {-n, m}, {n, -m}, {-n, -m}};
+    int cand[8][2] = { { m, n }, { -m, n }, { m, -n }, { -m, -n }, { n, m }, { -n, m }, { n, -m }, { -n, -m } };
     int k = 0;
     for (int c = 0; c < (square ? 8 : 4); c++) {
         int dup = 0;
-        for (int e = 0; e < k; e++) if (om[e] == cand[c][0] && on[e] == cand[c][1]) dup = 1;
-        if (!dup) { om[k] = cand[c][0]; on[k] = cand[c][1]; k++; }
+        for (int e = 0; e < k; e++)
+            if (om[e] == cand[c][0] && on[e] == cand[c][1]) dup = 1;
+        if (!dup) {
+            om[k] = cand[c][0];
+            on[k] = cand[c][1];
+            k++;
+        }
     }
     return k;
 }
 
 static int check_args(double R, double R0, double hx, double hy, char *err, size_t errlen)
 {
-    if (!(R > 0) || !(R0 > 0) || R0 > R || !(hx > 0) || !(hy > 0) ||
-        !isfinite(R) || !isfinite(hx) || !isfinite(hy)) {
-        snprintf(err, errlen, "geometry: radius %g, smallest radius %g, cells %g x %g are not valid",
-                 R, R0, hx, hy);
+    if (!(R > 0) || !(R0 > 0) || R0 > R || !(hx > 0) || !(hy > 0) || !isfinite(R) || !isfinite(hx) || !isfinite(hy)) {
+        snprintf(err, errlen, "geometry: radius %g, smallest radius %g, cells %g x %g are not valid", R, R0, hx, hy);
         return HDMD_EINVAL;
     }
     return HDMD_OK;
@@ -219,17 +238,22 @@ static int check_args(double R, double R0, double hx, double hy, char *err, size
 /* SMALL: the fixed 3x3 block, hosted in the centre cell. */
 static int build_small(hdmd_geometry *g)
 {
-    table t = {2, 5, calloc(25, 1)};
+    table t = { 2, 5, calloc(25, 1) };
     g->small = 1;
-    if (!t.cls || offsets_alloc(&g->neighbour, 9) || offsets_alloc(&g->host, 1) ||
-        offsets_alloc(&g->interior, 0)) { free(t.cls); return HDMD_ENOMEM; }
+    if (!t.cls || offsets_alloc(&g->neighbour, 9) || offsets_alloc(&g->host, 1) || offsets_alloc(&g->interior, 0)) {
+        free(t.cls);
+        return HDMD_ENOMEM;
+    }
     for (int n = -1; n <= 1; n++)
         for (int m = -1; m <= 1; m++) {
             t.cls[at(&t, m, n)] = CELL_N;
-            g->neighbour.dx[g->neighbour.n] = m; g->neighbour.dy[g->neighbour.n] = n;
+            g->neighbour.dx[g->neighbour.n] = m;
+            g->neighbour.dy[g->neighbour.n] = n;
             g->neighbour.n++;
         }
-    g->host.dx[0] = 0; g->host.dy[0] = 0; g->host.n = 1;
+    g->host.dx[0] = 0;
+    g->host.dy[0] = 0;
+    g->host.n = 1;
     int rc = build_projections(g, &t) ? HDMD_ENOMEM : HDMD_OK;
     free(t.cls);
     return rc;
@@ -251,7 +275,8 @@ static int classify(builder *b, char *err, size_t errlen)
         return HDMD_EINVAL;
     }
     size_t W = 2 * (size_t)K + 1;
-    b->t.K = K; b->t.W = (int)W;
+    b->t.K = K;
+    b->t.W = (int)W;
     b->t.cls = calloc(W * W, 1);
     b->covered = calloc(W * W, 1);
     b->candidate = calloc(W * W, 1);
@@ -265,7 +290,8 @@ static int classify(builder *b, char *err, size_t errlen)
             if (lmax < b->R + R0i) c = CELL_I;
             else if (lmin < b->R + b->rs) c = CELL_N;
             b->t.cls[at(&b->t, m, n)] = c;
-            b->nN += (c == CELL_N); b->nI += (c == CELL_I);
+            b->nN += (c == CELL_N);
+            b->nI += (c == CELL_I);
         }
     return HDMD_OK;
 }
@@ -288,7 +314,10 @@ static int dilate_rectangular(builder *b)
                     if (tab_get(t, m + x, n + y) == CELL_N) grow[at(t, m, n)] = 1;
         }
     for (size_t k = 0; k < (size_t)t->W * (size_t)t->W; k++)
-        if (grow[k]) { t->cls[k] = CELL_N; b->nN++; }
+        if (grow[k]) {
+            t->cls[k] = CELL_N;
+            b->nN++;
+        }
     free(grow);
     return HDMD_OK;
 }
@@ -337,8 +366,10 @@ static long orbit_gain(builder *b, int m, int n)
                     int cm = om[e] + x, cn = on[e] + y;
                     if (tab_get(t, cm, cn) != CELL_N) continue;
                     unsigned char *cv = &b->covered[at(t, cm, cn)];
-                    if (pass == 0 && *cv == 0) { gain++; *cv = 2; }
-                    else if (pass == 1 && *cv == 2) *cv = 0;
+                    if (pass == 0 && *cv == 0) {
+                        gain++;
+                        *cv = 2;
+                    } else if (pass == 1 && *cv == 2) *cv = 0;
                 }
     return gain;
 }
@@ -359,11 +390,14 @@ static int greedy_cover(builder *b, char *err, size_t errlen)
                     if (b->candidate[at(&b->t, m, n)] != pass) continue;
                     if (m < 0 || n < 0 || (b->square && n > m)) continue; /* orbit representatives */
                     long gain = orbit_gain(b, m, n);
-                    if (gain > best_gain) { best_gain = gain; best_m = m; best_n = n; }
+                    if (gain > best_gain) {
+                        best_gain = gain;
+                        best_m = m;
+                        best_n = n;
+                    }
                 }
         if (best_gain == 0) { /* cannot happen: every N cell covers itself */
-            snprintf(err, errlen, "geometry: radius %g: host cover stalled with %zu cells left",
-                     b->R, b->uncovered);
+            snprintf(err, errlen, "geometry: radius %g: host cover stalled with %zu cells left", b->R, b->uncovered);
             return HDMD_EINVAL;
         }
         int om[8], on[8], k = orbit(best_m, best_n, b->square, om, on);
@@ -398,13 +432,17 @@ static int emit_lists(hdmd_geometry *g, const builder *b)
 {
     const table *t = &b->t;
     const int K = t->K;
-    if (offsets_alloc(&g->neighbour, b->nN) || offsets_alloc(&g->interior, b->nI) ||
-        offsets_alloc(&g->host, b->nH)) return HDMD_ENOMEM;
+    if (offsets_alloc(&g->neighbour, b->nN) || offsets_alloc(&g->interior, b->nI) || offsets_alloc(&g->host, b->nH))
+        return HDMD_ENOMEM;
     for (int n = -K; n <= K; n++)
         for (int m = -K; m <= K; m++) {
             unsigned char c = tab_get(t, m, n);
             hdmd_offsets *o = c == CELL_N ? &g->neighbour : c == CELL_I ? &g->interior : NULL;
-            if (o) { o->dx[o->n] = m; o->dy[o->n] = n; o->n++; }
+            if (o) {
+                o->dx[o->n] = m;
+                o->dy[o->n] = n;
+                o->n++;
+            }
         }
     memcpy(g->host.dx, b->hx_, b->nH * sizeof *b->hx_);
     memcpy(g->host.dy, b->hy_, b->nH * sizeof *b->hy_);
@@ -412,8 +450,8 @@ static int emit_lists(hdmd_geometry *g, const builder *b)
     return build_projections(g, t) ? HDMD_ENOMEM : HDMD_OK;
 }
 
-int hdmd_geometry_build(hdmd_geometry *g, double R, double R0, double hx, double hy,
-                        hdmd_host_policy hosts, char *err, size_t errlen)
+int hdmd_geometry_build(hdmd_geometry *g, double R, double R0, double hx, double hy, hdmd_host_policy hosts, char *err,
+                        size_t errlen)
 {
     memset(g, 0, sizeof *g);
     g->radius = R;
@@ -421,14 +459,17 @@ int hdmd_geometry_build(hdmd_geometry *g, double R, double R0, double hx, double
     if (rc) return rc;
     builder b;
     memset(&b, 0, sizeof b);
-    b.R = R; b.R0 = R0; b.hx = hx; b.hy = hy;
-    b.h = hx < hy ? hx : hy; b.rs = 0.5 * b.h;
+    b.R = R;
+    b.R0 = R0;
+    b.hx = hx;
+    b.hy = hy;
+    b.h = hx < hy ? hx : hy;
+    b.rs = 0.5 * b.h;
     b.square = (hx == hy);
     b.small_possible = 2.0 * R0 < b.h;
     b.policy = hosts;
     if (2.0 * R < b.h) rc = build_small(g);
-    else if (!(rc = classify(&b, err, errlen)) &&
-             !(rc = b.square ? HDMD_OK : dilate_rectangular(&b)) &&
+    else if (!(rc = classify(&b, err, errlen)) && !(rc = b.square ? HDMD_OK : dilate_rectangular(&b)) &&
              !(rc = mark_candidates(&b))) {
         if (hosts == HDMD_HOSTS_DENSE) take_dense(&b);
         if (!(rc = greedy_cover(&b, err, errlen))) {

@@ -16,14 +16,14 @@ static inline void heap_place(hdmd_queue *q, size_t k, hdmd_qentry x)
     hdmd_qentry *e = q->e;
     hdmd_qnode *nd = q->nd;
     const size_t m = q->m;
-    while (k > 0) {                                        /* up */
+    while (k > 0) { /* up */
         size_t p = (k - 1) >> 2;
         if (!hdmd_qless(q, &x, &e[p])) break;
         e[k] = e[p];
         nd[e[k].id].prev = (int32_t)k;
         k = p;
     }
-    for (;;) {                                             /* down */
+    for (;;) { /* down */
         size_t c = 4 * k + 1;
         if (c >= m) break;
         size_t best = c, end = c + 4 < m ? c + 4 : m;
@@ -43,7 +43,10 @@ static inline void heap_insert(hdmd_queue *q, hdmd_qentry x)
     if (q->m == q->ecap) {
         size_t cap = 2 * q->ecap;
         hdmd_qentry *ne = realloc(q->e, cap * sizeof *ne);
-        if (!ne) { q->oom = 1; return; } /* reported by the loop; entry lost */
+        if (!ne) {
+            q->oom = 1;
+            return;
+        } /* reported by the loop; entry lost */
         q->e = ne;
         q->ecap = cap;
     }
@@ -62,7 +65,7 @@ static inline void heap_remove(hdmd_queue *q, size_t k)
 static inline int64_t bucket_of(const hdmd_queue *q, hdmd_real t)
 {
     double b = floor((double)t * q->iw);
-    if (!(b < 9.0e18)) return INT64_MAX;   /* inf, or beyond any calendar */
+    if (!(b < 9.0e18)) return INT64_MAX; /* inf, or beyond any calendar */
     return (int64_t)b;
 }
 
@@ -70,7 +73,7 @@ static inline void link_slot(hdmd_queue *q, int32_t id, size_t slot)
 {
     int32_t h = q->head[slot];
     q->nd[id].next = h;
-    q->nd[id].prev = -1 - (int32_t)slot;      /* negative: head of this slot */
+    q->nd[id].prev = -1 - (int32_t)slot; /* negative: head of this slot */
     if (h >= 0) q->nd[h].prev = id;
     q->head[slot] = id;
 }
@@ -95,7 +98,10 @@ static inline void take_out(hdmd_queue *q, int32_t id)
 {
     switch (q->nd[id].where) {
     case IN_HEAP: heap_remove(q, (size_t)q->nd[id].prev); break;
-    case IN_LIST: unlink_slot(q, id); q->nlist--; break;
+    case IN_LIST:
+        unlink_slot(q, id);
+        q->nlist--;
+        break;
     default:
         unlink_slot(q, id);
         if (q->nd[id].t < (hdmd_real)INFINITY) q->nover_finite--;
@@ -124,10 +130,13 @@ static inline void file(hdmd_queue *q, int32_t id)
 void hdmd_queue_update(hdmd_queue *q, int32_t id, hdmd_real t, int32_t partner)
 {
     hdmd_qentry x = { t, id, partner };
-    if (q->kind == HDMD_QUEUE_HEAP4) { heap_place(q, (size_t)q->nd[id].prev, x); return; }
+    if (q->kind == HDMD_QUEUE_HEAP4) {
+        heap_place(q, (size_t)q->nd[id].prev, x);
+        return;
+    }
     q->since_tune++;
     if (q->nd[id].where == IN_HEAP && bucket_of(q, t) <= q->cur) {
-        q->nd[id].t = t;                   /* stays in the current bucket */
+        q->nd[id].t = t; /* stays in the current bucket */
         q->nd[id].partner = partner;
         heap_place(q, (size_t)q->nd[id].prev, x);
         return;
@@ -200,7 +209,10 @@ static double choose_width(const hdmd_queue *q, double now)
     double sum = 0;
     size_t k = 0;
     for (size_t id = 0; id < q->n; id++)
-        if (q->nd[id].t < (hdmd_real)INFINITY) { sum += (double)q->nd[id].t - now; k++; }
+        if (q->nd[id].t < (hdmd_real)INFINITY) {
+            sum += (double)q->nd[id].t - now;
+            k++;
+        }
     if (k == 0 || !(sum > 0)) return q->w > 0 ? q->w : 1.0;
     return 4.0 * (sum / (double)k) / (double)k;
 }
@@ -240,7 +252,10 @@ void hdmd_queue_clear(hdmd_queue *q, double now, double w)
         q->nd[id].partner = -1;
     }
     if (q->kind == HDMD_QUEUE_HEAP4) {
-        for (size_t k = 0; k < q->n; k++) { q->e[k] = entry_of(q, (int32_t)k); q->nd[k].prev = (int32_t)k; }
+        for (size_t k = 0; k < q->n; k++) {
+            q->e[k] = entry_of(q, (int32_t)k);
+            q->nd[k].prev = (int32_t)k;
+        }
         q->m = q->n;
         return;
     }
@@ -259,11 +274,19 @@ int hdmd_queue_init(hdmd_queue *q, size_t n, hdmd_queue_kind kind, const int32_t
     q->ecap = kind == HDMD_QUEUE_HEAP4 ? n + 1 : 1024;
     q->e = malloc(q->ecap * sizeof *q->e);
     q->nd = hdmd_big_alloc((n + 1) * sizeof *q->nd);
-    if (!q->e || !q->nd) { hdmd_queue_free(q); return -1; }
-    q->e[0].t = (hdmd_real)INFINITY; q->e[0].id = 0; q->e[0].partner = -1;
+    if (!q->e || !q->nd) {
+        hdmd_queue_free(q);
+        return -1;
+    }
+    q->e[0].t = (hdmd_real)INFINITY;
+    q->e[0].id = 0;
+    q->e[0].partner = -1;
     if (kind != HDMD_QUEUE_HEAP4) {
         q->head = hdmd_big_alloc((nb + 1) * sizeof *q->head);
-        if (!q->head) { hdmd_queue_free(q); return -1; }
+        if (!q->head) {
+            hdmd_queue_free(q);
+            return -1;
+        }
     }
     hdmd_queue_clear(q, 0, 1.0);
     return 0;
@@ -274,5 +297,7 @@ void hdmd_queue_free(hdmd_queue *q)
     free(q->e);
     hdmd_big_free(q->nd);
     hdmd_big_free(q->head);
-    q->e = NULL; q->nd = NULL; q->head = NULL;
+    q->e = NULL;
+    q->nd = NULL;
+    q->head = NULL;
 }

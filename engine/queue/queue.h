@@ -55,32 +55,32 @@
 typedef struct hdmd_qentry {
     hdmd_real t;
     int32_t id;
-    int32_t partner;  /* -1: crossing */
+    int32_t partner; /* -1: crossing */
 } hdmd_qentry;
 
 /* Disk id's event and its place in the calendar (see the invariants). */
 typedef struct hdmd_qnode {
     hdmd_real t;
-    int32_t partner;           /* as in hdmd_qentry                         */
-    int32_t next, prev;        /* list links (slot heads: -(slot+1)); prev
+    int32_t partner;    /* as in hdmd_qentry                         */
+    int32_t next, prev; /* list links (slot heads: -(slot+1)); prev
                                   is the heap position while in the heap    */
-    uint8_t where;             /* 0 heap, 1 list, 2 overflow                */
+    uint8_t where;      /* 0 heap, 1 list, 2 overflow                */
 } hdmd_qnode;
 
 typedef struct hdmd_queue {
     hdmd_queue_kind kind;
     size_t n;
-    const int32_t *orig;       /* state index of each disk (tie-breaks)     */
+    const int32_t *orig; /* state index of each disk (tie-breaks)     */
     /* the heap (all entries for HEAP4, the current bucket for CALENDAR) */
     hdmd_qentry *e;
-    size_t m, ecap;            /* heap size and capacity (the calendar's
+    size_t m, ecap; /* heap size and capacity (the calendar's
                                   heap grows on demand: it holds one bucket) */
     int oom;
-    hdmd_qnode *nd;            /* one per disk                              */
+    hdmd_qnode *nd; /* one per disk                              */
     /* the calendar */
-    int32_t *head;             /* nb slot heads, then the overflow head     */
+    int32_t *head; /* nb slot heads, then the overflow head     */
     size_t nb;
-    double w, iw;              /* bucket width and its inverse              */
+    double w, iw; /* bucket width and its inverse              */
     int64_t cur, year_end;
     size_t nlist, nover_finite;
     int64_t since_tune;
@@ -121,6 +121,6 @@ static inline int hdmd_qless(const hdmd_queue *q, const hdmd_qentry *a, const hd
     if (a->t != b->t) return a->t < b->t;
     const int32_t *o = q->orig;
     return hdmd_event_key(o[a->id], a->partner < 0 ? -1 : o[a->partner]) <
-           hdmd_event_key(o[b->id], b->partner < 0 ? -1 : o[b->partner]);
+        hdmd_event_key(o[b->id], b->partner < 0 ? -1 : o[b->partner]);
 }
 #endif

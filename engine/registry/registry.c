@@ -8,19 +8,26 @@
 int hdmd_registry_init(hdmd_registry *r, int32_t ncx, int32_t ncy, size_t n, int crowded)
 {
     memset(r, 0, sizeof *r);
-    r->ncx = ncx; r->ncy = ncy;
+    r->ncx = ncx;
+    r->ncy = ncy;
     size_t nc = (size_t)ncx * (size_t)ncy;
     r->cell = aligned_alloc(64, (nc * sizeof *r->cell + 63) / 64 * 64);
     r->cap = 64;
     r->node = malloc(r->cap * sizeof *r->node);
-    if (!r->cell || !r->node) { hdmd_registry_free(r); return -1; }
-    memset(r->cell, 0xff, nc * sizeof *r->cell);   /* every slot and list -1 */
+    if (!r->cell || !r->node) {
+        hdmd_registry_free(r);
+        return -1;
+    }
+    memset(r->cell, 0xff, nc * sizeof *r->cell); /* every slot and list -1 */
     r->nnode = 0;
     r->free1 = -1;
     if (crowded) {
         r->crowd = calloc(nc, sizeof *r->crowd);
         r->at = malloc((n ? n : 1) * sizeof *r->at);
-        if (!r->crowd || !r->at) { hdmd_registry_free(r); return -1; }
+        if (!r->crowd || !r->at) {
+            hdmd_registry_free(r);
+            return -1;
+        }
     }
     return 0;
 }
@@ -44,9 +51,14 @@ void hdmd_registry_free(hdmd_registry *r)
 {
     if (r->crowd)
         for (size_t c = 0; c < (size_t)r->ncx * (size_t)r->ncy; c++) free(r->crowd[c].m);
-    free(r->crowd); free(r->at);
-    free(r->cell); free(r->node);
-    r->cell = NULL; r->node = NULL; r->crowd = NULL; r->at = NULL;
+    free(r->crowd);
+    free(r->at);
+    free(r->cell);
+    free(r->node);
+    r->cell = NULL;
+    r->node = NULL;
+    r->crowd = NULL;
+    r->at = NULL;
 }
 
 int32_t hdmd_registry_block(hdmd_registry *r, size_t k, int32_t owner)
@@ -57,7 +69,8 @@ int32_t hdmd_registry_block(hdmd_registry *r, size_t k, int32_t owner)
         while (cap < r->nnode + k) cap *= 2;
         hdmd_node *nn = realloc(r->node, cap * sizeof *nn);
         if (!nn) return -1;
-        r->node = nn; r->cap = cap;
+        r->node = nn;
+        r->cap = cap;
     }
     int32_t first = (int32_t)r->nnode;
     for (size_t e = 0; e < k; e++) {

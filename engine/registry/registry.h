@@ -38,7 +38,7 @@
 #include <stddef.h>
 
 #define HDMD_CELL_SLOTS 2
-#define HDMD_CROWD_PAD 8   /* >= the kernels' read-ahead (dynamics/kernel.h) */
+#define HDMD_CROWD_PAD 8 /* >= the kernels' read-ahead (dynamics/kernel.h) */
 
 typedef struct hdmd_cell {
     int32_t slot[HDMD_CELL_SLOTS];
@@ -57,11 +57,11 @@ typedef struct hdmd_crowd {
 typedef struct hdmd_registry {
     int32_t ncx, ncy;
     hdmd_cell *cell;
-    hdmd_crowd *crowd;   /* crowded mode, else NULL            */
-    int32_t *at;         /* crowded mode: position in its cell */
+    hdmd_crowd *crowd; /* crowded mode, else NULL            */
+    int32_t *at;       /* crowded mode: position in its cell */
     hdmd_node *node;
     size_t nnode, cap;
-    int32_t free1;       /* free single nodes, linked by next */
+    int32_t free1; /* free single nodes, linked by next */
 } hdmd_registry;
 
 /* crowded != 0: crowded mode for n disks (see above). */
@@ -83,7 +83,9 @@ static inline void hdmd_registry_link(hdmd_registry *r, int32_t k, int32_t c)
 {
     hdmd_node *nd = &r->node[k];
     int32_t h = r->cell[c].list;
-    nd->cell = c; nd->prev = -1; nd->next = h;
+    nd->cell = c;
+    nd->prev = -1;
+    nd->next = h;
     if (h >= 0) r->node[h].prev = k;
     r->cell[c].list = k;
 }
@@ -95,7 +97,8 @@ static inline void hdmd_registry_unlink(hdmd_registry *r, int32_t k)
     if (nd->prev >= 0) r->node[nd->prev].next = nd->next;
     else r->cell[nd->cell].list = nd->next;
     if (nd->next >= 0) r->node[nd->next].prev = nd->prev;
-    nd->cell = -1; nd->next = nd->prev = -1;
+    nd->cell = -1;
+    nd->next = nd->prev = -1;
 }
 
 /* Register small disk i in cell c.  Returns -1 when out of memory. */
@@ -104,7 +107,10 @@ static inline int hdmd_registry_add_small(hdmd_registry *r, int32_t i, int32_t c
     if (r->crowd) return hdmd_registry_crowd_add(r, i, c);
     int32_t *sl = r->cell[c].slot;
     for (int k = 0; k < HDMD_CELL_SLOTS; k++)
-        if (sl[k] < 0) { sl[k] = i; return 0; }
+        if (sl[k] < 0) {
+            sl[k] = i;
+            return 0;
+        }
     int32_t nd = r->free1;
     if (nd >= 0) {
         r->free1 = r->node[nd].next;
@@ -121,7 +127,10 @@ static inline int hdmd_registry_add_small(hdmd_registry *r, int32_t i, int32_t c
 /* Remove small disk i from cell c (where it is registered). */
 static inline void hdmd_registry_del_small(hdmd_registry *r, int32_t i, int32_t c)
 {
-    if (r->crowd) { hdmd_registry_crowd_del(r, i, c); return; }
+    if (r->crowd) {
+        hdmd_registry_crowd_del(r, i, c);
+        return;
+    }
     int32_t *sl = r->cell[c].slot;
     for (int k = 0; k < HDMD_CELL_SLOTS; k++)
         if (sl[k] == i) {
