@@ -313,13 +313,10 @@ def test_missing_checkpoint_refused(hdmd, tmp_path):
     assert p.returncode == 2 and "cannot read" in p.stderr
 
 
-def test_other_precision_build_refuses(checkpoint, tmp_path):
-    """The float engine (if built: make -C engine all-precisions) refuses a
-    double checkpoint."""
-    exe = ROOT / "engine" / "bin" / "hdmd-float"
-    if not exe.exists():
-        pytest.skip("bin/hdmd-float not built")
-    p = run(str(exe), "--resume", checkpoint)
+def test_other_precision_build_refuses(checkpoint, engine_build, tmp_path):
+    """The float engine refuses a double checkpoint."""
+    exe = engine_build("hdmd-float")   # built (up to date) by the fixture, never skipped
+    p = run(exe, "--resume", checkpoint)
     assert p.returncode == 2 and "precision = double" in p.stderr
 
 
@@ -345,16 +342,13 @@ def test_event_log_missing_refused(scenes, hdmd, tmp_path):
 
 
 @pytest.mark.parametrize("precision", ["float", "longdouble"])
-def test_other_precisions_resume_exactly(precision, scenes, tmp_path):
-    """The float and long double builds (make -C engine all-precisions) cut
-    and resume exactly too."""
-    exe = ROOT / "engine" / "bin" / f"hdmd-{precision}"
-    if not exe.exists():
-        pytest.skip(f"bin/hdmd-{precision} not built")
+def test_other_precisions_resume_exactly(precision, scenes, engine_build, tmp_path):
+    """The float and long double builds cut and resume exactly too."""
+    exe = engine_build(f"hdmd-{precision}")   # built (up to date) by the fixture, never skipped
     args = ["--state", scenes["mono+30lin"], "--method", "generalized", "--collisions", 8000,
             "--warmup", 2001]
-    full_log, full_summ = reference(str(exe), tmp_path, args)
-    log, summ = cut_and_resume(str(exe), tmp_path, args, [1000, 5555], every=1500,
+    full_log, full_summ = reference(exe, tmp_path, args)
+    log, summ = cut_and_resume(exe, tmp_path, args, [1000, 5555], every=1500,
                                overlap_tol=1e-4 if precision == "float" else 1e-9)
     assert log.read_bytes() == full_log.read_bytes()
     assert compared(summ) == compared(full_summ)
