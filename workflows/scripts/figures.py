@@ -273,21 +273,33 @@ def cmd_scaling(a):
     if df.empty:
         raise InputError(f"{a.scaling}: no scaling runs")
     fig, axes = plt.subplots(1, 3, figsize=(13, 4))
+    # CPU-time rates when the engine reports them: the wall-clock rates of runs
+    # that shared the cores with other work are diluted at random
+    col = "collisions_per_cpu_second" if df.get("collisions_per_cpu_second") is not None \
+        and df["collisions_per_cpu_second"].notna().all() else "collisions_per_second"
     for (fam, variant), g in df.groupby(["family", "variant"]):
         st = VARIANT_STYLE.get(variant, {})
-        agg = g.groupby("n").agg(rate=("collisions_per_second", "mean"),
-                                 sd=("collisions_per_second", "std"),
+        agg = g.groupby("n").agg(rate=(col, "median"),
+                                 lo=(col, "min"), hi=(col, "max"),
                                  mem=("bytes_per_disk", "max"),
                                  disk=("state_bytes_per_disk", "max")).reset_index()
         ls = "-" if fam == df["family"].iloc[0] else "--"
         lab = f"{fam}, {st.get('label', variant)}"
-        axes[0].errorbar(agg["n"], agg["rate"] / 1e6, yerr=agg["sd"].fillna(0) / 1e6, ls=ls,
+        yerr = [(agg["rate"] - agg["lo"]) / 1e6, (agg["hi"] - agg["rate"]) / 1e6]
+        axes[0].errorbar(agg["n"], agg["rate"] / 1e6, yerr=yerr, ls=ls,
                          marker=st.get("marker", "o"), color=st.get("color"), capsize=3, label=lab)
+        if variant.startswith("generalized"):
+            # the paper's claim: rates "similar to those reported in Table 1" up to
+            # N = 2 x 10^6, drawn as the smallest N's rate held flat
+            r0 = agg["rate"].iloc[0] / 1e6
+            axes[0].plot([agg["n"].min(), agg["n"].max()], [r0, r0], ls=":", lw=1, color=st.get("color"),
+                         label=f"{fam}: the paper's claim (flat)")
         axes[1].plot(agg["n"], agg["mem"], ls=ls, marker=st.get("marker", "o"),
                      color=st.get("color"), label=lab)
         axes[2].plot(agg["n"], agg["disk"], ls=ls, marker=st.get("marker", "o"),
                      color=st.get("color"), label=lab)
-    axes[0].set_ylabel("M collisions / s")
+    axes[0].set_ylabel("M collisions per CPU second" if col == "collisions_per_cpu_second"
+                       else "M collisions / s")
     axes[0].set_ylim(bottom=0)
     axes[1].set_ylabel("peak resident memory / disk (bytes)")
     axes[1].axhline(300, color="grey", lw=0.8, ls=":")
@@ -297,7 +309,7 @@ def cmd_scaling(a):
         ax.set_xscale("log")
         ax.xaxis.set_minor_formatter(matplotlib.ticker.NullFormatter())
         ax.set_xlabel("N (disks)")
-        ax.set_title(f"{t} against N", fontsize=10)
+        ax.set_title(f"{t} against N" + (" (median, min-max over seeds)" if t == "rate" else ""), fontsize=10)
         ax.grid(alpha=0.3)
         ax.legend(fontsize=7)
     axes[1].set_yscale("log")
