@@ -93,6 +93,10 @@ double hdmd_state_area_fraction(const hdmd_state *st);
  * how many moves and the deepest overlap removed; a no-op in the double and
  * long double builds.  0, or HDMD_ENOMEM. */
 int hdmd_state_separate_rounded(hdmd_state *st, size_t *pairs, double *worst);
+/* Calls fn(ctx, i, j) once for every pair i < j whose bounding boxes meet
+ * (the candidates for an overlap), found with the independent grid of
+ * check/grid.c; coordinates are wrapped into the box.  0, or HDMD_ENOMEM. */
+int hdmd_state_each_near(const hdmd_state *st, void (*fn)(void *ctx, size_t i, size_t j), void *ctx);
 /* Largest overlap r_i + r_j - |r_ij| over all pairs (0 if none), checked with
  * the independent grid of check/grid.c; the pair's indices in wi, wj. */
 int hdmd_state_max_overlap(const hdmd_state *st, double *worst, size_t *wi, size_t *wj);

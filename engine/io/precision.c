@@ -15,21 +15,19 @@
 
 typedef struct {
     hdmd_state *st;
-    size_t i, moved;
+    size_t moved;
     double limit, worst, ulp;
 } sep_ctx;
 
-static int sep_visit(void *vctx, size_t j)
+static void sep_visit(void *vctx, size_t i, size_t j)
 {
     sep_ctx *c = vctx;
     hdmd_state *st = c->st;
-    size_t i = c->i;
-    if (j <= i) return 0;
     double dx = hdmd_wrap_delta((double)st->x[j] - (double)st->x[i], st->lx);
     double dy = hdmd_wrap_delta((double)st->y[j] - (double)st->y[i], st->ly);
     double d = sqrt(dx * dx + dy * dy);
     double ov = (double)st->radius[i] + (double)st->radius[j] - d;
-    if (!(ov > 0) || ov > c->limit || !(d > 0)) return 0;
+    if (!(ov > 0) || ov > c->limit || !(d > 0)) return;
     double push = 0.5 * ov + 2 * c->ulp, ux = dx / d, uy = dy / d;
     st->x[i] = (hdmd_real)((double)st->x[i] - push * ux);
     st->y[i] = (hdmd_real)((double)st->y[i] - push * uy);
@@ -37,7 +35,6 @@ static int sep_visit(void *vctx, size_t j)
     st->y[j] = (hdmd_real)((double)st->y[j] + push * uy);
     c->moved++;
     if (ov > c->worst) c->worst = ov;
-    return 0;
 }
 
 int hdmd_state_separate_rounded(hdmd_state *st, size_t *pairs, double *worst)
@@ -46,38 +43,14 @@ int hdmd_state_separate_rounded(hdmd_state *st, size_t *pairs, double *worst)
     *worst = 0;
     if (st->n < 2 || sizeof(hdmd_real) >= sizeof(double)) return HDMD_OK;
     const double eps = sizeof(hdmd_real) == sizeof(float) ? (double)FLT_EPSILON : (double)DBL_EPSILON;
-    double lmax = st->lx > st->ly ? st->lx : st->ly, rmax = 0, mean = 0;
-    for (size_t i = 0; i < st->n; i++) {
+    double lmax = st->lx > st->ly ? st->lx : st->ly, rmax = 0;
+    for (size_t i = 0; i < st->n; i++)
         if ((double)st->radius[i] > rmax) rmax = (double)st->radius[i];
-        mean += 2.0 * (double)st->radius[i];
-    }
-    mean /= (double)st->n;
-    sep_ctx c = { st, 0, 0, 8 * eps * (lmax + 2 * rmax), 0, eps * lmax };
-    for (int pass = 0; pass < 8; pass++) {
-        double cell = mean, minside = sqrt(st->lx * st->ly / (double)st->n) * 0.25;
-        if (cell < minside) cell = minside;
-        char err[128];
-        hdmd_grid *g;
-        int rc = hdmd_grid_create(&g, st->lx, st->ly, cell, err, sizeof err);
-        if (rc) return rc;
-        for (size_t i = 0; i < st->n; i++) {
-            double x = fmod((double)st->x[i], st->lx), y = fmod((double)st->y[i], st->ly);
-            if (x < 0) x += st->lx;
-            if (y < 0) y += st->ly;
-            if ((rc = hdmd_grid_insert(g, i, x, y, (double)st->radius[i]))) {
-                hdmd_grid_free(g);
-                return rc;
-            }
-        }
+    sep_ctx c = { st, 0, 8 * eps * (lmax + 2 * rmax), 0, eps * lmax };
+    for (int pass = 0; pass < 8; pass++) { /* chains of touching disks: a few passes */
         size_t before = c.moved;
-        for (size_t i = 0; i < st->n; i++) {
-            double x = fmod((double)st->x[i], st->lx), y = fmod((double)st->y[i], st->ly);
-            if (x < 0) x += st->lx;
-            if (y < 0) y += st->ly;
-            c.i = i;
-            hdmd_grid_query(g, x, y, (double)st->radius[i], sep_visit, &c);
-        }
-        hdmd_grid_free(g);
+        int rc = hdmd_state_each_near(st, sep_visit, &c);
+        if (rc) return rc;
         if (c.moved == before) break;
     }
     *pairs = c.moved;

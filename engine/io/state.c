@@ -57,37 +57,29 @@ static int cmp_i64(const void *a, const void *b)
 }
 
 typedef struct {
-    const hdmd_state *st;
+    void (*fn)(void *ctx, size_t i, size_t j);
+    void *ctx;
     size_t i;
-    double tol, worst;
-    size_t wi, wj;
-} overlap_ctx;
+} near_ctx;
 
-static int overlap_visit(void *vctx, size_t j)
+static int near_visit(void *vctx, size_t j)
 {
-    overlap_ctx *c = vctx;
-    const hdmd_state *st = c->st;
-    if (j <= c->i) return 0;
-    double dx = hdmd_wrap_delta((double)st->x[j] - (double)st->x[c->i], st->lx);
-    double dy = hdmd_wrap_delta((double)st->y[j] - (double)st->y[c->i], st->ly);
-    double s = (double)st->radius[c->i] + (double)st->radius[j];
-    double ov = s - sqrt(dx * dx + dy * dy);
-    if (ov > c->worst) {
-        c->worst = ov;
-        c->wi = c->i;
-        c->wj = j;
-    }
+    near_ctx *c = vctx;
+    if (j > c->i) c->fn(c->ctx, c->i, j);
     return 0;
 }
 
-int hdmd_state_max_overlap(const hdmd_state *st, double *worst, size_t *wi, size_t *wj)
+static double wrapped(double v, double l)
 {
+    v = fmod(v, l);
+    return v < 0 ? v + l : v;
+}
+
+int hdmd_state_each_near(const hdmd_state *st, void (*fn)(void *ctx, size_t i, size_t j), void *ctx)
+{
+    if (st->n < 2) return HDMD_OK;
     char err[128];
     double mean = 0;
-    *worst = 0;
-    if (wi) *wi = 0;
-    if (wj) *wj = 0;
-    if (st->n < 2) return HDMD_OK;
     for (size_t i = 0; i < st->n; i++) mean += 2.0 * (double)st->radius[i];
     mean /= (double)st->n;
     double cell = mean;
@@ -96,28 +88,50 @@ int hdmd_state_max_overlap(const hdmd_state *st, double *worst, size_t *wi, size
     hdmd_grid *g;
     int rc = hdmd_grid_create(&g, st->lx, st->ly, cell, err, sizeof err);
     if (rc) return rc;
-    for (size_t i = 0; i < st->n; i++) {
-        double x = fmod((double)st->x[i], st->lx), y = fmod((double)st->y[i], st->ly);
-        if (x < 0) x += st->lx;
-        if (y < 0) y += st->ly;
-        if ((rc = hdmd_grid_insert(g, i, x, y, (double)st->radius[i]))) {
+    for (size_t i = 0; i < st->n; i++)
+        if ((rc = hdmd_grid_insert(g, i, wrapped((double)st->x[i], st->lx), wrapped((double)st->y[i], st->ly),
+                                   (double)st->radius[i]))) {
             hdmd_grid_free(g);
             return rc;
         }
-    }
-    overlap_ctx c = { st, 0, 0, 0, 0, 0 };
+    near_ctx c = { fn, ctx, 0 };
     for (size_t i = 0; i < st->n; i++) {
-        double x = fmod((double)st->x[i], st->lx), y = fmod((double)st->y[i], st->ly);
-        if (x < 0) x += st->lx;
-        if (y < 0) y += st->ly;
         c.i = i;
-        hdmd_grid_query(g, x, y, (double)st->radius[i], overlap_visit, &c);
+        hdmd_grid_query(g, wrapped((double)st->x[i], st->lx), wrapped((double)st->y[i], st->ly), (double)st->radius[i],
+                        near_visit, &c);
     }
     hdmd_grid_free(g);
+    return HDMD_OK;
+}
+
+typedef struct {
+    const hdmd_state *st;
+    double worst;
+    size_t wi, wj;
+} overlap_ctx;
+
+static void overlap_visit(void *vctx, size_t i, size_t j)
+{
+    overlap_ctx *c = vctx;
+    const hdmd_state *st = c->st;
+    double dx = hdmd_wrap_delta((double)st->x[j] - (double)st->x[i], st->lx);
+    double dy = hdmd_wrap_delta((double)st->y[j] - (double)st->y[i], st->ly);
+    double ov = (double)st->radius[i] + (double)st->radius[j] - sqrt(dx * dx + dy * dy);
+    if (ov > c->worst) {
+        c->worst = ov;
+        c->wi = i;
+        c->wj = j;
+    }
+}
+
+int hdmd_state_max_overlap(const hdmd_state *st, double *worst, size_t *wi, size_t *wj)
+{
+    overlap_ctx c = { st, 0, 0, 0 };
+    int rc = hdmd_state_each_near(st, overlap_visit, &c);
     *worst = c.worst;
     if (wi) *wi = c.wi;
     if (wj) *wj = c.wj;
-    return HDMD_OK;
+    return rc;
 }
 
 int hdmd_state_validate(const hdmd_state *st, int check_overlap, double tol, char *err, size_t errlen)
