@@ -211,6 +211,15 @@ static void small_block(hdmd_sim *s)
         if (!(p)) goto oom;                                                                                            \
     } while (0)
 
+/* A coordinate wrapped into [0, l). */
+static hdmd_real wrapped(hdmd_real v, double l)
+{
+    hdmd_real x = (hdmd_real)fmod((double)v, l), lr = (hdmd_real)l;
+    if (x < 0) x += lr;
+    if (x >= lr) x = 0;
+    return x;
+}
+
 int hdmd_sim_create(hdmd_sim **out, const hdmd_state *st, const hdmd_options *opt, char *err, size_t errlen)
 {
     return hdmd_sim_create_ordered(out, st, opt, NULL, err, errlen);
@@ -295,27 +304,16 @@ int hdmd_sim_create_ordered(hdmd_sim **out, const hdmd_state *st, const hdmd_opt
     }
     /* wrapped positions, and the order of disks by centre cell (a counting
      * sort, stable in the state's order) */
-    hdmd_real *wx = malloc((n ? n : 1) * sizeof *wx), *wy = malloc((n ? n : 1) * sizeof *wy);
     size_t ncell = (size_t)ncx * (size_t)ncy;
     int32_t *key = malloc((n ? n : 1) * sizeof *key);
     uint32_t *count = calloc(ncell + 1, sizeof *count);
-    if (!wx || !wy || !key || !count) {
-        free(wx);
-        free(wy);
+    if (!key || !count) {
         free(key);
         free(count);
         goto oom;
     }
-    hdmd_real lxr = (hdmd_real)st->lx, lyr = (hdmd_real)st->ly;
     for (size_t i = 0; i < n; i++) {
-        hdmd_real x = (hdmd_real)fmod((double)st->x[i], st->lx);
-        if (x < 0) x += lxr;
-        if (x >= lxr) x = 0;
-        hdmd_real y = (hdmd_real)fmod((double)st->y[i], st->ly);
-        if (y < 0) y += lyr;
-        if (y >= lyr) y = 0;
-        wx[i] = x;
-        wy[i] = y;
+        hdmd_real x = wrapped(st->x[i], st->lx), y = wrapped(st->y[i], st->ly);
         long cxi = (long)floor((double)x / (st->lx / ncx)), cyi = (long)floor((double)y / (st->ly / ncy));
         if (cxi >= (long)ncx) cxi = (long)ncx - 1;
         if (cyi >= (long)ncy) cyi = (long)ncy - 1;
@@ -333,8 +331,8 @@ int hdmd_sim_create_ordered(hdmd_sim **out, const hdmd_state *st, const hdmd_opt
     for (size_t k = 0; k < n; k++) {
         size_t i = (size_t)s->orig[k];
         hdmd_body *bk = &s->b[k];
-        bk->x = wx[i];
-        bk->y = wy[i];
+        bk->x = wrapped(st->x[i], st->lx); /* computed twice rather than kept: */
+        bk->y = wrapped(st->y[i], st->ly); /* 16 bytes a disk at the peak    */
         bk->vx = st->vx[i];
         bk->vy = st->vy[i];
         bk->ivx = (hdmd_real)1 / bk->vx;
@@ -344,8 +342,6 @@ int hdmd_sim_create_ordered(hdmd_sim **out, const hdmd_state *st, const hdmd_opt
         s->d[k].m = st->mass[i];
         s->d[k].cj = -1;
     }
-    free(wx);
-    free(wy);
     s->use_cells = opt->method != HDMD_ALLPAIRS;
     s->ncx = (int32_t)ncx;
     s->ncy = (int32_t)ncy;

@@ -4,6 +4,7 @@
 #include <string.h>
 
 #include "registry/registry.h"
+#include "memory/bigalloc.h"
 
 int hdmd_registry_init(hdmd_registry *r, int32_t ncx, int32_t ncy, size_t n, int crowded)
 {
@@ -11,7 +12,7 @@ int hdmd_registry_init(hdmd_registry *r, int32_t ncx, int32_t ncy, size_t n, int
     r->ncx = ncx;
     r->ncy = ncy;
     size_t nc = (size_t)ncx * (size_t)ncy;
-    r->cell = aligned_alloc(64, (nc * sizeof *r->cell + 63) / 64 * 64);
+    r->cell = hdmd_big_alloc(nc * sizeof *r->cell); /* huge pages at N = 2e6: 100 MB read at random */
     r->cap = 64;
     r->node = malloc(r->cap * sizeof *r->node);
     if (!r->cell || !r->node) {
@@ -53,7 +54,7 @@ void hdmd_registry_free(hdmd_registry *r)
         for (size_t c = 0; c < (size_t)r->ncx * (size_t)r->ncy; c++) free(r->crowd[c].m);
     free(r->crowd);
     free(r->at);
-    free(r->cell);
+    hdmd_big_free(r->cell);
     free(r->node);
     r->cell = NULL;
     r->node = NULL;
