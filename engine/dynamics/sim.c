@@ -90,14 +90,6 @@ static int32_t geometry_for(hdmd_sim *s, double r, char *err, size_t errlen)
     return (int32_t)s->ngeo++;
 }
 
-/* Record disk i's geometry g (>= -1).  Returns 0 (kept as a function so the
- * callers read the same as when the array was allocated lazily). */
-static int set_geom(hdmd_sim *s, size_t i, int32_t g)
-{
-    s->d[i].geom = g;
-    return 0;
-}
-
 static inline int32_t wrapc(int32_t c, int32_t n)
 {
     while (c < 0) c += n;
@@ -365,10 +357,11 @@ int hdmd_sim_create_ordered(hdmd_sim **out, const hdmd_state *st, const hdmd_opt
         s->d[i].cx = cx;
         s->d[i].cy = cy;
         int32_t g = geometry_for(s, (double)s->b[i].r, err, errlen);
-        if (g < -1 || set_geom(s, i, g)) {
+        if (g < -1) {
             hdmd_sim_free(s);
             return HDMD_ENOMEM;
         }
+        s->d[i].geom = g;
         if ((rc = hdmd_sim_register(s, (int32_t)i, err, errlen))) {
             hdmd_sim_free(s);
             return rc;
@@ -401,7 +394,8 @@ static int rebuild_geometries(hdmd_sim *s, char *err, size_t errlen)
     s->ngeo = 0;
     for (size_t i = 0; i < s->n; i++) {
         int32_t g = geometry_for(s, (double)s->b[i].r, err, errlen);
-        if (g < -1 || set_geom(s, i, g)) return HDMD_ENOMEM;
+        if (g < -1) return HDMD_ENOMEM;
+        s->d[i].geom = g;
         int rc = hdmd_sim_register(s, (int32_t)i, err, errlen);
         if (rc) return rc;
     }
@@ -445,7 +439,8 @@ static int resize_one(hdmd_sim *s, size_t i, double r, char *err, size_t errlen)
     s->b[i].r = (hdmd_real)r;
     s->d[i].cnt++;
     int32_t g_new = geometry_for(s, r, err, errlen);
-    if (g_new < -1 || set_geom(s, i, g_new)) return HDMD_ENOMEM;
+    if (g_new < -1) return HDMD_ENOMEM;
+    s->d[i].geom = g_new;
     int rc = hdmd_sim_register(s, (int32_t)i, err, errlen);
     if (rc) return rc;
     { /* a larger disk shortens the safe flight between clock refreshes */
@@ -461,7 +456,7 @@ static int resize_one(hdmd_sim *s, size_t i, double r, char *err, size_t errlen)
                      (int)s->orig[k], ov);
             hdmd_sim_unregister(s, (int32_t)i);
             s->b[i].r = (hdmd_real)r_old;
-            set_geom(s, i, g_old); /* the array exists: cannot fail */
+            s->d[i].geom = g_old;
             if ((rc = hdmd_sim_register(s, (int32_t)i, err + strlen(err), 0))) return rc;
             return HDMD_ESTATE;
         }
