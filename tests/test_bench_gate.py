@@ -35,11 +35,17 @@ def baseline():
 
 @pytest.fixture(scope="module")
 def gate_run(hdmd, tmp_path_factory):
-    """One run of the CI-budget gate; (process, result path, engine mtime before)."""
+    """The CI-budget gate; (process, result path, engine mtime before).  A gate that
+    fails is run once more: the work counters are deterministic, so a counter rise fails
+    both times, and so does a really slower engine (-O0 is several times slower), but on
+    this shared 2-core machine one rate out of six has dropped 20-35 % for a whole run at
+    load ~1 with identical counters, and a single noisy run must not fail CI."""
     out = tmp_path_factory.mktemp("gate") / "ci.json"
     before = os.stat(hdmd).st_mtime_ns
     env = dict(os.environ, HDMD_BENCH_ENGINE=hdmd)
     proc = check("--profile", "ci", "--save", out, env=env)
+    if proc.returncode != 0:
+        proc = check("--profile", "ci", "--save", out, env=env)
     return proc, out, before
 
 
