@@ -71,6 +71,21 @@ def engine_mutant(tmp_path_factory):
 
 
 @pytest.fixture(scope="session")
+def c_unit(hdmd, tmp_path_factory):
+    """c_unit("test_queue") -> (returncode, the `check NAME ok|FAIL ...` lines, all output):
+    tests/c/NAME.c compiled against engine/build/double/libhdmd.a (which the `hdmd`
+    fixture's build made) and run.  The C unit tests print one check line each."""
+    def _run(name, timeout=120):
+        exe = tmp_path_factory.mktemp(name) / name
+        subprocess.run(["gcc", "-std=c11", "-O2", "-ffp-contract=off", f"-I{ENGINE}/include", f"-I{ENGINE}",
+                        str(ROOT / "tests" / "c" / f"{name}.c"), str(ENGINE / "build" / "double" / "libhdmd.a"),
+                        "-lm", "-o", str(exe)], check=True, capture_output=True, text=True)
+        p = subprocess.run([str(exe)], capture_output=True, text=True, timeout=timeout)
+        return p.returncode, [ln for ln in p.stdout.splitlines() if ln.startswith("check ")], p.stdout + p.stderr
+    return _run
+
+
+@pytest.fixture(scope="session")
 def hdmd():
     """Path to engine/bin/hdmd (built with `make -C engine` if absent), or
     $HDMD_EXE when set."""

@@ -14,7 +14,6 @@ differ in the last bit, the logs part after a few hundred collisions), a lane
 mask applied in the wrong order (INFINITY where the scalar code has t_ref),
 a wrong read-ahead pad (a neighbour's body predicted as a candidate).
 """
-import os
 import subprocess
 
 import pytest
@@ -87,19 +86,11 @@ def test_unknown_kernel_is_refused(run_hdmd, tmp_path):
     assert not (tmp_path / "s.json").exists()
 
 
-def test_kernel_unit_checks(hdmd, tmp_path):
+def test_kernel_unit_checks(c_unit):
     """tests/c/test_kernels.c: every kernel's times are hdmd_predict's bits, and the
     filtered kernel (hdmd_kernel_below) never drops the pair a scan would select, on
     random bodies with many exact ties.  A kernel that rounds one lane differently, or a
     filter with < where <= is needed, fails here before any event log parts."""
-    root = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
-    engine = os.path.join(root, "engine")
-    exe = tmp_path / "test_kernels"
-    subprocess.run(["gcc", "-std=c11", "-O2", "-ffp-contract=off", f"-I{engine}/include", f"-I{engine}",
-                    os.path.join(root, "tests", "c", "test_kernels.c"),
-                    os.path.join(engine, "build", "double", "libhdmd.a"), "-lm", "-o", str(exe)],
-                   check=True, capture_output=True, text=True)
-    p = subprocess.run([str(exe)], capture_output=True, text=True, timeout=120)
-    lines = [ln for ln in p.stdout.splitlines() if ln.startswith("check ")]
-    assert any(ln.startswith("check below_scalar ok") for ln in lines), p.stdout + p.stderr
-    assert p.returncode == 0 and not any(" FAIL" in ln for ln in lines), p.stdout + p.stderr
+    rc, lines, out = c_unit("test_kernels")
+    assert any(ln.startswith("check below_scalar ok") for ln in lines), out
+    assert rc == 0 and not any(" FAIL" in ln for ln in lines), out

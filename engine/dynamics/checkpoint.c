@@ -217,6 +217,7 @@ static int get_queue(hdmd_buf *in, hdmd_queue *q, char *err, size_t errlen)
         snprintf(err, errlen, "checkpoint: the calendar is inconsistent (%zu of %zu disks held once)", held, q->n);
         return -1;
     }
+    hdmd_queue_restored(q); /* a heap written by an older engine becomes this one's sorted run */
     return 0;
 }
 

@@ -38,18 +38,11 @@ static inline void heap_place(hdmd_queue *q, size_t k, hdmd_qentry x)
     nd[x.id].prev = (int32_t)k;
 }
 
+static inline int grow_entries(hdmd_queue *q);
+
 static inline void heap_insert(hdmd_queue *q, hdmd_qentry x)
 {
-    if (q->m == q->ecap) {
-        size_t cap = 2 * q->ecap;
-        hdmd_qentry *ne = realloc(q->e, cap * sizeof *ne);
-        if (!ne) {
-            q->oom = 1;
-            return;
-        } /* reported by the loop; entry lost */
-        q->e = ne;
-        q->ecap = cap;
-    }
+    if (grow_entries(q)) return;
     size_t k = q->m++;
     heap_place(q, k, x);
 }
@@ -58,6 +51,97 @@ static inline void heap_remove(hdmd_queue *q, size_t k)
 {
     hdmd_qentry last = q->e[--q->m];
     if (k < q->m) heap_place(q, k, last);
+}
+
+/* ---- the calendar's current bucket: a sorted run, or a heap --------------
+ *
+ * The current bucket holds about four events (choose_width), and every event
+ * of the run passes through it: it is filled by advance() and emptied from its
+ * earliest end.  As a heap that cost 13 % of row 1's instructions
+ * (callgrind: a sift per insert and per removal of the top, the positions
+ * written at every level).  Up to HDMD_QUEUE_RUN entries it is therefore a
+ * run sorted latest first, e[m-1] the earliest: taking the top moves nothing,
+ * and an insert shifts the few later entries by one.  Beyond that (many events
+ * in one bucket: equal times, a lattice) it is the heap, so that no bucket
+ * costs O(m) an operation.  The mode is a function of m alone (queue.h). */
+
+/* Sort e[0 .. m-1] latest first (insertion: m <= HDMD_QUEUE_RUN) and record
+ * the positions. */
+static void run_sort(hdmd_queue *q)
+{
+    hdmd_qentry *e = q->e;
+    for (size_t k = 1; k < q->m; k++) {
+        hdmd_qentry x = e[k];
+        size_t j = k;
+        while (j > 0 && hdmd_qless(q, &e[j - 1], &x)) {
+            e[j] = e[j - 1];
+            j--;
+        }
+        e[j] = x;
+    }
+    for (size_t k = 0; k < q->m; k++) q->nd[e[k].id].prev = (int32_t)k;
+}
+
+static inline int grow_entries(hdmd_queue *q)
+{
+    if (q->m < q->ecap) return 0;
+    size_t cap = 2 * q->ecap;
+    hdmd_qentry *ne = realloc(q->e, cap * sizeof *ne);
+    if (!ne) {
+        q->oom = 1; /* reported by the loop; entry lost */
+        return -1;
+    }
+    q->e = ne;
+    q->ecap = cap;
+    return 0;
+}
+
+/* Add x to the current bucket. */
+static inline void cur_insert(hdmd_queue *q, hdmd_qentry x)
+{
+    if (q->m >= HDMD_QUEUE_RUN) {
+        if (q->m == HDMD_QUEUE_RUN) { /* the run becomes a heap: reversed, it is one (ascending) */
+            for (size_t a = 0, b = q->m - 1; a < b; a++, b--) {
+                hdmd_qentry t = q->e[a];
+                q->e[a] = q->e[b];
+                q->e[b] = t;
+            }
+            for (size_t k = 0; k < q->m; k++) q->nd[q->e[k].id].prev = (int32_t)k;
+        }
+        heap_insert(q, x);
+        return;
+    }
+    if (grow_entries(q)) return;
+    hdmd_qentry *e = q->e;
+    size_t k = q->m++;
+    while (k > 0 && hdmd_qless(q, &e[k - 1], &x)) { /* the earlier ones move down by one */
+        e[k] = e[k - 1];
+        q->nd[e[k].id].prev = (int32_t)k;
+        k--;
+    }
+    e[k] = x;
+    q->nd[x.id].prev = (int32_t)k;
+}
+
+/* Remove the entry at position k of the current bucket. */
+static inline void cur_remove(hdmd_queue *q, size_t k)
+{
+    if (q->m > HDMD_QUEUE_RUN) {
+        heap_remove(q, k);
+        if (q->m == HDMD_QUEUE_RUN) run_sort(q); /* back to a run */
+        return;
+    }
+    hdmd_qentry *e = q->e;
+    for (size_t j = k + 1; j < q->m; j++) { /* none when k is the top */
+        e[j - 1] = e[j];
+        q->nd[e[j - 1].id].prev = (int32_t)(j - 1);
+    }
+    q->m--;
+}
+
+void hdmd_queue_restored(hdmd_queue *q)
+{
+    if (q->kind == HDMD_QUEUE_CALENDAR && q->m <= HDMD_QUEUE_RUN) run_sort(q);
 }
 
 /* ---- the calendar's lists ------------------------------------------------ */
@@ -97,7 +181,7 @@ static inline hdmd_qentry entry_of(const hdmd_queue *q, int32_t id)
 static inline void take_out(hdmd_queue *q, int32_t id)
 {
     switch (q->nd[id].where) {
-    case IN_HEAP: heap_remove(q, (size_t)q->nd[id].prev); break;
+    case IN_HEAP: cur_remove(q, (size_t)q->nd[id].prev); break;
     case IN_LIST:
         unlink_slot(q, id);
         q->nlist--;
@@ -115,7 +199,7 @@ static inline void file(hdmd_queue *q, int32_t id)
     int64_t b = bucket_of(q, q->nd[id].t);
     if (b <= q->cur) {
         q->nd[id].where = IN_HEAP;
-        heap_insert(q, entry_of(q, id));
+        cur_insert(q, entry_of(q, id));
     } else if (b - q->cur < (int64_t)q->nb) {
         q->nd[id].where = IN_LIST;
         link_slot(q, id, (size_t)b & (q->nb - 1));
@@ -138,7 +222,12 @@ void hdmd_queue_update(hdmd_queue *q, int32_t id, hdmd_real t, int32_t partner)
     if (q->nd[id].where == IN_HEAP && bucket_of(q, t) <= q->cur) {
         q->nd[id].t = t; /* stays in the current bucket */
         q->nd[id].partner = partner;
-        heap_place(q, (size_t)q->nd[id].prev, x);
+        if (q->m > HDMD_QUEUE_RUN) {
+            heap_place(q, (size_t)q->nd[id].prev, x);
+        } else {
+            cur_remove(q, (size_t)q->nd[id].prev);
+            cur_insert(q, x);
+        }
         return;
     }
     take_out(q, id);
@@ -185,7 +274,7 @@ static void advance(hdmd_queue *q)
         int32_t nx = q->nd[id].next;
         q->nlist--;
         q->nd[id].where = IN_HEAP;
-        heap_insert(q, entry_of(q, id));
+        cur_insert(q, entry_of(q, id));
         id = nx;
     }
 }
@@ -238,15 +327,15 @@ hdmd_qentry hdmd_queue_top(hdmd_queue *q)
     }
     /* re-tune now and then: the event rate changes as a run equilibrates */
     if (q->since_tune > 32 * (int64_t)q->n + 1024) {
-        double now = (double)q->e[0].t, w = choose_width(q, now);
+        double now = (double)q->e[hdmd_queue_top_at(q)].t, w = choose_width(q, now);
         q->since_tune = 0;
         if (w > 1.5 * q->w || w < q->w / 1.5) {
             rebuild(q, now, w);
             while (q->m == 0) advance(q);
         }
     }
-    if (q->look) q->look(q->look_ctx); /* after advance: the heap holds what comes next */
-    return q->e[0];
+    if (q->look) q->look(q->look_ctx); /* after advance: the bucket holds what comes next */
+    return q->e[hdmd_queue_top_at(q)];
 }
 
 void hdmd_queue_clear(hdmd_queue *q, double now, double w)

@@ -23,7 +23,8 @@
  *   CALENDAR  (default) G. Paul's O(1) queue (J. Comput. Phys. 221, 615,
  *             2007), also the heart of Smallenburg's mdSingle.c: time is cut
  *             into buckets of width w; events of the current bucket `cur`
- *             live in a small heap (the same 4-ary heap code), events of the
+ *             live in a small sorted run (a heap if it grows past
+ *             HDMD_QUEUE_RUN entries), events of the
  *             next nb - 1 buckets in unsorted doubly linked lists, later ones
  *             (and never-events, t = inf) in an overflow list that is sorted
  *             out once per nb buckets.  Most updates are O(1) list moves; the
@@ -35,10 +36,13 @@
  *   nodes:    nd[id] holds disk id's event (t, partner) and its place: one
  *             24-byte record a disk, so that filing an event touches one
  *             cache line, not four (at N = 2e6 each is a miss);
- *   heap:     e[0 .. m-1] is a heap by (t, key): e[(k-1)/4] <= e[k];
- *             nd[e[k].id].prev == k for entries in the heap (the position
- *             and the list link share the field: an id is in the heap or in
- *             a list, never both);
+ *   heap:     HEAP4, and CALENDAR when m > HDMD_QUEUE_RUN: e[0 .. m-1] is a
+ *             heap by (t, key): e[(k-1)/4] <= e[k]; CALENDAR when m <=
+ *             HDMD_QUEUE_RUN: e[0 .. m-1] is a run sorted latest first,
+ *             e[k+1] <= e[k], the top at e[m-1] (calendar.c says why);
+ *             either way nd[e[k].id].prev == k for entries held there (the
+ *             position and the list link share the field: an id is in the
+ *             heap or in a list, never both);
  *   calendar: nd[id].where says which of heap / list / overflow holds id; an id
  *             in the list of slot (b mod nb) has floor(t / w) == b, and
  *             cur < b < cur + nb; an id in the heap has floor(t / w) <= cur;
@@ -51,6 +55,10 @@
 #include <stddef.h>
 #include <stdint.h>
 #include "hdmd.h"
+
+/* The current bucket of the calendar is a sorted run up to this many
+ * entries, a heap beyond (calendar.c). */
+#define HDMD_QUEUE_RUN 32
 
 typedef struct hdmd_qentry {
     hdmd_real t;
@@ -98,12 +106,23 @@ void hdmd_queue_free(hdmd_queue *q);
 void hdmd_queue_update(hdmd_queue *q, int32_t id, hdmd_real t, int32_t partner);
 /* The earliest event (t = inf if there is none). */
 hdmd_qentry hdmd_queue_top(hdmd_queue *q);
-/* Up to k disks whose events are due soon after the top (the top's heap
- * children): ids[] gets them, the count is returned.  For prefetching only:
- * the answer carries no ordering promise. */
+/* Where the top is in e[]: the end of a sorted run, else the heap's root. */
+static inline size_t hdmd_queue_top_at(const hdmd_queue *q)
+{
+    return q->kind == HDMD_QUEUE_CALENDAR && q->m && q->m <= HDMD_QUEUE_RUN ? q->m - 1 : 0;
+}
+
+/* Up to k disks whose events are due soon after the top (the next ones of a
+ * sorted run, the top's heap children): ids[] gets them, the count is
+ * returned.  For prefetching only: the answer carries no ordering promise. */
 static inline size_t hdmd_queue_soon(const hdmd_queue *q, int32_t *ids, size_t k)
 {
-    size_t m = q->m < k + 1 ? q->m : k + 1, c = 0;
+    size_t c = 0;
+    if (q->kind == HDMD_QUEUE_CALENDAR && q->m <= HDMD_QUEUE_RUN) {
+        for (size_t j = q->m - (q->m > 0); j-- > 0 && c < k;) ids[c++] = q->e[j].id;
+        return c;
+    }
+    size_t m = q->m < k + 1 ? q->m : k + 1;
     for (size_t j = 1; j < m; j++) ids[c++] = q->e[j].id;
     return c;
 }
@@ -142,6 +161,10 @@ static inline void hdmd_queue_set_lookahead(hdmd_queue *q, void (*fn)(void *), v
     q->look_ctx = ctx;
 }
 
+/* After e[] was read back verbatim from a checkpoint (which may come from an
+ * engine whose current bucket was always a heap): put it in this engine's
+ * form (queue.h invariants; the order of events does not change). */
+void hdmd_queue_restored(hdmd_queue *q);
 /* Forget every entry (all at t = inf) and restart the calendar at time now;
  * w > 0 sets the bucket width, w = 0 keeps it. */
 void hdmd_queue_clear(hdmd_queue *q, double now, double w);

@@ -1,0 +1,142 @@
+/* tests/c/test_queue.c -- the calendar (queue/calendar.c) must give the events
+ * in the order of the plain 4-ary heap, whatever its current bucket holds: a
+ * few entries (the sorted run), more than HDMD_QUEUE_RUN (the heap it turns
+ * into and back), ties, infinities, and a current bucket read back from a
+ * checkpoint written when it was always a heap (hdmd_queue_restored).
+ * Linked against engine/build/double/libhdmd.a; reaches into queue/queue.h.
+ * Prints `check NAME ok|FAIL detail` lines (tests/test_engine_queue.py). */
+#include <math.h>
+#include <stdint.h>
+#include <stdio.h>
+#include <stdlib.h>
+
+#include "hdmd.h"
+#include "queue/queue.h"
+
+static uint64_t rng = 88172645463325252ull;
+static double urand(void)
+{
+    rng ^= rng << 13;
+    rng ^= rng >> 7;
+    rng ^= rng << 17;
+    return (double)(rng >> 11) * 0x1.0p-53;
+}
+
+static uint64_t key_of(const hdmd_queue *q, hdmd_qentry e)
+{
+    return hdmd_event_key(q->orig[e.id], e.partner < 0 ? -1 : q->orig[e.partner]);
+}
+
+/* The calendar's current bucket as queue.h states it: a run sorted latest
+ * first up to HDMD_QUEUE_RUN entries, a heap beyond, positions in nd[].prev. */
+static int bucket_ok(const hdmd_queue *q)
+{
+    for (size_t k = 0; k < q->m; k++) {
+        if (q->nd[q->e[k].id].prev != (int32_t)k) return 0;
+        if (q->m <= HDMD_QUEUE_RUN) {
+            if (k + 1 < q->m && hdmd_qless(q, &q->e[k], &q->e[k + 1])) return 0;
+        } else if (k > 0 && hdmd_qless(q, &q->e[k], &q->e[(k - 1) / 4])) {
+            return 0;
+        }
+    }
+    return 1;
+}
+
+/* What an older engine's checkpoint held: the current bucket as a heap
+ * (an ascending run is one), to be put back by hdmd_queue_restored. */
+static void as_old_checkpoint(hdmd_queue *q)
+{
+    if (q->m > HDMD_QUEUE_RUN) return;
+    for (size_t a = 0, b = q->m ? q->m - 1 : 0; a < b; a++, b--) {
+        hdmd_qentry t = q->e[a];
+        q->e[a] = q->e[b];
+        q->e[b] = t;
+    }
+    for (size_t k = 0; k < q->m; k++) q->nd[q->e[k].id].prev = (int32_t)k;
+    hdmd_queue_restored(q);
+}
+
+/* One scenario: n disks, `steps` events; `clump` of them share one time
+ * every so often (equal times: a bucket far past HDMD_QUEUE_RUN). */
+static int scenario(const char *name, size_t n, int steps, size_t clump, double p_inf)
+{
+    int32_t *orig = malloc(n * sizeof *orig);
+    for (size_t k = 0; k < n; k++) orig[k] = (int32_t)((k * 7919) % n); /* n prime to 7919 */
+    hdmd_queue cal, ref;
+    if (hdmd_queue_init(&cal, n, HDMD_QUEUE_CALENDAR, orig) || hdmd_queue_init(&ref, n, HDMD_QUEUE_HEAP4, orig)) {
+        printf("check %s FAIL init\n", name);
+        return 1;
+    }
+    double now = 0;
+    for (size_t k = 0; k < n; k++) {
+        double t = urand();
+        int32_t p = urand() < 0.5 ? -1 : (int32_t)((k + 1) % n);
+        hdmd_queue_update(&cal, (int32_t)k, t, p);
+        hdmd_queue_update(&ref, (int32_t)k, t, p);
+    }
+    hdmd_queue_tune(&cal, now);
+    int bad = 0, big = 0;
+    for (int step = 0; step < steps && !bad; step++) {
+        hdmd_qentry a = hdmd_queue_top(&cal), b = hdmd_queue_top(&ref);
+        if (isinf(a.t) && isinf(b.t)) { /* nothing left (the engine stops): start them all again */
+            for (size_t k = 0; k < n; k++) {
+                double t = now + urand();
+                hdmd_queue_update(&cal, (int32_t)k, t, -1);
+                hdmd_queue_update(&ref, (int32_t)k, t, -1);
+            }
+            continue;
+        }
+        if (a.t != b.t || key_of(&cal, a) != key_of(&ref, b)) {
+            printf("check %s FAIL step %d: calendar (%.17g, %d, %d), heap (%.17g, %d, %d)\n", name, step, a.t, a.id,
+                   a.partner, b.t, b.id, b.partner);
+            bad = 1;
+            break;
+        }
+        if (!bucket_ok(&cal)) {
+            printf("check %s FAIL step %d: the current bucket breaks queue.h's invariant (m = %zu)\n", name, step,
+                   cal.m);
+            bad = 1;
+            break;
+        }
+        big |= cal.m > HDMD_QUEUE_RUN;
+        now = a.t;
+        /* the popped disk's next event, and now and then its partner's or a
+         * random disk's (a collision reschedules two, a stale one is redone) */
+        int32_t ids[3] = { a.id, a.partner >= 0 ? a.partner : -1, urand() < 0.3 ? (int32_t)(urand() * n) : -1 };
+        double tclump = now + 0.5 * urand() / (double)n;
+        int clumping = clump && step % 997 == 0;
+        for (size_t c = 0; clumping && c < clump; c++) { /* equal times, one bucket */
+            int32_t id = (int32_t)(urand() * n);
+            hdmd_queue_update(&cal, id, tclump, -1);
+            hdmd_queue_update(&ref, id, tclump, -1);
+        }
+        for (int r = 0; r < 3; r++) {
+            if (ids[r] < 0) continue;
+            double u = urand(), t = u < p_inf ? INFINITY : now + (u < 0.05 ? 0 : 3.0 * urand() / (double)n * 4.0);
+            int32_t p = urand() < 0.4 ? -1 : (int32_t)(urand() * n);
+            if (p == ids[r]) p = -1;
+            hdmd_queue_update(&cal, ids[r], t, p);
+            hdmd_queue_update(&ref, ids[r], t, p);
+        }
+        if (step % 1009 == 0) as_old_checkpoint(&cal);
+    }
+    if (!bad && clump > HDMD_QUEUE_RUN && !big) {
+        printf("check %s FAIL: the current bucket never held more than %d entries\n", name, HDMD_QUEUE_RUN);
+        bad = 1;
+    }
+    if (!bad) printf("check %s ok (%d events)\n", name, steps);
+    hdmd_queue_free(&cal);
+    hdmd_queue_free(&ref);
+    free(orig);
+    return bad;
+}
+
+int main(void)
+{
+    int bad = 0;
+    bad |= scenario("few_per_bucket", 2003, 200000, 0, 0.0);
+    bad |= scenario("clumps_past_the_run", 2003, 200000, 200, 0.0);
+    bad |= scenario("infinities", 509, 100000, 40, 0.05);
+    bad |= scenario("tiny", 3, 20000, 2, 0.1);
+    return bad;
+}
