@@ -18,7 +18,7 @@ from conftest import script_module
 
 ROOT = pathlib.Path(__file__).resolve().parent.parent
 SNAKEFILE = ROOT / "Snakefile"
-CONFIGS = ["table1.yaml", "quick.yaml", "scaling.yaml"]
+CONFIGS = ["table1.yaml", "quick.yaml", "scaling.yaml", "scaling-quick.yaml"]
 VARIANTS = ["standard", "generalized-dedup", "generalized-recheck", "generalized-auto", "hgrid"]
 POPS = ["mono", "mono+1x50", "mono+30lin", "mono+200lin", "lognormal"]
 SCENES = ["scene-powerlaw"]  # quick.yaml's scene beyond Table 1 (issue 12)
@@ -46,7 +46,7 @@ def test_dry_run(tmp_path, config):
     assert p.returncode == 0, p.stdout + p.stderr
     out = p.stdout + p.stderr
     assert "render_report" in out
-    if config != "scaling.yaml":
+    if not config.startswith("scaling"):
         for rule in ("build_engine", "generate", "sweep_run", "optimum", "repeat_run",
                      "aggregate_table1", "figure_sweep", "figure_fig2"):
             assert rule in out, f"{rule} missing from the dry run of {config}"
@@ -347,6 +347,101 @@ def test_quick_snakemake_report(quick_run):
                   "--report", out, timeout=300)
     assert p.returncode == 0, p.stdout + p.stderr
     assert out.is_file() and out.stat().st_size > 10000
+
+
+# ---- one report from several configs (README, "The committed report") ------------------------
+# The committed report: Table 1, the N-scaling study and "Table 2" merged by Snakemake's multiple
+# --configfile into one run of `all`, one report/index.*; the quick versions for the test.
+FULL = [ROOT / "configs" / c for c in ("table1.yaml", "scaling.yaml", "dynamic.yaml")]
+MERGED_QUICK = [ROOT / "configs" / c for c in ("quick.yaml", "scaling-quick.yaml", "dynamic-quick.yaml")]
+SECTIONS_MD = ["## Table 1, side by side", "## Rates against N", "## Table 2"]
+
+
+def job_counts(p):
+    counts = {}
+    for line in (p.stdout + p.stderr).splitlines():
+        parts = line.split()
+        if len(parts) == 2 and parts[1].isdigit():
+            counts[parts[0]] = int(parts[1])
+    return counts
+
+
+def test_merged_dry_run_is_the_union(tmp_path):
+    """table1 + scaling + dynamic merged: `all` runs every job of each config alone (the
+    states they share once), one report, whose header names the three configs."""
+    def dry(*configs):
+        p = snakemake(tmp_path, "-n", "--quiet", "rules", "--cores", "2", "--configfile", *configs)
+        assert p.returncode == 0, p.stdout + p.stderr
+        return job_counts(p)
+
+    merged = dry(*FULL)
+    alone = [dry(c) for c in FULL]
+    for rule in ("sweep_run", "repeat_run", "optimum", "scaling_run", "dynamic_run",
+                 "validation_grow", "aggregate_table1", "aggregate_scaling", "aggregate_dynamic"):
+        assert merged.get(rule) == sum(a.get(rule, 0) for a in alone), (rule, merged, alone)
+    assert merged["render_report"] == 1
+    p = snakemake(tmp_path, "-n", "-p", "--cores", "1", "--configfile", *FULL, "--", "report/index.md")
+    assert p.returncode == 0, p.stdout + p.stderr
+    cmd = [l for l in p.stdout.splitlines() if "render_report.py --templates" in l]
+    assert cmd, p.stdout[-3000:]
+    for opt in ("--summary", "--scaling", "--table2", "--validation",
+                "--config-name 'table1 + scaling + dynamic'"):
+        assert opt in cmd[0], (opt, cmd[0][-2000:])
+
+
+def test_merged_configs_refuse_a_shared_key_set_twice(tmp_path):
+    """warmup_factor (like figures, engine, paper) applies to every section of a merged run:
+    two files that set it differently are refused by name; --config settles it."""
+    other = write_config(tmp_path, "warmup_factor: 0.5\n")
+    p = snakemake(tmp_path, "-n", "--cores", "1", "--configfile", FULL[0], FULL[1], other)
+    out = p.stdout + p.stderr
+    assert p.returncode != 0 and "Invalid configuration" in out, out
+    assert "'warmup_factor' is 1 in configs/table1.yaml but 0.5 in" in out, out
+    p = snakemake(tmp_path, "-n", "--quiet", "rules", "--cores", "1", "--configfile", FULL[0], FULL[1],
+                  other, "--config", "warmup_factor=0.5")
+    assert p.returncode == 0, p.stdout + p.stderr
+
+
+@pytest.fixture(scope="module")
+def merged_run(quick_run, tmp_path_factory):
+    """quick + scaling-quick + dynamic-quick merged, in a copy of quick_run's directory: Table 1's
+    runs are reused (the merge must not change them), the scaling and Table 2 runs are made and
+    the report is rendered again with every section."""
+    import shutil
+
+    src, _ = quick_run
+    wd = tmp_path_factory.mktemp("merged") / "run"
+    shutil.copytree(src, wd, symlinks=True)
+    p = snakemake(wd, "--cores", "2", "--configfile", *MERGED_QUICK,
+                  "--workflow-profile", ROOT / "profiles" / "local", "--resources", "timing=1",
+                  timeout=900)
+    if p.returncode != 0:
+        log = "\n".join((p.stdout + p.stderr).splitlines()[-80:])
+        pytest.fail(f"merged quick workflow failed ({p.returncode}):\n{log}")
+    return wd, p
+
+
+@pytest.mark.workflow_e2e
+def test_merged_report_has_every_section(merged_run):
+    wd, p = merged_run
+    ran = job_counts(p)
+    for rule in ("sweep_run", "repeat_run", "optimum", "aggregate_table1"):
+        assert rule not in ran, f"the merge reran Table 1's {rule}: {ran}"
+    for rule in ("scaling_run", "dynamic_run", "render_report"):
+        assert ran.get(rule), (rule, ran)
+    md = (wd / "report/index.md").read_text()
+    assert "Configuration **quick + scaling-quick + dynamic-quick**" in md, md[:600]
+    at = [md.find(s) for s in SECTIONS_MD]
+    assert all(i >= 0 for i in at), dict(zip(SECTIONS_MD, at))
+    for fig in ("figures/ratios.png", "figures/scaling.png", "figures/dynamic.png"):
+        assert f"]({fig})" in md and (wd / "report" / fig).is_file(), fig
+    assert "| mono | 4,000 | standard |" in md and "| lognormal | 1,000 | generalized-dedup |" in md
+    assert "| coagulation | dynamic | standard |" in md
+    html = (wd / "report/index.html").read_text()
+    for anchor in ('id="table1"', 'id="scaling"', 'id="table2"'):
+        assert anchor in html, anchor
+    p = snakemake(wd, "-n", "--cores", "2", "--configfile", *MERGED_QUICK)
+    assert p.returncode == 0 and "Nothing to be done" in p.stdout + p.stderr, (p.stdout + p.stderr)[-2000:]
 
 
 def test_population_file_keeps_the_area_fraction():

@@ -71,6 +71,72 @@ def _check_config():
 
 _check_config()
 
+# ---- several --configfile: one run, one report ----------------------------------------
+# `--configfile a.yaml b.yaml c.yaml` merges the files in order (Snakemake's update_config:
+# nested keys merge, a later file's leaf wins).  The committed report is rendered so, from
+# table1.yaml + scaling.yaml + dynamic.yaml (README, "The committed report").  A later file
+# may override keys of a section (the tests' override files do), but the keys outside the
+# sections (warmup_factor, figures, engine, paper, progress_seconds) apply to every
+# section: one file's value would silently change the other files' runs, so two files
+# that set one differently are refused (`--config key=value` sets it for the whole run).
+CONFIG_SECTIONS = ("table1", "scaling", "tradeoff", "soak", "dynamic")
+
+
+def _config_leaves(d, prefix=()):
+    for k, v in d.items():
+        if isinstance(v, dict) and v:
+            yield from _config_leaves(v, prefix + (k,))
+        else:
+            yield prefix + (k,), v
+
+
+def _config_files():
+    """(path as given to the user, its YAML) of every --configfile, in order."""
+    out = []
+    for p in workflow.overwrite_configfiles:
+        with open(p) as f:
+            cfg = yaml.safe_load(f) or {}
+        rel = os.path.relpath(p, REPO)
+        out.append((str(p) if rel.startswith("..") else rel, cfg))
+    return out
+
+
+def _check_shared_keys(files):
+    set_by_cli = set(workflow.config_settings.config)  # --config key=value wins anyway
+    seen = {}
+    for path, cfg in files:
+        shared = {
+            k: v
+            for k, v in cfg.items()
+            if k not in CONFIG_SECTIONS + ("name",) and k not in set_by_cli
+        }
+        for key, value in _config_leaves(shared):
+            dotted = ".".join(map(str, key))
+            if dotted in seen and seen[dotted][1] != value:
+                first, before = seen[dotted]
+                raise WorkflowError(
+                    f"Invalid configuration: config key '{dotted}' is {before!r} in {first} but "
+                    f"{value!r} in {path}; it applies to every section of the merged run: set it "
+                    f"in one file only, or for all with --config {key[0]}=..."
+                )
+            seen.setdefault(dotted, (path, value))
+
+
+def _config_name(files):
+    """The report's "Configuration": every merged file's `name` (its file name without
+    one), joined by ' + '; one file, or `--config name=...`: config['name']."""
+    if len(files) < 2 or "name" in workflow.config_settings.config:
+        return config["name"]
+    names = [str(cfg.get("name") or os.path.splitext(os.path.basename(p))[0]) for p, cfg in files]
+    # a file name may hold any character; the name is quoted in a shell command
+    names = [re.sub(r"[^A-Za-z0-9_.+-]", "_", n) for n in names]
+    return " + ".join(dict.fromkeys(names))
+
+
+_CONFIG_FILES = _config_files()
+_check_shared_keys(_CONFIG_FILES)
+CONFIG_NAME = _config_name(_CONFIG_FILES)
+
 
 def _paper_file(key, snapshot):
     """The paper's table / the brief from ../shared, else the snapshot committed in report/paper/."""

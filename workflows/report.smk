@@ -188,7 +188,7 @@ rule render_report:
         ),
         replication=PAPER_REPLICATION,
         notes=os.path.join(REPO, "report", "notes.md"),
-        config_name=config["name"],
+        config_name=CONFIG_NAME,
         primary=T1["primary_multiplicity"] if T1 else "dedup",
     shell:
         "{params.py} {params.scripts}/render_report.py --templates {params.templates} "
