@@ -189,14 +189,19 @@ def quick_run(tmp_path_factory):
     """configs/quick.yaml end to end in a fresh directory (the engine is built once, by
     `make test`, in engine/; the workflow pins a copy in its results/)."""
     wd = tmp_path_factory.mktemp("quick")
+    return wd, run_workflow(wd, [ROOT / "configs" / "quick.yaml"], "quick", timeout=1500)
+
+
+def run_workflow(wd, configs, what, timeout):
+    """`all` of the merged configs in wd; the test fails with the log's tail if it fails."""
     # timing=1: one timed run at a time, so the two cores do not disturb each other's rates
-    p = snakemake(wd, "--cores", "2", "--configfile", ROOT / "configs" / "quick.yaml",
+    p = snakemake(wd, "--cores", "2", "--configfile", *configs,
                   "--workflow-profile", ROOT / "profiles" / "local", "--resources", "timing=1",
-                  timeout=1500)
+                  timeout=timeout)
     if p.returncode != 0:
         log = "\n".join((p.stdout + p.stderr).splitlines()[-80:])
-        pytest.fail(f"quick workflow failed ({p.returncode}):\n{log}")
-    return wd, p
+        pytest.fail(f"{what} workflow failed ({p.returncode}):\n{log}")
+    return p
 
 
 @pytest.mark.workflow_e2e
@@ -412,13 +417,7 @@ def merged_run(quick_run, tmp_path_factory):
     src, _ = quick_run
     wd = tmp_path_factory.mktemp("merged") / "run"
     shutil.copytree(src, wd, symlinks=True)
-    p = snakemake(wd, "--cores", "2", "--configfile", *MERGED_QUICK,
-                  "--workflow-profile", ROOT / "profiles" / "local", "--resources", "timing=1",
-                  timeout=900)
-    if p.returncode != 0:
-        log = "\n".join((p.stdout + p.stderr).splitlines()[-80:])
-        pytest.fail(f"merged quick workflow failed ({p.returncode}):\n{log}")
-    return wd, p
+    return wd, run_workflow(wd, MERGED_QUICK, "merged quick", timeout=900)
 
 
 @pytest.mark.workflow_e2e
