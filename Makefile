@@ -11,12 +11,16 @@
 #                                          cores); `make test` runs its slow_ci part (below)
 #   make fuzz [FUZZ_EXAMPLES=2000]         a long random fuzz session (tests/test_fuzz.py)
 #   make reproduce [CONFIG=configs/quick.yaml] [CORES=2]   the Table 1 workflow
+#   make report-full                       the committed report: Table 1, N scaling and "Table 2"
+#                                          in one run, one report/index.* (reproduce with
+#                                          CONFIG="$(REPORT_CONFIGS)"; README, "The committed report")
 #   make tradeoff [TRADEOFF_CONFIG=configs/tradeoff-quick.yaml]   the speed-against-accuracy study
 #   make dynamic [DYNAMIC_CONFIG=configs/dynamic-quick.yaml]      "Table 2": growth and coagulation rates
 #   make bench-check                       the benchmark gate (benchmarks/check.py)
 #   make clean                             remove results and report output (distclean: .venv too)
 #
-# Variables: PYTHON (interpreter that makes the venv), CONFIG, CORES, TIMING (timed runs
+# Variables: PYTHON (interpreter that makes the venv), CONFIG (one config or several, merged:
+# CONFIG="a.yaml b.yaml"), CORES, TIMING (timed runs
 # at once, default CORES; TIMING=1 times one run at a time), SNAKEFLAGS (extra Snakemake
 # arguments; for a cluster run Snakemake with --profile profiles/slurm, see README).
 
@@ -40,7 +44,7 @@ LINT_C := $(sort $(wildcard engine/*/*.c engine/*/*.h))
 # every config the workflow ships, for snakemake --lint
 LINT_CONFIGS := $(wildcard configs/*.yaml)
 
-.PHONY: all test test-slow fuzz lint format clang-format reproduce tradeoff dynamic bench-check engine venv clean distclean
+.PHONY: all test test-slow fuzz lint format clang-format reproduce report-full tradeoff dynamic bench-check engine venv clean distclean
 
 all: test
 
@@ -125,6 +129,14 @@ reproduce: $(STAMP) engine
 	@echo "Report: $(CURDIR)/$(REPORT_DIR)/index.html (Markdown twin: $(REPORT_DIR)/index.md;"
 	@echo "        Snakemake's own report: $(REPORT_DIR)/snakemake-report.html)"
 	@echo "Numbers: $(CURDIR)/results/summary.csv, results/table1.csv, results/sweep.csv"
+
+# The committed report: the same Snakefile with the three configs merged (Snakemake's
+# multiple --configfile), so `all` builds every section and render_report draws them in
+# one report/index.*.  --rerun-incomplete: the scaling and Table 2 runs resume from their
+# checkpoints after a kill.
+REPORT_CONFIGS ?= configs/table1.yaml configs/scaling.yaml configs/dynamic.yaml
+report-full:
+	$(MAKE) reproduce CONFIG="$(REPORT_CONFIGS)" SNAKEFLAGS="--rerun-incomplete $(SNAKEFLAGS)"
 
 # The trade-off study: the same Snakefile, its `tradeoff` section (docs/TRADEOFF.md).
 tradeoff: $(STAMP) engine

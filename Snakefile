@@ -5,6 +5,8 @@
 #   snakemake --configfile configs/scaling.yaml --profile profiles/slurm   (on a cluster)
 #   snakemake --cores 2 --configfile configs/tradeoff.yaml   (`make tradeoff`: speed against accuracy)
 #   snakemake dynamic --cores 2 --configfile configs/dynamic.yaml   (`make dynamic`: "Table 2")
+#   snakemake --cores 2 --configfile configs/table1.yaml configs/scaling.yaml configs/dynamic.yaml
+#       (`make report-full`: the committed report, every section in one report/index.*)
 #
 # The rules live under workflows/, one file per concern; the settings are checked
 # against workflows/schemas/config.schema.yaml before anything else happens.
