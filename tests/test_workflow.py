@@ -436,6 +436,7 @@ def test_merged_report_has_every_section(merged_run):
         assert f"]({fig})" in md and (wd / "report" / fig).is_file(), fig
     assert "| mono | 4,000 | standard |" in md and "| lognormal | 1,000 | generalized-dedup |" in md
     assert "| coagulation | dynamic | standard |" in md
+    assert "up to N = 2,000,000" in md.split("## Rates against N", 1)[1]   # the paper's claim beside ours
     html = (wd / "report/index.html").read_text()
     for anchor in ('id="table1"', 'id="scaling"', 'id="table2"'):
         assert anchor in html, anchor
