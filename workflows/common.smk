@@ -539,6 +539,8 @@ def report_inputs(wildcards):
         "geometry": f"results/geometry/d{FIG2_D}-symmetric.json",
         "initial": initial_figures(),
         "script": f"{SCRIPTS}/render_report.py",
+        # an input, not a parameter: an edit of the team's notes renders the report again
+        "notes": os.path.join(REPO, "report", "notes.md"),
         "templates": [
             os.path.join(REPORT_TEMPLATES, "report.html.j2"),
             os.path.join(REPORT_TEMPLATES, "report.md.j2"),

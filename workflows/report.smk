@@ -187,13 +187,12 @@ rule render_report:
             if f
         ),
         replication=PAPER_REPLICATION,
-        notes=os.path.join(REPO, "report", "notes.md"),
         config_name=CONFIG_NAME,
         primary=T1["primary_multiplicity"] if T1 else "dedup",
     shell:
         "{params.py} {params.scripts}/render_report.py --templates {params.templates} "
         "--machine {input.machine} --geometry {input.geometry} {params.args} "
-        "--replication {params.replication} --notes {params.notes} "
+        "--replication {params.replication} --notes {input.notes} "
         "--config-name '{params.config_name}' --repo {params.repo} --primary {params.primary} "
         "--figures {params.figs} --initial {input.initial} --generation {input.generation} "
         "--out-html {output.html} --out-md {output.md} --out-figures {output.figures} 2> {log}"
