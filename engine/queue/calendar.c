@@ -99,6 +99,7 @@ static inline int grow_entries(hdmd_queue *q)
 /* Add x to the current bucket. */
 static inline void cur_insert(hdmd_queue *q, hdmd_qentry x)
 {
+    if (grow_entries(q)) return; /* before any change: a lost entry leaves the bucket in its form */
     if (q->m >= HDMD_QUEUE_RUN) {
         if (q->m == HDMD_QUEUE_RUN) { /* the run becomes a heap: reversed, it is one (ascending) */
             for (size_t a = 0, b = q->m - 1; a < b; a++, b--) {
@@ -111,7 +112,6 @@ static inline void cur_insert(hdmd_queue *q, hdmd_qentry x)
         heap_insert(q, x);
         return;
     }
-    if (grow_entries(q)) return;
     hdmd_qentry *e = q->e;
     size_t k = q->m++;
     while (k > 0 && hdmd_qless(q, &e[k - 1], &x)) { /* the earlier ones move down by one */
