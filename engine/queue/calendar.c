@@ -38,14 +38,6 @@ static inline void heap_place(hdmd_queue *q, size_t k, hdmd_qentry x)
     nd[x.id].prev = (int32_t)k;
 }
 
-static inline int grow_entries(hdmd_queue *q);
-
-static inline void heap_insert(hdmd_queue *q, hdmd_qentry x)
-{
-    if (grow_entries(q)) return;
-    size_t k = q->m++;
-    heap_place(q, k, x);
-}
 
 static inline void heap_remove(hdmd_queue *q, size_t k)
 {
@@ -109,7 +101,8 @@ static inline void cur_insert(hdmd_queue *q, hdmd_qentry x)
             }
             for (size_t k = 0; k < q->m; k++) q->nd[q->e[k].id].prev = (int32_t)k;
         }
-        heap_insert(q, x);
+        size_t k = q->m++; /* room made above */
+        heap_place(q, k, x);
         return;
     }
     hdmd_qentry *e = q->e;
