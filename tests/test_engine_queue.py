@@ -2,9 +2,11 @@
 
 tests/c/test_queue.c drives both structures with the same random updates (ties,
 infinities, clumps of equal times that push the calendar's current bucket past its
-sorted run into a heap and back, and a current bucket read back as an older engine's
-checkpoint held it) and compares every top: the calendar must give the heap's order,
-event for event.  The event logs of whole runs under both (`--queue`) are compared in
+sorted run into a heap and back, a current bucket read back as an older engine's
+checkpoint held it, and a calendar never tuned) and compares every top: the calendar must
+give the heap's order, event for event.  Before a width is chosen, the first predictions
+of all n disks must not sit in the current bucket (it would grow to n entries: 20 bytes a
+disk at the peak at N = 2e6).  The event logs of whole runs under both (`--queue`) are compared in
 tests/test_engine_sequence.py; this test finds a wrong order long before a run would.
 """
 
@@ -12,5 +14,5 @@ tests/test_engine_sequence.py; this test finds a wrong order long before a run w
 def test_calendar_gives_the_heaps_order(c_unit):
     rc, lines, out = c_unit("test_queue")
     names = {ln.split()[1] for ln in lines}
-    assert {"few_per_bucket", "clumps_past_the_run", "infinities", "tiny"} <= names, out
+    assert {"few_per_bucket", "clumps_past_the_run", "infinities", "tiny", "never_tuned"} <= names, out
     assert rc == 0 and not any(" FAIL" in ln for ln in lines), out

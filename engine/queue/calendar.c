@@ -246,8 +246,20 @@ static void sort_overflow(hdmd_queue *q)
     q->year_end = q->cur + (int64_t)q->nb;
 }
 
+static void rebuild(hdmd_queue *q, double now, double w);
+static double choose_width(const hdmd_queue *q, double now);
+
 static void advance(hdmd_queue *q)
 {
+    if (q->nlist == 0 && q->w == HDMD_QUEUE_W_UNFILED) {
+        /* never tuned (queue.h): everything waits in overflow; the width
+         * from the events held, counted from the earliest */
+        double t0 = INFINITY;
+        for (int32_t id = q->head[q->nb]; id >= 0; id = q->nd[id].next)
+            if ((double)q->nd[id].t < t0) t0 = (double)q->nd[id].t;
+        rebuild(q, t0, choose_width(q, t0));
+        return; /* hdmd_queue_top takes the bucket filed now, or advances */
+    }
     if (q->nlist == 0) {
         /* nothing in the coming buckets: jump to the earliest overflow event */
         int64_t bmin = INT64_MAX;
@@ -295,7 +307,7 @@ static double choose_width(const hdmd_queue *q, double now)
             sum += (double)q->nd[id].t - now;
             k++;
         }
-    if (k == 0 || !(sum > 0)) return q->w > 0 ? q->w : 1.0;
+    if (k == 0 || !(sum > 0)) return q->w > HDMD_QUEUE_W_UNFILED ? q->w : 1.0;
     return 4.0 * (sum / (double)k) / (double)k;
 }
 
@@ -374,7 +386,8 @@ int hdmd_queue_init(hdmd_queue *q, size_t n, hdmd_queue_kind kind, const int32_t
             return -1;
         }
     }
-    hdmd_queue_clear(q, 0, 1.0);
+    /* no width yet: the first predictions wait in overflow (queue.h) */
+    hdmd_queue_clear(q, 0, HDMD_QUEUE_W_UNFILED);
     return 0;
 }
 

@@ -60,6 +60,14 @@
  * entries, a heap beyond (calendar.c). */
 #define HDMD_QUEUE_RUN 32
 
+/* The width a new calendar starts with, until hdmd_queue_tune chooses one
+ * from the first predictions of all n disks: so narrow that every event at
+ * t > 0 goes to the overflow list (linked through nd[], no memory of its
+ * own).  With a guessed width (it was 1.0) the first predictions could all
+ * land in the current bucket and grow e[] to n entries: 20 of the 300 bytes
+ * a disk at the peak, measured at N = 2e6. */
+#define HDMD_QUEUE_W_UNFILED 1e-300
+
 typedef struct hdmd_qentry {
     hdmd_real t;
     int32_t id;

@@ -58,7 +58,7 @@ static void as_old_checkpoint(hdmd_queue *q)
 
 /* One scenario: n disks, `steps` events; `clump` of them share one time
  * every so often (equal times: a bucket far past HDMD_QUEUE_RUN). */
-static int scenario(const char *name, size_t n, int steps, size_t clump, double p_inf)
+static int scenario(const char *name, size_t n, int steps, size_t clump, double p_inf, int tune)
 {
     int32_t *orig = malloc(n * sizeof *orig);
     for (size_t k = 0; k < n; k++) orig[k] = (int32_t)((k * 7919) % n); /* n prime to 7919 */
@@ -68,14 +68,24 @@ static int scenario(const char *name, size_t n, int steps, size_t clump, double 
         return 1;
     }
     double now = 0;
+    size_t at_zero = 0;
     for (size_t k = 0; k < n; k++) {
-        double t = urand();
+        double t = k % 101 == 0 ? 0 : urand(); /* a few touching pairs */
+        at_zero += t == 0;
         int32_t p = urand() < 0.5 ? -1 : (int32_t)((k + 1) % n);
         hdmd_queue_update(&cal, (int32_t)k, t, p);
         hdmd_queue_update(&ref, (int32_t)k, t, p);
     }
-    hdmd_queue_tune(&cal, now);
     int bad = 0, big = 0;
+    /* before a width is chosen only the events at t = 0 are in the current
+     * bucket (queue.h HDMD_QUEUE_W_UNFILED): the first predictions of all n
+     * disks must not grow e[] to n entries */
+    if (cal.m != at_zero) {
+        printf("check %s FAIL: %zu of the first %zu predictions in the current bucket (%zu at t = 0)\n", name, cal.m,
+               n, at_zero);
+        bad = 1;
+    }
+    if (tune) hdmd_queue_tune(&cal, now); /* the engine's way; untuned, the first top chooses the width */
     for (int step = 0; step < steps && !bad; step++) {
         hdmd_qentry a = hdmd_queue_top(&cal), b = hdmd_queue_top(&ref);
         if (isinf(a.t) && isinf(b.t)) { /* nothing left (the engine stops): start them all again */
@@ -134,9 +144,10 @@ static int scenario(const char *name, size_t n, int steps, size_t clump, double 
 int main(void)
 {
     int bad = 0;
-    bad |= scenario("few_per_bucket", 2003, 200000, 0, 0.0);
-    bad |= scenario("clumps_past_the_run", 2003, 200000, 200, 0.0);
-    bad |= scenario("infinities", 509, 100000, 40, 0.05);
-    bad |= scenario("tiny", 3, 20000, 2, 0.1);
+    bad |= scenario("few_per_bucket", 2003, 200000, 0, 0.0, 1);
+    bad |= scenario("clumps_past_the_run", 2003, 200000, 200, 0.0, 1);
+    bad |= scenario("infinities", 509, 100000, 40, 0.05, 1);
+    bad |= scenario("tiny", 3, 20000, 2, 0.1, 1);
+    bad |= scenario("never_tuned", 2003, 200000, 0, 0.0, 0);
     return bad;
 }
