@@ -1174,7 +1174,11 @@ static int load(run_ctx *x)
         if (a->opt.method == HDMD_STANDARD) a->opt.cell_factor = v;
         else a->opt.scale = v;
     }
-    if ((rc = hdmd_sim_create(&x->s, &x->st, &a->opt, x->err, sizeof x->err))) {
+    /* the state's values are needed again only at the end (hdmd_sim_finish)
+     * unless the observables sample it or coagulation reads it */
+    if ((rc = !(a->obs.want & OBS_SAMPLED) && !a->coagulate
+             ? hdmd_sim_create_taking(&x->s, &x->st, &a->opt, x->err, sizeof x->err)
+             : hdmd_sim_create(&x->s, &x->st, &a->opt, x->err, sizeof x->err))) {
         fprintf(stderr, "hdmd run: %s\n", x->err);
         x->s = NULL;
         return rc == HDMD_ENOMEM ? 1 : 2;
@@ -1354,7 +1358,12 @@ static int run_measurement(run_ctx *x)
     r->merges = hdmd_sim_merges(s);
     r->coag_kT = hdmd_sim_coag_kT(s);
     r->grid_rebuilds = hdmd_sim_coag_rebuilds(s);
-    hdmd_sim_sync(s, &x->st); /* coagulating: the live disks only, n the final count */
+    /* the state now, the event loop's memory freed first (coagulating: the
+     * live disks only, n the final count) */
+    if (hdmd_sim_finish(s, &x->st, x->err, sizeof x->err)) {
+        fprintf(stderr, "hdmd run: %s\n", x->err);
+        return 1;
+    }
     r->cells_x = hdmd_sim_cells_x(s);
     r->cells_y = hdmd_sim_cells_y(s);
     r->hg_levels = hdmd_sim_hgrid_levels(s);
@@ -1446,13 +1455,33 @@ static int stop_at_checkpoint(run_ctx *x)
     return 3;
 }
 
+/* This process's peak resident memory in bytes: Linux's VmHWM, which belongs
+ * to the program's own address space.  getrusage's ru_maxrss is kept across
+ * exec, so a run started from a large process (pytest: ~70 MB) reported that
+ * process's peak; it is the fallback where /proc is missing. */
+static long long peak_rss_bytes(void)
+{
+    long long kb = -1;
+    FILE *f = fopen("/proc/self/status", "r");
+    if (f) {
+        char line[256];
+        while (fgets(line, sizeof line, f))
+            if (sscanf(line, "VmHWM: %lld kB", &kb) == 1) break;
+        fclose(f);
+    }
+    if (kb < 0) {
+        struct rusage ru;
+        getrusage(RUSAGE_SELF, &ru);
+        kb = (long long)ru.ru_maxrss;
+    }
+    return kb * 1024LL;
+}
+
 /* The summary's keys (docs/INTERFACE.md), in their documented order. */
 static void write_summary(hdmd_json *j, const run_args *a, const hdmd_state *st, const run_result *r)
 {
     const hdmd_options *opt = &a->opt;
     const hdmd_counters *c = &r->c;
-    struct rusage ru;
-    getrusage(RUSAGE_SELF, &ru);
     hdmd_json_str(j, "method", hdmd_method_name(opt->method));
     hdmd_json_str(j, "multiplicity", opt->multiplicity == HDMD_MULT_DEDUP ? "dedup" : "recheck");
     hdmd_json_str(j, "root", opt->root == HDMD_ROOT_STABLE ? "stable" : "textbook");
@@ -1573,7 +1602,7 @@ static void write_summary(hdmd_json *j, const run_args *a, const hdmd_state *st,
     else hdmd_json_null(j, "seed");
     hdmd_json_str(j, "population", st->population[0] ? st->population : NULL);
     hdmd_json_str(j, "state", a->state_path);
-    hdmd_json_int(j, "peak_rss_bytes", (long long)ru.ru_maxrss * 1024LL);
+    hdmd_json_int(j, "peak_rss_bytes", peak_rss_bytes());
     hdmd_json_bool(j, "stopped_by_wall_limit", r->stopped);
     hdmd_json_bool(j, "completed", 1);
     hdmd_json_int(j, "checkpoint_every", (long long)a->ckpt_every);

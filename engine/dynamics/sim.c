@@ -232,13 +232,39 @@ static hdmd_real wrapped(hdmd_real v, double l)
     return x;
 }
 
+static int create(hdmd_sim **out, const hdmd_state *st, const hdmd_options *opt, const int32_t *order, hdmd_state *take,
+                  char *err, size_t errlen);
+
 int hdmd_sim_create(hdmd_sim **out, const hdmd_state *st, const hdmd_options *opt, char *err, size_t errlen)
 {
-    return hdmd_sim_create_ordered(out, st, opt, NULL, err, errlen);
+    return create(out, st, opt, NULL, NULL, err, errlen);
 }
 
 int hdmd_sim_create_ordered(hdmd_sim **out, const hdmd_state *st, const hdmd_options *opt, const int32_t *order,
                             char *err, size_t errlen)
+{
+    return create(out, st, opt, order, NULL, err, errlen);
+}
+
+int hdmd_sim_create_taking(hdmd_sim **out, hdmd_state *st, const hdmd_options *opt, char *err, size_t errlen)
+{
+    int rc = create(out, st, opt, NULL, st, err, errlen);
+    hdmd_state_free_values(st); /* taken on success; on failure too, as said */
+    return rc;
+}
+
+int hdmd_sim_finish(hdmd_sim *s, hdmd_state *st, char *err, size_t errlen)
+{
+    hdmd_queue_free(&s->q);
+    if (s->use_cells) hdmd_registry_free(&s->reg);
+    if (!st->x && hdmd_state_alloc_values(st, err, errlen)) return HDMD_ENOMEM;
+    hdmd_sim_sync(s, st);
+    return HDMD_OK;
+}
+
+/* take: the state whose values are freed once copied (hdmd_sim_create_taking), or NULL */
+static int create(hdmd_sim **out, const hdmd_state *st, const hdmd_options *opt, const int32_t *order, hdmd_state *take,
+                  char *err, size_t errlen)
 {
     *out = NULL;
     int rc = hdmd_state_validate(st, 0, 0, err, errlen);
@@ -375,6 +401,9 @@ int hdmd_sim_create_ordered(hdmd_sim **out, const hdmd_state *st, const hdmd_opt
         s->d[k].m = st->mass[i];
         s->d[k].cj = -1;
     }
+    /* everything below reads the simulation's own copy: st's values can go
+     * before the cells and the calendar come (the peak, measured at 2e6) */
+    if (take) hdmd_state_free_values(take);
     s->use_cells = opt->method != HDMD_ALLPAIRS && opt->method != HDMD_HGRID; /* hgrid: its own levels (s->hg) */
     s->ncx = (int32_t)ncx;
     s->ncy = (int32_t)ncy;

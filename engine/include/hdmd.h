@@ -80,6 +80,10 @@ typedef struct hdmd_state {
 
 int hdmd_state_alloc(hdmd_state *st, size_t n, char *err, size_t errlen);
 void hdmd_state_free(hdmd_state *st);
+/* The per-disk values (x, y, vx, vy, radius, mass) alone, for st->n disks;
+ * n, the box, the ids and the header stay (hdmd_sim_create_taking). */
+int hdmd_state_alloc_values(hdmd_state *st, char *err, size_t errlen);
+void hdmd_state_free_values(hdmd_state *st);
 /* Checks finiteness, positive radii and masses, unique ids, box sizes,
  * magnitudes the event loop computes with safely (lengths, speeds and |Time|
  * within 1e-50 .. 1e50, finite kinetic energy and momentum, radii at least
@@ -191,6 +195,17 @@ typedef struct hdmd_counters {
 typedef void (*hdmd_collision_fn)(void *ctx, double t, size_t i, size_t j);
 
 int hdmd_sim_create(hdmd_sim **out, const hdmd_state *st, const hdmd_options *opt, char *err, size_t errlen);
+/* hdmd_sim_create that takes st's per-disk values: they are freed as soon as
+ * the simulation holds its own copy, before its cells and calendar are made,
+ * so that the two never sit in memory together (N = 2e6: 48 of ~280 bytes a
+ * disk at the peak).  st keeps n, the box, the ids and the header;
+ * hdmd_sim_finish gives it values again.  On failure st's values are gone. */
+int hdmd_sim_create_taking(hdmd_sim **out, hdmd_state *st, const hdmd_options *opt, char *err, size_t errlen);
+/* The run is over: the calendar and the cells (the event loop's alone) are
+ * freed, st's per-disk values allocated again if they were taken, and st
+ * synced (hdmd_sim_sync).  Afterwards only the read-only queries and
+ * hdmd_sim_free.  0 or HDMD_ENOMEM. */
+int hdmd_sim_finish(hdmd_sim *s, hdmd_state *st, char *err, size_t errlen);
 void hdmd_sim_free(hdmd_sim *s);
 void hdmd_sim_set_collision_hook(hdmd_sim *s, hdmd_collision_fn fn, void *ctx);
 /* Process events until `ncoll` more collisions have been processed (or the

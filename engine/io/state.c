@@ -13,15 +13,8 @@ int hdmd_state_alloc(hdmd_state *st, size_t n, char *err, size_t errlen)
 {
     memset(st, 0, sizeof *st);
     st->n = n;
-    size_t m = n ? n : 1;
-    st->id = calloc(m, sizeof *st->id);
-    st->x = calloc(m, sizeof(hdmd_real));
-    st->y = calloc(m, sizeof(hdmd_real));
-    st->vx = calloc(m, sizeof(hdmd_real));
-    st->vy = calloc(m, sizeof(hdmd_real));
-    st->radius = calloc(m, sizeof(hdmd_real));
-    st->mass = calloc(m, sizeof(hdmd_real));
-    if (!st->id || !st->x || !st->y || !st->vx || !st->vy || !st->radius || !st->mass) {
+    st->id = calloc(n ? n : 1, sizeof *st->id);
+    if (!st->id || hdmd_state_alloc_values(st, err, errlen)) {
         hdmd_state_free(st);
         snprintf(err, errlen, "out of memory for %zu disks", n);
         return HDMD_ENOMEM;
@@ -29,17 +22,39 @@ int hdmd_state_alloc(hdmd_state *st, size_t n, char *err, size_t errlen)
     return HDMD_OK;
 }
 
-void hdmd_state_free(hdmd_state *st)
+int hdmd_state_alloc_values(hdmd_state *st, char *err, size_t errlen)
 {
-    free(st->id);
+    size_t m = st->n ? st->n : 1;
+    st->x = calloc(m, sizeof(hdmd_real));
+    st->y = calloc(m, sizeof(hdmd_real));
+    st->vx = calloc(m, sizeof(hdmd_real));
+    st->vy = calloc(m, sizeof(hdmd_real));
+    st->radius = calloc(m, sizeof(hdmd_real));
+    st->mass = calloc(m, sizeof(hdmd_real));
+    if (!st->x || !st->y || !st->vx || !st->vy || !st->radius || !st->mass) {
+        hdmd_state_free_values(st);
+        snprintf(err, errlen, "out of memory for %zu disks", st->n);
+        return HDMD_ENOMEM;
+    }
+    return HDMD_OK;
+}
+
+void hdmd_state_free_values(hdmd_state *st)
+{
     free(st->x);
     free(st->y);
     free(st->vx);
     free(st->vy);
     free(st->radius);
     free(st->mass);
-    st->id = NULL;
     st->x = st->y = st->vx = st->vy = st->radius = st->mass = NULL;
+}
+
+void hdmd_state_free(hdmd_state *st)
+{
+    free(st->id);
+    st->id = NULL;
+    hdmd_state_free_values(st);
     st->n = 0;
 }
 
