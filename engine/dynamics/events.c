@@ -287,6 +287,89 @@ static void scan_offsets(hdmd_sim *s, int32_t i, size_t no, const int32_t *ox, c
     scan_end(s, i, &sc);
 }
 
+/* The lists noted by a large disk's scan (scan_spans): host registrations of
+ * large disks, deduped by stamp, and overflowing small disks. */
+static void take_lists(hdmd_sim *s, int32_t i, const int32_t *lists, int nl, uint32_t scan, scan_state *sc)
+{
+    const hdmd_node *node = s->reg.node;
+    for (int q = 0; q < nl; q++)
+        for (int32_t k = lists[q]; k >= 0; k = node[k].next) {
+            int32_t j = node[k].owner;
+            int large = j < 0;
+            if (large) j = ~j;
+            if (j == i) continue;
+            if (scan && large) {
+                if (s->stamp[j] == scan) continue;
+                s->stamp[j] = scan;
+            }
+            scan_push(s, i, sc, j);
+        }
+}
+
+/* A large disk's scan of the cells sp names around its centre cell, span by
+ * span, the cells of a span contiguous in the registry (a span across the
+ * box's edge in two pieces): scan_offsets' candidates and checks.  A large
+ * disk's neighbour set is ~170 cells a scan (row 4), and the general loop
+ * (scan_cells) spent ~50 instructions a cell on it (callgrind).  Here the
+ * slots, which hold small disks only -- never i, which is large -- each
+ * registered once and filled from the front (registry.h), are copied without
+ * a test and counted by sign, with one room check a piece; the cells that
+ * have a list are noted and their lists walked at the end.  The order of the
+ * candidates changes nothing: the selection is the minimum of a total order.
+ * Not for a set that reaches around the box onto itself (geo_alias), where
+ * a cell can be named twice. */
+enum { SPAN_PIECE = 64, SPAN_LISTS = 256 };
+static void scan_spans(hdmd_sim *s, int32_t i, const hdmd_spans *sp)
+{
+    const int32_t cx = s->d[i].cx, cy = s->d[i].cy, ncx = s->ncx, ncy = s->ncy;
+    const hdmd_cell *cell = s->reg.cell;
+    const uint32_t scan = scan_begin(s, i);
+    scan_state sc;
+    scan_begin_best(s, i, &sc);
+    int32_t lists[SPAN_LISTS];
+    int nl = 0;
+    for (size_t k = 0; k < sp->n; k++) {
+        const int32_t *v = &sp->v[3 * k];
+        const int32_t row = wrapcell(cy + v[0], ncy) * ncx, a = wrapcell(cx + v[1], ncx);
+        int32_t left = v[2] - v[1] + 1, col = a;
+        while (left > 0) { /* pieces: at the box's edge, and of at most SPAN_PIECE cells */
+            int32_t m = ncx - col < left ? ncx - col : left;
+            if (m > SPAN_PIECE) m = SPAN_PIECE;
+            if (sc.n + HDMD_CELL_SLOTS * (size_t)m > SCAN_CAP) scan_flush(s, i, &sc);
+            if (nl + m > SPAN_LISTS) {
+                take_lists(s, i, lists, nl, scan, &sc);
+                nl = 0;
+                if (sc.n + HDMD_CELL_SLOTS * (size_t)m > SCAN_CAP) scan_flush(s, i, &sc);
+            }
+            const hdmd_cell *c = &cell[row + col];
+            size_t n = sc.n;
+            for (int32_t q = 0; q < m; q++) {
+                size_t taken = 0;
+                for (int t = 0; t < HDMD_CELL_SLOTS; t++) {
+                    sc.cand[n + (size_t)t] = c[q].slot[t];
+                    taken += c[q].slot[t] >= 0;
+                }
+                n += taken;
+                lists[nl] = c[q].list;
+                nl += c[q].list >= 0;
+            }
+            sc.n = n;
+            left -= m;
+            col = col + m == ncx ? 0 : col + m;
+        }
+    }
+    take_lists(s, i, lists, nl, scan, &sc);
+    scan_end(s, i, &sc);
+}
+
+/* A large disk g's scan of its set q (0: N, 1 + d: forward[d]). */
+static inline void scan_large(hdmd_sim *s, int32_t i, int32_t g, int q)
+{
+    const hdmd_offsets *o = q == 0 ? &s->geo[g].neighbour : &s->geo[g].forward[q - 1];
+    if (!s->geo_alias[g]) scan_spans(s, i, &s->geo_span[5 * g + q]);
+    else scan_offsets(s, i, o->n, o->dx, o->dy, s->geo_alias[g], &s->geo_ext[2 * g]);
+}
+
 /* A direct scan's best becomes i's prediction (counted checks). */
 static inline __attribute__((always_inline)) void direct_end(hdmd_sim *s, int32_t i, const scan_direct *sd)
 {
@@ -418,9 +501,7 @@ static void scan_full(hdmd_sim *s, int32_t i)
     }
     int32_t g = hdmd_geom_of(s, i);
     if (g < 0) scan_small(s, i, s->nsb, s->sbx, s->sby);
-    else
-        scan_offsets(s, i, s->geo[g].neighbour.n, s->geo[g].neighbour.dx, s->geo[g].neighbour.dy, s->geo_alias[g],
-                     &s->geo_ext[2 * g]);
+    else scan_large(s, i, g, 0);
 }
 
 /* The overlap r_i + r_k - |r_ik| of disks i and k at now, kept if deepest. */
@@ -586,12 +667,7 @@ static void crossing(hdmd_sim *s, int32_t i)
                                wrapcell(s->d[i].cy + ge->host.dy[k], s->ncy) * s->ncx +
                                    wrapcell(s->d[i].cx + ge->host.dx[k], s->ncx));
         }
-        if (s->opt.crossing_scan == HDMD_SCAN_FULL)
-            scan_offsets(s, i, ge->neighbour.n, ge->neighbour.dx, ge->neighbour.dy, s->geo_alias[g],
-                         &s->geo_ext[2 * g]);
-        else
-            scan_offsets(s, i, ge->forward[d].n, ge->forward[d].dx, ge->forward[d].dy, s->geo_alias[g],
-                         &s->geo_ext[2 * g]);
+        scan_large(s, i, g, s->opt.crossing_scan == HDMD_SCAN_FULL ? 0 : 1 + d);
     }
     next_crossing(s, i);
     schedule(s, i);

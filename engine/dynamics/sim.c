@@ -43,6 +43,53 @@ int hdmd_method_parse(const char *str, hdmd_method *m)
     return -1;
 }
 
+static int span_cmp(const void *a, const void *b)
+{
+    const int32_t *p = a, *q = b;
+    return p[0] != q[0] ? (p[0] > q[0]) - (p[0] < q[0]) : (p[1] > q[1]) - (p[1] < q[1]);
+}
+
+/* The offsets o as row spans (sim.h hdmd_spans): sorted, then runs of
+ * consecutive dx in one row merged.  0, or -1 when out of memory. */
+static int spans_of(const hdmd_offsets *o, hdmd_spans *sp)
+{
+    sp->n = 0;
+    sp->v = malloc((3 * o->n + 3) * sizeof *sp->v);
+    int32_t *pt = malloc((2 * o->n + 2) * sizeof *pt);
+    if (!sp->v || !pt) {
+        free(pt);
+        return -1;
+    }
+    for (size_t k = 0; k < o->n; k++) {
+        pt[2 * k] = o->dy[k];
+        pt[2 * k + 1] = o->dx[k];
+    }
+    qsort(pt, o->n, 2 * sizeof *pt, span_cmp);
+    for (size_t k = 0; k < o->n; k++) {
+        int32_t *last = sp->n ? &sp->v[3 * (sp->n - 1)] : NULL;
+        if (last && last[0] == pt[2 * k] && last[2] + 1 == pt[2 * k + 1]) {
+            last[2]++;
+        } else if (!last || last[0] != pt[2 * k] || last[2] < pt[2 * k + 1]) { /* (repeats: none, but harmless) */
+            sp->v[3 * sp->n] = pt[2 * k];
+            sp->v[3 * sp->n + 1] = sp->v[3 * sp->n + 2] = pt[2 * k + 1];
+            sp->n++;
+        }
+    }
+    free(pt);
+    return 0;
+}
+
+/* Free geometry k of the cache and its spans. */
+static void geometry_free(hdmd_sim *s, size_t k)
+{
+    hdmd_geometry_free(&s->geo[k]);
+    for (int q = 0; q < 5; q++) {
+        free(s->geo_span[5 * k + q].v);
+        s->geo_span[5 * k + q].v = NULL;
+        s->geo_span[5 * k + q].n = 0;
+    }
+}
+
 /* geometry cache: one entry per distinct radius of a large disk */
 int32_t hdmd_sim_geometry_for(hdmd_sim *s, double r, char *err, size_t errlen)
 {
@@ -73,6 +120,12 @@ int32_t hdmd_sim_geometry_for(hdmd_sim *s, double r, char *err, size_t errlen)
             return -2;
         }
         s->geo_ext = ne;
+        hdmd_spans *sp = realloc(s->geo_span, 5 * cap * sizeof *sp);
+        if (!sp) {
+            snprintf(err, errlen, "out of memory (geometries)");
+            return -2;
+        }
+        s->geo_span = sp;
         s->capgeo = cap;
     }
     hdmd_geometry *g = &s->geo[s->ngeo];
@@ -88,6 +141,15 @@ int32_t hdmd_sim_geometry_for(hdmd_sim *s, double r, char *err, size_t errlen)
     s->geo_alias[s->ngeo] = (maxx - minx + 1 > s->ncx) || (maxy - miny + 1 > s->ncy);
     s->geo_ext[2 * s->ngeo] = maxx > -minx ? maxx : -minx;
     s->geo_ext[2 * s->ngeo + 1] = maxy > -miny ? maxy : -miny;
+    hdmd_spans *sp = &s->geo_span[5 * s->ngeo];
+    memset(sp, 0, 5 * sizeof *sp);
+    int bad = spans_of(&g->neighbour, &sp[0]);
+    for (int d = 0; d < 4; d++) bad |= spans_of(&g->forward[d], &sp[1 + d]);
+    if (bad) {
+        geometry_free(s, s->ngeo);
+        snprintf(err, errlen, "out of memory (geometries)");
+        return -2;
+    }
     return (int32_t)s->ngeo++;
 }
 
@@ -173,10 +235,11 @@ void hdmd_sim_free(hdmd_sim *s)
     hdmd_queue_free(&s->q);
     hdmd_growth_free(s);
     if (s->use_cells) hdmd_registry_free(&s->reg);
-    for (size_t k = 0; k < s->ngeo; k++) hdmd_geometry_free(&s->geo[k]);
+    for (size_t k = 0; k < s->ngeo; k++) geometry_free(s, k);
     free(s->geo);
     free(s->geo_alias);
     free(s->geo_ext);
+    free(s->geo_span);
     if (s->hg) hdmd_hgrid_free(s->hg);
     free(s->hg);
     free(s->dead);
@@ -468,7 +531,7 @@ int hdmd_sim_rebuild_geometries(hdmd_sim *s, const double *rg, char *err, size_t
 {
     for (size_t i = 0; i < s->n; i++)
         if (!hdmd_sim_dead(s, (int32_t)i)) hdmd_sim_unregister(s, (int32_t)i);
-    for (size_t k = 0; k < s->ngeo; k++) hdmd_geometry_free(&s->geo[k]);
+    for (size_t k = 0; k < s->ngeo; k++) geometry_free(s, k);
     s->ngeo = 0;
     for (size_t i = 0; i < s->n; i++) {
         if (hdmd_sim_dead(s, (int32_t)i)) continue;

@@ -62,6 +62,14 @@ typedef struct hdmd_disk {
     uint8_t xd;     /* next crossing's direction 0..3: +x, -x, +y, -y */
 } hdmd_disk;
 
+/* A set of cell offsets as spans of a row, (dy, x0 .. x1), sorted by dy then
+ * x0: what a large disk's scan walks (events.c scan_spans), the cells of a
+ * span contiguous in the registry.  The same cells as the offsets, no others. */
+typedef struct hdmd_spans {
+    size_t n;
+    int32_t *v; /* 3 per span: dy, x0, x1 */
+} hdmd_spans;
+
 struct hdmd_sim {
     size_t n;
     int32_t *orig, *inv;
@@ -84,9 +92,10 @@ struct hdmd_sim {
     int32_t sbx[9], sby[9];
     int nsf[4]; /* small forward projections          */
     int32_t sfx[4][3], sfy[4][3];
-    hdmd_geometry *geo; /* cache of large geometries          */
-    uint8_t *geo_alias; /* its N hits a cell twice (tiny box) */
-    int32_t *geo_ext;   /* 2 per geometry: max |dx|, max |dy| of N */
+    hdmd_geometry *geo;   /* cache of large geometries          */
+    uint8_t *geo_alias;   /* its N hits a cell twice (tiny box) */
+    int32_t *geo_ext;     /* 2 per geometry: max |dx|, max |dy| of N */
+    hdmd_spans *geo_span; /* 5 per geometry: N, forward[0 .. 3] as spans */
     size_t ngeo, capgeo;
     double R0; /* smallest radius the geometries assume */
     /* multiplicity */
