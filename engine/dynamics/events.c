@@ -393,20 +393,9 @@ static __attribute__((noinline)) void scan_small_grow(hdmd_sim *s, int32_t i, in
     direct_end(s, i, &sd);
 }
 
-/* The small disk's block (or its forward projection), cells computed from
- * three wrapped columns and rows. */
-static inline void scan_small(hdmd_sim *s, int32_t i, int nsb, const int32_t *ox, const int32_t *oy)
+/* A small disk's scan of the given cells (its block or a forward projection). */
+static inline void scan_small_cells(hdmd_sim *s, int32_t i, int nsb, const int32_t *cells)
 {
-    const int32_t cx = s->d[i].cx, cy = s->d[i].cy, ncx = s->ncx, ncy = s->ncy;
-    const int32_t col[3] = { cx == 0 ? ncx - 1 : cx - 1, cx, cx + 1 == ncx ? 0 : cx + 1 };
-    const int32_t row[3] = { (cy == 0 ? ncy - 1 : cy - 1) * ncx, cy * ncx, (cy + 1 == ncy ? 0 : cy + 1) * ncx };
-    int32_t cells[9];
-    if (nsb == 9) /* the whole block of a grid of >= 3 x 3 cells (the set small_block lists), unrolled:
-                     the table walk was 7 % of row 1's instructions (callgrind) */
-        for (int b = 0; b < 3; b++)
-            for (int a = 0; a < 3; a++) cells[3 * b + a] = row[b] + col[a];
-    else
-        for (int o = 0; o < nsb; o++) cells[o] = row[oy[o] + 1] + col[ox[o] + 1];
     const uint32_t scan = scan_begin(s, i);
     if (s->reg.crowd) { /* the standard method's crowded cells: batches pay */
         scan_state sc;
@@ -422,6 +411,50 @@ static inline void scan_small(hdmd_sim *s, int32_t i, int nsb, const int32_t *ox
     scan_direct sd = { kparams(s), s->b[i], s->d[i].ct, s->d[i].cj, 0 };
     scan_cells(s, i, (size_t)nsb, cells, 0, scan, NULL, &sd, 0);
     direct_end(s, i, &sd);
+}
+
+/* The small disk's block (or its forward projection), cells computed from
+ * three wrapped columns and rows. */
+static inline void scan_small(hdmd_sim *s, int32_t i, int nsb, const int32_t *ox, const int32_t *oy)
+{
+    const int32_t cx = s->d[i].cx, cy = s->d[i].cy, ncx = s->ncx, ncy = s->ncy;
+    const int32_t col[3] = { cx == 0 ? ncx - 1 : cx - 1, cx, cx + 1 == ncx ? 0 : cx + 1 };
+    const int32_t row[3] = { (cy == 0 ? ncy - 1 : cy - 1) * ncx, cy * ncx, (cy + 1 == ncy ? 0 : cy + 1) * ncx };
+    int32_t cells[9];
+    if (nsb == 9) /* the whole block of a grid of >= 3 x 3 cells (the set small_block lists), unrolled:
+                     the table walk was 7 % of row 1's instructions (callgrind) */
+        for (int b = 0; b < 3; b++)
+            for (int a = 0; a < 3; a++) cells[3 * b + a] = row[b] + col[a];
+    else
+        for (int o = 0; o < nsb; o++) cells[o] = row[oy[o] + 1] + col[ox[o] + 1];
+    scan_small_cells(s, i, nsb, cells);
+}
+
+/* The small disk's forward projection after a crossing in direction d (its
+ * centre cell already moved): the column (+x, -x) or row (+y, -y) of three
+ * cells beyond the new centre cell, computed alone -- the same cells as
+ * sfx/sfy list for a grid of >= 3 cells across (small_block); the table
+ * otherwise.  3.4 of row 1's 4.45 events a collision are crossings. */
+static inline void scan_forward(hdmd_sim *s, int32_t i, int d)
+{
+    if (s->nsf[d] != 3) {
+        scan_small(s, i, s->nsf[d], s->sfx[d], s->sfy[d]);
+        return;
+    }
+    const int32_t cx = s->d[i].cx, cy = s->d[i].cy, ncx = s->ncx, ncy = s->ncy;
+    int32_t cells[3];
+    if (d < 2) { /* the column cx +- 1, rows cy - 1 .. cy + 1 */
+        const int32_t c = d == 0 ? (cx + 1 == ncx ? 0 : cx + 1) : (cx == 0 ? ncx - 1 : cx - 1);
+        cells[0] = (cy == 0 ? ncy - 1 : cy - 1) * ncx + c;
+        cells[1] = cy * ncx + c;
+        cells[2] = (cy + 1 == ncy ? 0 : cy + 1) * ncx + c;
+    } else { /* the row cy +- 1, columns cx - 1 .. cx + 1 */
+        const int32_t r = (d == 2 ? (cy + 1 == ncy ? 0 : cy + 1) : (cy == 0 ? ncy - 1 : cy - 1)) * ncx;
+        cells[0] = r + (cx == 0 ? ncx - 1 : cx - 1);
+        cells[1] = r + cx;
+        cells[2] = r + (cx + 1 == ncx ? 0 : cx + 1);
+    }
+    scan_small_cells(s, i, 3, cells);
 }
 
 /* Next cell crossing of disk i (cell methods), stored in xt/xd. */
@@ -657,7 +690,7 @@ static void crossing(hdmd_sim *s, int32_t i)
          * a missed candidate (tests/test_engine_late.py builds it) */
         if (s->c.cell_crossings % 1000 != 0)
 #endif
-            scan_small(s, i, s->nsf[d], s->sfx[d], s->sfy[d]);
+            scan_forward(s, i, d);
     } else {
         const hdmd_geometry *ge = &s->geo[g];
         for (size_t k = 0; k < ge->host.n; k++) {
