@@ -88,23 +88,9 @@ static inline int grow_entries(hdmd_queue *q)
     return 0;
 }
 
-/* Add x to the current bucket. */
-static inline void cur_insert(hdmd_queue *q, hdmd_qentry x)
+/* Add x to the sorted run (m < HDMD_QUEUE_RUN, room in e[]). */
+static inline __attribute__((always_inline)) void run_insert(hdmd_queue *q, hdmd_qentry x)
 {
-    if (grow_entries(q)) return; /* before any change: a lost entry leaves the bucket in its form */
-    if (q->m >= HDMD_QUEUE_RUN) {
-        if (q->m == HDMD_QUEUE_RUN) { /* the run becomes a heap: reversed, it is one (ascending) */
-            for (size_t a = 0, b = q->m - 1; a < b; a++, b--) {
-                hdmd_qentry t = q->e[a];
-                q->e[a] = q->e[b];
-                q->e[b] = t;
-            }
-            for (size_t k = 0; k < q->m; k++) q->nd[q->e[k].id].prev = (int32_t)k;
-        }
-        size_t k = q->m++; /* room made above */
-        heap_place(q, k, x);
-        return;
-    }
     hdmd_qentry *e = q->e;
     size_t k = q->m++;
     while (k > 0 && hdmd_qless(q, &e[k - 1], &x)) { /* the earlier ones move down by one */
@@ -116,12 +102,51 @@ static inline void cur_insert(hdmd_queue *q, hdmd_qentry x)
     q->nd[x.id].prev = (int32_t)k;
 }
 
+/* cur_insert's rare cases, out of line: e[] full, or a bucket of more than
+ * HDMD_QUEUE_RUN entries (equal times, lattices), which is a heap. */
+static __attribute__((noinline)) void cur_insert_rare(hdmd_queue *q, hdmd_qentry x)
+{
+    if (grow_entries(q)) return; /* before any change: a lost entry leaves the bucket in its form */
+    if (q->m < HDMD_QUEUE_RUN) {
+        run_insert(q, x);
+        return;
+    }
+    if (q->m == HDMD_QUEUE_RUN) { /* the run becomes a heap: reversed, it is one (ascending) */
+        for (size_t a = 0, b = q->m - 1; a < b; a++, b--) {
+            hdmd_qentry t = q->e[a];
+            q->e[a] = q->e[b];
+            q->e[b] = t;
+        }
+        for (size_t k = 0; k < q->m; k++) q->nd[q->e[k].id].prev = (int32_t)k;
+    }
+    size_t k = q->m++; /* room made above */
+    heap_place(q, k, x);
+}
+
+/* Add x to the current bucket.  Inlined into its callers with the rare
+ * cases out of line: as one function it was 65 instructions an insert, a
+ * quarter of them saving and restoring registers (callgrind, row 1). */
+static inline __attribute__((always_inline)) void cur_insert(hdmd_queue *q, hdmd_qentry x)
+{
+    if (q->m >= HDMD_QUEUE_RUN || q->m >= q->ecap) {
+        cur_insert_rare(q, x);
+        return;
+    }
+    run_insert(q, x);
+}
+
+/* cur_remove from a bucket that is a heap (out of line: rare). */
+static __attribute__((noinline)) void cur_remove_heap(hdmd_queue *q, size_t k)
+{
+    heap_remove(q, k);
+    if (q->m == HDMD_QUEUE_RUN) run_sort(q); /* back to a run */
+}
+
 /* Remove the entry at position k of the current bucket. */
 static inline void cur_remove(hdmd_queue *q, size_t k)
 {
     if (q->m > HDMD_QUEUE_RUN) {
-        heap_remove(q, k);
-        if (q->m == HDMD_QUEUE_RUN) run_sort(q); /* back to a run */
+        cur_remove_heap(q, k);
         return;
     }
     hdmd_qentry *e = q->e;
@@ -186,10 +211,9 @@ static inline void take_out(hdmd_queue *q, int32_t id)
     }
 }
 
-/* File nd[id]'s event (not held anywhere) by its bucket. */
-static inline void file(hdmd_queue *q, int32_t id)
+/* File nd[id]'s event (not held anywhere) in bucket b, its bucket. */
+static inline void file_at(hdmd_queue *q, int32_t id, int64_t b)
 {
-    int64_t b = bucket_of(q, q->nd[id].t);
     if (b <= q->cur) {
         q->nd[id].where = IN_HEAP;
         cur_insert(q, entry_of(q, id));
@@ -204,29 +228,47 @@ static inline void file(hdmd_queue *q, int32_t id)
     }
 }
 
+/* File nd[id]'s event (not held anywhere) by its bucket. */
+static inline void file(hdmd_queue *q, int32_t id) { file_at(q, id, bucket_of(q, q->nd[id].t)); }
+
+/* hdmd_queue_update's rare cases, out of line so that the common one (a
+ * disk's event leaving the current bucket or a list for another bucket)
+ * saves no registers: the plain heap, and an event that stays in the
+ * current bucket. */
+static __attribute__((noinline)) void update_heap4(hdmd_queue *q, int32_t id, hdmd_qentry x)
+{
+    heap_place(q, (size_t)q->nd[id].prev, x);
+}
+
+static __attribute__((noinline)) void update_in_bucket(hdmd_queue *q, int32_t id, hdmd_qentry x)
+{
+    q->nd[id].t = x.t;
+    q->nd[id].partner = x.partner;
+    if (q->m > HDMD_QUEUE_RUN) {
+        heap_place(q, (size_t)q->nd[id].prev, x);
+    } else {
+        cur_remove(q, (size_t)q->nd[id].prev);
+        cur_insert(q, x);
+    }
+}
+
 void hdmd_queue_update(hdmd_queue *q, int32_t id, hdmd_real t, int32_t partner)
 {
     hdmd_qentry x = { t, id, partner };
     if (q->kind == HDMD_QUEUE_HEAP4) {
-        heap_place(q, (size_t)q->nd[id].prev, x);
+        update_heap4(q, id, x);
         return;
     }
     q->since_tune++;
-    if (q->nd[id].where == IN_HEAP && bucket_of(q, t) <= q->cur) {
-        q->nd[id].t = t; /* stays in the current bucket */
-        q->nd[id].partner = partner;
-        if (q->m > HDMD_QUEUE_RUN) {
-            heap_place(q, (size_t)q->nd[id].prev, x);
-        } else {
-            cur_remove(q, (size_t)q->nd[id].prev);
-            cur_insert(q, x);
-        }
+    const int64_t b = bucket_of(q, t);
+    if (q->nd[id].where == IN_HEAP && b <= q->cur) {
+        update_in_bucket(q, id, x);
         return;
     }
     take_out(q, id);
     q->nd[id].t = t;
     q->nd[id].partner = partner;
-    file(q, id);
+    file_at(q, id, b);
 }
 
 /* Sort the overflow list out into lists and heap (once per nb buckets). */
