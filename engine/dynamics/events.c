@@ -393,15 +393,26 @@ static __attribute__((noinline)) void scan_small_grow(hdmd_sim *s, int32_t i, in
     direct_end(s, i, &sd);
 }
 
-/* A small disk's scan of the given cells (its block or a forward projection). */
-static inline void scan_small_cells(hdmd_sim *s, int32_t i, int nsb, const int32_t *cells)
+/* The standard method's crowded cells (registry.h): batches pay. */
+static __attribute__((noinline)) void scan_small_crowd(hdmd_sim *s, int32_t i, int nsb, const int32_t *cells,
+                                                       uint32_t scan)
+{
+    scan_state sc;
+    scan_begin_best(s, i, &sc);
+    scan_cells(s, i, (size_t)nsb, cells, 0, scan, &sc, NULL, 0);
+    scan_end(s, i, &sc);
+}
+
+/* A small disk's scan of the given cells (its block or a forward
+ * projection).  Inlined into its two callers, the crowded and the growing
+ * cases out of line: as one function it spent 19 instructions a call saving
+ * and restoring registers (callgrind, row 1: 1.7 million calls). */
+static inline __attribute__((always_inline)) void scan_small_cells(hdmd_sim *s, int32_t i, int nsb,
+                                                                   const int32_t *cells)
 {
     const uint32_t scan = scan_begin(s, i);
-    if (s->reg.crowd) { /* the standard method's crowded cells: batches pay */
-        scan_state sc;
-        scan_begin_best(s, i, &sc);
-        scan_cells(s, i, (size_t)nsb, cells, 0, scan, &sc, NULL, 0);
-        scan_end(s, i, &sc);
+    if (s->reg.crowd) {
+        scan_small_crowd(s, i, nsb, cells, scan);
         return;
     }
     if (s->growth) { /* growing disks: their own kernel, out of the static path's way */
