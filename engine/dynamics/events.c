@@ -525,9 +525,10 @@ static void scan_hgrid(hdmd_sim *s, int32_t i, int dir)
     scan_end(s, i, &sc);
 }
 
-static void scan_full(hdmd_sim *s, int32_t i)
+/* scan_full without cells: hgrid's levels, or all pairs (out of line). */
+static __attribute__((noinline)) void scan_full_other(hdmd_sim *s, int32_t i)
 {
-    if (!s->use_cells) {
+    {
         if (s->hg) {
             scan_hgrid(s, i, -1);
             return;
@@ -541,6 +542,15 @@ static void scan_full(hdmd_sim *s, int32_t i)
             for (int32_t k = 0; k < (int32_t)s->n; k++)
                 if (k != i && !s->dead[k]) scan_push(s, i, &sc, k);
         scan_end(s, i, &sc);
+        return;
+    }
+}
+
+/* Every candidate of disk i, its best kept. */
+static inline __attribute__((always_inline)) void scan_full(hdmd_sim *s, int32_t i)
+{
+    if (!s->use_cells) {
+        scan_full_other(s, i);
         return;
     }
     int32_t g = hdmd_geom_of(s, i);
@@ -611,8 +621,9 @@ double hdmd_sim_overlap_of(const hdmd_sim *s, int32_t i, int32_t *with)
     return worst;
 }
 
-/* Forget i's prediction and predict its next event from scratch. */
-void hdmd_sim_rescan(hdmd_sim *s, int32_t i)
+/* Forget i's prediction and predict its next event from scratch (inlined
+ * into the event loop's collisions; hdmd_sim_rescan for the other files). */
+static inline __attribute__((always_inline)) void rescan(hdmd_sim *s, int32_t i)
 {
     s->d[i].ct = INF;
     s->d[i].cj = -1;
@@ -623,6 +634,8 @@ void hdmd_sim_rescan(hdmd_sim *s, int32_t i)
     next_refresh(s, i);
     schedule(s, i);
 }
+
+void hdmd_sim_rescan(hdmd_sim *s, int32_t i) { rescan(s, i); }
 
 /* refresh_len changed (a disk grew): every refresh time again, from each
  * disk's own record, so that no method depends on when it last re-predicted */
@@ -751,8 +764,8 @@ static int collide(hdmd_sim *s, int32_t i, int32_t j, hdmd_real t)
     if (!isfinite((double)p->vx) || !isfinite((double)p->vy) || !isfinite((double)q->vx) || !isfinite((double)q->vy))
         return -1;
     if (s->hook) s->hook(s->hook_ctx, s->origin + (double)t, (size_t)s->orig[i], (size_t)s->orig[j]);
-    hdmd_sim_rescan(s, i);
-    hdmd_sim_rescan(s, j);
+    rescan(s, i);
+    rescan(s, j);
     return 0;
 }
 
