@@ -137,33 +137,26 @@ static inline int32_t hdmd_geom_of(const hdmd_sim *s, int32_t i) { return s->d[i
 static inline void hdmd_next_crossing_in(hdmd_disk *di, const hdmd_body *bi, int32_t cxu, int32_t cyu, hdmd_real hx,
                                          hdmd_real hy, int cross_x, int cross_y, hdmd_real now)
 {
+    /* The signs of vx, vy are a coin toss an event, so the edge and the
+     * direction are selected, not branched on (a mispredicted branch costs
+     * more than the arithmetic): vx > 0 crosses at the cell's right edge
+     * (d = 0), vx < 0 at its left (d = 1), vx = 0 never; the same for y
+     * (d = 2, 3).  The same arithmetic as one branch per case: the same bits. */
     hdmd_real t = (hdmd_real)INFINITY;
     uint8_t d = 0;
     if (cross_x) {
-        if (bi->vx > 0) {
-            t = bi->t + ((hdmd_real)(cxu + 1) * hx - bi->x) * bi->ivx;
-            d = 0;
-        } else if (bi->vx < 0) {
-            t = bi->t + ((hdmd_real)cxu * hx - bi->x) * bi->ivx;
-            d = 1;
-        }
+        hdmd_real tx = bi->t + ((hdmd_real)(cxu + (bi->vx > 0)) * hx - bi->x) * bi->ivx;
+        t = bi->vx != 0 ? tx : t;
+        d = (uint8_t)(bi->vx < 0);
     }
     if (cross_y) {
-        hdmd_real ty = (hdmd_real)INFINITY;
-        uint8_t dy = 2;
-        if (bi->vy > 0) {
-            ty = bi->t + ((hdmd_real)(cyu + 1) * hy - bi->y) * bi->ivy;
-            dy = 2;
-        } else if (bi->vy < 0) {
-            ty = bi->t + ((hdmd_real)cyu * hy - bi->y) * bi->ivy;
-            dy = 3;
-        }
-        if (ty < t) {
-            t = ty;
-            d = dy;
-        }
+        hdmd_real ty = bi->t + ((hdmd_real)(cyu + (bi->vy > 0)) * hy - bi->y) * bi->ivy;
+        ty = bi->vy != 0 ? ty : (hdmd_real)INFINITY;
+        uint8_t dy = (uint8_t)(2 + (bi->vy < 0));
+        d = ty < t ? dy : d;
+        t = ty < t ? ty : t;
     }
-    if (t < now) t = now;
+    t = t < now ? now : t;
     di->xt = t;
     di->xd = d;
 }
