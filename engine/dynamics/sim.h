@@ -30,6 +30,13 @@
  *      into another, dead[i] = 1 for ever: it is in no cell, its calendar
  *      entry is at INFINITY, its counter was bumped (every prediction naming
  *      it is stale), and every loop over disks skips it (hdmd_sim_dead).
+ *   8. Geometry cache.  geo[g] is the geometry of every large disk with
+ *      d[i].geom == g; geo_span[5 g] holds exactly the cells of its
+ *      neighbour set N and geo_span[5 g + 1 + d] those of forward[d], as row
+ *      spans (events.c scan_spans reads them instead of the offsets).
+ *   9. After hdmd_sim_finish the calendar and the cells are gone (q.nd and
+ *      reg.cell NULL): only the read-only queries, hdmd_sim_sync and
+ *      hdmd_sim_free remain.
  */
 #ifndef HDMD_SIM_H
 #define HDMD_SIM_H
