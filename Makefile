@@ -128,7 +128,7 @@ reproduce: $(STAMP) engine
 	@echo
 	@echo "Report: $(CURDIR)/$(REPORT_DIR)/index.html (Markdown twin: $(REPORT_DIR)/index.md;"
 	@echo "        Snakemake's own report: $(REPORT_DIR)/snakemake-report.html)"
-	@echo "Numbers: $(CURDIR)/results/summary.csv, results/table1.csv, results/sweep.csv"
+	@echo "Numbers: $(CURDIR)/results/ ($$(cd results && ls *.csv 2>/dev/null | tr '\n' ' '))"
 
 # The committed report: the same Snakefile with the three configs merged (Snakemake's
 # multiple --configfile), so `all` builds every section and render_report draws them in

@@ -127,6 +127,18 @@ def test_study_beside_table1(tmp_path):
     assert c["generate"] == plain["generate"]  # mono seed 1 is made once
 
 
+def test_merged_configs_name_every_file(tmp_path):
+    """With several --configfile, the study's report names every merged file (as the main
+    report does, common.smk CONFIG_NAME), not only the last file's `name`."""
+    extra = tmp_path / "study.yaml"
+    extra.write_text("name: study\ntradeoff:\n  scenes: {mono: {population: mono, seed: 1}}\n")
+    p = snakemake(tmp_path, "-n", "-p", "--cores", "1", "--configfile", ROOT / "configs" / "quick.yaml", extra)
+    out = p.stdout + p.stderr
+    assert p.returncode == 0, out[-3000:]
+    cmd = [ln for ln in out.splitlines() if "render_report.py tradeoff" in ln]
+    assert cmd and "--config-name 'quick + study'" in cmd[0], cmd
+
+
 def test_make_tradeoff_target():
     text = (ROOT / "Makefile").read_text()
     assert "tradeoff:" in text and "configs/tradeoff.yaml" in text

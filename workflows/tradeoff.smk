@@ -303,7 +303,7 @@ rule tradeoff_report:
         repo=lambda w: REPO,
         baseline=TO_BASELINE,
         reference=TO_REFERENCE,
-        name=config["name"],
+        name=CONFIG_NAME,  # every merged file's name, as the main report's (common.smk)
         config=lambda w: " ".join(map(str, workflow.overwrite_configfiles)) or DEFAULT_CONFIG,
     shell:
         "{params.py} {params.scripts}/render_report.py tradeoff --templates {params.templates} "
