@@ -253,15 +253,18 @@ def test_run_lets_go_of_the_state_while_it_runs(hdmd, tmp_path):
     are freed).  Peak memory is deterministic enough to compare: at N = 2e5 the peak
     must be at least 30 bytes a disk below a run that keeps them (--observe velocity:
     48 bytes of values, a histogram of a few kB), and the final state and the event log
-    must be the same bits."""
+    must be the same bits.  (A sanitizer build keeps freed memory in quarantine, so there
+    only the bits are compared.)"""
     st = states.mono_lattice(500, 400, 0.16, seed=7)
     p = states.write(tmp_path / "s.xyz", st)
     runs = {obs: enginerun.run(hdmd, p, tmp_path, obs, "generalized", 20000, "--observe", obs,
                                "--observe-out", tmp_path / f"o-{obs}", "--observe-every", 10000,
                                dump=True)
             for obs in ("none", "velocity")}
+    assert runs["none"].dump.read_bytes() == runs["velocity"].dump.read_bytes()
+    assert runs["none"].log.read_bytes() == runs["velocity"].log.read_bytes()
+    if "sanitize" in runs["none"].summary["build"]["flags"]:
+        return
     n = st["n"]
     peak = {k: r.summary["peak_rss_bytes"] / n for k, r in runs.items()}
     assert peak["none"] < peak["velocity"] - 30, peak
-    assert runs["none"].dump.read_bytes() == runs["velocity"].dump.read_bytes()
-    assert runs["none"].log.read_bytes() == runs["velocity"].log.read_bytes()
