@@ -3,7 +3,7 @@
 (`collisions_per_cpu_second`), best of --repeats rounds, every round running
 each engine in turn, so that a change of machine load hits them alike.  A
 benchmark, not a test: it prints the rates and their ratios to the first
-engine, and judges nothing.  The states and runs are speed_table.py's (seed 1,
+engine, and judges nothing.  The states and runs are the speed table's (hdmdpy.bench: seed 1,
 warmed up by N + 1 collisions, `--observe none`).
 
     .venv/bin/python benchmarks/ab.py OLD/hdmd engine/bin/hdmd                      # row 1, s = 1
@@ -17,8 +17,7 @@ import pathlib
 import shlex
 import sys
 
-sys.path.insert(0, str(pathlib.Path(__file__).resolve().parent))
-import speed_table  # noqa: E402  (the states and the runs of the speed table)
+from hdmdpy.bench import ROOT, speed_run, speed_state
 
 
 def main():
@@ -30,7 +29,7 @@ def main():
     ap.add_argument("--args", default="--method generalized --scale 1", help="the `hdmd run` options")
     ap.add_argument("--collisions", type=int, default=2000000)
     ap.add_argument("--repeats", type=int, default=5)
-    ap.add_argument("--work", default=str(speed_table.ROOT / "results" / "bench" / "states"))
+    ap.add_argument("--work", default=str(ROOT / "results" / "bench" / "states"))
     a = ap.parse_args()
     if len(a.engines) < 2:
         sys.exit("ab: give at least two engines")
@@ -39,14 +38,14 @@ def main():
             sys.exit(f"ab: engine {e!r}: no such file")
     work = pathlib.Path(a.work)
     work.mkdir(parents=True, exist_ok=True)
-    path = speed_table.state(a.engines[0], work, a.population, a.n)
+    path = speed_state(a.engines[0], work, a.population, a.n)
     with open(path) as f:
         n = int(f.readline())
     args = shlex.split(a.args)
     best = {e: 0.0 for e in a.engines}
     for r in range(a.repeats):
         for e in a.engines:
-            s = speed_table.run(e, path, args, a.collisions, n, [])
+            s = speed_run(e, path, args, a.collisions, n, [])
             best[e] = max(best[e], s["collisions_per_cpu_second"])
             print(f"[ab] round {r + 1}/{a.repeats} {e}: {s['collisions_per_cpu_second'] / 1e6:.3f} M coll/CPU-s",
                   file=sys.stderr)

@@ -23,13 +23,13 @@ N + 1 collisions in the same run (--warmup), so every run starts alike.
 Results: results/bench/speed_table.json (and the table on stdout).
 """
 import argparse
-import json
 import os
 import pathlib
-import subprocess
 import sys
 import time
 
+from hdmdpy.bench import speed_run as run
+from hdmdpy.bench import speed_state as state
 from hdmdpy.common import atomic_write_json
 from hdmdpy.machine import cpu_info, load_average
 
@@ -38,36 +38,6 @@ SCALES = {"mono": (0.75, 1), "mono+1x50": (0.75, 1), "mono+30lin": (0.75, 1),
           "mono+200lin": (0.5, 0.75, 1), "lognormal": (0.5, 0.75)}
 BARS = {"row1": (2.0, 3.0), "nscale": (0.5, 0.8), "memory": (300, 150), "std_checks": (300e6, 600e6),
         "row4": (0.76, 0.85), "row2": (0.93, 0.97), "row3": (0.92, 0.97), "row5": (0.65, 0.80)}
-
-
-def sh(cmd, **kw):
-    p = subprocess.run([str(c) for c in cmd], capture_output=True, text=True, **kw)
-    if p.returncode != 0:
-        sys.exit(f"speed_table: {' '.join(map(str, cmd))} failed ({p.returncode}):\n{p.stderr}")
-    return p
-
-
-def state(engine, work, population, n=None):
-    """The seed-1 state of a built-in population, or of `population` grown to n disks."""
-    name = population if n is None else f"{population}-{n}"
-    out = work / f"{name}.xyz"
-    if out.exists():
-        return out
-    spec = population
-    if n is not None:
-        spec = work / f"{name}.pop"
-        sh([sys.executable, ROOT / "workflows" / "scripts" / "population_file.py", "--engine", engine,
-            "--like", population, "--n", n, "--name", name, "--out", spec])
-    sh([engine, "generate", "--population", spec, "--seed", 1, "--out", out, "--quiet"], timeout=1800)
-    return out
-
-
-def run(engine, path, args, collisions, n, extra):
-    summ = path.with_suffix(".summary.json")
-    sh([engine, "run", "--state", path, *args, *extra, "--collisions", collisions, "--warmup", n + 1,
-        "--observe", "none", "--summary", summ, "--quiet"], timeout=3600)
-    with open(summ) as f:
-        return json.load(f)
 
 
 def main():

@@ -528,22 +528,19 @@ static void scan_hgrid(hdmd_sim *s, int32_t i, int dir)
 /* scan_full without cells: hgrid's levels, or all pairs (out of line). */
 static __attribute__((noinline)) void scan_full_other(hdmd_sim *s, int32_t i)
 {
-    {
-        if (s->hg) {
-            scan_hgrid(s, i, -1);
-            return;
-        }
-        scan_state sc;
-        scan_begin_best(s, i, &sc);
-        if (!s->dead)
-            for (int32_t k = 0; k < (int32_t)s->n; k++)
-                if (k != i) scan_push(s, i, &sc, k);
-        if (s->dead) /* coagulation: retired disks are no candidates (sim.h, 7) */
-            for (int32_t k = 0; k < (int32_t)s->n; k++)
-                if (k != i && !s->dead[k]) scan_push(s, i, &sc, k);
-        scan_end(s, i, &sc);
+    if (s->hg) {
+        scan_hgrid(s, i, -1);
         return;
     }
+    scan_state sc;
+    scan_begin_best(s, i, &sc);
+    if (!s->dead)
+        for (int32_t k = 0; k < (int32_t)s->n; k++)
+            if (k != i) scan_push(s, i, &sc, k);
+    if (s->dead) /* coagulation: retired disks are no candidates (sim.h, 7) */
+        for (int32_t k = 0; k < (int32_t)s->n; k++)
+            if (k != i && !s->dead[k]) scan_push(s, i, &sc, k);
+    scan_end(s, i, &sc);
 }
 
 /* Every candidate of disk i, its best kept. */

@@ -14,6 +14,7 @@ import pathlib
 import resource
 import shutil
 import subprocess
+import sys
 import time
 
 from hdmdpy.machine import cpu_info, load_average
@@ -382,3 +383,36 @@ def machine_note():
 def which_python():
     venv = ROOT / ".venv" / "bin" / "python"
     return str(venv) if venv.exists() else shutil.which("python3")
+
+
+# ---- the speed table's states and runs (benchmarks/speed_table.py, benchmarks/ab.py) ----
+
+def _sh(cmd, **kw):
+    p = subprocess.run([str(c) for c in cmd], capture_output=True, text=True, **kw)
+    if p.returncode != 0:
+        sys.exit(f"{pathlib.Path(sys.argv[0]).stem}: {' '.join(map(str, cmd))} failed ({p.returncode}):\n{p.stderr}")
+    return p
+
+
+def speed_state(engine, work, population, n=None):
+    """The seed-1 state of a built-in population, or of `population` grown to n disks."""
+    name = population if n is None else f"{population}-{n}"
+    out = work / f"{name}.xyz"
+    if out.exists():
+        return out
+    spec = population
+    if n is not None:
+        spec = work / f"{name}.pop"
+        _sh([sys.executable, ROOT / "workflows" / "scripts" / "population_file.py", "--engine", engine,
+             "--like", population, "--n", n, "--name", name, "--out", spec])
+    _sh([engine, "generate", "--population", spec, "--seed", 1, "--out", out, "--quiet"], timeout=1800)
+    return out
+
+
+def speed_run(engine, path, args, collisions, n, extra):
+    """One timed run of the speed table: warmed up by n + 1 collisions, no observables; its summary."""
+    summ = path.with_suffix(".summary.json")
+    _sh([engine, "run", "--state", path, *args, *extra, "--collisions", collisions, "--warmup", n + 1,
+         "--observe", "none", "--summary", summ, "--quiet"], timeout=3600)
+    with open(summ) as f:
+        return json.load(f)
