@@ -35,7 +35,10 @@ ROOT = pathlib.Path(__file__).resolve().parent.parent
 # summary keys that describe this process, not the run
 NOT_COMPARED = {"wall_seconds", "collisions_per_minute", "collisions_per_second", "cpu_seconds",
                 "collisions_per_cpu_second", "peak_rss_bytes", "checkpoints_written", "resumes",
-                "checkpoint_every", "checkpoint_seconds", "observe_seconds", "observe_cpu_seconds"}
+                "checkpoint_every", "checkpoint_seconds", "observe_seconds", "observe_cpu_seconds",
+                # speed only, and auto's choice is made whenever the cells are: a resumed process
+                # reads a grown system's blocks afresh (docs/INTERFACE.md)
+                "small_scan"}
 
 
 def run(exe, *args, timeout=600):
@@ -629,3 +632,21 @@ def test_resume_on_another_kernel(scenes, hdmd, tmp_path):
     a, b = compared(full_summ), compared(summ)
     assert b.pop("kernel") == "scalar" and a.pop("kernel") == kernels[-1]
     assert a == b
+
+
+def test_resume_with_another_small_scan(scenes, hdmd, tmp_path):
+    """--small-scan beside --resume: direct and batch give the same bits
+    (tests/test_engine_kernels.py), so a run cut with one continues with the other."""
+    args = ["--state", scenes["mono+30lin"], "--method", "generalized", "--collisions", NCOLL, "--warmup", WARMUP,
+            "--small-scan", "batch"]
+    full_log, full_summ = reference(hdmd, tmp_path, args)
+    ck, log, summ = tmp_path / "c.ck", tmp_path / "cut.csv", tmp_path / "cut.json"
+    p = run(hdmd, *args, "--event-log", log, "--summary", summ, "--checkpoint", ck, "--stop-after", 9000,
+            "--quiet")
+    assert p.returncode == 3, p.stderr
+    p = run(hdmd, "--resume", ck, "--summary", summ, "--small-scan", "direct", "--quiet")
+    assert p.returncode == 0, p.stderr
+    assert log.read_bytes() == full_log.read_bytes()
+    assert json.loads(summ.read_text())["small_scan"] == "direct"
+    assert json.loads(full_summ.read_text())["small_scan"] == "batch"
+    assert compared(full_summ) == compared(summ)

@@ -149,6 +149,7 @@ FLAG_CASES = {
     "hosts-bad": (BASE + ["--hosts", "many"], ["--hosts", "many"]),
     "root-bad": (BASE + ["--root", "cubic"], ["--root", "cubic"]),
     "crossing-scan-bad": (BASE + ["--crossing-scan", "half"], ["--crossing-scan", "half"]),
+    "small-scan-bad": (BASE + ["--small-scan", "vector"], ["--small-scan", "vector"]),
     "observe-bad": (BASE + ["--observe", "pressure,entropy"], ["entropy"]),
     "reset-every-negative": (BASE + ["--reset-every", -5], ["--reset-every", "-5"]),
     "progress-negative": (BASE + ["--progress", -1], ["--progress", "-1"]),

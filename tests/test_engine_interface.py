@@ -81,7 +81,7 @@ def flag_value(flag, tmp):
             "--frames-format": "xyz", "--gr-rmax": "3", "--gr-bins": "50", "--velocity-bins": "30",
             "--event-log": str(tmp / "e.csv"), "--dump": str(tmp / "d.xyz"),
             "--summary": str(tmp / "s.json"), "--progress": "0", "--max-wall": "0",
-            "--hosts": "sparse", "--queue": "heap4", "--kernel": "scalar",
+            "--hosts": "sparse", "--queue": "heap4", "--kernel": "scalar", "--small-scan": "batch",
             "--checkpoint": str(tmp / "c.ck"), "--levels": "2", "--level-ratio": "1.5", "--grow": "0.01"}.get(flag)
 
 

@@ -71,6 +71,45 @@ def test_kernels_give_the_same_bits(scene, method, available, hdmd, tmp_path):
             assert got.summary[key] == ref.summary[key], key
 
 
+SMALL_SCENES = {
+    # crowded blocks (auto: batch) with large disks' hosts in them, dilute ones (auto: direct),
+    # the standard method's uncrowded cells, and a growing run (its own kernel)
+    "lognormal-dense": (lambda: states.lognormal(2000, seed=205, eta=0.6), ("generalized", "--scale", 0.5)),
+    "mono": (lambda: states.mono(2000, 0.35, seed=201), ("generalized", "--scale", 1)),
+    "lognormal-standard": (lambda: states.lognormal(2000, seed=203, eta=0.3), ("standard", "--cell-factor", 1)),
+    "mono-grow": (lambda: states.mono(2000, 0.35, seed=206), ("generalized", "--scale", 1, "--grow", 0.02)),
+}
+
+
+@pytest.mark.parametrize("scene", sorted(SMALL_SCENES))
+def test_small_scans_give_the_same_bits(scene, hdmd, tmp_path):
+    """--small-scan direct and batch (events.c scan_block_batch) on the same state: the same
+    event log and counters; fails if the batch loses or repeats a candidate, or selects
+    differently on a tie."""
+    make, method = SMALL_SCENES[scene]
+    path = states.write(tmp_path / "state.xyz", make())
+    jobs = {m: (hdmd, path, tmp_path, m, method[0], NCOLL, *method[1:], "--small-scan", m)
+            for m in ("direct", "batch")}
+    runs = enginerun.run_many(jobs)
+    ref, got = enginerun.result(runs, "direct"), enginerun.result(runs, "batch")
+    assert (ref.summary["small_scan"], got.summary["small_scan"]) == ("direct", "batch")
+    ref_log = ref.log.read_bytes()
+    assert ref_log.count(b"\n") == NCOLL + 1
+    assert got.log.read_bytes() == ref_log, f"batch parts from direct on {scene}"
+    for key in ("events", "pair_checks", "cell_crossings", "time_final"):
+        assert got.summary[key] == ref.summary[key], key
+
+
+def test_auto_small_scan_batches_crowded_blocks(hdmd, tmp_path):
+    """auto: batch where a block holds many others (dense lognormal at s = 0.5), direct in a
+    dilute monodisperse gas (about 1.3 others a block)."""
+    for make, method, want in ((lambda: states.lognormal(2000, seed=205, eta=0.6), ("--scale", 0.5), "batch"),
+                               (lambda: states.mono(2000, 0.15, seed=207), ("--scale", 1), "direct")):
+        path = states.write(tmp_path / f"{want}.xyz", make())
+        r = enginerun.run(hdmd, path, tmp_path, want, "generalized", 100, *method, log=False)
+        assert r.summary["small_scan"] == want
+
+
 def test_auto_names_the_kernel_that_ran(available, hdmd, tmp_path):
     path = states.write(tmp_path / "state.xyz", states.mono(200, 0.3, seed=5))
     r = enginerun.run(hdmd, path, tmp_path, "auto", "generalized", 100, log=False)

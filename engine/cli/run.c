@@ -48,6 +48,9 @@ static void run_help(FILE *out)
         "  --queue Q             event calendar: calendar (default, bucketed O(1)) or heap4\n"
         "  --kernel K            candidate kernel: auto (default: the widest this CPU runs), scalar,\n"
         "                        avx2 or avx512; speed only, every kernel gives the same bits\n"
+        "  --small-scan S        a small disk's scan after a collision: auto (default: batch where its\n"
+        "                        3x3 block holds 3.5 others or more on average), direct (each candidate\n"
+        "                        predicted at once) or batch (through the kernel); speed only, the same bits\n"
         "  --observe LIST        comma list of observables (default pressure):\n"
         "                          pressure  collisional virial -> pressure_Z in the summary\n"
         "                          velocity  reduced-speed histogram vs 2D Maxwell-Boltzmann -> PREFIX.velocity.json\n"
@@ -100,7 +103,8 @@ static void run_help(FILE *out)
         "                        events, bit for bit; the event log continues in its file (docs/INTERFACE.md).\n"
         "                        Give only outputs and checkpoint flags with it (--summary, --dump,\n"
         "                        --checkpoint [default FILE], --checkpoint-every [default: as saved],\n"
-        "                        --stop-after, --progress, --max-wall, --quiet) and --kernel (speed only)\n"
+        "                        --stop-after, --progress, --max-wall, --quiet), --kernel and\n"
+        "                        --small-scan (speed only)\n"
         "\n"
         "Exit status: 0 ok, 2 bad input (the message names the field), 1 other failure,\n"
         "3 stopped before the targets by a signal or --stop-after, checkpoint written.\n",
@@ -804,6 +808,14 @@ static int parse_option(run_args *r, const char *a, const char *v)
             fprintf(stderr, "hdmd run: --kernel = '%s' is not auto, scalar, avx2 or avx512\n", v);
             return 2;
         }
+    } else if (!strcmp(a, "--small-scan")) {
+        if (!strcmp(v, "auto")) opt->small_scan = HDMD_SMALL_AUTO;
+        else if (!strcmp(v, "direct")) opt->small_scan = HDMD_SMALL_DIRECT;
+        else if (!strcmp(v, "batch")) opt->small_scan = HDMD_SMALL_BATCH;
+        else {
+            fprintf(stderr, "hdmd run: --small-scan = '%s' is not auto, direct or batch\n", v);
+            return 2;
+        }
     } else if (!strcmp(a, "--queue")) {
         if ((c = choice(a, v, "calendar", "heap4")) < 0) return 2;
         opt->queue = c ? HDMD_QUEUE_HEAP4 : HDMD_QUEUE_CALENDAR;
@@ -837,49 +849,31 @@ static int parse_option(run_args *r, const char *a, const char *v)
 /* The command line: 0, -1 (help printed: exit 0) or 2 (bad input). */
 static int parse_args(int argc, char **argv, run_args *r)
 {
-    static const char *const takes_value[] = { "--state",
-                                               "--method",
-                                               "--collisions",
-                                               "--warmup",
-                                               "--scale",
-                                               "--cell-factor",
-                                               "--multiplicity",
-                                               "--root",
-                                               "--crossing-scan",
-                                               "--reset-every",
-                                               "--queue",
-                                               "--kernel",
-                                               "--hosts",
-                                               "--observe",
-                                               "--event-log",
-                                               "--dump",
-                                               "--summary",
-                                               "--progress",
-                                               "--max-wall",
-                                               "--observe-out",
-                                               "--observe-every",
-                                               "--frames-format",
-                                               "--gr-rmax",
-                                               "--gr-bins",
-                                               "--velocity-bins",
-                                               "--checkpoint",
-                                               "--checkpoint-every",
-                                               "--stop-after",
-                                               "--resume",
-                                               "--levels",
-                                               "--level-ratio",
-                                               "--until-disks",
-                                               "--seed",
-                                               "--merge-log",
-                                               "--grow",
-                                               "--until-pressure",
-                                               NULL };
+    static const char *const takes_value[] = { "--state",          "--method",
+                                               "--collisions",     "--warmup",
+                                               "--scale",          "--cell-factor",
+                                               "--multiplicity",   "--root",
+                                               "--crossing-scan",  "--reset-every",
+                                               "--queue",          "--kernel",
+                                               "--small-scan",     "--hosts",
+                                               "--observe",        "--event-log",
+                                               "--dump",           "--summary",
+                                               "--progress",       "--max-wall",
+                                               "--observe-out",    "--observe-every",
+                                               "--frames-format",  "--gr-rmax",
+                                               "--gr-bins",        "--velocity-bins",
+                                               "--checkpoint",     "--checkpoint-every",
+                                               "--stop-after",     "--resume",
+                                               "--levels",         "--level-ratio",
+                                               "--until-disks",    "--seed",
+                                               "--merge-log",      "--grow",
+                                               "--until-pressure", NULL };
     /* what a resumed run may be given: the rest comes from its checkpoint */
     /* --kernel too: a speed-only knob, every kernel gives the same bits
      * (tests/test_engine_kernels.py), so a run may resume on another */
     static const char *const outputs[] = {
-        "--summary",          "--dump",       "--progress", "--max-wall", "--checkpoint",
-        "--checkpoint-every", "--stop-after", "--resume",   "--kernel",   NULL
+        "--summary", "--dump",   "--progress",   "--max-wall", "--checkpoint", "--checkpoint-every", "--stop-after",
+        "--resume",  "--kernel", "--small-scan", NULL
     };
     memset(r, 0, sizeof *r);
     r->ncoll = -1;
@@ -927,10 +921,11 @@ static int check_args(run_args *r)
 {
     observers *obs = &r->obs;
     if (r->resume_path && r->defining) {
-        fprintf(stderr,
-                "hdmd run: %s comes from the checkpoint: with --resume give only --summary, --dump, "
-                "--checkpoint, --checkpoint-every, --stop-after, --progress, --max-wall, --kernel, --quiet\n",
-                r->defining);
+        fprintf(
+            stderr,
+            "hdmd run: %s comes from the checkpoint: with --resume give only --summary, --dump, "
+            "--checkpoint, --checkpoint-every, --stop-after, --progress, --max-wall, --kernel, --small-scan, --quiet\n",
+            r->defining);
         return 2;
     }
     if (r->resume_path && !r->ckpt_path) r->ckpt_path = r->resume_path;
@@ -1045,7 +1040,8 @@ static int check_args(run_args *r)
 static int load_checkpoint(run_ctx *x)
 {
     run_args *a = &x->a;
-    hdmd_kernel kernel = a->opt.kernel; /* the one flag beside --resume that sets an option */
+    hdmd_kernel kernel = a->opt.kernel; /* the two flags beside --resume that set an option */
+    hdmd_small_scan small = a->opt.small_scan;
     int rc = hdmd_cli_checkpoint_read(a->resume_path, &x->rec, &x->s, &x->st, &x->obs_section, x->err, sizeof x->err);
     if (rc) {
         fprintf(stderr, "hdmd run: --resume %s\n", x->err);
@@ -1057,6 +1053,7 @@ static int load_checkpoint(run_ctx *x)
         fprintf(stderr, "hdmd run: --kernel: %s\n", x->err);
         return 2;
     }
+    hdmd_sim_set_small_scan(x->s, small);
     hdmd_sim_options(x->s, &a->opt);
     hdmd_coag_options co; /* coagulation (issue 13): the settings are the checkpoint's */
     if (hdmd_sim_coag_options(x->s, &co)) {
@@ -1191,6 +1188,7 @@ static int load(run_ctx *x)
 loaded:
     /* the summary names what ran, auto choices resolved */
     a->opt.kernel = hdmd_sim_kernel(x->s);
+    a->opt.small_scan = hdmd_sim_small_scan(x->s);
     a->opt.crossing_scan = hdmd_sim_crossing_scan(x->s);
     if (a->ckpt_every < 0) a->ckpt_every = 0;
     x->rec.every = a->ckpt_every;
@@ -1489,6 +1487,7 @@ static void write_summary(hdmd_json *j, const run_args *a, const hdmd_state *st,
     hdmd_json_str(j, "hosts", hdmd_host_policy_name(opt->hosts));
     hdmd_json_str(j, "queue", opt->queue == HDMD_QUEUE_CALENDAR ? "calendar" : "heap4");
     hdmd_json_str(j, "kernel", hdmd_kernel_name(opt->kernel));
+    hdmd_json_str(j, "small_scan", opt->small_scan == HDMD_SMALL_BATCH ? "batch" : "direct");
     hdmd_json_int(j, "reset_every", (long long)opt->reset_every);
     hdmd_json_int(j, "n", (long long)st->n);
     hdmd_json_num(j, "scale", opt->scale);

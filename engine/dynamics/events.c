@@ -393,8 +393,9 @@ static __attribute__((noinline)) void scan_small_grow(hdmd_sim *s, int32_t i, in
     direct_end(s, i, &sd);
 }
 
-/* The standard method's crowded cells (registry.h): batches pay. */
-static __attribute__((noinline)) void scan_small_crowd(hdmd_sim *s, int32_t i, int nsb, const int32_t *cells,
+/* The standard method's crowded cells (registry.h) and crowded blocks
+ * (scan_block_batch): batches pay. */
+static __attribute__((noinline)) void scan_small_batch(hdmd_sim *s, int32_t i, int nsb, const int32_t *cells,
                                                        uint32_t scan)
 {
     scan_state sc;
@@ -412,7 +413,7 @@ static inline __attribute__((always_inline)) void scan_small_cells(hdmd_sim *s, 
 {
     const uint32_t scan = scan_begin(s, i);
     if (s->reg.crowd) {
-        scan_small_crowd(s, i, nsb, cells, scan);
+        scan_small_batch(s, i, nsb, cells, scan);
         return;
     }
     if (s->growth) { /* growing disks: their own kernel, out of the static path's way */
@@ -424,21 +425,39 @@ static inline __attribute__((always_inline)) void scan_small_cells(hdmd_sim *s, 
     direct_end(s, i, &sd);
 }
 
-/* The small disk's block (or its forward projection), cells computed from
- * three wrapped columns and rows. */
-static inline void scan_small(hdmd_sim *s, int32_t i, int nsb, const int32_t *ox, const int32_t *oy)
+/* The cells of the small disk's block (or of its forward projection),
+ * computed from three wrapped columns and rows. */
+static inline __attribute__((always_inline)) void block_cells(const hdmd_sim *s, int32_t i, int nsb, const int32_t *ox,
+                                                              const int32_t *oy, int32_t *cells)
 {
     const int32_t cx = s->d[i].cx, cy = s->d[i].cy, ncx = s->ncx, ncy = s->ncy;
     const int32_t col[3] = { cx == 0 ? ncx - 1 : cx - 1, cx, cx + 1 == ncx ? 0 : cx + 1 };
     const int32_t row[3] = { (cy == 0 ? ncy - 1 : cy - 1) * ncx, cy * ncx, (cy + 1 == ncy ? 0 : cy + 1) * ncx };
-    int32_t cells[9];
     if (nsb == 9) /* the whole block of a grid of >= 3 x 3 cells (the set small_block lists), unrolled:
                      the table walk was 7 % of row 1's instructions (callgrind) */
         for (int b = 0; b < 3; b++)
             for (int a = 0; a < 3; a++) cells[3 * b + a] = row[b] + col[a];
     else
         for (int o = 0; o < nsb; o++) cells[o] = row[oy[o] + 1] + col[ox[o] + 1];
+}
+
+static inline void scan_small(hdmd_sim *s, int32_t i, int nsb, const int32_t *ox, const int32_t *oy)
+{
+    int32_t cells[9];
+    block_cells(s, i, nsb, ox, oy, cells);
     scan_small_cells(s, i, nsb, cells);
+}
+
+/* A small disk's full scan as a batch (s->small_batch, sim.c
+ * choose_small_scan): its block's candidates gathered, then predicted by the
+ * kernel four or eight at a time -- the same candidates and selection as
+ * the direct scan, the same bits.  Out of line: the direct path keeps its
+ * registers (row 1). */
+static __attribute__((noinline)) void scan_block_batch(hdmd_sim *s, int32_t i)
+{
+    int32_t cells[9];
+    block_cells(s, i, s->nsb, s->sbx, s->sby, cells);
+    scan_small_batch(s, i, s->nsb, cells, scan_begin(s, i));
 }
 
 /* The small disk's forward projection after a crossing in direction d (its
@@ -551,8 +570,9 @@ static inline __attribute__((always_inline)) void scan_full(hdmd_sim *s, int32_t
         return;
     }
     int32_t g = hdmd_geom_of(s, i);
-    if (g < 0) scan_small(s, i, s->nsb, s->sbx, s->sby);
-    else scan_large(s, i, g, 0);
+    if (g >= 0) scan_large(s, i, g, 0);
+    else if (s->small_batch) scan_block_batch(s, i);
+    else scan_small(s, i, s->nsb, s->sbx, s->sby);
 }
 
 /* The overlap r_i + r_k - |r_ik| of disks i and k at now, kept if deepest. */

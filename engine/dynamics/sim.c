@@ -247,6 +247,53 @@ void hdmd_sim_free(hdmd_sim *s)
     free(s);
 }
 
+/* The mean number of registrations other than its own in a live small
+ * disk's block (0 without cells or small disks). */
+static double block_mean(const hdmd_sim *s)
+{
+    if (!s->use_cells) return 0;
+    double sum = 0;
+    size_t nsmall = 0;
+    for (size_t i = 0; i < s->n; i++) {
+        if (s->d[i].geom >= 0 || hdmd_sim_dead(s, (int32_t)i)) continue;
+        nsmall++;
+        for (int o = 0; o < s->nsb; o++) {
+            int32_t cx = wrapc(s->d[i].cx + s->sbx[o], s->ncx), cy = wrapc(s->d[i].cy + s->sby[o], s->ncy);
+            int32_t c = cy * s->ncx + cx;
+            if (s->reg.crowd) {
+                sum += s->reg.crowd[c].n;
+                continue;
+            }
+            const hdmd_cell *cl = &s->reg.cell[c];
+            for (int k = 0; k < HDMD_CELL_SLOTS; k++) sum += cl->slot[k] >= 0;
+            for (int32_t k = cl->list; k >= 0; k = s->reg.node[k].next) sum++;
+        }
+    }
+    return nsmall ? sum / (double)nsmall - 1 : 0;
+}
+
+/* Whether the small disks' full scans go as a batch (events.c
+ * scan_block_batch) or predict each candidate at once: AUTO takes the batch
+ * when the blocks hold SMALL_BATCH_MEAN others or more on average, read from
+ * the registry whenever the cells are made.  Why: the kernel predicts 4 or 8
+ * pairs in the time of one, but gathering first costs what a block of one or
+ * two candidates saves (docs/ENGINE.md, fifth pass: the batch everywhere ran
+ * row 4 x1.19 and row 5 x1.31, row 1 x0.90 and row 2 x0.92).  Speed only. */
+#define SMALL_BATCH_MEAN 3.5
+static void choose_small_scan(hdmd_sim *s)
+{
+    s->small_batch = s->opt.small_scan == HDMD_SMALL_AUTO ? block_mean(s) >= SMALL_BATCH_MEAN
+                                                          : s->opt.small_scan == HDMD_SMALL_BATCH;
+}
+
+void hdmd_sim_set_small_scan(hdmd_sim *s, hdmd_small_scan m)
+{
+    s->opt.small_scan = m;
+    choose_small_scan(s);
+}
+
+hdmd_small_scan hdmd_sim_small_scan(const hdmd_sim *s) { return s->small_batch ? HDMD_SMALL_BATCH : HDMD_SMALL_DIRECT; }
+
 /* The small 3x3 block and its forward projections, as distinct cells of a
  * grid that may have fewer than 3 cells per side. */
 static void small_block(hdmd_sim *s)
@@ -502,6 +549,7 @@ static int create(hdmd_sim **out, const hdmd_state *st, const hdmd_options *opt,
         }
     }
     s->grow_at = (hdmd_real)INFINITY; /* static unless growth.c says otherwise */
+    choose_small_scan(s);
     hdmd_sim_predict_all(s);
     hdmd_queue_tune(&s->q, 0);
     if (opt->grow != 0 && (rc = hdmd_growth_init(s, err, errlen))) {
@@ -541,6 +589,7 @@ int hdmd_sim_rebuild_geometries(hdmd_sim *s, const double *rg, char *err, size_t
         int rc = hdmd_sim_register(s, (int32_t)i, err, errlen);
         if (rc) return rc;
     }
+    choose_small_scan(s);
     return 0;
 }
 
@@ -771,6 +820,7 @@ int hdmd_sim_regrid_cells(hdmd_sim *s, int32_t ncx, int32_t ncy, char *err, size
         int rc = hdmd_sim_register(s, (int32_t)i, err, errlen);
         if (rc) return rc;
     }
+    choose_small_scan(s);
     return 0;
 }
 

@@ -95,7 +95,8 @@ struct hdmd_sim {
     int32_t *hostnode, *hostcap; /* large: first node, block capacity
                                       (allocated with the first large disk) */
     hdmd_registry reg;
-    int nsb; /* the small block, distinct mod grid */
+    int nsb;         /* the small block, distinct mod grid */
+    int small_batch; /* small disks' full scans as a batch (sim.c choose_small_scan) */
     int32_t sbx[9], sby[9];
     int nsf[4]; /* small forward projections          */
     int32_t sfx[4][3], sfy[4][3];

@@ -147,6 +147,13 @@ const char *hdmd_kernel_name(hdmd_kernel k);
 /* 0 and *k set, or -1 when str names no kernel. */
 int hdmd_kernel_parse(const char *str, hdmd_kernel *k);
 
+/* A small disk's full scan (its 3x3 block, after a collision): each
+ * candidate predicted at once (DIRECT), or gathered and predicted by the
+ * kernel in batches (BATCH); AUTO takes the batch where the blocks are
+ * crowded (dynamics/sim.c choose_small_scan).  Speed only: the same
+ * candidates, the same bits. */
+typedef enum { HDMD_SMALL_AUTO = 0, HDMD_SMALL_DIRECT = 1, HDMD_SMALL_BATCH = 2 } hdmd_small_scan;
+
 typedef struct hdmd_options {
     hdmd_method method;
     double scale;       /* generalized: cells per state length unit */
@@ -156,9 +163,10 @@ typedef struct hdmd_options {
     hdmd_crossing_scan crossing_scan;
     hdmd_queue_kind queue;
     hdmd_host_policy hosts;
-    int64_t reset_every;  /* collisions between time-origin resets (0: never) */
-    int observe_pressure; /* accumulate the collisional virial       */
-    hdmd_kernel kernel;   /* candidate kernel (speed only)           */
+    int64_t reset_every;        /* collisions between time-origin resets (0: never) */
+    int observe_pressure;       /* accumulate the collisional virial       */
+    hdmd_kernel kernel;         /* candidate kernel (speed only)           */
+    hdmd_small_scan small_scan; /* small disks' full scans (speed only) */
     /* hgrid (issue 12): 0 and 0 take the Krijgsman-Ogarko-Luding recipe */
     int hgrid_levels;   /* levels (1 .. 32), 0: from the recipe or the ratio */
     double hgrid_ratio; /* cell side of a level over the next finer (> 1), 0: from the recipe */
@@ -236,6 +244,8 @@ size_t hdmd_sim_cells_x(const hdmd_sim *s);
 /* The kernel the simulation runs (AUTO resolved).  hdmd_sim_create refuses
  * (HDMD_EINVAL) a kernel that this build or CPU cannot run. */
 hdmd_kernel hdmd_sim_kernel(const hdmd_sim *s);
+/* How the small disks' full scans run now: DIRECT or BATCH (AUTO resolved). */
+hdmd_small_scan hdmd_sim_small_scan(const hdmd_sim *s);
 /* The crossing scan the simulation runs (AUTO resolved). */
 hdmd_crossing_scan hdmd_sim_crossing_scan(const hdmd_sim *s);
 size_t hdmd_sim_cells_y(const hdmd_sim *s);
@@ -370,6 +380,8 @@ void hdmd_sim_options(const hdmd_sim *s, hdmd_options *opt);
 /* Run kernel k from now on (AUTO: the widest this CPU runs); HDMD_EINVAL if
  * this build or CPU cannot run it.  Speed only: the bits do not change. */
 int hdmd_sim_set_kernel(hdmd_sim *s, hdmd_kernel k, char *err, size_t errlen);
+/* Run the small disks' full scans as m says from now on.  Speed only. */
+void hdmd_sim_set_small_scan(hdmd_sim *s, hdmd_small_scan m);
 
 /* ---- cell geometry (geometry/cells.c), exposed for tests and plots ------- */
 /* Offsets (dx, dy) relative to the centre cell, for one disk radius R. */
