@@ -833,10 +833,12 @@ static void lookahead(void *ctx)
     }
 }
 
-/* Only where the disks' records leave the caches: 2^16 disks are ~20 MB of
- * records, past this machine's 2 MB L2 per core and most of a shared L3;
- * below that the look-ahead only costs instructions. */
-void hdmd_sim_lookahead(hdmd_sim *s) { hdmd_queue_set_lookahead(&s->q, s->n >= 65536 ? lookahead : NULL, s); }
+/* Only where the disks' records leave the L2: 2^13 disks are ~1.9 MB of
+ * bodies, records, cells and calendar at ~230 bytes a disk, this machine's
+ * 2 MB L2 per core; below that the look-ahead only costs instructions.
+ * Measured (benchmarks/ab.py, mono, s = 1, against the old 2^16): N = 5,000
+ * x0.96 with it, 10^4 x1.01, 2 x 10^4 x1.09, 4 x 10^4 x1.14; row 4 x1.04. */
+void hdmd_sim_lookahead(hdmd_sim *s) { hdmd_queue_set_lookahead(&s->q, s->n >= 8192 ? lookahead : NULL, s); }
 
 /* Start loading the records of the disks whose events come next while this
  * one is processed: at N = 2e6 each is a cache miss, and misses that overlap
