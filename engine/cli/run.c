@@ -1356,6 +1356,7 @@ static int run_measurement(run_ctx *x)
     r->merges = hdmd_sim_merges(s);
     r->coag_kT = hdmd_sim_coag_kT(s);
     r->grid_rebuilds = hdmd_sim_coag_rebuilds(s);
+    x->a.opt.small_scan = hdmd_sim_small_scan(s); /* as it ran last: auto chooses again at every rebuild */
     /* the state now, the event loop's memory freed first (coagulating: the
      * live disks only, n the final count) */
     if (hdmd_sim_finish(s, &x->st, x->err, sizeof x->err)) {
