@@ -613,6 +613,20 @@ def test_bad_observables_checkpoint_refused(what, obs_checkpoint, hdmd, tmp_path
     assert not [f for f in tmp_path.glob("o.*") if not f.name.endswith(".tmp")]
 
 
+def resumed_with(hdmd, tmp_path, args, *flags):
+    """Run args whole, and cut at 9,000 collisions and resumed with flags: the same event log,
+    byte for byte.  Returns the two summaries' paths (whole, resumed)."""
+    full_log, full_summ = reference(hdmd, tmp_path, args)
+    ck, log, summ = tmp_path / "c.ck", tmp_path / "cut.csv", tmp_path / "cut.json"
+    p = run(hdmd, *args, "--event-log", log, "--summary", summ, "--checkpoint", ck, "--stop-after", 9000,
+            "--quiet")
+    assert p.returncode == 3, p.stderr
+    p = run(hdmd, "--resume", ck, "--summary", summ, *flags, "--quiet")
+    assert p.returncode == 0, p.stderr
+    assert log.read_bytes() == full_log.read_bytes()
+    return full_summ, summ
+
+
 def test_resume_on_another_kernel(scenes, hdmd, tmp_path):
     """--kernel beside --resume: every kernel gives the same bits (tests/test_engine_kernels.py),
     so a run may be continued on another (a cluster node with other vector units)."""
@@ -621,14 +635,7 @@ def test_resume_on_another_kernel(scenes, hdmd, tmp_path):
                       "--kernel", k, "--observe", "none", "--quiet").returncode == 0]
     args = ["--state", scenes["mono+30lin"], "--method", "generalized", "--collisions", NCOLL, "--warmup", WARMUP,
             "--kernel", kernels[-1]]
-    full_log, full_summ = reference(hdmd, tmp_path, args)
-    ck, log, summ = tmp_path / "c.ck", tmp_path / "cut.csv", tmp_path / "cut.json"
-    p = run(hdmd, *args, "--event-log", log, "--summary", summ, "--checkpoint", ck, "--stop-after", 9000,
-            "--quiet")
-    assert p.returncode == 3, p.stderr
-    p = run(hdmd, "--resume", ck, "--summary", summ, "--kernel", "scalar", "--quiet")
-    assert p.returncode == 0, p.stderr
-    assert log.read_bytes() == full_log.read_bytes()
+    full_summ, summ = resumed_with(hdmd, tmp_path, args, "--kernel", "scalar")
     a, b = compared(full_summ), compared(summ)
     assert b.pop("kernel") == "scalar" and a.pop("kernel") == kernels[-1]
     assert a == b
@@ -639,14 +646,7 @@ def test_resume_with_another_small_scan(scenes, hdmd, tmp_path):
     (tests/test_engine_kernels.py), so a run cut with one continues with the other."""
     args = ["--state", scenes["mono+30lin"], "--method", "generalized", "--collisions", NCOLL, "--warmup", WARMUP,
             "--small-scan", "batch"]
-    full_log, full_summ = reference(hdmd, tmp_path, args)
-    ck, log, summ = tmp_path / "c.ck", tmp_path / "cut.csv", tmp_path / "cut.json"
-    p = run(hdmd, *args, "--event-log", log, "--summary", summ, "--checkpoint", ck, "--stop-after", 9000,
-            "--quiet")
-    assert p.returncode == 3, p.stderr
-    p = run(hdmd, "--resume", ck, "--summary", summ, "--small-scan", "direct", "--quiet")
-    assert p.returncode == 0, p.stderr
-    assert log.read_bytes() == full_log.read_bytes()
+    full_summ, summ = resumed_with(hdmd, tmp_path, args, "--small-scan", "direct")
     assert json.loads(summ.read_text())["small_scan"] == "direct"
     assert json.loads(full_summ.read_text())["small_scan"] == "batch"
     assert compared(full_summ) == compared(summ)
