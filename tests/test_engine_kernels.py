@@ -108,6 +108,9 @@ def test_auto_small_scan_batches_crowded_blocks(hdmd, tmp_path):
         path = states.write(tmp_path / f"{want}.xyz", make())
         r = enginerun.run(hdmd, path, tmp_path, want, "generalized", 100, *method, log=False)
         assert r.summary["small_scan"] == want
+    for method in ("allpairs", "hgrid"):  # no cell blocks: nothing to choose
+        r = enginerun.run(hdmd, path, tmp_path, method, method, 100, "--small-scan", "batch", log=False)
+        assert r.summary["small_scan"] is None
 
 
 def test_auto_names_the_kernel_that_ran(available, hdmd, tmp_path):

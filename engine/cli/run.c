@@ -1489,7 +1489,8 @@ static void write_summary(hdmd_json *j, const run_args *a, const hdmd_state *st,
     hdmd_json_str(j, "hosts", hdmd_host_policy_name(opt->hosts));
     hdmd_json_str(j, "queue", opt->queue == HDMD_QUEUE_CALENDAR ? "calendar" : "heap4");
     hdmd_json_str(j, "kernel", hdmd_kernel_name(opt->kernel));
-    hdmd_json_str(j, "small_scan", opt->small_scan == HDMD_SMALL_BATCH ? "batch" : "direct");
+    if (opt->small_scan == HDMD_SMALL_AUTO) hdmd_json_null(j, "small_scan"); /* allpairs, hgrid */
+    else hdmd_json_str(j, "small_scan", opt->small_scan == HDMD_SMALL_BATCH ? "batch" : "direct");
     hdmd_json_int(j, "reset_every", (long long)opt->reset_every);
     hdmd_json_int(j, "n", (long long)st->n);
     hdmd_json_num(j, "scale", opt->scale);

@@ -282,8 +282,9 @@ static double block_mean(const hdmd_sim *s)
 #define SMALL_BATCH_MEAN 3.5
 static void choose_small_scan(hdmd_sim *s)
 {
-    s->small_batch = s->opt.small_scan == HDMD_SMALL_AUTO ? block_mean(s) >= SMALL_BATCH_MEAN
-                                                          : s->opt.small_scan == HDMD_SMALL_BATCH;
+    s->small_batch = s->use_cells &&
+        (s->opt.small_scan == HDMD_SMALL_AUTO ? block_mean(s) >= SMALL_BATCH_MEAN
+                                              : s->opt.small_scan == HDMD_SMALL_BATCH);
 }
 
 void hdmd_sim_set_small_scan(hdmd_sim *s, hdmd_small_scan m)
@@ -292,7 +293,11 @@ void hdmd_sim_set_small_scan(hdmd_sim *s, hdmd_small_scan m)
     choose_small_scan(s);
 }
 
-hdmd_small_scan hdmd_sim_small_scan(const hdmd_sim *s) { return s->small_batch ? HDMD_SMALL_BATCH : HDMD_SMALL_DIRECT; }
+hdmd_small_scan hdmd_sim_small_scan(const hdmd_sim *s)
+{
+    if (!s->use_cells) return HDMD_SMALL_AUTO; /* allpairs, hgrid: no blocks to scan */
+    return s->small_batch ? HDMD_SMALL_BATCH : HDMD_SMALL_DIRECT;
+}
 
 /* The small 3x3 block and its forward projections, as distinct cells of a
  * grid that may have fewer than 3 cells per side. */

@@ -244,7 +244,8 @@ size_t hdmd_sim_cells_x(const hdmd_sim *s);
 /* The kernel the simulation runs (AUTO resolved).  hdmd_sim_create refuses
  * (HDMD_EINVAL) a kernel that this build or CPU cannot run. */
 hdmd_kernel hdmd_sim_kernel(const hdmd_sim *s);
-/* How the small disks' full scans run now: DIRECT or BATCH (AUTO resolved). */
+/* How the small disks' full scans run now: DIRECT or BATCH (AUTO resolved);
+ * AUTO for allpairs and hgrid, which scan no cell blocks. */
 hdmd_small_scan hdmd_sim_small_scan(const hdmd_sim *s);
 /* The crossing scan the simulation runs (AUTO resolved). */
 hdmd_crossing_scan hdmd_sim_crossing_scan(const hdmd_sim *s);
