@@ -1189,7 +1189,6 @@ static int load(run_ctx *x)
 loaded:
     /* the summary names what ran, auto choices resolved */
     a->opt.kernel = hdmd_sim_kernel(x->s);
-    a->opt.small_scan = hdmd_sim_small_scan(x->s);
     a->opt.crossing_scan = hdmd_sim_crossing_scan(x->s);
     if (a->ckpt_every < 0) a->ckpt_every = 0;
     x->rec.every = a->ckpt_every;

@@ -248,10 +248,9 @@ void hdmd_sim_free(hdmd_sim *s)
 }
 
 /* The mean number of registrations other than its own in a live small
- * disk's block (0 without cells or small disks). */
+ * disk's block (0 without small disks); cell methods only. */
 static double block_mean(const hdmd_sim *s)
 {
-    if (!s->use_cells) return 0;
     double sum = 0;
     size_t nsmall = 0;
     for (size_t i = 0; i < s->n; i++) {
