@@ -494,6 +494,13 @@ static inline void next_crossing(hdmd_sim *s, int32_t i)
                           s->now);
 }
 
+/* The time schedule files (without the choice of partner). */
+static inline hdmd_real earliest(const hdmd_disk *di)
+{
+    hdmd_real t = di->ct < di->rt ? di->ct : di->rt;
+    return di->xt < t ? di->xt : t;
+}
+
 /* The disk's one calendar entry: the earliest of its crossing (partner -1),
  * its clock refresh (partner -2) and its best collision. */
 static inline void schedule(hdmd_sim *s, int32_t i)
@@ -644,11 +651,17 @@ static inline __attribute__((always_inline)) void rescan(hdmd_sim *s, int32_t i)
 {
     s->d[i].ct = INF;
     s->d[i].cj = -1;
-    scan_full(s, i);
-    if (s->use_cells) next_crossing(s, i);
-    else if (s->hg) hdmd_hgrid_next_crossing(s, i);
-    else s->d[i].xt = INF;
-    next_refresh(s, i);
+    if (s->use_cells) { /* before the scan, which does not read it: see crossing */
+        next_crossing(s, i);
+        next_refresh(s, i);
+        hdmd_queue_prefetch(&s->q, earliest(&s->d[i]));
+        scan_full(s, i);
+    } else {
+        scan_full(s, i);
+        if (s->hg) hdmd_hgrid_next_crossing(s, i);
+        else s->d[i].xt = INF;
+        next_refresh(s, i);
+    }
     schedule(s, i);
 }
 
@@ -720,6 +733,10 @@ static void crossing(hdmd_sim *s, int32_t i)
     s->c.cell_crossings++;
     hdmd_disk *di = &s->d[i];
     hdmd_cell_step(di, d, s->ncx, s->ncy); /* the unwrapped cell moves by one (invariant 4) */
+    /* the next crossing first (it reads only the disk's cell and body), so
+     * that the calendar's list head is asked for before the scan */
+    next_crossing(s, i);
+    hdmd_queue_prefetch(&s->q, earliest(di));
     int32_t g = hdmd_geom_of(s, i);
     if (g < 0) {
         hdmd_registry_del_small(&s->reg, i, old_cell);
@@ -743,7 +760,6 @@ static void crossing(hdmd_sim *s, int32_t i)
         }
         scan_large(s, i, g, s->opt.crossing_scan == HDMD_SCAN_FULL ? 0 : 1 + d);
     }
-    next_crossing(s, i);
     schedule(s, i);
 }
 
@@ -816,6 +832,7 @@ static void lookahead(void *ctx)
         if (dn->cj >= 0) {
             __builtin_prefetch(&s->b[dn->cj]);
             __builtin_prefetch(&s->d[dn->cj]);
+            __builtin_prefetch(&s->q.nd[dn->cj]); /* its calendar node: hdmd_queue_prefetch_neighbours */
         }
         /* its 3x3 block's rows (at the box's edges a row of the other side
          * is the one missed: not worth the wrap) */
@@ -928,6 +945,7 @@ int hdmd_sim_run(hdmd_sim *s, int64_t ncoll, double t_stop, char *err, size_t er
             if ((double)(s->now - top.t) > s->c.late_max) s->c.late_max = (double)(s->now - top.t);
         }
         int32_t lo = i < j ? i : j, hi = i < j ? j : i;
+        if (s->q.look) hdmd_queue_prefetch_neighbours(&s->q, j); /* large systems only, as lookahead */
         if (s->coag) { /* coagulation: the contact merges the pair (coagulate.c) */
             int rc = hdmd_coag_merge(s, lo, hi, top.t, err, errlen);
             if (rc) return rc;

@@ -159,6 +159,32 @@ static inline int32_t hdmd_queue_ahead(hdmd_queue *q)
     return id;
 }
 
+/* Ask for the list head that an event at time t would be linked to
+ * (hdmd_queue_update's first load, a miss at large N: the heads are 4 bytes
+ * a bucket, ~n/4 buckets), so that a caller who knows the time before its
+ * scans hides that miss behind them.  A hint only: no state changes, and a
+ * time the caller then lowers costs a useless prefetch. */
+static inline void hdmd_queue_prefetch(const hdmd_queue *q, hdmd_real t)
+{
+    if (q->kind != HDMD_QUEUE_CALENDAR) return;
+    double b = (double)t * q->iw; /* t >= 0: truncation is bucket_of's floor */
+    if (!(b < 9.0e18)) return;
+    int64_t k = (int64_t)b;
+    if (k > q->cur && k - q->cur < (int64_t)q->nb) __builtin_prefetch(&q->head[(size_t)k & (q->nb - 1)], 1);
+}
+
+/* Ask for the calendar nodes next to id's in its bucket's list, which
+ * unlinking id will write (its partner's update after a collision: two
+ * random lines at large N).  id's own node should be on its way already.
+ * A hint only. */
+static inline void hdmd_queue_prefetch_neighbours(const hdmd_queue *q, int32_t id)
+{
+    if (q->kind != HDMD_QUEUE_CALENDAR || q->nd[id].where == 0) return; /* 0: in the current bucket */
+    int32_t p = q->nd[id].prev, nx = q->nd[id].next;
+    if (p >= 0 && (size_t)p < q->n) __builtin_prefetch(&q->nd[p], 1);
+    if (nx >= 0 && (size_t)nx < q->n) __builtin_prefetch(&q->nd[nx], 1);
+}
+
 /* Have hdmd_queue_top call fn(ctx) before it returns (NULL: never), for a
  * caller's prefetching: inside the queue's out-of-line call it adds no
  * register pressure to the caller's event loop (a call in the loop itself,
