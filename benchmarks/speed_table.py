@@ -13,6 +13,9 @@ nothing (the CI gate is benchmarks/check.py).
 Rows (the issue's table):
   row1        Table 1 row 1 (mono), generalized, best of s in {0.75, 1}
   nscale      mono at row 1's density, s = 1, N = 10^4 .. 2 x 10^6: rate(N) / rate(10^4)
+  nscale_best the same at each N's best s of {0.75, 1} (not a row of the issue's table: where
+              the run is memory-bound, fewer crossings a collision pay more than the pair
+              checks they cost, so the best s moves with N)
   memory      peak RSS per disk at the largest N
   std_checks  row 2 (mono+1x50), standard, cell factor 1: pair checks per CPU second
   row4        row 4 (mono+200lin) over row 1, generalized, each at its best s
@@ -66,8 +69,9 @@ def main():
     p2 = state(a.engine, work, "mono+1x50")
     jobs.append((("std", 1), p2, ["--method", "standard", "--cell-factor", 1], 300 if a.quick else 3000, 10001))
     for n in ns[1:]:
-        jobs.append((("N", n), state(a.engine, work, "mono", n), ["--method", "generalized", "--scale", 1],
-                     max(coll, n), n))
+        for s in SCALES["mono"]:
+            jobs.append((("N", n, s), state(a.engine, work, "mono", n), ["--method", "generalized", "--scale", s],
+                         max(coll, n), n))
     best, summ = {}, {}
     t0, load0 = time.time(), load_average()
     for r in range(a.repeats):
@@ -83,10 +87,14 @@ def main():
 
     r1, s1 = top("mono")
     rows = {"row1": {"value": r1, "unit": "coll/s", "best_scale": s1}}
-    rates_n = {10000: best[("mono", 1)], **{n: best[("N", n)] for n in ns[1:]}}
+    rates_n = {10000: best[("mono", 1)], **{n: best[("N", n, 1)] for n in ns[1:]}}
     rows["nscale"] = {"value": rates_n[ns[-1]] / rates_n[10000], "n": ns[-1],
                       "rates": {str(k): v for k, v in rates_n.items()}}
-    big = summ[("N", ns[-1])]
+    best_n = {10000: (r1, s1), **{n: max((best[("N", n, s)], s) for s in SCALES["mono"]) for n in ns[1:]}}
+    rows["nscale_best"] = {"value": best_n[ns[-1]][0] / r1, "n": ns[-1],
+                           "rates": {str(k): v[0] for k, v in best_n.items()},
+                           "best_scales": {str(k): v[1] for k, v in best_n.items()}}
+    big = summ[("N", ns[-1], 1)]
     rows["memory"] = {"value": big["peak_rss_bytes"] / big["n"], "unit": "bytes/disk", "n": big["n"]}
     st = summ[("std", 1)]
     rows["std_checks"] = {"value": st["pair_checks"] / st["cpu_seconds"], "unit": "pair checks/CPU-s",
@@ -109,6 +117,8 @@ def main():
               f"{'' if not bar else f' bar {bar[0]:.3g}, aim {bar[1]:.3g}'}{extra_txt}")
     print("  N-scaling rates (M coll/CPU-s): "
           + ", ".join(f"{k}: {v / 1e6:.3f}" for k, v in rates_n.items()))
+    print("  at each N's best s: "
+          + ", ".join(f"{k}: {v[0] / 1e6:.3f} (s = {v[1]})" for k, v in best_n.items()))
     print(f"written: {a.out}")
 
 
