@@ -651,7 +651,8 @@ static inline __attribute__((always_inline)) void rescan(hdmd_sim *s, int32_t i)
 {
     s->d[i].ct = INF;
     s->d[i].cj = -1;
-    if (s->use_cells) { /* before the scan, which does not read it: see crossing */
+    if (s->use_cells) { /* crossing and refresh first (the scan reads neither), so that
+                           the calendar's list head is asked for before the scan */
         next_crossing(s, i);
         next_refresh(s, i);
         hdmd_queue_prefetch(&s->q, earliest(&s->d[i]));

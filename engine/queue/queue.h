@@ -161,9 +161,9 @@ static inline int32_t hdmd_queue_ahead(hdmd_queue *q)
 
 /* Ask for the list head that an event at time t would be linked to
  * (hdmd_queue_update's first load, a miss at large N: the heads are 4 bytes
- * a bucket, ~n/4 buckets), so that a caller who knows the time before its
- * scans hides that miss behind them.  A hint only: no state changes, and a
- * time the caller then lowers costs a useless prefetch. */
+ * a bucket for n or more buckets, 8 MB at 2e6), so that a caller who knows
+ * the time before its scans hides that miss behind them.  A hint only: no
+ * state changes, and a time the caller then lowers costs a useless prefetch. */
 static inline void hdmd_queue_prefetch(const hdmd_queue *q, hdmd_real t)
 {
     if (q->kind != HDMD_QUEUE_CALENDAR) return;
