@@ -107,12 +107,19 @@ def engine_path():
     return exe
 
 
-def build_kernel(workdir):
-    """Compile the reference kernel into workdir; returns (path, info)."""
+def compile_reference(src, workdir, name):
+    """Compile one of benchmarks/reference/*.c into workdir/name with the
+    reference flags (never the engine's); returns the program's path."""
     workdir = pathlib.Path(workdir)
     workdir.mkdir(parents=True, exist_ok=True)
-    exe = workdir / "hdmd-bench-kernel"
-    _run([KERNEL_CC, *KERNEL_FLAGS, "-o", exe, KERNEL_SRC, "-lm"])
+    exe = workdir / name
+    _run([KERNEL_CC, *KERNEL_FLAGS, "-o", exe, src, "-lm"])
+    return exe
+
+
+def build_kernel(workdir):
+    """Compile the reference kernel into workdir; returns (path, info)."""
+    exe = compile_reference(KERNEL_SRC, workdir, "hdmd-bench-kernel")
     version = _run([KERNEL_CC, "--version"]).stdout.splitlines()[0]
     return exe, {"compiler": version, "flags": " ".join(KERNEL_FLAGS), "steps": KERNEL_STEPS,
                  "source_sha256": sha256(KERNEL_SRC)}
