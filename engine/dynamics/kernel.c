@@ -148,7 +148,10 @@ __attribute__((target("avx2"), always_inline)) static inline __m256d times4(cons
     /* the blends in reverse order of the scalar tests: the first that
      * fires there is applied last here */
     __m256d res = inf; /* disc < 0 */
-    __m256d root = _mm256_cmp_pd(disc, zero, _CMP_GE_OQ);
+    /* only approaching lanes need the root: a receding one ends at inf
+     * whatever it holds (the last blend), so leaving it out changes no bit
+     * and lets more steps skip the sqrt and division */
+    __m256d root = _mm256_and_pd(_mm256_cmp_pd(disc, zero, _CMP_GE_OQ), _mm256_cmp_pd(bb, zero, _CMP_LT_OQ));
     if (_mm256_movemask_pd(root)) {           /* most candidates miss: skip sqrt and division */
         __m256d mb = _mm256_xor_pd(bb, sign); /* -b, exactly */
         __m256d sq = _mm256_sqrt_pd(disc);
