@@ -6,7 +6,7 @@ the different rows interleaved so that a change of machine load hits them
 all alike.  A benchmark, not a test: it prints and writes numbers, it judges
 nothing (the CI gate is benchmarks/check.py).
 
-    .venv/bin/python benchmarks/speed_table.py                # the full table (about 15 min on 2 cores)
+    .venv/bin/python benchmarks/speed_table.py                # the full table (4.5 min on the AMD VM, 2026-12-22)
     .venv/bin/python benchmarks/speed_table.py --quick        # small N and short runs (about 2 min)
     .venv/bin/python benchmarks/speed_table.py --engine B     # another build (e.g. a kernel A/B)
 
