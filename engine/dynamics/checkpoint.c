@@ -194,7 +194,7 @@ static int get_queue(hdmd_buf *in, hdmd_queue *q, char *err, size_t errlen)
     for (size_t k = 0; k < q->m && !bad; k++) {
         int32_t id = q->e[k].id;
         bad = id < 0 || id >= n || seen[id] || q->nd[id].prev != (int32_t)k ||
-            (q->kind != HDMD_QUEUE_HEAP4 && q->nd[id].where != 0);
+            (q->kind != HDMD_QUEUE_HEAP4 && q->nd[id].where != HDMD_QUEUE_IN_HEAP);
         if (!bad) {
             seen[id] = 1;
             held++;
@@ -204,7 +204,7 @@ static int get_queue(hdmd_buf *in, hdmd_queue *q, char *err, size_t errlen)
         for (size_t slot = 0; slot <= q->nb && !bad; slot++) {
             int32_t prev = -1 - (int32_t)slot;
             for (int32_t id = q->head[slot]; id >= 0 && !bad; id = q->nd[id].next) {
-                bad = id >= n || seen[id] || q->nd[id].where == 0 || q->nd[id].prev != prev;
+                bad = id >= n || seen[id] || q->nd[id].where == HDMD_QUEUE_IN_HEAP || q->nd[id].prev != prev;
                 if (!bad) {
                     seen[id] = 1;
                     held++;

@@ -6,8 +6,6 @@
 #include "queue/queue.h"
 #include "memory/bigalloc.h"
 
-enum { IN_HEAP = 0, IN_LIST = 1, IN_OVER = 2 };
-
 /* ---- the 4-ary heap ------------------------------------------------------ */
 
 /* Put x at position k and restore the heap order around it. */
@@ -199,8 +197,8 @@ static inline hdmd_qentry entry_of(const hdmd_queue *q, int32_t id)
 static inline void take_out(hdmd_queue *q, int32_t id)
 {
     switch (q->nd[id].where) {
-    case IN_HEAP: cur_remove(q, (size_t)q->nd[id].prev); break;
-    case IN_LIST:
+    case HDMD_QUEUE_IN_HEAP: cur_remove(q, (size_t)q->nd[id].prev); break;
+    case HDMD_QUEUE_IN_LIST:
         unlink_slot(q, id);
         q->nlist--;
         break;
@@ -215,14 +213,14 @@ static inline void take_out(hdmd_queue *q, int32_t id)
 static inline void file_at(hdmd_queue *q, int32_t id, int64_t b)
 {
     if (b <= q->cur) {
-        q->nd[id].where = IN_HEAP;
+        q->nd[id].where = HDMD_QUEUE_IN_HEAP;
         cur_insert(q, entry_of(q, id));
     } else if (b - q->cur < (int64_t)q->nb) {
-        q->nd[id].where = IN_LIST;
+        q->nd[id].where = HDMD_QUEUE_IN_LIST;
         link_slot(q, id, (size_t)b & (q->nb - 1));
         q->nlist++;
     } else {
-        q->nd[id].where = IN_OVER;
+        q->nd[id].where = HDMD_QUEUE_IN_OVER;
         link_slot(q, id, q->nb);
         if (q->nd[id].t < (hdmd_real)INFINITY) q->nover_finite++;
     }
@@ -261,7 +259,7 @@ void hdmd_queue_update(hdmd_queue *q, int32_t id, hdmd_real t, int32_t partner)
     }
     q->since_tune++;
     const int64_t b = bucket_of(q, t);
-    if (q->nd[id].where == IN_HEAP && b <= q->cur) {
+    if (q->nd[id].where == HDMD_QUEUE_IN_HEAP && b <= q->cur) {
         update_in_bucket(q, id, x);
         return;
     }
@@ -320,7 +318,7 @@ static void advance(hdmd_queue *q)
     while (id >= 0) {
         int32_t nx = q->nd[id].next;
         q->nlist--;
-        q->nd[id].where = IN_HEAP;
+        q->nd[id].where = HDMD_QUEUE_IN_HEAP;
         cur_insert(q, entry_of(q, id));
         id = nx;
     }

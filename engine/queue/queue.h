@@ -75,12 +75,15 @@ typedef struct hdmd_qentry {
 } hdmd_qentry;
 
 /* Disk id's event and its place in the calendar (see the invariants). */
+/* hdmd_qnode.where: which part of the calendar holds a disk's event. */
+enum { HDMD_QUEUE_IN_HEAP = 0, HDMD_QUEUE_IN_LIST = 1, HDMD_QUEUE_IN_OVER = 2 };
+
 typedef struct hdmd_qnode {
     hdmd_real t;
     int32_t partner;    /* as in hdmd_qentry                         */
     int32_t next, prev; /* list links (slot heads: -(slot+1)); prev
                                   is the heap position while in the heap    */
-    uint8_t where;      /* 0 heap, 1 list, 2 overflow                */
+    uint8_t where;      /* HDMD_QUEUE_IN_HEAP, _IN_LIST or _IN_OVER   */
 } hdmd_qnode;
 
 typedef struct hdmd_queue {
@@ -179,7 +182,7 @@ static inline void hdmd_queue_prefetch(const hdmd_queue *q, hdmd_real t)
  * A hint only. */
 static inline void hdmd_queue_prefetch_neighbours(const hdmd_queue *q, int32_t id)
 {
-    if (q->kind != HDMD_QUEUE_CALENDAR || q->nd[id].where == 0) return; /* 0: in the current bucket */
+    if (q->kind != HDMD_QUEUE_CALENDAR || q->nd[id].where == HDMD_QUEUE_IN_HEAP) return; /* the current bucket */
     int32_t p = q->nd[id].prev, nx = q->nd[id].next;
     if (p >= 0 && (size_t)p < q->n) __builtin_prefetch(&q->nd[p], 1);
     if (nx >= 0 && (size_t)nx < q->n) __builtin_prefetch(&q->nd[nx], 1);
