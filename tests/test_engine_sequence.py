@@ -196,6 +196,26 @@ def test_same_sequence_with_options(opts, hdmd, tmp_path):
         assert runs["generalized2"].summary["resets"] == 3000 // 700
 
 
+@pytest.mark.parametrize("n", [9000, 40000], ids=["lookahead", "deep-lookahead"])
+def test_large_systems_same_sequence_in_every_calendar(n, hdmd, tmp_path):
+    """The scenes above have 2,000 disks, below the sizes where the event loop
+    prefetches ahead (dynamics/events.c hdmd_sim_lookahead: from 8,192 disks,
+    and from 32,768 the deep pipeline with sixteen events a calendar bucket
+    instead of four).  Prefetches are hints and the bucket width orders
+    nothing, so at those sizes too the calendar must give the 4-ary heap's
+    sequence, and the standard method the generalized one's, bit for bit."""
+    path = states.write(tmp_path / "s.xyz", states.mono(n, 0.16, seed=108))
+    runs = {name: enginerun.run(hdmd, path, tmp_path, name, m, 3000, *opts, dump=True)
+            for name, m, opts in (("calendar", "generalized", ("--scale", 1)),
+                                  ("heap4", "generalized", ("--scale", 1, "--queue", "heap4")),
+                                  ("standard", "standard", ()))}
+    for name in ("heap4", "standard"):
+        assert runs[name].log.read_bytes() == runs["calendar"].log.read_bytes(), name
+        assert runs[name].dump.read_bytes() == runs["calendar"].dump.read_bytes(), name
+    enginerun.check_log_consistency(runs["calendar"], 3000)
+    assert runs["calendar"].summary["n"] == n
+
+
 def test_row_order_and_ids_do_not_matter(hdmd, tmp_path):
     """The same disks listed in another order with other ids give the same
     collisions (mapped back through the ids): the engine's internal order is

@@ -820,29 +820,49 @@ static void reset_origin(hdmd_sim *s)
     hdmd_sim_predict_all(s);
 }
 
-/* The deeper look-ahead of large systems (hdmd_queue_top calls it, see
- * hdmd_sim_lookahead): the cells and partner of the next event's disk
- * (whose record prefetch_soon asked for an event ago), and one disk of the
- * next bucket a step (queue.h hdmd_queue_ahead).  Touches no state. */
-static void lookahead(void *ctx)
+/* The cells the next event of a small disk (record dn) will read, for the
+ * look-ahead: a crossing's old and new centre cells and its three forward
+ * cells (scan_forward's), or a collision's 3x3 block.  Returns how many (0:
+ * a large disk, or a grid too small for scan_forward's shortcut). */
+static inline int next_cells(const hdmd_sim *s, const hdmd_disk *dn, int32_t *cells)
 {
-    hdmd_sim *s = ctx;
-    int32_t ids[1];
-    if (hdmd_queue_soon(&s->q, ids, 1) && s->use_cells) {
-        const hdmd_disk *dn = &s->d[ids[0]];
-        if (dn->cj >= 0) {
-            __builtin_prefetch(&s->b[dn->cj]);
-            __builtin_prefetch(&s->d[dn->cj]);
-            __builtin_prefetch(&s->q.nd[dn->cj]); /* its calendar node: hdmd_queue_prefetch_neighbours */
+    if (dn->geom >= 0) return 0;
+    const int32_t ncx = s->ncx, ncy = s->ncy;
+    int32_t cx = dn->cx, cy = dn->cy;
+    const int cross = dn->xt <= dn->ct && dn->xt <= dn->rt;
+    if (cross) {
+        const int d = dn->xd;
+        if (s->nsf[d] != 3) return 0;
+        cells[0] = cy * ncx + cx;
+        if (d < 2) cx = d == 0 ? (cx + 1 == ncx ? 0 : cx + 1) : (cx == 0 ? ncx - 1 : cx - 1);
+        else cy = d == 2 ? (cy + 1 == ncy ? 0 : cy + 1) : (cy == 0 ? ncy - 1 : cy - 1);
+        cells[1] = cy * ncx + cx;
+        if (d < 2) {
+            const int32_t c = d == 0 ? (cx + 1 == ncx ? 0 : cx + 1) : (cx == 0 ? ncx - 1 : cx - 1);
+            cells[2] = (cy == 0 ? ncy - 1 : cy - 1) * ncx + c;
+            cells[3] = cy * ncx + c;
+            cells[4] = (cy + 1 == ncy ? 0 : cy + 1) * ncx + c;
+        } else {
+            const int32_t r = (d == 2 ? (cy + 1 == ncy ? 0 : cy + 1) : (cy == 0 ? ncy - 1 : cy - 1)) * ncx;
+            cells[2] = r + (cx == 0 ? ncx - 1 : cx - 1);
+            cells[3] = r + cx;
+            cells[4] = r + (cx + 1 == ncx ? 0 : cx + 1);
         }
-        /* its 3x3 block's rows (at the box's edges a row of the other side
-         * is the one missed: not worth the wrap) */
-        const size_t nc = (size_t)s->ncx * (size_t)s->ncy, w = (size_t)s->ncx;
-        const size_t c = (size_t)dn->cy * w + (size_t)dn->cx;
-        __builtin_prefetch(&s->reg.cell[c > 0 ? c - 1 : 0]);
-        if (c + w - 1 < nc) __builtin_prefetch(&s->reg.cell[c + w - 1]);
-        if (c >= w + 1) __builtin_prefetch(&s->reg.cell[c - w - 1]);
+        return 5;
     }
+    if (ncx < 3 || ncy < 3) return 0;
+    const int32_t xs[3] = { cx == 0 ? ncx - 1 : cx - 1, cx, cx + 1 == ncx ? 0 : cx + 1 };
+    const int32_t ys[3] = { cy == 0 ? ncy - 1 : cy - 1, cy, cy + 1 == ncy ? 0 : cy + 1 };
+    for (int a = 0; a < 3; a++)
+        for (int b = 0; b < 3; b++) cells[3 * a + b] = ys[a] * ncx + xs[b];
+    return 9;
+}
+
+/* One disk of the next bucket a step (queue.h hdmd_queue_ahead): its
+ * records asked for, so that they are in cache when the calendar moves the
+ * bucket into its sorted run. */
+static inline void walk_ahead(hdmd_sim *s)
+{
     int32_t a = hdmd_queue_ahead(&s->q);
     if (a >= 0) {
         __builtin_prefetch(&s->d[a], 1);
@@ -851,12 +871,86 @@ static void lookahead(void *ctx)
     }
 }
 
-/* Only where the disks' records leave the L2: 2^13 disks are ~1.9 MB of
- * bodies, records, cells and calendar at ~230 bytes a disk, this machine's
- * 2 MB L2 per core; below that the look-ahead only costs instructions.
+/* The partner of the next event's disk dn: its records, which its collision
+ * will read and rescan, and its calendar node (hdmd_queue_prefetch_neighbours). */
+static inline void prefetch_partner(const hdmd_sim *s, const hdmd_disk *dn)
+{
+    if (dn->cj >= 0) {
+        __builtin_prefetch(&s->b[dn->cj]);
+        __builtin_prefetch(&s->d[dn->cj]);
+        __builtin_prefetch(&s->q.nd[dn->cj]);
+    }
+}
+
+/* The look-ahead of mid-sized systems (hdmd_queue_top calls it, see
+ * hdmd_sim_lookahead): the cells and partner of the next event's disk
+ * (whose record prefetch_soon asked for an event ago), and one disk of the
+ * next bucket a step.  Touches no state. */
+static void lookahead(void *ctx)
+{
+    hdmd_sim *s = ctx;
+    int32_t ids[1];
+    if (hdmd_queue_soon(&s->q, ids, 1) && s->use_cells) {
+        const hdmd_disk *dn = &s->d[ids[0]];
+        prefetch_partner(s, dn);
+        /* its 3x3 block's rows (at the box's edges a row of the other side
+         * is the one missed: not worth the wrap) */
+        const size_t nc = (size_t)s->ncx * (size_t)s->ncy, w = (size_t)s->ncx;
+        const size_t c = (size_t)dn->cy * w + (size_t)dn->cx;
+        __builtin_prefetch(&s->reg.cell[c > 0 ? c - 1 : 0]);
+        if (c + w - 1 < nc) __builtin_prefetch(&s->reg.cell[c + w - 1]);
+        if (c >= w + 1) __builtin_prefetch(&s->reg.cell[c - w - 1]);
+    }
+    walk_ahead(s);
+}
+
+/* The look-ahead of large systems, a pipeline over the next events:
+ * prefetch_soon asked for the records of the next four disks an event ago;
+ * here the event after next gets its cells asked for (from its record, which
+ * has arrived), and the next event, whose cells were asked for an event ago,
+ * gets the bodies registered in them and its partner's records.  Each stage
+ * reads only what the stage before asked for, so no stage waits on memory in
+ * the common case.  It needs the event after next to be known: with four
+ * events a bucket the sorted run showed it at only 55 % of the events (and
+ * the next one at 77 %), so large systems also get sixteen events a bucket
+ * (hdmd_sim_lookahead).  Touches no state. */
+static void lookahead_deep(void *ctx)
+{
+    hdmd_sim *s = ctx;
+    int32_t ids[2], cells[9];
+    const size_t k = s->use_cells && !s->reg.crowd ? hdmd_queue_soon(&s->q, ids, 2) : 0; /* crowd: no slots */
+    if (k == 2) {
+        int nc = next_cells(s, &s->d[ids[1]], cells);
+        for (int o = 0; o < nc; o++) __builtin_prefetch(&s->reg.cell[cells[o]]);
+    }
+    if (k >= 1) {
+        const hdmd_disk *dn = &s->d[ids[0]];
+        prefetch_partner(s, dn);
+        int nc = next_cells(s, dn, cells);
+        for (int o = 0; o < nc; o++) {
+            const hdmd_cell *c = &s->reg.cell[cells[o]];
+            for (int m = 0; m < HDMD_CELL_SLOTS; m++)
+                if (c->slot[m] >= 0) __builtin_prefetch(&s->b[c->slot[m]]);
+        }
+    }
+    walk_ahead(s);
+}
+
+#ifndef HDMD_DEEP_FROM
+#define HDMD_DEEP_FROM 32768
+#endif
+/* The look-ahead only where the disks' records leave the L2: 2^13 disks are
+ * ~1.9 MB of bodies, records, cells and calendar at ~230 bytes a disk (the
+ * Xeon's 2 MB L2 per core); below that it only costs instructions.
  * Measured (benchmarks/ab.py, mono, s = 1, against the old 2^16): N = 5,000
- * x0.96 with it, 10^4 x1.01, 2 x 10^4 x1.09, 4 x 10^4 x1.14; row 4 x1.04. */
-void hdmd_sim_lookahead(hdmd_sim *s) { hdmd_queue_set_lookahead(&s->q, s->n >= 8192 ? lookahead : NULL, s); }
+ * x0.96 with it, 10^4 x1.01, 2 x 10^4 x1.09, 4 x 10^4 x1.14; row 4 x1.04.
+ * The deep pipeline and its wider buckets from HDMD_DEEP_FROM disks. */
+void hdmd_sim_lookahead(hdmd_sim *s)
+{
+    const int deep = s->n >= HDMD_DEEP_FROM;
+    hdmd_queue_set_lookahead(&s->q, deep ? lookahead_deep : s->n >= 8192 ? lookahead : NULL, s);
+    hdmd_queue_set_per_bucket(&s->q, deep ? 16.0 : 4.0);
+}
 
 /* Start loading the records of the disks whose events come next while this
  * one is processed: at N = 2e6 each is a cache miss, and misses that overlap

@@ -45,7 +45,8 @@ static inline void heap_remove(hdmd_queue *q, size_t k)
 
 /* ---- the calendar's current bucket: a sorted run, or a heap --------------
  *
- * The current bucket holds about four events (choose_width), and every event
+ * The current bucket holds about four events (choose_width; sixteen in large
+ * systems, hdmd_queue_set_per_bucket), and every event
  * of the run passes through it: it is filled by advance() and emptied from its
  * earliest end.  As a heap that cost 13 % of row 1's instructions
  * (callgrind: a sift per insert and per removal of the top, the positions
@@ -337,7 +338,8 @@ static void rebuild(hdmd_queue *q, double now, double w)
     q->since_tune = 0;
 }
 
-/* About four events per bucket: w = 4 * (mean time to the next event) / n. */
+/* About per_bucket events a bucket (4 unless the caller chose otherwise):
+ * w = per_bucket * (mean time to the next event) / n. */
 static double choose_width(const hdmd_queue *q, double now)
 {
     double sum = 0;
@@ -348,7 +350,7 @@ static double choose_width(const hdmd_queue *q, double now)
             k++;
         }
     if (k == 0 || !(sum > 0)) return q->w > HDMD_QUEUE_W_UNFILED ? q->w : 1.0;
-    return 4.0 * (sum / (double)k) / (double)k;
+    return q->per_bucket * (sum / (double)k) / (double)k;
 }
 
 void hdmd_queue_tune(hdmd_queue *q, double now)
@@ -405,6 +407,7 @@ int hdmd_queue_init(hdmd_queue *q, size_t n, hdmd_queue_kind kind, const int32_t
     memset(q, 0, sizeof *q);
     q->kind = kind;
     q->orig = orig;
+    q->per_bucket = 4.0;
     q->n = n;
     size_t nb = 16;
     while (nb < n) nb <<= 1;

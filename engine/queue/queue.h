@@ -104,6 +104,7 @@ typedef struct hdmd_queue {
     size_t nlist, nover_finite;
     int64_t since_tune;
     double tune_t0;
+    double per_bucket; /* events a bucket the width aims at (hdmd_queue_set_per_bucket) */
     /* the look-ahead walk (hdmd_queue_ahead) and the hook hdmd_queue_top
      * calls before it returns (hdmd_queue_set_lookahead): hints, never state */
     int32_t pf;
@@ -197,6 +198,14 @@ static inline void hdmd_queue_set_lookahead(hdmd_queue *q, void (*fn)(void *), v
     q->look = fn;
     q->look_ctx = ctx;
 }
+
+/* The number of events a bucket should hold on average, from the next
+ * choice of width on (4 unless set): a speed-only knob, since the order of
+ * events is (t, key) whatever the width.  A wider bucket makes the sorted run
+ * longer, so hdmd_queue_soon sees further ahead (a look-ahead pipeline needs
+ * the event after next to be known), at the price of longer shifts per
+ * insert (calendar.c). */
+static inline void hdmd_queue_set_per_bucket(hdmd_queue *q, double events) { q->per_bucket = events; }
 
 /* After e[] was read back verbatim from a checkpoint (which may come from an
  * engine whose current bucket was always a heap): put it in this engine's

@@ -58,7 +58,8 @@ static void as_old_checkpoint(hdmd_queue *q)
 
 /* One scenario: n disks, `steps` events; `clump` of them share one time
  * every so often (equal times: a bucket far past HDMD_QUEUE_RUN). */
-static int scenario(const char *name, size_t n, int steps, size_t clump, double p_inf, int tune)
+static int scenario(const char *name, size_t n, int steps, size_t clump, double p_inf, int tune, double per_bucket,
+                    double *run_mean_out)
 {
     int32_t *orig = malloc(n * sizeof *orig);
     for (size_t k = 0; k < n; k++) orig[k] = (int32_t)((k * 7919) % n); /* n prime to 7919 */
@@ -67,6 +68,8 @@ static int scenario(const char *name, size_t n, int steps, size_t clump, double 
         printf("check %s FAIL init\n", name);
         return 1;
     }
+    if (per_bucket > 0) hdmd_queue_set_per_bucket(&cal, per_bucket); /* large systems' wider buckets */
+    double run_sum = 0;
     double now = 0;
     size_t at_zero = 0;
     for (size_t k = 0; k < n; k++) {
@@ -109,6 +112,7 @@ static int scenario(const char *name, size_t n, int steps, size_t clump, double 
             break;
         }
         big |= cal.m > HDMD_QUEUE_RUN;
+        run_sum += (double)cal.m;
         now = a.t;
         /* the popped disk's next event, and now and then its partner's or a
          * random disk's (a collision reschedules two, a stale one is redone) */
@@ -134,7 +138,9 @@ static int scenario(const char *name, size_t n, int steps, size_t clump, double 
         printf("check %s FAIL: the current bucket never held more than %d entries\n", name, HDMD_QUEUE_RUN);
         bad = 1;
     }
-    if (!bad) printf("check %s ok (%d events)\n", name, steps);
+    double run_mean = run_sum / steps;
+    if (run_mean_out) *run_mean_out = run_mean;
+    if (!bad) printf("check %s ok (%d events, %.2f in the current bucket on average)\n", name, steps, run_mean);
     hdmd_queue_free(&cal);
     hdmd_queue_free(&ref);
     free(orig);
@@ -144,10 +150,20 @@ static int scenario(const char *name, size_t n, int steps, size_t clump, double 
 int main(void)
 {
     int bad = 0;
-    bad |= scenario("few_per_bucket", 2003, 200000, 0, 0.0, 1);
-    bad |= scenario("clumps_past_the_run", 2003, 200000, 200, 0.0, 1);
-    bad |= scenario("infinities", 509, 100000, 40, 0.05, 1);
-    bad |= scenario("tiny", 3, 20000, 2, 0.1, 1);
-    bad |= scenario("never_tuned", 2003, 200000, 0, 0.0, 0);
+    double four = 0, sixteen = 0;
+    bad |= scenario("few_per_bucket", 2003, 200000, 0, 0.0, 1, 0, &four);
+    bad |= scenario("sixteen_per_bucket", 2003, 200000, 0, 0.0, 1, 16, &sixteen);
+    /* the knob must reach the bucket: four times the events a bucket, at
+     * least twice the entries in the current one on average */
+    if (!(sixteen > 2 * four)) {
+        printf("check wider_buckets FAIL: %.2f entries in the current bucket with 16 events a bucket, %.2f with 4\n",
+               sixteen, four);
+        bad = 1;
+    } else printf("check wider_buckets ok (%.2f entries against %.2f)\n", sixteen, four);
+    bad |= scenario("clumps_past_the_run", 2003, 200000, 200, 0.0, 1, 0, NULL);
+    bad |= scenario("sixteen_and_clumps", 2003, 200000, 200, 0.0, 1, 16, NULL);
+    bad |= scenario("infinities", 509, 100000, 40, 0.05, 1, 0, NULL);
+    bad |= scenario("tiny", 3, 20000, 2, 0.1, 1, 0, NULL);
+    bad |= scenario("never_tuned", 2003, 200000, 0, 0.0, 0, 0, NULL);
     return bad;
 }
