@@ -14,6 +14,6 @@ tests/test_engine_sequence.py; this test finds a wrong order long before a run w
 def test_calendar_gives_the_heaps_order(c_unit):
     rc, lines, out = c_unit("test_queue")
     names = {ln.split()[1] for ln in lines}
-    assert {"few_per_bucket", "sixteen_per_bucket", "clumps_past_the_run", "sixteen_and_clumps", "wider_buckets", "infinities", "tiny",
-             "never_tuned"} <= names, out
+    assert {"few_per_bucket", "wide_per_bucket", "wider_buckets", "clumps_past_the_run", "wide_and_clumps",
+            "infinities", "tiny", "never_tuned"} <= names, out
     assert rc == 0 and not any(" FAIL" in ln for ln in lines), out

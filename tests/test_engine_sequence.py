@@ -200,7 +200,7 @@ def test_same_sequence_with_options(opts, hdmd, tmp_path):
 def test_large_systems_same_sequence_in_every_calendar(n, hdmd, tmp_path):
     """The scenes above have 2,000 disks, below the sizes where the event loop
     prefetches ahead (dynamics/events.c hdmd_sim_lookahead: from 8,192 disks,
-    and from 32,768 the deep pipeline with sixteen events a calendar bucket
+    and from 32,768 the deep pipeline with 32 events a calendar bucket
     instead of four).  Prefetches are hints and the bucket width orders
     nothing, so at those sizes too the calendar must give the 4-ary heap's
     sequence, and the standard method the generalized one's, bit for bit."""

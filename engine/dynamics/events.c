@@ -905,15 +905,16 @@ static void lookahead(void *ctx)
 }
 
 /* The look-ahead of large systems, a pipeline over the next events:
- * prefetch_soon asked for the records of the next four disks an event ago;
+ * prefetch_soon asked for the records of the next eight disks an event ago;
  * here the event after next gets its cells asked for (from its record, which
  * has arrived), and the next event, whose cells were asked for an event ago,
  * gets the bodies registered in them and its partner's records.  Each stage
  * reads only what the stage before asked for, so no stage waits on memory in
  * the common case.  It needs the event after next to be known: with four
  * events a bucket the sorted run showed it at only 55 % of the events (and
- * the next one at 77 %), so large systems also get sixteen events a bucket
- * (hdmd_sim_lookahead).  Touches no state. */
+ * the next one at 77 %), so large systems get 32 events a bucket
+ * (hdmd_sim_lookahead): then the next is known at 90 % and the one after at
+ * 80 % (with 16; more with 32).  Touches no state. */
 static void lookahead_deep(void *ctx)
 {
     hdmd_sim *s = ctx;
@@ -933,6 +934,9 @@ static void lookahead_deep(void *ctx)
                 if (c->slot[m] >= 0) __builtin_prefetch(&s->b[c->slot[m]]);
         }
     }
+    /* two steps of the next bucket's walk: its ~32 disks are walked while
+     * the current bucket's events are processed */
+    walk_ahead(s);
     walk_ahead(s);
 }
 
@@ -944,12 +948,15 @@ static void lookahead_deep(void *ctx)
  * Xeon's 2 MB L2 per core); below that it only costs instructions.
  * Measured (benchmarks/ab.py, mono, s = 1, against the old 2^16): N = 5,000
  * x0.96 with it, 10^4 x1.01, 2 x 10^4 x1.09, 4 x 10^4 x1.14; row 4 x1.04.
- * The deep pipeline and its wider buckets from HDMD_DEEP_FROM disks. */
+ * The deep pipeline, its wider buckets and eight records ahead from
+ * HDMD_DEEP_FROM disks: measured against the deep tier for every n >= 8192,
+ * 10^4 x0.87, 2 x 10^4 x0.95, 4 x 10^4 x1.08 (docs/ENGINE.md, seventh pass). */
 void hdmd_sim_lookahead(hdmd_sim *s)
 {
     const int deep = s->n >= HDMD_DEEP_FROM;
     hdmd_queue_set_lookahead(&s->q, deep ? lookahead_deep : s->n >= 8192 ? lookahead : NULL, s);
-    hdmd_queue_set_per_bucket(&s->q, deep ? 16.0 : 4.0);
+    hdmd_queue_set_per_bucket(&s->q, deep ? 32.0 : 4.0);
+    s->soon = deep ? 8 : 4;
 }
 
 /* Start loading the records of the disks whose events come next while this
@@ -957,8 +964,8 @@ void hdmd_sim_lookahead(hdmd_sim *s)
  * cost one latency instead of several.  Touches no state. */
 static inline void prefetch_soon(const hdmd_sim *s)
 {
-    int32_t ids[4];
-    size_t k = hdmd_queue_soon(&s->q, ids, 4);
+    int32_t ids[8];
+    size_t k = hdmd_queue_soon(&s->q, ids, (size_t)s->soon);
     for (size_t j = 0; j < k; j++) {
         __builtin_prefetch(&s->d[ids[j]], 1);
         __builtin_prefetch(&s->b[ids[j]], 1);

@@ -45,7 +45,7 @@ static inline void heap_remove(hdmd_queue *q, size_t k)
 
 /* ---- the calendar's current bucket: a sorted run, or a heap --------------
  *
- * The current bucket holds about four events (choose_width; sixteen in large
+ * The current bucket holds about four events (choose_width; 32 in large
  * systems, hdmd_queue_set_per_bucket), and every event
  * of the run passes through it: it is filled by advance() and emptied from its
  * earliest end.  As a heap that cost 13 % of row 1's instructions

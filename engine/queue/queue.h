@@ -57,8 +57,9 @@
 #include "hdmd.h"
 
 /* The current bucket of the calendar is a sorted run up to this many
- * entries, a heap beyond (calendar.c). */
-#define HDMD_QUEUE_RUN 32
+ * entries, a heap beyond (calendar.c): twice the 32 events a bucket of large
+ * systems (hdmd_queue_set_per_bucket), so that their buckets stay runs. */
+#define HDMD_QUEUE_RUN 64
 
 /* The width a new calendar starts with, until hdmd_queue_tune chooses one
  * from the first predictions of all n disks: so narrow that every event at

@@ -150,18 +150,18 @@ static int scenario(const char *name, size_t n, int steps, size_t clump, double 
 int main(void)
 {
     int bad = 0;
-    double four = 0, sixteen = 0;
+    double four = 0, wide = 0;
     bad |= scenario("few_per_bucket", 2003, 200000, 0, 0.0, 1, 0, &four);
-    bad |= scenario("sixteen_per_bucket", 2003, 200000, 0, 0.0, 1, 16, &sixteen);
-    /* the knob must reach the bucket: four times the events a bucket, at
+    bad |= scenario("wide_per_bucket", 2003, 200000, 0, 0.0, 1, 32, &wide);
+    /* the knob must reach the bucket: eight times the events a bucket, at
      * least twice the entries in the current one on average */
-    if (!(sixteen > 2 * four)) {
-        printf("check wider_buckets FAIL: %.2f entries in the current bucket with 16 events a bucket, %.2f with 4\n",
-               sixteen, four);
+    if (!(wide > 2 * four)) {
+        printf("check wider_buckets FAIL: %.2f entries in the current bucket with 32 events a bucket, %.2f with 4\n",
+               wide, four);
         bad = 1;
-    } else printf("check wider_buckets ok (%.2f entries against %.2f)\n", sixteen, four);
+    } else printf("check wider_buckets ok (%.2f entries against %.2f)\n", wide, four);
     bad |= scenario("clumps_past_the_run", 2003, 200000, 200, 0.0, 1, 0, NULL);
-    bad |= scenario("sixteen_and_clumps", 2003, 200000, 200, 0.0, 1, 16, NULL);
+    bad |= scenario("wide_and_clumps", 2003, 200000, 200, 0.0, 1, 32, NULL);
     bad |= scenario("infinities", 509, 100000, 40, 0.05, 1, 0, NULL);
     bad |= scenario("tiny", 3, 20000, 2, 0.1, 1, 0, NULL);
     bad |= scenario("never_tuned", 2003, 200000, 0, 0.0, 0, 0, NULL);
