@@ -858,12 +858,12 @@ static inline int next_cells(const hdmd_sim *s, const hdmd_disk *dn, int32_t *ce
     return 9;
 }
 
-/* One disk of the next bucket a step (queue.h hdmd_queue_ahead): its
- * records asked for, so that they are in cache when the calendar moves the
- * bucket into its sorted run. */
-static inline void walk_ahead(hdmd_sim *s)
+/* One disk of a coming bucket a step, walker w's (queue.h
+ * hdmd_queue_ahead): its records asked for, so that they are in cache when
+ * the calendar moves the bucket into its sorted run. */
+static inline void walk_ahead(hdmd_sim *s, int w)
 {
-    int32_t a = hdmd_queue_ahead(&s->q);
+    int32_t a = hdmd_queue_ahead(&s->q, w);
     if (a >= 0) {
         __builtin_prefetch(&s->d[a], 1);
         __builtin_prefetch(&s->b[a], 1);
@@ -901,7 +901,7 @@ static void lookahead(void *ctx)
         if (c + w - 1 < nc) __builtin_prefetch(&s->reg.cell[c + w - 1]);
         if (c >= w + 1) __builtin_prefetch(&s->reg.cell[c - w - 1]);
     }
-    walk_ahead(s);
+    walk_ahead(s, 0);
 }
 
 /* The look-ahead of large systems, a pipeline over the next events:
@@ -934,10 +934,10 @@ static void lookahead_deep(void *ctx)
                 if (c->slot[m] >= 0) __builtin_prefetch(&s->b[c->slot[m]]);
         }
     }
-    /* two steps of the next bucket's walk: its ~32 disks are walked while
-     * the current bucket's events are processed */
-    walk_ahead(s);
-    walk_ahead(s);
+    /* a step of each walker, the next bucket's and the one after it: two
+     * disks an event, so that a bucket of ~32 is walked in time */
+    walk_ahead(s, 0);
+    walk_ahead(s, 1);
 }
 
 #ifndef HDMD_DEEP_FROM

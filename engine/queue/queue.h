@@ -108,8 +108,8 @@ typedef struct hdmd_queue {
     double per_bucket; /* events a bucket the width aims at (hdmd_queue_set_per_bucket) */
     /* the look-ahead walk (hdmd_queue_ahead) and the hook hdmd_queue_top
      * calls before it returns (hdmd_queue_set_lookahead): hints, never state */
-    int32_t pf;
-    int64_t pf_bucket;
+    int32_t pf[2];        /* the two walkers' disks (hdmd_queue_ahead) */
+    int64_t pf_bucket[2]; /* and the buckets they walk                */
     void (*look)(void *ctx);
     void *look_ctx;
 } hdmd_queue;
@@ -140,27 +140,39 @@ static inline size_t hdmd_queue_soon(const hdmd_queue *q, int32_t *ids, size_t k
     return c;
 }
 
-/* One step of a walk down the list of the bucket after the current one:
- * each call returns the next disk of that list (-1 at its end), so that a
+/* One step of a walk down the list of a coming bucket: walker w = 0 walks
+ * the bucket after the current one, w = 1 the one after that.  Each call
+ * returns the next disk of its walker's list (-1 at its end), so that a
  * caller prefetching one disk an event has the bucket's records in cache by
- * the time the calendar moves them into its heap -- a list walk is a chain
- * of dependent loads, a miss each at N = 2e6, and one step an event overlaps
- * them with the work.  A hint only: a disk moved since the walk passed it
- * leaves the walk on a wrong (but valid) disk, which costs a useless
- * prefetch; nothing the simulation computes depends on it. */
-static inline int32_t hdmd_queue_ahead(hdmd_queue *q)
+ * the time the calendar moves them into its sorted run -- a list walk is a
+ * chain of dependent loads, a miss each at N = 2e6, and one step an event
+ * overlaps them with the work.  Two walkers double the pace without making
+ * the chain longer: a second step of one walker in the same event would wait
+ * for the node the first step just asked for (7 % of the samples at 2e6).
+ * When the calendar advances, walker 0 goes on from where walker 1 was (its
+ * bucket is now the next one) and walker 1 starts on the new bucket.  A hint
+ * only: a disk moved since a walker passed it leaves the walk on a wrong (but
+ * valid) disk, which costs a useless prefetch; nothing the simulation
+ * computes depends on it. */
+static inline int32_t hdmd_queue_ahead(hdmd_queue *q, int w)
 {
     if (q->kind != HDMD_QUEUE_CALENDAR) return -1;
+    const int64_t want = q->cur + 1 + w;
     int32_t id;
-    if (q->pf_bucket != q->cur + 1) {
-        q->pf_bucket = q->cur + 1;
-        id = q->head[(size_t)(q->cur + 1) & (q->nb - 1)];
-    } else {
-        id = q->pf;
+    if (q->pf_bucket[w] == want) {
+        id = q->pf[w];
         if (id >= 0) id = q->nd[id].next;
+    } else if (w == 0 && q->pf_bucket[1] == want) { /* walker 1 was on it: go on from there */
+        q->pf_bucket[0] = want;
+        q->pf_bucket[1] = -1;
+        id = q->pf[1];
+        if (id >= 0) id = q->nd[id].next;
+    } else {
+        q->pf_bucket[w] = want;
+        id = q->head[(size_t)want & (q->nb - 1)];
     }
     if (id < 0 || (size_t)id >= q->n) id = -1;
-    q->pf = id;
+    q->pf[w] = id;
     return id;
 }
 
