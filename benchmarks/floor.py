@@ -15,13 +15,11 @@ N and mode, best of --repeats, and each mode's rate at N over its rate at
 the smallest N (the N-scaling of issue 9's table, for the skeleton).
 """
 import argparse
-import json
 import os
-import subprocess
 import sys
 import time
 
-from hdmdpy.bench import BENCH, ROOT, compile_reference
+from hdmdpy.bench import BENCH, ROOT, compile_reference, run_reference
 from hdmdpy.common import atomic_write_json, die
 from hdmdpy.machine import cpu_info, load_average
 
@@ -37,13 +35,6 @@ def parse_n(text):
     if n < 16:
         die(f"floor: --sizes: {text!r}: give at least 16 disks")
     return n
-
-
-def one(exe, n, mode, events):
-    out = subprocess.run([str(exe), str(n), mode, str(events)], capture_output=True, text=True)
-    if out.returncode != 0:
-        die(f"floor: {exe} {n} {mode} failed ({out.returncode}): {out.stderr.strip()}")
-    return json.loads(out.stdout)
 
 
 def main():
@@ -67,7 +58,7 @@ def main():
     for r in range(a.repeats):
         for n in sizes:
             for mode in MODES:
-                ns = one(exe, n, mode, a.events)["ns_per_event"]
+                ns = run_reference(exe, n, mode, a.events, what="floor")["ns_per_event"]
                 best[(n, mode)] = min(best.get((n, mode), ns), ns)
                 print(f"[floor] round {r + 1}/{a.repeats} N = {n} {mode}: {ns:.1f} ns", file=sys.stderr)
     n0 = min(sizes)

@@ -15,13 +15,11 @@ arrays are); the largest also with 4 KB pages.  Results:
 results/bench/latency.json (and a table on stdout).
 """
 import argparse
-import json
 import os
-import subprocess
 import sys
 import time
 
-from hdmdpy.bench import BENCH, ROOT, compile_reference
+from hdmdpy.bench import BENCH, ROOT, compile_reference, run_reference
 from hdmdpy.common import atomic_write_json, die
 from hdmdpy.machine import cpu_info, load_average
 
@@ -38,13 +36,6 @@ def parse_size(text):
         return int(t)
     except ValueError:
         die(f"latency: --sizes: {text!r} is not a size (e.g. 256K, 2M, 1G)")
-
-
-def chase(exe, size, pages, steps):
-    out = subprocess.run([str(exe), str(size), pages, str(steps)], capture_output=True, text=True)
-    if out.returncode != 0:
-        die(f"latency: {exe} {size} {pages} failed ({out.returncode}): {out.stderr.strip()}")
-    return json.loads(out.stdout)
 
 
 def main():
@@ -68,7 +59,7 @@ def main():
     best = {}
     for r in range(a.repeats):
         for size, pages in runs:
-            ns = chase(exe, size, pages, a.steps)["ns_per_load"]
+            ns = run_reference(exe, size, pages, a.steps, what="latency")["ns_per_load"]
             best[(size, pages)] = min(best.get((size, pages), ns), ns)
             print(f"[latency] round {r + 1}/{a.repeats} {size} B {pages}: {ns:.1f} ns", file=sys.stderr)
     rows = [{"bytes": s, "pages": p, "ns_per_load": best[(s, p)]} for s, p in runs]

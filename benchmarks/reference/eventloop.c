@@ -40,6 +40,8 @@
 #include <sys/mman.h>
 #include <time.h>
 
+#include "refutil.h"
+
 typedef struct {
     double x, y, vx, vy, t, r, ivx, ivy;
 } body;
@@ -61,20 +63,6 @@ typedef struct {
     uint8_t where;
 } qnode;
 
-static uint64_t rng = 88172645463325252u;
-static uint64_t rnd(void)
-{
-    rng ^= rng << 13;
-    rng ^= rng >> 7;
-    rng ^= rng << 17;
-    return rng;
-}
-static double cpu_now(void)
-{
-    struct timespec t;
-    clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
-    return t.tv_sec + 1e-9 * t.tv_nsec;
-}
 static void *big(size_t len)
 {
     size_t A = 2 << 20;
@@ -158,7 +146,7 @@ int main(int argc, char **argv)
     for (size_t c = 0; c < NC; c++) cl[c].slot[0] = cl[c].slot[1] = cl[c].list = -1;
     /* disks in cell order: random cells, sorted */
     size_t *cs = malloc(N * sizeof *cs);
-    for (size_t i = 0; i < N; i++) cs[i] = rnd() % NC;
+    for (size_t i = 0; i < N; i++) cs[i] = ref_next() % NC;
     /* counting sort */
     size_t *cnt = calloc(NC + 1, sizeof *cnt);
     for (size_t i = 0; i < N; i++) cnt[cs[i] + 1]++;
@@ -171,7 +159,7 @@ int main(int argc, char **argv)
             b[k].x = d[k].cx + 0.5;
             b[k].y = d[k].cy + 0.5;
             b[k].r = 0.495;
-            double a = (rnd() >> 11) * 0x1p-53 * 6.283;
+            double a = (ref_next() >> 11) * 0x1p-53 * 6.283;
             b[k].vx = cos(a);
             b[k].vy = sin(a);
             b[k].t = 0;
@@ -179,14 +167,14 @@ int main(int argc, char **argv)
             else if (cl[c].slot[1] < 0) cl[c].slot[1] = (int32_t)k;
         }
     for (size_t s = 0; s < NB; s++) head[s] = -1;
-    for (size_t i = 0; i < N; i++) link_((int32_t)i, rnd() & (NB - 1));
+    for (size_t i = 0; i < N; i++) link_((int32_t)i, ref_next() & (NB - 1));
     ev = malloc((size_t)(E + 64) * sizeof *ev);
     hb = malloc((size_t)(E + 64) * sizeof *hb);
     for (long e = 0; e < E + 64; e++) {
-        ev[e] = (int32_t)(rnd() % N);
-        hb[e] = (int32_t)(rnd() & (NB - 1));
+        ev[e] = (int32_t)(ref_next() % N);
+        hb[e] = (int32_t)(ref_next() & (NB - 1));
     }
-    double t0 = cpu_now(), acc = 0;
+    double t0 = ref_cpu_now(), acc = 0;
     for (long e = 0; e < E; e++) {
         if (mode) {
             int32_t a8 = ev[e + R];
@@ -249,7 +237,7 @@ int main(int argc, char **argv)
         unlink_(i);
         link_(i, (size_t)hb[e]);
     }
-    double t1 = cpu_now();
+    double t1 = ref_cpu_now();
     printf("{\"n\": %zu, \"mode\": \"%s\", \"events\": %ld, \"cpu_seconds\": %.6f, \"ns_per_event\": %.3f, "
            "\"checksum\": %.17g}\n",
            N, argv[2], E, t1 - t0, 1e9 * (t1 - t0) / (double)E, acc);

@@ -25,23 +25,9 @@
 #include <sys/mman.h>
 #include <time.h>
 
+#include "refutil.h"
+
 enum { LINE = 64, WORDS = LINE / sizeof(size_t), ALIGN = 2 << 20 };
-
-static uint64_t rng = 88172645463325252u;
-static uint64_t next(void)
-{
-    rng ^= rng << 13;
-    rng ^= rng >> 7;
-    rng ^= rng << 17;
-    return rng;
-}
-
-static double cpu_now(void)
-{
-    struct timespec t;
-    clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
-    return (double)t.tv_sec + 1e-9 * (double)t.tv_nsec;
-}
 
 int main(int argc, char **argv)
 {
@@ -78,7 +64,7 @@ int main(int argc, char **argv)
     }
     for (size_t i = 0; i < n; i++) next_of[i] = i;
     for (size_t i = n - 1; i > 0; i--) {
-        size_t j = (size_t)(next() % i), t = next_of[i];
+        size_t j = (size_t)(ref_next() % i), t = next_of[i];
         next_of[i] = next_of[j];
         next_of[j] = t;
     }
@@ -86,9 +72,9 @@ int main(int argc, char **argv)
     free(next_of);
     size_t k = 0;
     for (size_t s = 0; s < n && s < 4000000; s++) k = a[k]; /* warm: pages in, TLB and caches filled */
-    double t0 = cpu_now();
+    double t0 = ref_cpu_now();
     for (long s = 0; s < steps; s++) k = a[k];
-    double dt = cpu_now() - t0;
+    double dt = ref_cpu_now() - t0;
     printf("{\"bytes\": %zu, \"pages\": \"%s\", \"steps\": %ld, \"cpu_seconds\": %.6f, \"ns_per_load\": %.3f, "
            "\"checksum\": %zu}\n",
            n * (size_t)LINE, huge ? "huge" : "small", steps, dt, 1e9 * dt / (double)steps, k / WORDS);

@@ -17,6 +17,7 @@ import subprocess
 import sys
 import time
 
+from hdmdpy.common import die
 from hdmdpy.machine import cpu_info, load_average
 from hdmdpy.table1 import ROW
 
@@ -115,6 +116,16 @@ def compile_reference(src, workdir, name):
     exe = workdir / name
     _run([KERNEL_CC, *KERNEL_FLAGS, "-o", exe, src, "-lm"])
     return exe
+
+
+def run_reference(exe, *args, what):
+    """One run of a program compile_reference made: its one JSON line as a
+    dict.  A failed run ends the calling script (`what`, e.g. "latency",
+    names it) with the program's own message."""
+    proc = subprocess.run([str(exe), *map(str, args)], capture_output=True, text=True)
+    if proc.returncode != 0:
+        die(f"{what}: {exe} {' '.join(map(str, args))} failed ({proc.returncode}): {proc.stderr.strip()}")
+    return json.loads(proc.stdout)
 
 
 def build_kernel(workdir):
