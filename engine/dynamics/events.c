@@ -948,8 +948,8 @@ static void lookahead_deep(void *ctx)
  * Xeon's 2 MB L2 per core); below that it only costs instructions.
  * Measured (benchmarks/ab.py, mono, s = 1, against the old 2^16): N = 5,000
  * x0.96 with it, 10^4 x1.01, 2 x 10^4 x1.09, 4 x 10^4 x1.14; row 4 x1.04.
- * The deep pipeline, its wider buckets and eight records ahead from
- * HDMD_DEEP_FROM disks: measured against the deep tier for every n >= 8192,
+ * The deep pipeline, its wider buckets, eight records ahead and two walkers
+ * from HDMD_DEEP_FROM disks: measured against the deep tier for every n >= 8192,
  * 10^4 x0.87, 2 x 10^4 x0.95, 4 x 10^4 x1.08 (docs/ENGINE.md, seventh pass). */
 void hdmd_sim_lookahead(hdmd_sim *s)
 {

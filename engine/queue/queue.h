@@ -28,8 +28,10 @@
  *             next nb - 1 buckets in unsorted doubly linked lists, later ones
  *             (and never-events, t = inf) in an overflow list that is sorted
  *             out once per nb buckets.  Most updates are O(1) list moves; the
- *             heap holds only a handful of entries.  w is chosen from the
- *             measured event rate (about 4 events per bucket) and re-tuned as
+ *             current bucket holds a handful of entries (a few dozen in large
+ *             systems).  w is chosen from the
+ *             measured event rate (about 4 events per bucket, 32 in large
+ *             systems: hdmd_queue_set_per_bucket) and re-tuned as
  *             the rate changes.
  *
  * Invariants:
