@@ -905,22 +905,33 @@ static void lookahead(void *ctx)
 }
 
 /* The look-ahead of large systems, a pipeline over the next events:
- * prefetch_soon asked for the records of the next eight disks an event ago;
- * here the event after next gets its cells asked for (from its record, which
- * has arrived), and the next event, whose cells were asked for an event ago,
- * gets the bodies registered in them and its partner's records.  Each stage
- * reads only what the stage before asked for, so no stage waits on memory in
- * the common case.  It needs the event after next to be known: with four
- * events a bucket the sorted run showed it at only 55 % of the events (and
- * the next one at 77 %), so large systems get 32 events a bucket
- * (hdmd_sim_lookahead): then the next is known at 90 % and the one after at
- * 80 % (with 16; more with 32).  Touches no state. */
+ * prefetch_soon and this function asked for the records of the next eight
+ * disks an event ago; here the event after next gets its cells asked for
+ * (from its record, which has arrived), and the next event, whose cells were
+ * asked for an event ago, gets the bodies registered in them and its
+ * partner's records.  Each stage reads only what the stage before asked for,
+ * so no stage waits on memory in the common case.  It needs the event after
+ * next to be known: with four events a bucket the sorted run showed it at
+ * only 55 % of the events (and the next one at 77 %), so large systems get
+ * 32 events a bucket (hdmd_sim_lookahead): then the next is known at 90 %
+ * and the one after at 80 % (with 16; more with 32).  Touches no state. */
 static void lookahead_deep(void *ctx)
 {
     hdmd_sim *s = ctx;
-    int32_t ids[2], cells[9];
-    const size_t k = s->use_cells && !s->reg.crowd ? hdmd_queue_soon(&s->q, ids, 2) : 0; /* crowd: no slots */
-    if (k == 2) {
+    int32_t ids[8], cells[9];
+    const size_t all = hdmd_queue_soon(&s->q, ids, 8);
+    /* the records of the fifth to eighth coming disks (prefetch_soon asks
+     * for the first four), here and not by a prefetch_soon whose count is
+     * read from the state: that variable count, 4 below the deep tier, cost
+     * the small systems' loop (the CI gate's row 1 scene, best of 3 rounds:
+     * -20 % against the baseline in 6 of 7 runs, -5 % with the constant) */
+    for (size_t j = 4; j < all; j++) {
+        __builtin_prefetch(&s->d[ids[j]], 1);
+        __builtin_prefetch(&s->b[ids[j]], 1);
+        __builtin_prefetch(&s->q.nd[ids[j]], 1);
+    }
+    const size_t k = s->use_cells && !s->reg.crowd ? all : 0; /* crowd: no slots */
+    if (k >= 2) {
         int nc = next_cells(s, &s->d[ids[1]], cells);
         for (int o = 0; o < nc; o++) __builtin_prefetch(&s->reg.cell[cells[o]]);
     }
@@ -956,7 +967,6 @@ void hdmd_sim_lookahead(hdmd_sim *s)
     const int deep = s->n >= HDMD_DEEP_FROM;
     hdmd_queue_set_lookahead(&s->q, deep ? lookahead_deep : s->n >= 8192 ? lookahead : NULL, s);
     hdmd_queue_set_per_bucket(&s->q, deep ? 32.0 : 4.0);
-    s->soon = deep ? 8 : 4;
 }
 
 /* Start loading the records of the disks whose events come next while this
@@ -964,8 +974,8 @@ void hdmd_sim_lookahead(hdmd_sim *s)
  * cost one latency instead of several.  Touches no state. */
 static inline void prefetch_soon(const hdmd_sim *s)
 {
-    int32_t ids[8];
-    size_t k = hdmd_queue_soon(&s->q, ids, (size_t)s->soon);
+    int32_t ids[4];
+    size_t k = hdmd_queue_soon(&s->q, ids, 4);
     for (size_t j = 0; j < k; j++) {
         __builtin_prefetch(&s->d[ids[j]], 1);
         __builtin_prefetch(&s->b[ids[j]], 1);

@@ -87,7 +87,6 @@ struct hdmd_sim {
     hdmd_disk *d;
     hdmd_real refresh_len;
     hdmd_queue q;
-    int soon; /* records prefetch_soon asks for, 4 or 8 (hdmd_sim_lookahead) */
     /* cells */
     int use_cells;
     int32_t ncx, ncy;
