@@ -46,10 +46,10 @@ static inline void heap_remove(hdmd_queue *q, size_t k)
 /* ---- the calendar's current bucket: a sorted run, or a heap --------------
  *
  * The current bucket holds about four events (choose_width; 32 in large
- * systems, hdmd_queue_set_per_bucket), and every event
- * of the run passes through it: it is filled by advance() and emptied from its
- * earliest end.  As a heap that cost 13 % of row 1's instructions
- * (callgrind: a sift per insert and per removal of the top, the positions
+ * systems, hdmd_queue_set_per_bucket), and every event of the run passes
+ * through it: it is filled by advance() and emptied from its earliest end.
+ * As a heap that cost 13 % of row 1's instructions (callgrind: a sift per
+ * insert and per removal of the top, the positions
  * written at every level).  Up to HDMD_QUEUE_RUN entries it is therefore a
  * run sorted latest first, e[m-1] the earliest: taking the top moves nothing,
  * and an insert shifts the few later entries by one.  Beyond that (many events

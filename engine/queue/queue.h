@@ -24,15 +24,14 @@
  *             2007), also the heart of Smallenburg's mdSingle.c: time is cut
  *             into buckets of width w; events of the current bucket `cur`
  *             live in a small sorted run (a heap if it grows past
- *             HDMD_QUEUE_RUN entries), events of the
- *             next nb - 1 buckets in unsorted doubly linked lists, later ones
- *             (and never-events, t = inf) in an overflow list that is sorted
- *             out once per nb buckets.  Most updates are O(1) list moves; the
- *             current bucket holds a handful of entries (a few dozen in large
- *             systems).  w is chosen from the
- *             measured event rate (about 4 events per bucket, 32 in large
- *             systems: hdmd_queue_set_per_bucket) and re-tuned as
- *             the rate changes.
+ *             HDMD_QUEUE_RUN entries), events of the next nb - 1 buckets in
+ *             unsorted doubly linked lists, later ones (and never-events,
+ *             t = inf) in an overflow list that is sorted out once per nb
+ *             buckets.  Most updates are O(1) list moves.  w is chosen from
+ *             the measured event rate (about 4 events a bucket, 32 in large
+ *             systems: hdmd_queue_set_per_bucket) and re-tuned as the rate
+ *             changes, so the current bucket holds a handful of entries (a
+ *             few dozen in large systems).
  *
  * Invariants:
  *   nodes:    nd[id] holds disk id's event (t, partner) and its place: one
