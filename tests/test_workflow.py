@@ -224,6 +224,11 @@ def test_quick_files_exist(quick_run):
     for pop in POPS + SCENES:
         assert pop in md
     assert "The methods side by side" in md and "Conclusion (computed from the numbers above)" in md
+    # the machine table stays a table: the engine's multi-line `hdmd version` on one row
+    machine = md.split("## Machine and build", 1)[1].split("\n## ", 1)[0].strip().splitlines()
+    rows = [ln for ln in machine if ln.strip()]
+    assert rows and all(ln.startswith("|") and ln.rstrip().endswith("|") for ln in rows), rows
+    assert any(ln.startswith("| engine version | hdmd ") and "revision:" in ln for ln in rows)
 
 
 @pytest.mark.workflow_e2e

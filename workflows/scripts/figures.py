@@ -360,7 +360,11 @@ def cmd_scaling(a):
         ax.grid(alpha=0.3)
         ax.legend(fontsize=7)
     axes[1].set_yscale("log")
-    axes[1].yaxis.set_minor_formatter(matplotlib.ticker.NullFormatter())
+    # bytes a disk span less than a decade (about 200-600), where a log axis has no major tick
+    # of its own: label 1, 1.5, 2, 2.5, 3, 4, 5, 6 and 8 times each power of ten instead
+    axes[1].yaxis.set_major_locator(matplotlib.ticker.LogLocator(base=10, subs=(1, 1.5, 2, 2.5, 3, 4, 5, 6, 8)))
+    axes[1].yaxis.set_major_formatter(matplotlib.ticker.ScalarFormatter())
+    axes[1].yaxis.set_minor_locator(matplotlib.ticker.NullLocator())
     fig.tight_layout()
     atomic_save_figure(fig, a.out, dpi=130)
 
