@@ -4,6 +4,7 @@
     benchmarks/check.py                    the full benchmark (make bench-check)
     benchmarks/check.py --profile ci       the CI-budget form (tests/test_bench_gate.py)
     benchmarks/check.py --result R.json    compare an existing pytest-benchmark result only
+    benchmarks/check.py --sessions 3       up to 3 sessions, each scene judged by its best one
 
 Runs benchmarks/bench_rates.py under pytest-benchmark against engine/bin/hdmd
 as it is currently built (it never builds or rebuilds the engine), then
@@ -11,7 +12,10 @@ compares every scene with benchmarks/baseline.json and prints a table.
 Fails (exit status 1) when a work counter per collision rises by more than
 the counter margin, or the collision rate relative to the reference kernel
 measured in the same run falls by more than the rate margin.  Exit status 2:
-the benchmark itself could not run.  Details: docs/BENCHMARKS.md.
+the benchmark itself could not run.  With --sessions K it runs up to K
+sessions, stopping at the first pass of the scenes' best sessions so far: on a
+shared VM a neighbour can slow one scene by 20-35 % for a whole session, while
+a slower engine is slower in every session.  Details: docs/BENCHMARKS.md.
 """
 import argparse
 import json
@@ -21,6 +25,7 @@ import sys
 import tempfile
 
 from hdmdpy import bench
+from hdmdpy.common import atomic_write_json, atomic_write_text
 
 
 def run_benchmarks(profile, rounds, out_json, python=None):
@@ -46,8 +51,12 @@ def main(argv=None):
                     default=os.environ.get("HDMD_BENCH_PROFILE", "full"))
     ap.add_argument("--rounds", type=int, default=0, help="rounds per scene (default: profile's)")
     ap.add_argument("--baseline", default=str(bench.BASELINE))
-    ap.add_argument("--result", help="compare this pytest-benchmark JSON, do not run")
-    ap.add_argument("--save", help="keep the pytest-benchmark JSON of this run here")
+    ap.add_argument("--result", nargs="+", metavar="R.json",
+                    help="compare these pytest-benchmark JSON files (sessions), do not run")
+    ap.add_argument("--save", help="keep the pytest-benchmark JSON of this run here (with several "
+                    "sessions: each scene's best session's entry)")
+    ap.add_argument("--sessions", type=int, default=1,
+                    help="run up to this many sessions, stopping at the first pass (default 1)")
     ap.add_argument("--counter-margin", type=float, help="override the baseline's (fraction)")
     ap.add_argument("--rate-margin", type=float, help="per scene; override the baseline's")
     ap.add_argument("--overall-margin", type=float, help="all scenes; override the baseline's")
@@ -60,36 +69,66 @@ def main(argv=None):
         print(f"bench-check: cannot read the baseline {args.baseline}: {e}")
         return 2
 
+    if args.sessions < 1:
+        print(f"bench-check: --sessions must be at least 1, not {args.sessions}")
+        return 2
+    margins = (args.counter_margin, args.rate_margin, args.overall_margin)
     if args.result:
-        result_path = args.result
-    else:
-        try:
-            exe = bench.engine_path()
-        except RuntimeError as e:
-            print(f"bench-check: {e}")
-            return 2
-        tmp = tempfile.mkdtemp(prefix="hdmd-bench-")
-        result_path = args.save or os.path.join(tmp, "result.json")
-        print(f"bench-check: profile {args.profile}, engine {exe} (as built), "
-              f"baseline {os.path.relpath(args.baseline)}", flush=True)
-        rc = run_benchmarks(args.profile, args.rounds, result_path)
+        return judge(args.result, baseline, margins, args.save)
+    try:
+        exe = bench.engine_path()
+    except RuntimeError as e:
+        print(f"bench-check: {e}")
+        return 2
+    tmp = tempfile.mkdtemp(prefix="hdmd-bench-")
+    print(f"bench-check: profile {args.profile}, engine {exe} (as built), "
+          f"baseline {os.path.relpath(args.baseline)}", flush=True)
+    paths = []
+    for k in range(1, args.sessions + 1):
+        paths.append(os.path.join(tmp, f"session{k}.json"))
+        rc = run_benchmarks(args.profile, args.rounds, paths[-1])
         if rc != 0:
             print(f"bench-check: the benchmarks failed to run (pytest exit {rc})")
             return 2
+        last = k == args.sessions
+        verdict = judge(paths, baseline, margins, args.save, quiet=not last)
+        if verdict != 1 or last:
+            return verdict
+        print(f"bench-check: session {k} of {args.sessions}: not yet a pass, "
+              "running another session", flush=True)
+    return 1
+
+
+def judge(paths, baseline, margins, save=None, quiet=False):
+    """Compare the scenes' best sessions of these result files with the baseline; print the
+    table (unless quiet and failing) and the verdict; 0 pass, 1 fail, 2 unreadable."""
     try:
-        result, profile = bench.load_result(result_path)
+        data, session_problems = bench.best_of_sessions(paths)
+        if save:
+            if len(paths) == 1:  # pytest-benchmark's own file, as it wrote it
+                with open(paths[0]) as f:
+                    atomic_write_text(save, f.read())
+            else:
+                atomic_write_json(save, data)
+        result, profile = bench.records(data, paths[0])
     except (OSError, ValueError) as e:
-        print(f"bench-check: cannot read the result {result_path}: {e}")
+        print(f"bench-check: cannot read the result {' '.join(map(str, paths))}: {e}")
         return 2
     if profile is None:
-        print(f"bench-check: {result_path} holds no hdmd benchmark")
+        print(f"bench-check: {' '.join(map(str, paths))} holds no hdmd benchmark")
         return 2
-    margins = (args.counter_margin, args.rate_margin, args.overall_margin)
     rows, overall, problems = bench.compare(result, baseline, profile, *margins)
+    problems = session_problems + problems
+    failed = [r for r in rows if r["problems"]]
+    if quiet and (failed or problems):
+        return 1
     print()
     for line in bench.table(rows, overall, result, baseline, profile, *margins):
         print(line)
-    failed = [r for r in rows if r["problems"]]
+    if len(paths) > 1:
+        used = sorted({r.get("session") for r in result.values()})
+        print(f"(each scene judged by its best of {len(paths)} sessions; sessions used: "
+              f"{', '.join(map(str, used))})")
     print()
     for p in problems:
         print(f"bench-check: {p}")

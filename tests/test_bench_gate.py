@@ -35,17 +35,16 @@ def baseline():
 
 @pytest.fixture(scope="module")
 def gate_run(hdmd, tmp_path_factory):
-    """The CI-budget gate; (process, result path, engine mtime before).  A gate that
-    fails is run once more: the work counters are deterministic, so a counter rise fails
-    both times, and so does a really slower engine (-O0 is several times slower), but on
-    this shared 2-core machine one rate out of six has dropped 20-35 % for a whole run at
-    load ~1 with identical counters, and a single noisy run must not fail CI."""
+    """The CI-budget gate; (process, result path, engine mtime before).  Up to three
+    sessions, each scene judged by its best (check.py --sessions): the work counters are
+    deterministic, so a counter rise fails every session, and so does a really slower
+    engine (-O0 is several times slower), but on these shared 2-core VMs one rate out of
+    six has dropped 20-35 % for a whole session at load ~1 with identical counters (two
+    sessions in a row on 2026-12-23), and a noisy session must not fail CI."""
     out = tmp_path_factory.mktemp("gate") / "ci.json"
     before = os.stat(hdmd).st_mtime_ns
     env = dict(os.environ, HDMD_BENCH_ENGINE=hdmd)
-    proc = check("--profile", "ci", "--save", out, env=env)
-    if proc.returncode != 0:
-        proc = check("--profile", "ci", "--save", out, env=env)
+    proc = check("--profile", "ci", "--sessions", 3, "--save", out, env=env)
     return proc, out, before
 
 
@@ -161,6 +160,43 @@ def test_checker_fails_on_doctored_baseline(baseline, gate_run, tmp_path):
     assert p.returncode == 1, p.stdout
     assert "cell_crossings/collision +2." in p.stdout
     assert "overall rate/kernel" in p.stdout
+
+
+def test_checker_judges_each_scene_by_its_best_session(baseline, tmp_path):
+    """--result with several sessions: a scene slowed in one session (by the machine) passes
+    on another; a scene slow in every session fails, named, with the session it used."""
+    recs = synthetic(baseline)
+    slow1 = copy.deepcopy(recs)
+    slow1[0]["score"] *= 0.7
+    slow2 = copy.deepcopy(recs)
+    slow2[1]["score"] *= 0.7
+    a = write_result(tmp_path / "s1.json", slow1)
+    b = write_result(tmp_path / "s2.json", slow2)
+    assert check("--result", a).returncode == 1
+    proc = check("--result", a, b, "--save", tmp_path / "best.json")
+    assert proc.returncode == 0, proc.stdout
+    assert "best of 2 sessions" in proc.stdout
+    saved = json.loads((tmp_path / "best.json").read_text())
+    used = {b["extra_info"]["scene"]: b["extra_info"]["session"] for b in saved["benchmarks"]}
+    assert used[recs[0]["scene"]] == 2 and used[recs[1]["scene"]] == 1
+    both = copy.deepcopy(slow1)
+    both[0]["score"] *= 0.99
+    proc = check("--result", a, write_result(tmp_path / "s3.json", both))
+    assert proc.returncode == 1, proc.stdout
+    lines = [ln for ln in proc.stdout.splitlines() if ln.strip().startswith(recs[0]["scene"] + " ")]
+    assert any("FAIL: rate/kernel -30.0%" in ln for ln in lines), proc.stdout
+
+
+def test_checker_fails_when_sessions_disagree_on_work(baseline, tmp_path):
+    """The counters are deterministic: sessions that count differently are a failure, even
+    when each matches the baseline within the counter margin."""
+    recs = synthetic(baseline)
+    other = copy.deepcopy(recs)
+    other[2]["per_collision"]["events"] *= 1.001
+    proc = check("--result", write_result(tmp_path / "a.json", recs),
+                 write_result(tmp_path / "b.json", other))
+    assert proc.returncode == 1, proc.stdout
+    assert f"scene {recs[2]['scene']}: work counters differ between sessions" in proc.stdout
 
 
 def test_checker_refuses_mismatched_scene(baseline, tmp_path):

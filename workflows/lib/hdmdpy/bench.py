@@ -6,6 +6,7 @@ pytest-benchmark benchmarks), check.py (the gate), refresh.py (the baseline)
 and tests/test_bench_gate.py.  Only the standard library: check.py and the
 tests import this without the benchmark plugin.
 """
+import copy
 import hashlib
 import json
 import math
@@ -233,7 +234,11 @@ def load_result(path):
     """Scene records from a pytest-benchmark JSON file (its extra_info), keyed
     by scene; plus the profile they were measured with."""
     with open(path) as f:
-        data = json.load(f)
+        return records(json.load(f), path)
+
+
+def records(data, path):
+    """load_result's records and profile from pytest-benchmark-shaped data read from path."""
     recs, profiles = {}, set()
     for b in data.get("benchmarks", []):
         info = b.get("extra_info", {})
@@ -243,6 +248,34 @@ def load_result(path):
     if len(profiles) > 1:
         raise ValueError(f"{path}: mixes profiles {sorted(profiles)}")
     return recs, (profiles.pop() if profiles else None)
+
+
+def best_of_sessions(paths):
+    """Several sessions' pytest-benchmark JSON files as one: per scene the whole entry of the
+    session whose score (its own best rate over its own best kernel rate) is highest, so that
+    a scene slowed by the machine in one session is judged by another; the counters are
+    deterministic, so a scene whose counters differ between sessions is named in the
+    problems.  Returns (data, problems); data has the pytest-benchmark shape load_result
+    reads, with `sessions` = len(paths) and each entry's extra_info["session"] (1-based)."""
+    best, counters, problems = {}, {}, []
+    for k, path in enumerate(paths, 1):
+        with open(path) as f:
+            data = json.load(f)
+        for b in data.get("benchmarks", []):
+            info = b.get("extra_info", {})
+            key = info.get("scene")
+            if key is None:
+                continue
+            pc = info.get("per_collision")
+            if key in counters and pc != counters[key]:
+                problems.append(f"scene {key}: work counters differ between sessions "
+                                f"({counters[key]} against {pc}): the run is not deterministic")
+            counters.setdefault(key, pc)
+            if key not in best or info.get("score", 0) > best[key]["extra_info"].get("score", 0):
+                entry = copy.deepcopy(b)
+                entry["extra_info"]["session"] = k
+                best[key] = entry
+    return {"sessions": len(paths), "benchmarks": list(best.values())}, problems
 
 
 def margins(baseline, counter_margin=None, rate_margin=None, overall_margin=None):
