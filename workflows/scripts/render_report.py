@@ -209,9 +209,12 @@ def findings(summary, sweep, table1):
             busy = table1[table1["cpu_fraction"] < 0.9]
             if len(busy):
                 out.append(f"{len(busy)} of {len(table1)} repeat runs got less than 90 % of a core "
-                           f"(lowest {table1['cpu_fraction'].min():.0%}): the machine was busy with "
-                           "other work while they were timed, so their rates are too low; rerun on a "
-                           "quiet machine for numbers to quote.")
+                           f"(lowest {table1['cpu_fraction'].min():.0%}): the cores were shared while "
+                           "they were timed (by the workflow's own timed runs side by side, its "
+                           "`timing` resource, and Snakemake, or by other work), so their wall-clock "
+                           "rates are too low, and their CPU-time rates too where the runs share a "
+                           "cache; for numbers to quote, rerun on a quiet machine with one timed run "
+                           "at a time (`make reproduce TIMING=1`).")
         cut = table1[table1["stopped_by_wall_limit"].fillna(False).astype(bool)]
         if len(cut):
             out.append(f"{len(cut)} repeat run(s) were cut by the wall-clock limit.")
