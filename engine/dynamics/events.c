@@ -908,8 +908,10 @@ static void lookahead(void *ctx)
  * prefetch_soon and this function asked for the records of the next eight
  * disks an event ago; here the event after next gets its cells asked for
  * (from its record, which has arrived), and the next event, whose cells were
- * asked for an event ago, gets the bodies registered in them and its
- * partner's records.  Each stage reads only what the stage before asked for,
+ * asked for an event ago, gets the bodies and records of the disks
+ * registered in them (a scan that finds a new earliest partner reads that
+ * partner's counter, scan_end: 4.4 % of the samples at 2e6 waited there) and
+ * its partner's records.  Each stage reads only what the stage before asked for,
  * so no stage waits on memory in the common case.  It needs the event after
  * next to be known: with four events a bucket the sorted run showed it at
  * only 55 % of the events (and the next one at 77 %), so large systems get
@@ -942,7 +944,10 @@ static void lookahead_deep(void *ctx)
         for (int o = 0; o < nc; o++) {
             const hdmd_cell *c = &s->reg.cell[cells[o]];
             for (int m = 0; m < HDMD_CELL_SLOTS; m++)
-                if (c->slot[m] >= 0) __builtin_prefetch(&s->b[c->slot[m]]);
+                if (c->slot[m] >= 0) {
+                    __builtin_prefetch(&s->b[c->slot[m]]);
+                    __builtin_prefetch(&s->d[c->slot[m]]);
+                }
         }
     }
     /* a step of each walker, the next bucket's and the one after it: two
