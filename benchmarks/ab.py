@@ -11,11 +11,21 @@ warmed up by N + 1 collisions, `--observe none`).
     .venv/bin/python benchmarks/ab.py --population mono --n 2000000 --collisions 2000000 OLD NEW
     .venv/bin/python benchmarks/ab.py --args "--method standard --cell-factor 1" --population mono+1x50 \\
         --collisions 3000 OLD NEW
+    .venv/bin/python benchmarks/ab.py --side-by-side --population mono --n 2000000 --repeats 4 OLD NEW
+
+--side-by-side runs two engines at the same time, one a core (the cores swapped every round), and
+prints each round's ratio and their median: a neighbour's spell on a shared host then slows both
+alike, where in turn it slows whichever runs during it (docs/ENGINE.md, eighth pass: interleaved
+rounds at 2e6 spread by a third here).  The two runs share the L3 and the memory bus, so their
+absolute rates are lower than alone; the ratio is the measurement.
 """
 import argparse
+import os
 import pathlib
 import shlex
+import statistics
 import sys
+from concurrent.futures import ThreadPoolExecutor
 
 from hdmdpy.bench import ROOT, speed_run, speed_state
 
@@ -30,9 +40,15 @@ def main():
     ap.add_argument("--collisions", type=int, default=2000000)
     ap.add_argument("--repeats", type=int, default=5)
     ap.add_argument("--work", default=str(ROOT / "results" / "bench" / "states"))
+    ap.add_argument("--side-by-side", action="store_true",
+                    help="run the two engines at the same time, one a core; judge by the median ratio")
     a = ap.parse_args()
     if len(a.engines) < 2:
         sys.exit("ab: give at least two engines")
+    cpus = sorted(os.sched_getaffinity(0))
+    if a.side_by_side and (len(a.engines) != 2 or len(cpus) < 2):
+        sys.exit(f"ab: --side-by-side takes exactly two engines (got {len(a.engines)}) "
+                 f"and two cores (this process may use {len(cpus)})")
     for e in a.engines:
         if not pathlib.Path(e).is_file():
             sys.exit(f"ab: engine {e!r}: no such file")
@@ -42,6 +58,9 @@ def main():
     with open(path) as f:
         n = int(f.readline())
     args = shlex.split(a.args)
+    if a.side_by_side:
+        side_by_side(a, path, n, args, cpus[:2])
+        return
     best = {e: 0.0 for e in a.engines}
     for r in range(a.repeats):
         for e in a.engines:
@@ -54,6 +73,26 @@ def main():
           f"best of {a.repeats}:")
     for e in a.engines:
         print(f"  {best[e] / 1e6:8.3f} M coll/CPU-s  x{best[e] / b0:5.2f}  {e}")
+
+
+def side_by_side(a, path, n, args, cpus):
+    """Rounds of the two engines at once, engine k on cpus[(k + round) % 2]; per-round ratios."""
+    def one(k, r):
+        os.sched_setaffinity(0, {cpus[(k + r) % 2]})  # this thread; the engine it starts inherits it
+        return speed_run(a.engines[k], path, args, a.collisions, n, [], tag=f".ab{k}")
+
+    ratios = []
+    with ThreadPoolExecutor(max_workers=2) as pool:
+        for r in range(a.repeats):
+            s0, s1 = pool.map(one, (0, 1), (r, r))
+            r0, r1 = s0["collisions_per_cpu_second"], s1["collisions_per_cpu_second"]
+            ratios.append(r1 / r0)
+            print(f"[ab] round {r + 1}/{a.repeats} side by side: {r0 / 1e6:.3f} and {r1 / 1e6:.3f} "
+                  f"M coll/CPU-s, x{r1 / r0:.3f}", file=sys.stderr)
+    print(f"{a.population}{'' if a.n is None else f'-{a.n}'} {a.args}, {a.collisions} collisions, "
+          f"{a.repeats} rounds side by side:")
+    print(f"  rounds x{' x'.join(f'{q:.3f}' for q in ratios)}")
+    print(f"  median x{statistics.median(ratios):5.3f}  {a.engines[1]} over {a.engines[0]}")
 
 
 if __name__ == "__main__":

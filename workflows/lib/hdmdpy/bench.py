@@ -460,9 +460,10 @@ def speed_state(engine, work, population, n=None):
     return out
 
 
-def speed_run(engine, path, args, collisions, n, extra):
-    """One timed run of the speed table: warmed up by n + 1 collisions, no observables; its summary."""
-    summ = path.with_suffix(".summary.json")
+def speed_run(engine, path, args, collisions, n, extra, tag=""):
+    """One timed run of the speed table: warmed up by n + 1 collisions, no observables; its summary.
+    Runs at the same time on one state need their own `tag` (the summary's file name)."""
+    summ = path.with_suffix(f".summary{tag}.json")
     _sh([engine, "run", "--state", path, *args, *extra, "--collisions", collisions, "--warmup", n + 1,
          "--observe", "none", "--summary", summ, "--quiet"], timeout=3600)
     with open(summ) as f:
