@@ -14,10 +14,13 @@ warmed up by N + 1 collisions, `--observe none`).
     .venv/bin/python benchmarks/ab.py --side-by-side --population mono --n 2000000 --repeats 4 OLD NEW
 
 --side-by-side runs two engines at the same time, one a core (the cores swapped every round), and
-prints each round's ratio and their median: a neighbour's spell on a shared host then slows both
-alike, where in turn it slows whichever runs during it (docs/ENGINE.md, eighth pass: interleaved
-rounds at 2e6 spread by a third here).  The two runs share the L3 and the memory bus, so their
-absolute rates are lower than alone; the ratio is the measurement.
+prints each round's ratio, their median and their geometric mean: a neighbour's spell on a shared
+host then slows both alike, where in turn it slows whichever runs during it (docs/ENGINE.md, eighth
+pass: interleaved rounds at 2e6 spread by a third here).  Over an even number of rounds the
+geometric mean also cancels a difference between the two cores (each engine has had each core
+equally often; in one series here the rounds with the new build on the second core averaged
+x1.04, those with it on the first x1.00).  The two runs share the L3 and the memory bus, so
+their absolute rates are lower than alone; the ratio is the measurement.
 """
 import argparse
 import os
@@ -92,7 +95,8 @@ def side_by_side(a, path, n, args, cpus):
     print(f"{a.population}{'' if a.n is None else f'-{a.n}'} {a.args}, {a.collisions} collisions, "
           f"{a.repeats} rounds side by side:")
     print(f"  rounds x{' x'.join(f'{q:.3f}' for q in ratios)}")
-    print(f"  median x{statistics.median(ratios):5.3f}  {a.engines[1]} over {a.engines[0]}")
+    print(f"  median x{statistics.median(ratios):5.3f}, geometric mean x{statistics.geometric_mean(ratios):5.3f}"
+          f"  {a.engines[1]} over {a.engines[0]}")
 
 
 if __name__ == "__main__":

@@ -1,6 +1,6 @@
 """benchmarks/ab.py, the A/B of engine builds (docs/BENCHMARKS.md), on a small scene with the
 same engine twice: in turn (best of the rounds) and side by side (--side-by-side: both at once,
-one a core, the median of the rounds' ratios), and its refusal of a side-by-side run of three.
+one a core, the median and geometric mean of the rounds' ratios), and its refusal of a side-by-side run of three.
 Nothing here judges a time: it is a benchmark, and these tests only keep it from rotting."""
 import os
 import re
@@ -35,7 +35,7 @@ def test_ab_side_by_side_prints_the_rounds_and_their_median(tmp_path, hdmd):
     assert "2 rounds side by side" in p.stdout
     rounds = re.search(r"rounds (x\d\.\d{3}(?: x\d\.\d{3})*)", p.stdout)
     assert rounds and len(rounds.group(1).split()) == 2, p.stdout
-    assert re.search(r"median x\d\.\d{3}", p.stdout)
+    assert re.search(r"median x\d\.\d{3}, geometric mean x\d\.\d{3}", p.stdout)
     assert p.stderr.count("side by side:") == 2
 
 
