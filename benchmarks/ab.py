@@ -44,7 +44,7 @@ def main():
     ap.add_argument("--repeats", type=int, default=5)
     ap.add_argument("--work", default=str(ROOT / "results" / "bench" / "states"))
     ap.add_argument("--side-by-side", action="store_true",
-                    help="run the two engines at the same time, one a core; judge by the median ratio")
+                    help="run the two engines at the same time, one a core; the rounds' ratios, their median and geometric mean")
     a = ap.parse_args()
     if len(a.engines) < 2:
         sys.exit("ab: give at least two engines")
