@@ -72,10 +72,14 @@ def main():
             print(f"[ab] round {r + 1}/{a.repeats} {e}: {s['collisions_per_cpu_second'] / 1e6:.3f} M coll/CPU-s",
                   file=sys.stderr)
     b0 = best[a.engines[0]]
-    print(f"{a.population}{'' if a.n is None else f'-{a.n}'} {a.args}, {a.collisions} collisions, "
-          f"best of {a.repeats}:")
+    print(f"{scene(a)}, best of {a.repeats}:")
     for e in a.engines:
         print(f"  {best[e] / 1e6:8.3f} M coll/CPU-s  x{best[e] / b0:5.2f}  {e}")
+
+
+def scene(a):
+    """The measured scene as the headings name it."""
+    return f"{a.population}{'' if a.n is None else f'-{a.n}'} {a.args}, {a.collisions} collisions"
 
 
 def side_by_side(a, path, n, args, cpus):
@@ -92,8 +96,7 @@ def side_by_side(a, path, n, args, cpus):
             ratios.append(r1 / r0)
             print(f"[ab] round {r + 1}/{a.repeats} side by side: {r0 / 1e6:.3f} and {r1 / 1e6:.3f} "
                   f"M coll/CPU-s, x{r1 / r0:.3f}", file=sys.stderr)
-    print(f"{a.population}{'' if a.n is None else f'-{a.n}'} {a.args}, {a.collisions} collisions, "
-          f"{a.repeats} rounds side by side:")
+    print(f"{scene(a)}, {a.repeats} rounds side by side:")
     print(f"  rounds x{' x'.join(f'{q:.3f}' for q in ratios)}")
     print(f"  median x{statistics.median(ratios):5.3f}, geometric mean x{statistics.geometric_mean(ratios):5.3f}"
           f"  {a.engines[1]} over {a.engines[0]}")
