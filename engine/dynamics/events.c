@@ -196,6 +196,13 @@ static inline uint32_t scan_begin(hdmd_sim *s, int32_t i)
         if (sd) direct_take(s, i, sd, (j), grow);                                                                      \
         else scan_push(s, i, sc, (j));                                                                                 \
     } while (0)
+/* Whether j was met already in this scan (stamped), stamping it if not. */
+static inline int seen(hdmd_sim *s, int32_t j, uint32_t scan)
+{
+    if (s->stamp[j] == scan) return 1;
+    s->stamp[j] = scan;
+    return 0;
+}
 static inline __attribute__((always_inline)) void scan_cells(hdmd_sim *s, int32_t i, size_t nc, const int32_t *cells,
                                                              int dedup_all, uint32_t scan, scan_state *sc,
                                                              scan_direct *sd, const int grow)
@@ -209,32 +216,30 @@ static inline __attribute__((always_inline)) void scan_cells(hdmd_sim *s, int32_
     }
     for (size_t o = 0; o < nc; o++) {
         const hdmd_cell *c = &cell[cells[o]];
+        const int32_t j0 = c->first, more = c->more;
         if (!sd && !(dedup && dedup_all)) {
-            /* inline slots: small disks, each registered once, filled from
+            /* the inline disks: small, each registered once, filled from
              * the front; written unconditionally and counted only when they
              * are a disk other than i (no branch to mispredict) */
-            if (sc->n + HDMD_CELL_SLOTS > SCAN_CAP) scan_flush(s, i, sc);
-            for (int k = 0; k < HDMD_CELL_SLOTS; k++) {
-                int32_t j = c->slot[k];
-                sc->cand[sc->n] = j;
-                sc->n += (j >= 0) & (j != i);
-            }
-        } else {
-            for (int k = 0; k < HDMD_CELL_SLOTS; k++) {
-                int32_t j = c->slot[k];
-                if (j < 0) break;
-                if (j == i) continue;
-                if (dedup && dedup_all) {
-                    if (s->stamp[j] == scan) continue;
-                    s->stamp[j] = scan;
-                }
-                TAKE(j);
+            const int32_t j1 = -2 - more; /* hdmd_cell_second */
+            if (sc->n + HDMD_CELL_INLINE > SCAN_CAP) scan_flush(s, i, sc);
+            sc->cand[sc->n] = j0;
+            sc->n += (j0 >= 0) & (j0 != i);
+            sc->cand[sc->n] = j1;
+            sc->n += (j1 >= 0) & (j1 != i);
+        } else if (j0 >= 0) {
+            if (j0 != i && !(dedup && dedup_all && seen(s, j0, scan))) TAKE(j0);
+            if (more <= -2) { /* a second inline disk, and then no list */
+                const int32_t j1 = -2 - more;
+                if (j1 != i && !(dedup && dedup_all && seen(s, j1, scan))) TAKE(j1);
+                continue;
             }
         }
-        /* the list: host registrations of large disks (and overflowing
-         * small disks).  A large disk may appear once per host (paper sec.
-         * 4): dedup skips the repeats, recheck predicts them again. */
-        for (int32_t k = c->list; k >= 0; k = node[k].next) {
+        /* the list: host registrations of large disks (and small disks
+         * that do not fit inline).  A large disk may appear once per host
+         * (paper sec. 4): dedup skips the repeats, recheck predicts them
+         * again.  more < 0 (nothing, or a second inline disk): no list. */
+        for (int32_t k = more; k >= 0; k = node[k].next) {
             int32_t j = node[k].owner;
             int large = j < 0;
             if (large) j = ~j;
@@ -251,9 +256,9 @@ static inline __attribute__((always_inline)) void scan_cells(hdmd_sim *s, int32_
      * gate catches a slower engine (make -C engine EXTRA_CFLAGS=-DHDMD_SLOW_EXTRA_PASS) */
     for (size_t o = 0; o < nc; o++) {
         const hdmd_cell *c = &cell[cells[o]];
-        for (int k = 0; k < HDMD_CELL_SLOTS && c->slot[k] >= 0; k++)
-            if (c->slot[k] != i) TAKE(c->slot[k]);
-        for (int32_t k = c->list; k >= 0; k = node[k].next) {
+        if (c->first >= 0 && c->first != i) TAKE(c->first);
+        if (hdmd_cell_second(c) >= 0 && hdmd_cell_second(c) != i) TAKE(hdmd_cell_second(c));
+        for (int32_t k = c->more; k >= 0; k = node[k].next) {
             int32_t j = node[k].owner < 0 ? ~node[k].owner : node[k].owner;
             if (j != i) TAKE(j);
         }
@@ -335,23 +340,23 @@ static void scan_spans(hdmd_sim *s, int32_t i, const hdmd_spans *sp)
         while (left > 0) { /* pieces: at the box's edge, and of at most SPAN_PIECE cells */
             int32_t m = ncx - col < left ? ncx - col : left;
             if (m > SPAN_PIECE) m = SPAN_PIECE;
-            if (sc.n + HDMD_CELL_SLOTS * (size_t)m > SCAN_CAP) scan_flush(s, i, &sc);
+            if (sc.n + HDMD_CELL_INLINE * (size_t)m > SCAN_CAP) scan_flush(s, i, &sc);
             if (nl + m > SPAN_LISTS) {
                 take_lists(s, i, lists, nl, scan, &sc);
                 nl = 0;
-                if (sc.n + HDMD_CELL_SLOTS * (size_t)m > SCAN_CAP) scan_flush(s, i, &sc);
+                if (sc.n + HDMD_CELL_INLINE * (size_t)m > SCAN_CAP) scan_flush(s, i, &sc);
             }
             const hdmd_cell *c = &cell[row + col];
             size_t n = sc.n;
             for (int32_t q = 0; q < m; q++) {
-                size_t taken = 0;
-                for (int t = 0; t < HDMD_CELL_SLOTS; t++) {
-                    sc.cand[n + (size_t)t] = c[q].slot[t];
-                    taken += c[q].slot[t] >= 0;
-                }
-                n += taken;
-                lists[nl] = c[q].list;
-                nl += c[q].list >= 0;
+                /* the second is stored after the first whether or not the
+                 * first is there: with no first there is no second either */
+                const int32_t j0 = c[q].first, j1 = hdmd_cell_second(&c[q]);
+                sc.cand[n] = j0;
+                sc.cand[n + 1] = j1;
+                n += (size_t)(j0 >= 0) + (size_t)(j1 >= 0);
+                lists[nl] = c[q].more;
+                nl += c[q].more >= 0;
             }
             sc.n = n;
             left -= m;
@@ -636,8 +641,9 @@ double hdmd_sim_overlap_of(const hdmd_sim *s, int32_t i, int32_t *with)
             continue;
         }
         const hdmd_cell *cl = &s->reg.cell[c];
-        for (int k = 0; k < HDMD_CELL_SLOTS && cl->slot[k] >= 0; k++) overlap_with(s, i, cl->slot[k], &worst, with);
-        for (int32_t k = cl->list; k >= 0; k = s->reg.node[k].next) {
+        if (cl->first >= 0) overlap_with(s, i, cl->first, &worst, with);
+        if (hdmd_cell_second(cl) >= 0) overlap_with(s, i, hdmd_cell_second(cl), &worst, with);
+        for (int32_t k = cl->more; k >= 0; k = s->reg.node[k].next) {
             int32_t j = s->reg.node[k].owner;
             overlap_with(s, i, j < 0 ? ~j : j, &worst, with);
         }
@@ -754,10 +760,13 @@ static void crossing(hdmd_sim *s, int32_t i)
         const hdmd_geometry *ge = &s->geo[g];
         for (size_t k = 0; k < ge->host.n; k++) {
             int32_t nd = s->hostnode[i] + (int32_t)k;
-            hdmd_registry_unlink(&s->reg, nd);
-            hdmd_registry_link(&s->reg, nd,
-                               wrapcell(s->d[i].cy + ge->host.dy[k], s->ncy) * s->ncx +
-                                   wrapcell(s->d[i].cx + ge->host.dx[k], s->ncx));
+            hdmd_registry_unlink_host(&s->reg, nd);
+            /* out of memory for a node of a small disk the host displaces
+             * from its cell's inline word: surfaces in hdmd_sim_run */
+            if (hdmd_registry_link_host(&s->reg, nd,
+                                        wrapcell(s->d[i].cy + ge->host.dy[k], s->ncy) * s->ncx +
+                                            wrapcell(s->d[i].cx + ge->host.dx[k], s->ncx)))
+                s->oom = 1;
         }
         scan_large(s, i, g, s->opt.crossing_scan == HDMD_SCAN_FULL ? 0 : 1 + d);
     }
@@ -943,10 +952,11 @@ static void lookahead_deep(void *ctx)
         int nc = next_cells(s, dn, cells);
         for (int o = 0; o < nc; o++) {
             const hdmd_cell *c = &s->reg.cell[cells[o]];
-            for (int m = 0; m < HDMD_CELL_SLOTS; m++)
-                if (c->slot[m] >= 0) {
-                    __builtin_prefetch(&s->b[c->slot[m]]);
-                    __builtin_prefetch(&s->d[c->slot[m]]);
+            const int32_t inl[HDMD_CELL_INLINE] = { c->first, hdmd_cell_second(c) };
+            for (int m = 0; m < HDMD_CELL_INLINE; m++)
+                if (inl[m] >= 0) {
+                    __builtin_prefetch(&s->b[inl[m]]);
+                    __builtin_prefetch(&s->d[inl[m]]);
                 }
         }
     }

@@ -29,9 +29,8 @@ static int registered_small(const hdmd_sim *s, int32_t i, int32_t c)
         return s->reg.at[i] >= 0 && s->reg.at[i] < cr->n && cr->m[s->reg.at[i]] == i;
     }
     const hdmd_cell *cl = &s->reg.cell[c];
-    for (int k = 0; k < HDMD_CELL_SLOTS; k++)
-        if (cl->slot[k] == i) return 1;
-    for (int32_t k = cl->list; k >= 0; k = s->reg.node[k].next)
+    if (cl->first == i || hdmd_cell_second(cl) == i) return 1;
+    for (int32_t k = cl->more; k >= 0; k = s->reg.node[k].next)
         if (s->reg.node[k].owner == i) return 1;
     return 0;
 }

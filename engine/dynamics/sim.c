@@ -204,9 +204,12 @@ int hdmd_sim_register(hdmd_sim *s, int32_t i, char *err, size_t errlen)
         s->hostcap[i] = (int32_t)ge->host.n;
     }
     for (size_t k = 0; k < ge->host.n; k++)
-        hdmd_registry_link(&s->reg, s->hostnode[i] + (int32_t)k,
-                           wrapc(s->d[i].cy + ge->host.dy[k], s->ncy) * s->ncx +
-                               wrapc(s->d[i].cx + ge->host.dx[k], s->ncx));
+        if (hdmd_registry_link_host(&s->reg, s->hostnode[i] + (int32_t)k,
+                                    wrapc(s->d[i].cy + ge->host.dy[k], s->ncy) * s->ncx +
+                                        wrapc(s->d[i].cx + ge->host.dx[k], s->ncx))) {
+            snprintf(err, errlen, "out of memory (cell registrations)");
+            return HDMD_ENOMEM;
+        }
     return 0;
 }
 
@@ -219,7 +222,7 @@ void hdmd_sim_unregister(hdmd_sim *s, int32_t i)
         hdmd_registry_del_small(&s->reg, i, s->d[i].cy * s->ncx + s->d[i].cx);
         return;
     }
-    for (size_t k = 0; k < s->geo[g].host.n; k++) hdmd_registry_unlink(&s->reg, s->hostnode[i] + (int32_t)k);
+    for (size_t k = 0; k < s->geo[g].host.n; k++) hdmd_registry_unlink_host(&s->reg, s->hostnode[i] + (int32_t)k);
 }
 
 void hdmd_sim_free(hdmd_sim *s)
@@ -264,8 +267,8 @@ static double block_mean(const hdmd_sim *s)
                 continue;
             }
             const hdmd_cell *cl = &s->reg.cell[c];
-            for (int k = 0; k < HDMD_CELL_SLOTS; k++) sum += cl->slot[k] >= 0;
-            for (int32_t k = cl->list; k >= 0; k = s->reg.node[k].next) sum++;
+            sum += (cl->first >= 0) + (hdmd_cell_second(cl) >= 0);
+            for (int32_t k = cl->more; k >= 0; k = s->reg.node[k].next) sum++;
         }
     }
     return nsmall ? sum / (double)nsmall - 1 : 0;

@@ -73,7 +73,7 @@
 #define CELL_SLACK (1.0 + 1e-6) /* cells a hair wider than the diameter: the 3x3 block suffices */
 /* A cell visit against a pair check.  Krijgsman et al. and MercuryDPM take
  * 0.2; here pair checks run batched in the vector kernels while a cell visit
- * is a random 12-byte cell, its gap test and a branch, about one pair check:
+ * is a random 8-byte cell, its gap test and a branch, about one pair check:
  * with 0.2 the recipe gave row 5 three levels at 0.19 M coll/CPU-s, with 1
  * one level at 0.42 (docs/ENGINE.md, hgrid). */
 #define CELL_VISIT_COST 1.0
@@ -401,12 +401,9 @@ static inline void push(hdmd_hgrid *g, size_t *n, int32_t j)
 static inline void push_cell(hdmd_hgrid *g, size_t *n, const hdmd_registry *r, int32_t c, int32_t i)
 {
     const hdmd_cell *cl = &r->cell[c];
-    for (int sl = 0; sl < HDMD_CELL_SLOTS; sl++) {
-        int32_t j = cl->slot[sl];
-        if (j < 0) break;
-        if (j != i) push(g, n, j);
-    }
-    for (int32_t nd = cl->list; nd >= 0; nd = r->node[nd].next)
+    if (cl->first >= 0 && cl->first != i) push(g, n, cl->first);
+    if (hdmd_cell_second(cl) >= 0 && hdmd_cell_second(cl) != i) push(g, n, hdmd_cell_second(cl));
+    for (int32_t nd = cl->more; nd >= 0; nd = r->node[nd].next)
         if (r->node[nd].owner != i) push(g, n, r->node[nd].owner);
 }
 
@@ -538,9 +535,8 @@ void hdmd_hgrid_next_crossing(hdmd_sim *s, int32_t i)
 static int registered_in(const hdmd_registry *r, int32_t i, int32_t c)
 {
     const hdmd_cell *cl = &r->cell[c];
-    for (int k = 0; k < HDMD_CELL_SLOTS; k++)
-        if (cl->slot[k] == i) return 1;
-    for (int32_t k = cl->list; k >= 0; k = r->node[k].next)
+    if (cl->first == i || hdmd_cell_second(cl) == i) return 1;
+    for (int32_t k = cl->more; k >= 0; k = r->node[k].next)
         if (r->node[k].owner == i) return 1;
     return 0;
 }

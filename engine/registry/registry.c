@@ -19,7 +19,7 @@ int hdmd_registry_init(hdmd_registry *r, int32_t ncx, int32_t ncy, size_t n, int
         hdmd_registry_free(r);
         return -1;
     }
-    memset(r->cell, 0xff, nc * sizeof *r->cell); /* every slot and list -1 */
+    memset(r->cell, 0xff, nc * sizeof *r->cell); /* every first and more -1: empty */
     r->nnode = 0;
     r->free1 = -1;
     if (crowded) {
@@ -81,4 +81,64 @@ int32_t hdmd_registry_block(hdmd_registry *r, size_t k, int32_t owner)
     }
     r->nnode += k;
     return first;
+}
+
+/* A single node for small disk i, from the free list or a new block (the
+ * node array may move), in no list yet; -1 when out of memory. */
+static int32_t single_node(hdmd_registry *r, int32_t i)
+{
+    int32_t nd = r->free1;
+    if (nd >= 0) r->free1 = r->node[nd].next;
+    else if ((nd = hdmd_registry_block(r, 1, i)) < 0) return -1;
+    r->node[nd].owner = i;
+    r->node[nd].cell = -1;
+    return nd;
+}
+
+int hdmd_registry_spill(hdmd_registry *r, int32_t c)
+{
+    int32_t j = hdmd_cell_second(&r->cell[c]);
+    if (j < 0) return 0;
+    int32_t nd = single_node(r, j);
+    if (nd < 0) return -1;
+    r->cell[c].more = -1;
+    hdmd_registry_link(r, nd, c);
+    return 0;
+}
+
+int hdmd_registry_add_listed(hdmd_registry *r, int32_t i, int32_t c)
+{
+    if (hdmd_registry_spill(r, c)) return -1;
+    int32_t nd = single_node(r, i);
+    if (nd < 0) return -1;
+    hdmd_registry_link(r, nd, c);
+    return 0;
+}
+
+/* Return single node k (a small disk's, in no list) to the free list. */
+static void free_single(hdmd_registry *r, int32_t k)
+{
+    r->node[k].next = r->free1;
+    r->free1 = k;
+}
+
+void hdmd_registry_settle(hdmd_registry *r, int32_t c)
+{
+    hdmd_cell *cl = &r->cell[c];
+    if (cl->first < 0) /* a small disk of the list to the slot */
+        for (int32_t k = cl->more; k >= 0; k = r->node[k].next)
+            if (r->node[k].owner >= 0) {
+                cl->first = r->node[k].owner;
+                hdmd_registry_unlink(r, k);
+                free_single(r, k);
+                break;
+            }
+    int32_t k = cl->more;
+    if (cl->first >= 0 && k >= 0 && r->node[k].next < 0 && r->node[k].owner >= 0) {
+        /* the list is one small disk alone: it goes inline */
+        int32_t j = r->node[k].owner;
+        hdmd_registry_unlink(r, k);
+        free_single(r, k);
+        cl->more = -2 - j;
+    }
 }
