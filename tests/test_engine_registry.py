@@ -7,7 +7,9 @@ after every operation reads every cell back against a plain model: the same disk
 the encoding of the second word right, and a small disk in a list only where it must be there
 (the cell's first slot taken and a host or three small disks in it; otherwise the list would
 grow with every host that passes, which cost row 4 x0.88 before the registry settled its
-cells).  Whole runs with large disks are compared against allpairs in
+cells), every host node in its cell, the free list's nodes in none; the node array grows
+during the run (a pointer held across its realloc would show); and out of memory on purpose
+(no node to be had) leaves a cell of two inline disks as it was.  Whole runs with large disks are compared against allpairs in
 tests/test_engine_sequence.py; this test finds a lost or doubled registration at the operation
 that made it.
 """
@@ -16,5 +18,5 @@ that made it.
 def test_registry_matches_its_model(c_unit):
     rc, lines, out = c_unit("test_registry")
     names = {ln.split()[1] for ln in lines}
-    assert {"contents", "settled", "nodes_reused"} <= names, out
+    assert {"contents", "settled", "hosts", "free_list", "nodes_reused", "oom_keeps_cell"} <= names, out
     assert rc == 0 and not any(" FAIL" in ln for ln in lines), out

@@ -72,6 +72,10 @@ void hdmd_sim_check_disk(const hdmd_sim *s, int32_t i)
     if (g < 0) {
         if (!registered_small(s, i, d->cy * s->ncx + d->cx))
             FAIL("4 (registry): small disk %d is not registered in its centre cell (%d, %d)", i, d->cx, d->cy);
+        const hdmd_cell *cl = s->reg.crowd ? NULL : &s->reg.cell[d->cy * s->ncx + d->cx];
+        if (cl && cl->first < 0 && hdmd_cell_second(cl) >= 0)
+            FAIL("4 (registry): cell (%d, %d) holds a second disk %d without a first (registry.h)", d->cx, d->cy,
+                 hdmd_cell_second(cl));
         return;
     }
     const hdmd_geometry *ge = &s->geo[g];

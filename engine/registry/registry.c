@@ -12,7 +12,7 @@ int hdmd_registry_init(hdmd_registry *r, int32_t ncx, int32_t ncy, size_t n, int
     r->ncx = ncx;
     r->ncy = ncy;
     size_t nc = (size_t)ncx * (size_t)ncy;
-    r->cell = hdmd_big_alloc(nc * sizeof *r->cell); /* huge pages at N = 2e6: 100 MB read at random */
+    r->cell = hdmd_big_alloc(nc * sizeof *r->cell); /* huge pages at N = 2e6: 67 MB read at random */
     r->cap = 64;
     r->node = malloc(r->cap * sizeof *r->node);
     if (!r->cell || !r->node) {
@@ -110,7 +110,10 @@ int hdmd_registry_add_listed(hdmd_registry *r, int32_t i, int32_t c)
 {
     if (hdmd_registry_spill(r, c)) return -1;
     int32_t nd = single_node(r, i);
-    if (nd < 0) return -1;
+    if (nd < 0) { /* the spilled disk back inline (settle allocates nothing): the cell as it was */
+        hdmd_registry_settle(r, c);
+        return -1;
+    }
     hdmd_registry_link(r, nd, c);
     return 0;
 }

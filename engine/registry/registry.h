@@ -6,9 +6,10 @@
  * 1 at s = 1; 0.8 for row 5 at its best s = 0.5, where one cell in five holds
  * two), so the two inline disks almost always suffice (P(more than 2) = 0.1 %
  * at 0.2, 5 % at 0.8), a scan reads one cache line per eight cells and
- * follows no pointer.  Host registrations of large disks, and the small
- * disks of a cell that holds three or more, or two and a host, go to the
- * list (tests/c/test_registry.c checks all of this against a model).
+ * follows no pointer.  Host registrations of large disks go to the list,
+ * and so do all small disks of a cell but its first when it holds three or
+ * more, or two and a host (tests/c/test_registry.c checks all of this
+ * against a model).
  *
  * Why not three words (two slots and a list head, the layout before): the
  * cell array is the largest thing a small system reads at random (58 of row
@@ -31,7 +32,8 @@
  *     removal, hdmd_registry_settle brings disks from the list inline; without
  *     it the lists grew with every large disk that passed: row 4 x0.88);
  *   - list nodes form a doubly linked list from cell.more (when >= 0); node
- *     k is in the list of cell node[k].cell, or in none when node[k].cell < 0;
+ *     k is in the list of cell node[k].cell, or in none when node[k].cell < 0
+ *     (free nodes, and host nodes not linked, have cell -1);
  *   - nodes are host registrations of large disks (one block per large disk)
  *     or single nodes of small disks that do not fit inline (taken from and
  *     returned to a free list, so no memory is spent on small disks that fit,
@@ -105,8 +107,9 @@ void hdmd_registry_free(hdmd_registry *r);
 /* Reserve k consecutive nodes for a large disk; returns the first, or -1. */
 int32_t hdmd_registry_block(hdmd_registry *r, size_t k, int32_t owner);
 
-/* Link node k at the head of cell c's list.  The cell must not hold a
- * second disk inline (callers: hdmd_registry_link_host, registry.c). */
+/* Link node k, which is in no list, at the head of cell c's list (linking
+ * a linked node would corrupt both lists).  The cell must not hold a second
+ * disk inline (callers: hdmd_registry_link_host, registry.c). */
 static inline void hdmd_registry_link(hdmd_registry *r, int32_t k, int32_t c)
 {
     hdmd_node *nd = &r->node[k];
@@ -132,8 +135,8 @@ static inline void hdmd_registry_unlink(hdmd_registry *r, int32_t k)
 
 /* Cold paths (registry.c): register small disk i in cell c's list, moving a
  * second inline disk there first; move cell c's second inline disk to its
- * list.  Both return -1 when out of memory, the registry still consistent
- * (add_listed: i then unregistered; spill: the cell unchanged). */
+ * list.  Both return -1 when out of memory with the cell as it was (i then
+ * unregistered by add_listed). */
 int hdmd_registry_add_listed(hdmd_registry *r, int32_t i, int32_t c);
 int hdmd_registry_spill(hdmd_registry *r, int32_t c);
 /* Cold path (registry.c), after a deletion from a cell that has a list:
@@ -149,9 +152,9 @@ static inline void hdmd_registry_unlink_host(hdmd_registry *r, int32_t k)
     if (c >= 0 && r->cell[c].more >= 0) hdmd_registry_settle(r, c);
 }
 
-/* Link host node k (of a large disk) into cell c, moving a second inline
- * small disk to the list first.  Returns -1 when out of memory (a node for
- * that disk); node k is then in no list. */
+/* Link host node k (of a large disk), which is in no list, into cell c,
+ * moving a second inline small disk to the list first.  Returns -1 when out
+ * of memory (a node for that disk); node k is then in no list. */
 static inline int hdmd_registry_link_host(hdmd_registry *r, int32_t k, int32_t c)
 {
     if (r->cell[c].more <= -2 && hdmd_registry_spill(r, c)) return -1;

@@ -11,7 +11,15 @@
  *                 list), every list node's cell and prev link right
  *   settled       a small disk is in a list only when the cell's first slot is
  *                 taken and the cell holds a host or three small disks or more
- *   nodes_reused  the node array stays bounded (freed nodes are taken again)
+ *   hosts         every host node's cell is the model's (-1 when unlinked)
+ *   free_list     the free nodes are in no list (cell -1), and the free list
+ *                 ends (no cycle)
+ *   nodes_reused  the node array stays bounded (freed nodes are taken again);
+ *                 it starts past its first capacity and grows during the run,
+ *                 so that a pointer held across its realloc would show
+ *   oom_keeps_cell  out of memory (no node to be had) when a third small disk
+ *                 comes to a cell of two inline, or a host does: -1, and the
+ *                 cell as it was
  *
  * Linked against engine/build/double/libhdmd.a; reaches into registry.h.
  * Prints `check NAME ok|FAIL detail` lines (tests/test_engine_registry.py). */
@@ -23,6 +31,9 @@
 #include "registry/registry.h"
 
 enum { NCX = 4, NCY = 3, NC = NCX * NCY, NSMALL = 40, NLARGE = 3, HOSTS = 4, STEPS = 200000 };
+/* a block never linked, taken first: the nodes of the run start at 100, past
+ * the registry's first capacity (64), and grow past 128 during it */
+enum { PAD_NODES = 100 };
 
 static uint64_t rng = 88172645463325252ull;
 static uint32_t urand(uint32_t n)
@@ -80,6 +91,62 @@ static int cell_ok(const hdmd_registry *r, int32_t c, int *settled)
     return 1;
 }
 
+/* Every host node where the model has it; the free list's nodes in no list. */
+static int nodes_ok(const hdmd_registry *r, int *hosts, int *freelist)
+{
+    for (int d = 0; d < NLARGE; d++)
+        for (int h = 0; h < HOSTS; h++)
+            if (r->node[first_node[d] + h].cell != host_at[d][h]) {
+                *hosts = 0;
+                BAD("host %d of large disk %d in cell %d, not %d", h, d, r->node[first_node[d] + h].cell,
+                    host_at[d][h]);
+            }
+    size_t steps = 0;
+    for (int32_t k = r->free1; k >= 0; k = r->node[k].next) {
+        if (++steps > r->nnode) {
+            *freelist = 0;
+            BAD("the free list has a cycle");
+        }
+        if (r->node[k].cell != -1) {
+            *freelist = 0;
+            BAD("free node %d says cell %d", k, r->node[k].cell);
+        }
+    }
+    return 1;
+}
+
+/* Out of memory on purpose: a node count at the limit, so that
+ * hdmd_registry_block refuses without allocating, and one free node or none.
+ * A third small disk for a cell of two inline (the free node taken by the
+ * second disk's spill, none left for the third), and a host for such a cell
+ * (no free node), must fail with the cell as it was. */
+static int oom_keeps_cell(void)
+{
+    hdmd_registry r;
+    if (hdmd_registry_init(&r, 2, 2, 8, 0)) return 0;
+    int32_t host = hdmd_registry_block(&r, 1, ~7), spare = hdmd_registry_block(&r, 1, 0);
+    int ok = host >= 0 && spare >= 0 && !hdmd_registry_add_small(&r, 0, 1) && !hdmd_registry_add_small(&r, 1, 1);
+    r.free1 = spare; /* the free list: that one node */
+    r.node[spare].next = -1;
+    size_t nnode = r.nnode;
+    r.nnode = (size_t)INT32_MAX;
+    ok = ok && hdmd_registry_add_small(&r, 2, 1) == -1;
+    ok = ok && r.cell[1].first == 0 && hdmd_cell_second(&r.cell[1]) == 1;
+    int32_t free1 = r.free1;
+    r.free1 = -1; /* no free node */
+    ok = ok && hdmd_registry_link_host(&r, host, 1) == -1;
+    ok = ok && r.cell[1].first == 0 && hdmd_cell_second(&r.cell[1]) == 1 && r.node[host].cell == -1;
+    r.free1 = free1;
+    r.nnode = nnode;
+    /* with memory again, both go to the list */
+    ok = ok && !hdmd_registry_add_small(&r, 2, 1) && !hdmd_registry_link_host(&r, host, 1);
+    int n = 0;
+    for (int32_t k = r.cell[1].more; k >= 0; k = r.node[k].next) n++;
+    ok = ok && r.cell[1].first >= 0 && n == 3; /* two small disks and the host */
+    hdmd_registry_free(&r);
+    return ok;
+}
+
 int main(void)
 {
     hdmd_registry r;
@@ -88,6 +155,11 @@ int main(void)
         return 1;
     }
     for (int i = 0; i < NSMALL; i++) small_at[i] = -1;
+    if (hdmd_registry_block(&r, PAD_NODES, ~(int32_t)(NSMALL + NLARGE)) < 0) {
+        printf("check init FAIL out of memory\n");
+        return 1;
+    }
+    size_t cap0 = r.cap;
     for (int d = 0; d < NLARGE; d++) {
         first_node[d] = hdmd_registry_block(&r, HOSTS, ~(int32_t)(NSMALL + d));
         for (int h = 0; h < HOSTS; h++) host_at[d][h] = -1;
@@ -95,7 +167,7 @@ int main(void)
     /* owners of host nodes are ~(disk index); the model indexes large disks from 0 */
     for (int d = 0; d < NLARGE; d++)
         for (int h = 0; h < HOSTS; h++) r.node[first_node[d] + h].owner = ~(int32_t)d;
-    int contents = 1, settled = 1, oom = 0;
+    int contents = 1, settled = 1, oom = 0, hosts = 1, freelist = 1;
     size_t most_nodes = 0;
     char first_why[320] = "";
     for (int step = 0; step < STEPS && contents; step++) {
@@ -120,6 +192,8 @@ int main(void)
                 host_at[d][h] = -1;
             }
         }
+        if ((hosts && freelist) && !nodes_ok(&r, &hosts, &freelist))
+            snprintf(first_why, sizeof first_why, "step %d: %s", step, why);
         for (int32_t c = 0; c < NC && contents; c++) {
             int st = 1;
             if (!cell_ok(&r, c, &st)) {
@@ -136,10 +210,15 @@ int main(void)
     }
     printf("check contents %s %s\n", contents && !oom ? "ok" : "FAIL", contents ? "" : first_why);
     printf("check settled %s %s\n", settled ? "ok" : "FAIL", settled ? "" : first_why);
-    /* the host blocks plus at most one node a small disk */
-    int reused = most_nodes <= (size_t)(NLARGE * HOSTS + NSMALL);
-    printf("check nodes_reused %s %zu nodes at most\n", reused ? "ok" : "FAIL", most_nodes);
+    printf("check hosts %s %s\n", hosts ? "ok" : "FAIL", hosts ? "" : first_why);
+    printf("check free_list %s %s\n", freelist ? "ok" : "FAIL", freelist ? "" : first_why);
+    /* the padding and host blocks plus at most one node a small disk; grown during the run */
+    int reused = most_nodes <= (size_t)(PAD_NODES + NLARGE * HOSTS + NSMALL) && r.cap > cap0;
+    printf("check nodes_reused %s %zu nodes at most, capacity %zu -> %zu\n", reused ? "ok" : "FAIL", most_nodes, cap0,
+           r.cap);
+    int oomk = oom_keeps_cell();
+    printf("check oom_keeps_cell %s\n", oomk ? "ok" : "FAIL");
     hdmd_registry_free(&r);
-    fails = !(contents && !oom && settled && reused);
+    fails = !(contents && !oom && settled && hosts && freelist && reused && oomk);
     return fails;
 }
