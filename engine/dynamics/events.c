@@ -976,12 +976,16 @@ static void lookahead_deep(void *ctx)
  * x0.96 with it, 10^4 x1.01, 2 x 10^4 x1.09, 4 x 10^4 x1.14; row 4 x1.04.
  * The deep pipeline, its wider buckets, eight records ahead and two walkers
  * from HDMD_DEEP_FROM disks: measured against the deep tier for every n >= 8192,
- * 10^4 x0.87, 2 x 10^4 x0.95, 4 x 10^4 x1.08 (docs/ENGINE.md, seventh pass). */
+ * 10^4 x0.87, 2 x 10^4 x0.95, 4 x 10^4 x1.08 (docs/ENGINE.md, seventh pass).
+ * The middle tier's buckets hold eight events, not four: its look-ahead acts
+ * only where the sorted run names the next event, which a wider bucket does
+ * more often (+1.7 % instructions, row 1 x1.03 and row 2 x1.05 side by side;
+ * ninth pass).  Without the middle tier's look-ahead row 1 runs x0.91. */
 void hdmd_sim_lookahead(hdmd_sim *s)
 {
-    const int deep = s->n >= HDMD_DEEP_FROM;
-    hdmd_queue_set_lookahead(&s->q, deep ? lookahead_deep : s->n >= 8192 ? lookahead : NULL, s);
-    hdmd_queue_set_per_bucket(&s->q, deep ? 32.0 : 4.0);
+    const int deep = s->n >= HDMD_DEEP_FROM, mid = s->n >= 8192;
+    hdmd_queue_set_lookahead(&s->q, deep ? lookahead_deep : mid ? lookahead : NULL, s);
+    hdmd_queue_set_per_bucket(&s->q, deep ? 32.0 : mid ? 8.0 : 4.0);
 }
 
 /* Start loading the records of the disks whose events come next while this

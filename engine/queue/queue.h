@@ -28,8 +28,9 @@
  *             unsorted doubly linked lists, later ones (and never-events,
  *             t = inf) in an overflow list that is sorted out once per nb
  *             buckets.  Most updates are O(1) list moves.  w is chosen from
- *             the measured event rate (about 4 events a bucket, 32 in large
- *             systems: hdmd_queue_set_per_bucket) and re-tuned as the rate
+ *             the measured event rate (about 4 events a bucket, 8 from 8,192
+ *             disks, 32 in large systems: hdmd_queue_set_per_bucket, set by
+ *             dynamics/events.c hdmd_sim_lookahead) and re-tuned as the rate
  *             changes, so the current bucket holds a handful of entries (a
  *             few dozen in large systems).
  *
