@@ -20,7 +20,9 @@ pass: interleaved rounds at 2e6 spread by a third here).  Over an even number of
 geometric mean also cancels a difference between the two cores (each engine has had each core
 equally often; in one series here the rounds with the new build on the second core averaged
 x1.04, those with it on the first x1.00).  The two runs share the L3 and the memory bus, so
-their absolute rates are lower than alone; the ratio is the measurement.
+their absolute rates are lower than alone; the ratio is the measurement of a step under a
+shared cache.  A step that changes the footprint gains more there than alone (ninth pass: the
+8-byte cells x1.05 side by side, x0.99 best of 12 in turn): measure such a step both ways.
 """
 import argparse
 import os
