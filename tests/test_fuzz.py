@@ -542,8 +542,17 @@ def _two(vx, m=1.0, r=0.5, L=10.0, v2=None):
      ["line 1", "4000000000"]),
     ("2\n" + HEADER_TMPL.format(lx=10, ly=10, time=1e300) + "\n0 2 2 0 1 0 0 0.5 1\n1 7 2 0 -1 0 0 0.5 1\n",
      ["Time", "1e+300"]),
+    # found by `make fuzz` (2026-12-24): masses 1e-300 in a box of 1.2e-29 passed the checks and
+    # the first collision's impulse underflowed to NaN velocities (exit 1)
+    ('2\nLattice="1.2e-29 0 0 0 1.2e-29 0 0 0 1" Properties=id:I:1:pos:R:3:velo:R:3:radius:R:1:mass:R:1 Time=0\n'
+     "10 2e-30 2e-30 0 0.0 0.0 0 5e-31 1e-300\n13 6e-30 2e-30 0 1.0 0.0 0 5e-31 1e-300\n",
+     ["mass = 1e-300 (disk id 10)", "radius = 5e-31", "impulse would underflow"]),
+    # the other end: masses 1e300 with a contact distance of 2e5 ((m_i + m_j) |dr|^2 overflows)
+    ("2\n" + HEADER_TMPL.format(lx=1e6, ly=1e6, time=0) + "\n0 2e5 2e5 0 0 0 0 1e5 1e300\n"
+     "1 6e5 2e5 0 0 0 0 1e5 1e300\n", ["mass = 1e+300", "radius = 100000", "impulse would overflow"]),
 ], ids=["ke-overflow", "speed-1e300", "ke-overflow-mass", "radius-subnormal", "box-1e-300", "at-rest",
-        "moving-together", "speed-1e-300", "no-disk", "one-disk", "count-int64", "count-4e9", "time-1e300"])
+        "moving-together", "speed-1e-300", "no-disk", "one-disk", "count-int64", "count-4e9", "time-1e300",
+        "mass-1e-300-box-1e-29", "mass-1e300-radius-1e5"])
 def test_hostile_state_regressions(hdmd, tmp_path, text, words):
     proc, left = _run_text(hdmd, tmp_path, text)
     assert proc.returncode == 2, (proc.returncode, proc.stderr)

@@ -185,6 +185,7 @@ int hdmd_state_validate(const hdmd_state *st, int check_overlap, double tol, cha
     }
     double half = 0.5 * (st->lx < st->ly ? st->lx : st->ly);
     double ke = 0, pabs = 0;
+    size_t am = 0, bm = 0, ar = 0, br = 0, bv = 0; /* disks of the extremes: mass, radius, speed */
     for (size_t i = 0; i < st->n; i++) {
         const struct {
             const char *name;
@@ -239,6 +240,35 @@ int hdmd_state_validate(const hdmd_state *st, int check_overlap, double tol, cha
         if (2.0 * (double)st->radius[i] >= half) {
             snprintf(err, errlen, "disk id %lld: radius = %g makes it wider than half the box (%g x %g)",
                      (long long)st->id[i], (double)st->radius[i], st->lx, st->ly);
+            return HDMD_EINVAL;
+        }
+        if (st->mass[i] < st->mass[am]) am = i;
+        if (st->mass[i] > st->mass[bm]) bm = i;
+        if (st->radius[i] < st->radius[ar]) ar = i;
+        if (st->radius[i] > st->radius[br]) br = i;
+        if (fmaxl(fabsl(st->vx[i]), fabsl(st->vy[i])) > fmaxl(fabsl(st->vx[bv]), fabsl(st->vy[bv]))) bv = i;
+    }
+    if (st->n > 0) {
+        /* A collision's impulse (dynamics/events.c collide) divides 2 b by
+         * (m_i + m_j) |dr|^2 and multiplies the quotient by a mass; over all
+         * pairs both are bounded by the extremes (|dr| at contact >= 2 r_min,
+         * |dv| <= 2 sqrt 2 v_max < 4 v_max, so the quotient <= 2 v_max /
+         * (m_min r_min)).  Masses alone may be huge or tiny; with the sizes
+         * they must keep these within the precision's range, or an impulse
+         * comes out as 0 or NaN (fuzzed: masses 1e-300 in a box of 1e-29). */
+        const hdmd_real two = 2, m0 = st->mass[am], m1 = st->mass[bm], r0 = st->radius[ar], r1 = st->radius[br];
+        const hdmd_real v1 = fmaxl(fabsl(st->vx[bv]), fabsl(st->vy[bv]));
+        const hdmd_real lo = (two * m0) * ((two * r0) * (two * r0)), hi = (two * m1) * ((two * r1) * (two * r1));
+        const hdmd_real quo = (two * v1) / (m0 * r0);
+        const int under = isfinite(lo) && !isnormal(lo), over = !isfinite(lo) || !isfinite(hi) || !isfinite(quo);
+        if (under || over) {
+            snprintf(err, errlen,
+                     "mass = %g (disk id %lld) .. %g (disk id %lld) with radius = %g (disk id %lld) .. %g (disk id "
+                     "%lld) and velo up to %g (disk id %lld): a collision's impulse would %s the %s range "
+                     "(change the mass unit)",
+                     (double)m0, (long long)st->id[am], (double)m1, (long long)st->id[bm], (double)r0,
+                     (long long)st->id[ar], (double)r1, (long long)st->id[br], (double)v1, (long long)st->id[bv],
+                     under ? "underflow" : "overflow", HDMD_PRECISION_NAME);
             return HDMD_EINVAL;
         }
     }
