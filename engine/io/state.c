@@ -167,9 +167,10 @@ int hdmd_state_validate(const hdmd_state *st, int check_overlap, double tol, cha
      * loop overflow or underflow: a collision time squares a length times a
      * speed, a contact divides by a sum of radii squared.  So lengths and speeds are kept within 1e-50 .. 1e50
      * of the units (any physical state fits after a change of units), the
-     * kinetic energy and momentum must be finite (masses enter the dynamics
-     * only as ratios, so they are not bounded otherwise), and a radius must
-     * be resolvable by the positions of its box. */
+     * kinetic energy and momentum must be finite, the masses with the radii
+     * and speeds must keep a collision's impulse in range (below the loop;
+     * masses are not bounded otherwise), and a radius must be resolvable by
+     * the positions of its box. */
     const double LIM = 1e50;
     double lmax = st->lx > st->ly ? st->lx : st->ly;
     if (!(st->lx >= 1 / LIM && st->lx <= LIM) || !(st->ly >= 1 / LIM && st->ly <= LIM)) {
@@ -210,8 +211,8 @@ int hdmd_state_validate(const hdmd_state *st, int check_overlap, double tol, cha
                      (double)st->mass[i]);
             return HDMD_EINVAL;
         }
-        { /* the dynamics forms only mass ratios, so huge masses are fine
-             * as long as energy and momentum stay finite */
+        { /* huge masses are fine as long as energy and momentum stay
+             * finite (and the impulse, below the loop) */
             double m = (double)st->mass[i], vx = (double)st->vx[i], vy = (double)st->vy[i];
             ke += 0.5 * m * (vx * vx + vy * vy);
             pabs += m * (fabs(vx) + fabs(vy));
