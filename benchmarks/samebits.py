@@ -66,9 +66,9 @@ def differences(ra, rb):
     renamed key must not pass unseen)."""
     what = [f for f, x, y in (("event log", ra.log, rb.log), ("final state", ra.dump, rb.dump))
             if not filecmp.cmp(x, y, shallow=False)]
-    sa, sb, missing = ra.summary, rb.summary, object()
+    sa, sb = ra.summary, rb.summary
     what += [f"{k} {sa.get(k, 'missing')!r} != {sb.get(k, 'missing')!r}" for k in COUNTERS
-             if sa.get(k, missing) is missing or sb.get(k, missing) is missing or sa[k] != sb[k]]
+             if k not in sa or k not in sb or sa[k] != sb[k]]
     return what
 
 

@@ -28,11 +28,7 @@ static int registered_small(const hdmd_sim *s, int32_t i, int32_t c)
         const hdmd_crowd *cr = &s->reg.crowd[c];
         return s->reg.at[i] >= 0 && s->reg.at[i] < cr->n && cr->m[s->reg.at[i]] == i;
     }
-    const hdmd_cell *cl = &s->reg.cell[c];
-    if (cl->first == i || hdmd_cell_second(cl) == i) return 1;
-    for (int32_t k = cl->more; k >= 0; k = s->reg.node[k].next)
-        if (s->reg.node[k].owner == i) return 1;
-    return 0;
+    return hdmd_registry_holds(&s->reg, i, c);
 }
 
 void hdmd_sim_check_disk(const hdmd_sim *s, int32_t i)

@@ -532,15 +532,6 @@ void hdmd_hgrid_next_crossing(hdmd_sim *s, int32_t i)
                           L->cross_y, s->now);
 }
 
-static int registered_in(const hdmd_registry *r, int32_t i, int32_t c)
-{
-    const hdmd_cell *cl = &r->cell[c];
-    if (cl->first == i || hdmd_cell_second(cl) == i) return 1;
-    for (int32_t k = cl->more; k >= 0; k = r->node[k].next)
-        if (r->node[k].owner == i) return 1;
-    return 0;
-}
-
 const char *hdmd_hgrid_check(const hdmd_sim *s, int32_t i, char *msg, size_t len)
 {
     const hdmd_hgrid *g = s->hg;
@@ -567,7 +558,7 @@ const char *hdmd_hgrid_check(const hdmd_sim *s, int32_t i, char *msg, size_t len
                  y, cxu, cyu, l);
         return msg;
     }
-    if (!registered_in(&L->reg, i, d->cy * L->ncx + d->cx)) {
+    if (!hdmd_registry_holds(&L->reg, i, d->cy * L->ncx + d->cx)) {
         snprintf(msg, len, "H1 (registry): disk %d is not registered in its cell (%d, %d) of level %d", i, d->cx, d->cy,
                  l);
         return msg;

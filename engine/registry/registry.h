@@ -162,6 +162,17 @@ static inline int hdmd_registry_link_host(hdmd_registry *r, int32_t k, int32_t c
     return 0;
 }
 
+/* Whether small disk i is registered in cell c, inline or in the list (not
+ * crowded mode): the debug build's and hgrid's checks. */
+static inline int hdmd_registry_holds(const hdmd_registry *r, int32_t i, int32_t c)
+{
+    const hdmd_cell *cl = &r->cell[c];
+    if (cl->first == i || hdmd_cell_second(cl) == i) return 1;
+    for (int32_t k = cl->more; k >= 0; k = r->node[k].next)
+        if (r->node[k].owner == i) return 1;
+    return 0;
+}
+
 /* Register small disk i in cell c.  Returns -1 when out of memory. */
 static inline int hdmd_registry_add_small(hdmd_registry *r, int32_t i, int32_t c)
 {
