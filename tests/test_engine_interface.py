@@ -268,3 +268,21 @@ def test_run_lets_go_of_the_state_while_it_runs(hdmd, tmp_path):
     n = st["n"]
     peak = {k: r.summary["peak_rss_bytes"] / n for k, r in runs.items()}
     assert peak["none"] < peak["velocity"] - 30, peak
+
+
+def test_run_stops_between_events(c_unit):
+    """hdmd_sim_run(s, n, t_stop) stopped by t_stop leaves the clock at t_stop, so that
+    hdmd_sim_sync shows the disks between two events, and hdmd_sim_next_event names the
+    next event's time (tests/c/test_clock.c, on allpairs, standard, generalized and hgrid):
+    the stop processes nothing, the synced positions are the earlier ones moved on by
+    v dt, the next event is at the named time, a t_stop in the past moves nothing, and a
+    run stopped halfway between every two collisions logs the same collisions, bit for
+    bit, as one that never stopped.  (Before, the clock stayed at the last event, which
+    left compression unable to grow two disks: tests/test_fuzz.py.)"""
+    rc, lines, out = c_unit("test_clock")
+    names = {ln.split()[1] for ln in lines}
+    for m in ("allpairs", "standard", "generalized", "hgrid"):
+        for c in ("clock_at_t_stop", "stop_runs_nothing", "sync_between", "next_is_next", "stop_in_the_past",
+                  "same_sequence"):
+            assert f"{c}_{m}" in names, out
+    assert rc == 0 and not any(" FAIL" in ln for ln in lines), out

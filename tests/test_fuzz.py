@@ -587,21 +587,23 @@ def test_compress_of_a_dilute_population(engine_build, tmp_path):
     assert proc.returncode == 0, proc.stderr
 
 
-@pytest.mark.xfail(strict=True, reason=(
-    "known, not fixed (2026-12-24): compression measures gaps where the engine stopped, at a "
-    "collision, whose pair is in contact; with two disks that pair is all of them, and "
-    "hdmd_sim_run's t_stop does not bring the clock past the last event, so no step ever grows "
-    "('compression stalled'). Needs a way to bring every disk to a time between events."))
 def test_compress_of_two_disks(hdmd, tmp_path):
     """Found by `make fuzz` (random examples): 2 disks of diameter 1 in a 60 x 60 box, --placement
-    compress, seed 1: exit 1 "compression stalled" (the same on the issue-9 engines 7c6b3eb and
-    b794f17).  Insertion places them at once; only the forced compression fails."""
+    compress, seed 1: was exit 1 "compression stalled" (the same on the issue-9 engines 7c6b3eb
+    and b794f17).  Compression measured the gaps where the engine stopped, at a collision, whose
+    pair is in contact; with two disks that pair is all of them.  Now a step in which nothing
+    can grow measures again halfway to the next event (hdmd_sim_run's t_stop brings the clock
+    there; tests/c/test_clock.c), and the packing must hold its target sizes."""
     (tmp_path / "p.txt").write_text("box = 60\n[fixed]\ncount = 2\ndiameter = 1\n")
     out = tmp_path / "out"
     out.mkdir()
     proc = call(hdmd, ["generate", "--population", tmp_path / "p.txt", "--seed", 1, "--out", out / "s.xyz",
                        "--quiet", "--placement", "compress"], out)
     assert proc.returncode == 0, proc.stderr
+    s = formats.read_xyz(out / "s.xyz")
+    assert s["n"] == 2 and list(s["radius"]) == [0.5, 0.5]
+    assert s["header"]["placement"] == "compression"
+    assert formats.max_overlap(s) <= 0
 
 
 @pytest.mark.parametrize("args", [["--diameter", "1.7976931348623157e308"], ["--diameter", "1", "--cell", "1e-300"],

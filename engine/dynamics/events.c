@@ -1002,6 +1002,13 @@ static inline void prefetch_soon(const hdmd_sim *s)
     }
 }
 
+double hdmd_sim_next_event(hdmd_sim *s)
+{
+    hdmd_real t = hdmd_queue_top(&s->q).t;
+    if (s->growth && s->grow_at < t) t = s->grow_at; /* the growth interval ends first */
+    return s->origin + (double)t;
+}
+
 int hdmd_sim_run(hdmd_sim *s, int64_t ncoll, double t_stop, char *err, size_t errlen)
 {
     int64_t target = s->c.collisions + ncoll;
@@ -1031,7 +1038,14 @@ int hdmd_sim_run(hdmd_sim *s, int64_t ncoll, double t_stop, char *err, size_t er
                      s->origin + (double)s->now);
             return HDMD_ESTATE;
         }
-        if (t_stop > 0 && s->origin + (double)top.t > t_stop) break;
+        if (t_stop > 0 && s->origin + (double)top.t > t_stop) {
+            /* no event lies before t_stop: bring the clock there (the lazy
+             * clocks of invariant 1 need nothing else), so that a sync shows
+             * the disks between events, not at the last one's contact */
+            hdmd_real t = (hdmd_real)(t_stop - s->origin);
+            if (t > s->now && t <= top.t) s->now = t;
+            break;
+        }
         int32_t i = top.id;
         s->c.events++;
         if (top.t == s->last_time) {

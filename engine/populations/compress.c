@@ -9,7 +9,9 @@
  *      cross from the small to the large path at run time) for a fixed
  *      number of collisions, then stops;
  *   3. at that instant each disk's free gap h_i = min_j (d_ij - r_i - r_j) is
- *      measured on the independent grid, and the disk grows by
+ *      measured on the independent grid (again halfway to the next event if
+ *      nothing could grow: the run stopped at a collision, whose pair is in
+ *      contact, and it held every growing disk), and the disk grows by
  *      min(alpha h_i, beta r_target_i, r_target_i - r_i) with alpha < 1/2
  *      (hdmd_sim_set_radii), and steps 2-3 repeat until every disk has its
  *      target size.
@@ -212,9 +214,11 @@ static int working_state(compressor *k, hdmd_rng *rng, const double *x, const do
 }
 
 /* The new radii of one growth step: each growing disk by alpha of its gap,
- * at most beta of its target, exactly to the target when that is in reach. */
-static void new_radii(compressor *k)
+ * at most beta of its target, exactly to the target when that is in reach.
+ * Returns how many disks grow. */
+static size_t new_radii(compressor *k)
 {
+    size_t grows = 0;
     for (size_t i = 0; i < k->n; i++) {
         double ri = (double)k->st.radius[i];
         k->rc[i] = ri;
@@ -228,7 +232,9 @@ static void new_radii(compressor *k)
             if (nr > ri + dr) nr = (double)(hdmd_real)ri;
             k->rc[i] = nr;
         }
+        grows += k->rc[i] != ri;
     }
+    return grows;
 }
 
 /* The new radii into the simulation: few growing disks one by one (each
@@ -339,7 +345,21 @@ static int grow(compressor *k)
         k->stats->fraction_reached = phi = hdmd_state_area_fraction(&k->st);
         if (at == n) return 0;
         if ((ret = disk_gaps(&k->st, k->cap, k->h, k->rtmp, k->pos_tol, k->err, k->errlen))) return ret;
-        new_radii(k);
+        if (!new_radii(k)) {
+            /* Nothing can grow: the run stopped at a collision, whose pair is
+             * in contact, and every growing disk is in it (two disks, or a
+             * few where one pair is all that grows).  Measure again halfway
+             * to the next event, when the pair has parted; only then, so that
+             * every compression that grows at once stays as it was. */
+            double t0 = hdmd_sim_time(k->sim), t1 = hdmd_sim_next_event(k->sim);
+            if (t1 > t0 && t1 < INFINITY) {
+                double tm = t0 + 0.5 * (t1 - t0);
+                if ((ret = hdmd_sim_run(k->sim, 1, tm, k->err, k->errlen))) return ret;
+                hdmd_sim_sync(k->sim, &k->st);
+                if ((ret = disk_gaps(&k->st, k->cap, k->h, k->rtmp, k->pos_tol, k->err, k->errlen))) return ret;
+                new_radii(k);
+            }
+        }
         if ((ret = apply_radii(k, &since_rebuild))) return ret;
         if ((ret = check_progress(k, step, phi, at, phi_hist, &last_print))) return ret;
     }
