@@ -587,18 +587,25 @@ def test_compress_of_a_dilute_population(engine_build, tmp_path):
     assert proc.returncode == 0, proc.stderr
 
 
-def test_compress_of_two_disks(hdmd, tmp_path):
+@pytest.mark.parametrize("seed", [1, 2, 3])
+@pytest.mark.parametrize("binary", ["hdmd", "hdmd-float", "hdmd-longdouble"])
+def test_compress_of_two_disks(hdmd, engine_build, tmp_path, binary, seed):
     """Found by `make fuzz` (random examples): 2 disks of diameter 1 in a 60 x 60 box, --placement
     compress, seed 1: was exit 1 "compression stalled" (the same on the issue-9 engines 7c6b3eb
     and b794f17).  Compression measured the gaps where the engine stopped, at a collision, whose
     pair is in contact; with two disks that pair is all of them.  Now a step in which nothing
     can grow measures again halfway to the next event (hdmd_sim_run's t_stop brings the clock
-    there; tests/c/test_clock.c), and the packing must hold its target sizes."""
+    there; tests/c/test_clock.c), and the packing must hold its target sizes.  In every
+    precision: float's failed twice more on the way (its clock rounds by 1e-3 after the
+    thousands of time units between two such disks' collisions: runs are now cut at L / v and
+    the clock restarted; and a growth rounded up to the next float was dropped, so that equal
+    disks far apart never grew)."""
+    exe = hdmd if binary == "hdmd" else engine_build(binary)
     (tmp_path / "p.txt").write_text("box = 60\n[fixed]\ncount = 2\ndiameter = 1\n")
     out = tmp_path / "out"
     out.mkdir()
-    proc = call(hdmd, ["generate", "--population", tmp_path / "p.txt", "--seed", 1, "--out", out / "s.xyz",
-                       "--quiet", "--placement", "compress"], out)
+    proc = call(exe, ["generate", "--population", tmp_path / "p.txt", "--seed", seed, "--out", out / "s.xyz",
+                      "--quiet", "--placement", "compress"], out)
     assert proc.returncode == 0, proc.stderr
     s = formats.read_xyz(out / "s.xyz")
     assert s["n"] == 2 and list(s["radius"]) == [0.5, 0.5]

@@ -9,9 +9,9 @@
  *      cross from the small to the large path at run time) for a fixed
  *      number of collisions, then stops;
  *   3. at that instant each disk's free gap h_i = min_j (d_ij - r_i - r_j) is
- *      measured on the independent grid (again halfway to the next event if
- *      nothing could grow: the run stopped at a collision, whose pair is in
- *      contact, and it held every growing disk), and the disk grows by
+ *      measured on the independent grid (again between events if nothing
+ *      could grow: the run stopped at a collision, whose pair is in contact,
+ *      and it held every growing disk; between_events), and the disk grows by
  *      min(alpha h_i, beta r_target_i, r_target_i - r_i) with alpha < 1/2
  *      (hdmd_sim_set_radii), and steps 2-3 repeat until every disk has its
  *      target size.
@@ -215,26 +215,36 @@ static int working_state(compressor *k, hdmd_rng *rng, const double *x, const do
 
 /* The new radii of one growth step: each growing disk by alpha of its gap,
  * at most beta of its target, exactly to the target when that is in reach.
- * Returns how many disks grow. */
-static size_t new_radii(compressor *k)
+ * Returns 1 when that is progress: a disk reaches its target or grows by more
+ * than the position tolerance (less is the rounding of a contact's gap). */
+static int new_radii(compressor *k)
 {
-    size_t grows = 0;
+    int progress = 0;
     for (size_t i = 0; i < k->n; i++) {
         double ri = (double)k->st.radius[i];
         k->rc[i] = ri;
         if (!(k->cap[i] > 0)) continue;
         double need = k->rt[i] - ri, g = k->alpha * k->h[i], lim = k->beta * k->rt[i];
-        if (g >= need && lim >= need) k->rc[i] = k->rt[i]; /* exact target */
-        else {
+        if (g >= need && lim >= need) {
+            k->rc[i] = k->rt[i]; /* exact target */
+            progress = 1;
+        } else {
             double dr = g < lim ? g : lim;
-            double nr = (double)(hdmd_real)(ri + dr);
-            /* rounding to the stored precision must not eat into the gap */
-            if (nr > ri + dr) nr = (double)(hdmd_real)ri;
+            /* rounding to the stored precision must not eat into the gap:
+             * the largest stored value at most ri + dr (only float rounds;
+             * keeping ri instead, as before, grew nothing for ever where
+             * every step rounded up alike: two equal disks far apart) */
+            hdmd_real nreal = (hdmd_real)(ri + dr);
+#ifdef HDMD_PRECISION_FLOAT
+            if ((double)nreal > ri + dr) nreal = nextafterf(nreal, 0.0f);
+#endif
+            double nr = (double)nreal;
+            if (nr > ri + dr) nr = ri;
             k->rc[i] = nr;
+            if (nr - ri > k->pos_tol) progress = 1;
         }
-        grows += k->rc[i] != ri;
     }
-    return grows;
+    return progress;
 }
 
 /* The new radii into the simulation: few growing disks one by one (each
@@ -306,20 +316,65 @@ static int check_progress(compressor *k, int64_t step, double phi, size_t at, do
     return 0;
 }
 
+/* Nothing can grow (new_radii: no progress): the run stopped at a collision,
+ * whose pair is in contact, and every growing disk is in it (two disks, or a
+ * few where one pair is all that grows).  Measure again between events,
+ * halfway to the next one, where the pair has parted, counting a gap within
+ * the position tolerance as none (there the stored positions' rounding is the
+ * gap); if that makes no progress either, one more event and again, up to 64
+ * times.  Only such a step comes here, so every compression that makes
+ * progress at once stays as it was. */
+static int between_events(compressor *k)
+{
+    int ret;
+    for (size_t i = 0; i < k->n; i++) /* the gaps searched to cap + tolerance, then less the tolerance */
+        if (k->cap[i] > 0) k->cap[i] += k->pos_tol;
+    for (int attempt = 0; attempt < 64; attempt++) {
+        if (attempt > 0) {
+            hdmd_counters c0, c1;
+            hdmd_sim_counters(k->sim, &c0);
+            hdmd_sim_set_event_limit(k->sim, 1);
+            ret = hdmd_sim_run(k->sim, 1, 0, k->err, k->errlen);
+            hdmd_sim_set_event_limit(k->sim, 0);
+            if (ret) return ret;
+            hdmd_sim_counters(k->sim, &c1);
+            k->stats->collisions += c1.collisions - c0.collisions;
+        }
+        double t0 = hdmd_sim_time(k->sim), t1 = hdmd_sim_next_event(k->sim);
+        if (!(t1 > t0 && t1 < INFINITY)) continue;
+        if ((ret = hdmd_sim_run(k->sim, 1, t0 + 0.5 * (t1 - t0), k->err, k->errlen))) return ret;
+        hdmd_sim_sync(k->sim, &k->st);
+        if ((ret = disk_gaps(&k->st, k->cap, k->h, k->rtmp, k->pos_tol, k->err, k->errlen))) return ret;
+        for (size_t i = 0; i < k->n; i++) k->h[i] = k->h[i] > k->pos_tol ? k->h[i] - k->pos_tol : 0;
+        if (new_radii(k)) return 0;
+    }
+    return 0; /* nothing grew: check_progress will say it stalled */
+}
+
 /* 3. alternate EDMD and growth until every disk is at its target size. */
 static int grow(compressor *k)
 {
     /* rebuild the simulation now and then: each new radius of a large disk
      * adds a geometry to the engine's cache, which is never pruned and is
-     * searched linearly */
+     * searched linearly (and when the clock has run far, below) */
     const int64_t rebuild_after = 2048; /* large-disk resizes */
     const size_t n = k->n;
     double last_print = k->t0, phi = k->stats->fraction_initial;
     double phi_hist[8] = { 0 };
     int64_t since_rebuild = rebuild_after;
     int ret;
+    /* The clock: no disk is faster than vb (energy is conserved; unit
+     * masses), so with t <= 4 L / vb its rounding moves a disk by at most
+     * 4 L eps = pos_tol / 16.  Few disks in a large box collide rarely (two in
+     * a box of 60: thousands of time units between collisions, where float's
+     * clock rounds by 1e-3): a run stops after L / vb, and the simulation
+     * starts again at 0 once the clock is past 3 L / vb. */
+    double e2 = 0;
+    for (size_t i = 0; i < n; i++)
+        e2 += (double)k->st.vx[i] * (double)k->st.vx[i] + (double)k->st.vy[i] * (double)k->st.vy[i];
+    const double span = (k->lx > k->ly ? k->lx : k->ly) / sqrt(2.0 * e2);
     for (int64_t step = 0;; step++) {
-        if (since_rebuild >= rebuild_after) {
+        if (since_rebuild >= rebuild_after || (k->sim && hdmd_sim_time(k->sim) > 3 * span)) {
             if (k->sim) {
                 hdmd_sim_sync(k->sim, &k->st);
                 hdmd_sim_free(k->sim);
@@ -331,7 +386,7 @@ static int grow(compressor *k)
         }
         hdmd_counters cn0, cn1;
         hdmd_sim_counters(k->sim, &cn0);
-        if ((ret = hdmd_sim_run(k->sim, k->per_step, 0, k->err, k->errlen))) return ret;
+        if ((ret = hdmd_sim_run(k->sim, k->per_step, hdmd_sim_time(k->sim) + span, k->err, k->errlen))) return ret;
         hdmd_sim_counters(k->sim, &cn1);
         k->stats->collisions += cn1.collisions - cn0.collisions;
         hdmd_sim_sync(k->sim, &k->st);
@@ -345,21 +400,7 @@ static int grow(compressor *k)
         k->stats->fraction_reached = phi = hdmd_state_area_fraction(&k->st);
         if (at == n) return 0;
         if ((ret = disk_gaps(&k->st, k->cap, k->h, k->rtmp, k->pos_tol, k->err, k->errlen))) return ret;
-        if (!new_radii(k)) {
-            /* Nothing can grow: the run stopped at a collision, whose pair is
-             * in contact, and every growing disk is in it (two disks, or a
-             * few where one pair is all that grows).  Measure again halfway
-             * to the next event, when the pair has parted; only then, so that
-             * every compression that grows at once stays as it was. */
-            double t0 = hdmd_sim_time(k->sim), t1 = hdmd_sim_next_event(k->sim);
-            if (t1 > t0 && t1 < INFINITY) {
-                double tm = t0 + 0.5 * (t1 - t0);
-                if ((ret = hdmd_sim_run(k->sim, 1, tm, k->err, k->errlen))) return ret;
-                hdmd_sim_sync(k->sim, &k->st);
-                if ((ret = disk_gaps(&k->st, k->cap, k->h, k->rtmp, k->pos_tol, k->err, k->errlen))) return ret;
-                new_radii(k);
-            }
-        }
+        if (!new_radii(k) && (ret = between_events(k))) return ret;
         if ((ret = apply_radii(k, &since_rebuild))) return ret;
         if ((ret = check_progress(k, step, phi, at, phi_hist, &last_print))) return ret;
     }
