@@ -1004,8 +1004,12 @@ static inline void prefetch_soon(const hdmd_sim *s)
 
 double hdmd_sim_next_event(hdmd_sim *s)
 {
+    if (!s->q.nd) return INFINITY; /* after hdmd_sim_finish (invariant 9) */
     hdmd_real t = hdmd_queue_top(&s->q).t;
-    if (s->growth && s->grow_at < t) t = s->grow_at; /* the growth interval ends first */
+    if (s->growth) {
+        if (s->grow_at == -INF) return INFINITY; /* growth stopped: nothing happens any more */
+        if (s->grow_at < t) t = s->grow_at;      /* the growth interval ends first */
+    }
     return s->origin + (double)t;
 }
 
@@ -1020,12 +1024,25 @@ int hdmd_sim_run(hdmd_sim *s, int64_t ncoll, double t_stop, char *err, size_t er
     int64_t events_here = 0;
     while (s->c.collisions < target) {
         if (s->event_limit > 0 && events_here++ >= s->event_limit) break;
+        const hdmd_qentry top = hdmd_queue_top(&s->q);
+        if (t_stop > 0) {
+            /* the next thing to happen is the top event or the end of the
+             * growth interval (-inf once growth stopped: the branch below
+             * returns); none lies before t_stop: bring the clock there (the
+             * lazy clocks of invariant 1 need nothing else), so that a sync
+             * shows the disks between events, not at the last one's contact */
+            hdmd_real tn = top.t < s->grow_at ? top.t : s->grow_at;
+            if (s->origin + (double)tn > t_stop) {
+                hdmd_real t = (hdmd_real)(t_stop - s->origin);
+                if (t > s->now && t <= tn) s->now = t;
+                break;
+            }
+        }
         if (++s->events_since_collision > lonely_limit) {
             snprintf(err, errlen, "%lld events without a collision at t = %.17g: the disks never meet",
                      (long long)s->events_since_collision, s->origin + (double)s->now);
             return HDMD_ESTATE;
         }
-        const hdmd_qentry top = hdmd_queue_top(&s->q);
         if (top.t > s->grow_at) { /* growth (issue 13): the interval ends first */
             int rc = hdmd_growth_step(s, err, errlen);
             if (rc < 0) return rc;
@@ -1037,14 +1054,6 @@ int hdmd_sim_run(hdmd_sim *s, int64_t ncoll, double t_stop, char *err, size_t er
             snprintf(err, errlen, "no further events at t = %.17g: nothing can collide or move",
                      s->origin + (double)s->now);
             return HDMD_ESTATE;
-        }
-        if (t_stop > 0 && s->origin + (double)top.t > t_stop) {
-            /* no event lies before t_stop: bring the clock there (the lazy
-             * clocks of invariant 1 need nothing else), so that a sync shows
-             * the disks between events, not at the last one's contact */
-            hdmd_real t = (hdmd_real)(t_stop - s->origin);
-            if (t > s->now && t <= top.t) s->now = t;
-            break;
         }
         int32_t i = top.id;
         s->c.events++;

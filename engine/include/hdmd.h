@@ -218,9 +218,10 @@ void hdmd_sim_free(hdmd_sim *s);
 void hdmd_sim_set_collision_hook(hdmd_sim *s, hdmd_collision_fn fn, void *ctx);
 /* Process events until `ncoll` more collisions have been processed (or the
  * simulated time reaches t_stop when t_stop > 0, or the event limit is hit).
- * Stopped by t_stop, the clock is at t_stop (no event lies between the last
- * one and it), so hdmd_sim_sync gives every disk's position then; otherwise
- * the clock is at the last event's time.
+ * Stopped by t_stop (no event, nor a growth interval's end, lies before it;
+ * also when nothing is left to happen), the clock is at t_stop, rounded to
+ * the precision, so hdmd_sim_sync gives every disk's position then;
+ * otherwise the clock is at the last event's time.
  * Returns 0 or HDMD_ESTATE (message in err) when the dynamics breaks down:
  * NaN, an endless zero-time loop, or 1000 n + 1e8 events without a collision
  * (disks that never meet). */
@@ -243,9 +244,11 @@ void hdmd_sim_sync(const hdmd_sim *s, hdmd_state *st);
 void hdmd_sim_counters(const hdmd_sim *s, hdmd_counters *c);
 void hdmd_sim_reset_counters(hdmd_sim *s);
 double hdmd_sim_time(const hdmd_sim *s);
-/* The time of the next event (a collision, a crossing, a growth step's end;
- * INFINITY if there is none): a run with t_stop between hdmd_sim_time and it
- * processes nothing and only moves the clock. */
+/* A lower bound of the next change: the time of the calendar's next entry
+ * (a collision, perhaps a stale one, a crossing, a clock refresh) or of the
+ * growth interval's end; INFINITY if nothing is left to happen or after
+ * hdmd_sim_finish.  A run with t_stop between hdmd_sim_time and it processes
+ * nothing and only moves the clock. */
 double hdmd_sim_next_event(hdmd_sim *s);
 size_t hdmd_sim_cells_x(const hdmd_sim *s);
 /* The kernel the simulation runs (AUTO resolved).  hdmd_sim_create refuses

@@ -215,8 +215,9 @@ static int working_state(compressor *k, hdmd_rng *rng, const double *x, const do
 
 /* The new radii of one growth step: each growing disk by alpha of its gap,
  * at most beta of its target, exactly to the target when that is in reach.
- * Returns 1 when that is progress: a disk reaches its target or grows by more
- * than the position tolerance (less is the rounding of a contact's gap). */
+ * Returns 2 when that is progress (a disk reaches its target or grows by
+ * more than the position tolerance; less may be the rounding of a contact's
+ * gap), 1 when disks grow by less, 0 when none grows. */
 static int new_radii(compressor *k)
 {
     int progress = 0;
@@ -227,21 +228,22 @@ static int new_radii(compressor *k)
         double need = k->rt[i] - ri, g = k->alpha * k->h[i], lim = k->beta * k->rt[i];
         if (g >= need && lim >= need) {
             k->rc[i] = k->rt[i]; /* exact target */
-            progress = 1;
+            progress = 2;
         } else {
             double dr = g < lim ? g : lim;
             /* rounding to the stored precision must not eat into the gap:
-             * the largest stored value at most ri + dr (only float rounds;
-             * keeping ri instead, as before, grew nothing for ever where
-             * every step rounded up alike: two equal disks far apart) */
+             * the largest stored value at most ri + dr.  Only float rounds
+             * (double and long double hold ri + dr exactly); keeping ri
+             * instead, as before, grew nothing for ever where every step
+             * rounded up alike (two equal disks far apart). */
             hdmd_real nreal = (hdmd_real)(ri + dr);
 #ifdef HDMD_PRECISION_FLOAT
             if ((double)nreal > ri + dr) nreal = nextafterf(nreal, 0.0f);
 #endif
             double nr = (double)nreal;
-            if (nr > ri + dr) nr = ri;
             k->rc[i] = nr;
-            if (nr - ri > k->pos_tol) progress = 1;
+            if (nr - ri > k->pos_tol) progress = 2;
+            else if (nr > ri && !progress) progress = 1;
         }
     }
     return progress;
@@ -316,39 +318,42 @@ static int check_progress(compressor *k, int64_t step, double phi, size_t at, do
     return 0;
 }
 
-/* Nothing can grow (new_radii: no progress): the run stopped at a collision,
- * whose pair is in contact, and every growing disk is in it (two disks, or a
- * few where one pair is all that grows).  Measure again between events,
- * halfway to the next one, where the pair has parted, counting a gap within
- * the position tolerance as none (there the stored positions' rounding is the
- * gap); if that makes no progress either, one more event and again, up to 64
- * times.  Only such a step comes here, so every compression that makes
- * progress at once stays as it was. */
+/* No progress (new_radii): the run stopped at a collision, whose pair is in
+ * contact, and every disk still growing is in it (two disks, or a few where
+ * one pair is all that grows), so the gaps are contacts' rounding.  Measure
+ * again between events, halfway to the next one, where the pair has parted;
+ * a gap within the position tolerance counts as none there (it may be the
+ * stored positions' rounding), a wider one is real to 1/64 of it.  The gaps
+ * are searched to cap + tolerance, so that a disk whose last growth is below
+ * the tolerance still reaches its target.  If nothing grows, one more event
+ * and again, up to 64 times.  Every attempt measures, so the radii returned
+ * are those of the state as it is.  Only a step without progress comes here. */
 static int between_events(compressor *k)
 {
     int ret;
-    for (size_t i = 0; i < k->n; i++) /* the gaps searched to cap + tolerance, then less the tolerance */
+    for (size_t i = 0; i < k->n; i++)
         if (k->cap[i] > 0) k->cap[i] += k->pos_tol;
     for (int attempt = 0; attempt < 64; attempt++) {
+        hdmd_counters c0, c1;
+        hdmd_sim_counters(k->sim, &c0);
         if (attempt > 0) {
-            hdmd_counters c0, c1;
-            hdmd_sim_counters(k->sim, &c0);
             hdmd_sim_set_event_limit(k->sim, 1);
             ret = hdmd_sim_run(k->sim, 1, 0, k->err, k->errlen);
             hdmd_sim_set_event_limit(k->sim, 0);
             if (ret) return ret;
-            hdmd_sim_counters(k->sim, &c1);
-            k->stats->collisions += c1.collisions - c0.collisions;
         }
         double t0 = hdmd_sim_time(k->sim), t1 = hdmd_sim_next_event(k->sim);
-        if (!(t1 > t0 && t1 < INFINITY)) continue;
-        if ((ret = hdmd_sim_run(k->sim, 1, t0 + 0.5 * (t1 - t0), k->err, k->errlen))) return ret;
+        if (t1 > t0 && t1 < INFINITY && (ret = hdmd_sim_run(k->sim, 1, t0 + 0.5 * (t1 - t0), k->err, k->errlen)))
+            return ret;
+        hdmd_sim_counters(k->sim, &c1);
+        k->stats->collisions += c1.collisions - c0.collisions;
         hdmd_sim_sync(k->sim, &k->st);
         if ((ret = disk_gaps(&k->st, k->cap, k->h, k->rtmp, k->pos_tol, k->err, k->errlen))) return ret;
-        for (size_t i = 0; i < k->n; i++) k->h[i] = k->h[i] > k->pos_tol ? k->h[i] - k->pos_tol : 0;
+        for (size_t i = 0; i < k->n; i++)
+            if (k->cap[i] > 0 && !(k->h[i] > k->pos_tol)) k->h[i] = 0;
         if (new_radii(k)) return 0;
     }
-    return 0; /* nothing grew: check_progress will say it stalled */
+    return 0; /* nothing grows: the step changes no radius (check_progress counts it) */
 }
 
 /* 3. alternate EDMD and growth until every disk is at its target size. */
@@ -363,16 +368,23 @@ static int grow(compressor *k)
     double phi_hist[8] = { 0 };
     int64_t since_rebuild = rebuild_after;
     int ret;
-    /* The clock: no disk is faster than vb (energy is conserved; unit
-     * masses), so with t <= 4 L / vb its rounding moves a disk by at most
-     * 4 L eps = pos_tol / 16.  Few disks in a large box collide rarely (two in
-     * a box of 60: thousands of time units between collisions, where float's
-     * clock rounds by 1e-3): a run stops after L / vb, and the simulation
-     * starts again at 0 once the clock is past 3 L / vb. */
-    double e2 = 0;
-    for (size_t i = 0; i < n; i++)
+    /* The clock's rounding must stay far below the contact tolerance
+     * (disk_gaps: max(CONTACT_REL (r_i + r_j), pos_tol)).  No disk's |vx| +
+     * |vy| exceeds vb = sqrt(2 e2) (unit masses; energy is conserved), so
+     * with t <= 4 span its rounding moves a disk by at most tol / 16.  A run
+     * stops after span, and the simulation starts again at 0 (a rebuild) past
+     * 3 span; the one-event runs of between_events are not cut, which the
+     * margin of 16 covers.  In double span is 7 x 10^4 rmin / vb time units
+     * (250 for row 4, whose compression takes a few), in float L / vb, which
+     * few disks in a large box pass (two in a box of 60: thousands of time
+     * units between collisions, where float's clock rounds by 1e-3). */
+    double e2 = 0, rmin = INFINITY;
+    for (size_t i = 0; i < n; i++) {
         e2 += (double)k->st.vx[i] * (double)k->st.vx[i] + (double)k->st.vy[i] * (double)k->st.vy[i];
-    const double span = (k->lx > k->ly ? k->lx : k->ly) / sqrt(2.0 * e2);
+        if (k->rt[i] < rmin) rmin = k->rt[i];
+    }
+    const double tol = CONTACT_REL * rmin > k->pos_tol ? CONTACT_REL * rmin : k->pos_tol; /* r_i + r_j >= rmin */
+    const double span = tol / (64.0 * REAL_EPS * sqrt(2.0 * e2));
     for (int64_t step = 0;; step++) {
         if (since_rebuild >= rebuild_after || (k->sim && hdmd_sim_time(k->sim) > 3 * span)) {
             if (k->sim) {
@@ -400,7 +412,7 @@ static int grow(compressor *k)
         k->stats->fraction_reached = phi = hdmd_state_area_fraction(&k->st);
         if (at == n) return 0;
         if ((ret = disk_gaps(&k->st, k->cap, k->h, k->rtmp, k->pos_tol, k->err, k->errlen))) return ret;
-        if (!new_radii(k) && (ret = between_events(k))) return ret;
+        if (new_radii(k) < 2 && (ret = between_events(k))) return ret;
         if ((ret = apply_radii(k, &since_rebuild))) return ret;
         if ((ret = check_progress(k, step, phi, at, phi_hist, &last_print))) return ret;
     }

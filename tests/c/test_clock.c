@@ -5,7 +5,9 @@
  *
  * Scene: 200 disks of radius 0.3 on a square lattice in a 20 x 20 periodic
  * box, random directions, unit speeds.  For each of allpairs, standard,
- * generalized (s = 1) and hgrid: run A takes 3000 collisions in one call;
+ * generalized (s = 1), hgrid, and generalized with growing disks (--grow
+ * 0.002: the growth interval's end is the next change, too): run A takes
+ * 3000 collisions in one call;
  * run B takes them one at a time, and after each moves its clock halfway to
  * the next event (hdmd_sim_run(s, 1, t_mid)).  Checked, one
  * `check NAME ok|FAIL detail` line each:
@@ -18,7 +20,12 @@
  *                     time hdmd_sim_next_event named, exactly
  *   stop_in_the_past  a t_stop before the clock moves nothing
  *   same_sequence     run B logs the same collisions as run A, bit for bit,
- *                     and ends with the same velocities
+ *                     and ends with the same velocities and events counted
+ *   resize_after_stop (generalized) a disk grown at the stop by 0.45 of its
+ *                     gap then (the compression's use, populations/compress.c)
+ *                     is accepted, the run goes on without an overlap or a
+ *                     collision found late
+ *   after_finish      hdmd_sim_next_event is INFINITY after hdmd_sim_finish
  *
  * Exit status 0 when all hold, 1 otherwise.
  */
@@ -96,12 +103,13 @@ static double wrapd(double d)
     return d;
 }
 
-static hdmd_sim *create(const hdmd_state *st, hdmd_method m, events *log)
+static hdmd_sim *create(const hdmd_state *st, hdmd_method m, double grow, events *log)
 {
     char err[256];
     hdmd_options o;
     hdmd_options_default(&o);
     o.method = m;
+    o.grow = grow;
     o.scale = 1;
     o.observe_pressure = 0;
     hdmd_sim *s;
@@ -125,20 +133,20 @@ static void run_or_die(hdmd_sim *s, int64_t ncoll, double t_stop)
 
 static events log_a, log_b;
 
-static void one_method(hdmd_method m, const char *name)
+static void one_method(hdmd_method m, double grow, const char *name)
 {
-    char what[256];
+    char what[512];
     hdmd_state st, sa, sb, s0;
     make_state(&st);
     make_state(&sa);
     make_state(&sb);
     make_state(&s0);
 
-    hdmd_sim *a = create(&st, m, &log_a);
+    hdmd_sim *a = create(&st, m, grow, &log_a);
     run_or_die(a, COLL, 0);
     hdmd_sim_sync(a, &sa);
 
-    hdmd_sim *b = create(&st, m, &log_b);
+    hdmd_sim *b = create(&st, m, grow, &log_b);
     int at_stop = 1, ran_nothing = 1, next_ok = 1, past_ok = 1;
     double worst_sync = 0;
     for (int k = 0; log_b.n < COLL; k++) {
@@ -175,7 +183,10 @@ static void one_method(hdmd_method m, const char *name)
     }
     hdmd_sim_sync(b, &sb);
 
-    int same = log_a.n == COLL && log_b.n == COLL;
+    hdmd_counters ca, cb;
+    hdmd_sim_counters(a, &ca);
+    hdmd_sim_counters(b, &cb);
+    int same = log_a.n == COLL && log_b.n == COLL && ca.events == cb.events;
     size_t first = 0;
     for (size_t e = 0; same && e < COLL; e++)
         if (memcmp(&log_a.t[e], &log_b.t[e], sizeof(double)) || log_a.i[e] != log_b.i[e] ||
@@ -202,9 +213,53 @@ static void one_method(hdmd_method m, const char *name)
     snprintf(nm, sizeof nm, "stop_in_the_past_%s", name);
     check(nm, past_ok, name);
     snprintf(nm, sizeof nm, "same_sequence_%s", name);
-    snprintf(what, sizeof what, "%s: %zu and %zu collisions, first difference at %zu", name, log_a.n, log_b.n,
-             first);
+    snprintf(what, sizeof what, "%s: %zu and %zu collisions, %lld and %lld events, first difference at %zu", name,
+             log_a.n, log_b.n, (long long)ca.events, (long long)cb.events, first);
     check(nm, same, what);
+
+    char err[256];
+    if (m == HDMD_GENERALIZED && grow == 0) { /* grow a disk at a stop between events, then run on */
+        int ok = 1;
+        double worst = 0;
+        for (int k = 0; k < 200 && ok; k++) {
+            run_or_die(b, 5, 0);
+            double t0 = hdmd_sim_time(b), t1 = hdmd_sim_next_event(b);
+            if (!(t1 > t0)) continue;
+            run_or_die(b, 1, t0 + 0.5 * (t1 - t0));
+            hdmd_sim_sync(b, &sb);
+            size_t i = (size_t)(k * 37) % N;
+            double gap = INFINITY;
+            for (size_t j = 0; j < N; j++) {
+                if (j == i) continue;
+                double dx = wrapd((double)sb.x[j] - (double)sb.x[i]), dy = wrapd((double)sb.y[j] - (double)sb.y[i]);
+                double g = sqrt(dx * dx + dy * dy) - (double)sb.radius[i] - (double)sb.radius[j];
+                if (g < gap) gap = g;
+            }
+            double r = (double)sb.radius[i] + 0.45 * gap;
+            if (r > 0.6) r = 0.6;
+            if (hdmd_sim_set_radius(b, i, r, err, sizeof err)) ok = 0;
+            size_t wi, wj;
+            double ov = hdmd_sim_max_overlap(b, &wi, &wj);
+            if (ov > worst) worst = ov;
+        }
+        run_or_die(b, 2000, 0);
+        hdmd_counters c;
+        hdmd_sim_counters(b, &c);
+        snprintf(what, sizeof what, "worst overlap %.3g, late collisions %lld%s%s", worst, (long long)c.late_collisions,
+                 ok ? "" : ", refused: ", ok ? "" : err);
+        check("resize_after_stop", ok && worst <= 1e-12 && c.late_collisions == 0, what);
+    }
+    if (m == HDMD_GENERALIZED && grow == 0) {
+        hdmd_state fin;
+        make_state(&fin);
+        if (hdmd_sim_finish(b, &fin, err, sizeof err)) {
+            fprintf(stderr, "finish: %s\n", err);
+            exit(2);
+        }
+        double t = hdmd_sim_next_event(b);
+        check("after_finish", t == INFINITY, "");
+        hdmd_state_free(&fin);
+    }
 
     hdmd_sim_free(a);
     hdmd_sim_free(b);
@@ -216,9 +271,10 @@ static void one_method(hdmd_method m, const char *name)
 
 int main(void)
 {
-    one_method(HDMD_ALLPAIRS, "allpairs");
-    one_method(HDMD_STANDARD, "standard");
-    one_method(HDMD_GENERALIZED, "generalized");
-    one_method(HDMD_HGRID, "hgrid");
+    one_method(HDMD_ALLPAIRS, 0, "allpairs");
+    one_method(HDMD_STANDARD, 0, "standard");
+    one_method(HDMD_GENERALIZED, 0, "generalized");
+    one_method(HDMD_HGRID, 0, "hgrid");
+    one_method(HDMD_GENERALIZED, 0.002, "grow");
     return failures ? 1 : 0;
 }
