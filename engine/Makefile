@@ -31,7 +31,7 @@ LIBSRC   := $(foreach r,$(ROOMS),$(wildcard $(r)/*.c))
 CLISRC   := $(wildcard cli/*.c)
 HEADERS  := $(wildcard include/*.h */*.h)
 
-GIT_REV  := $(shell git -C .. rev-parse --short=12 HEAD 2>/dev/null || echo unknown)$(shell git -C .. diff --quiet HEAD -- . 2>/dev/null || echo -dirty)
+GIT_REV  := $(shell git -C .. rev-parse --short=12 HEAD 2>/dev/null || echo unknown)$(shell git -C .. diff --quiet HEAD -- engine 2>/dev/null || echo -dirty)
 CC_VER   := $(shell $(CC) --version 2>/dev/null | head -n1)
 
 # The flags and the revision are written into build/<precision>/buildinfo.h,
