@@ -550,9 +550,14 @@ def _two(vx, m=1.0, r=0.5, L=10.0, v2=None):
     # the other end: masses 1e300 with a contact distance of 2e5 ((m_i + m_j) |dr|^2 overflows)
     ("2\n" + HEADER_TMPL.format(lx=1e6, ly=1e6, time=0) + "\n0 2e5 2e5 0 0 0 0 1e5 1e300\n"
      "1 6e5 2e5 0 0 0 0 1e5 1e300\n", ["mass = 1e+300", "radius = 100000", "impulse would overflow"]),
+    # found by `make fuzz` (session 14): a quoted value closed too early left a bare word, and the
+    # message named only that word ("key '0' has no '=value'"), not the key it belonged to
+    ('2\nLattice="" 0 0 0 12.0 0 0 0 1" Properties=id:I:1:pos:R:3:velo:R:3:radius:R:1:mass:R:1 Time=0\n'
+     "10 2.0 2.0 0 0.0 0.0 0 0.5 1.0\n13 6.0 2.0 0 0.0 0.0 0 0.5 1.0\n",
+     ["header", "'0' after Lattice=\"\"", "double quotes"]),
 ], ids=["ke-overflow", "speed-1e300", "ke-overflow-mass", "radius-subnormal", "box-1e-300", "at-rest",
         "moving-together", "speed-1e-300", "no-disk", "one-disk", "count-int64", "count-4e9", "time-1e300",
-        "mass-1e-300-box-1e-29", "mass-1e300-radius-1e5"])
+        "mass-1e-300-box-1e-29", "mass-1e300-radius-1e5", "header-quote-closed-early"])
 def test_hostile_state_regressions(hdmd, tmp_path, text, words):
     proc, left = _run_text(hdmd, tmp_path, text)
     assert proc.returncode == 2, (proc.returncode, proc.stderr)
@@ -561,14 +566,26 @@ def test_hostile_state_regressions(hdmd, tmp_path, text, words):
         assert w in proc.stderr, (w, proc.stderr)
 
 
-def test_population_outside_the_engine_range_is_bad_input(hdmd, tmp_path):
-    """box = 1e300: was exit 1 (the state validation's message, after placement)."""
-    (tmp_path / "p.txt").write_text("box = 1e300\n[fixed]\ncount = 2\ndiameter = 1\n")
+@pytest.mark.parametrize("text,words", [
+    # box = 1e300: was exit 1 (the state validation's message, after placement)
+    ("box = 1e300\n[fixed]\ncount = 2\ndiameter = 1\n", ["box", "1e+300"]),
+    # found by `make fuzz` (session 14): a diameter of 1e-300 gave masses D^3 = 0 (exit 1, "no kinetic
+    # energy left"); 1.2e-38 gave speeds of 1e57, refused naming a disk of the state never written
+    ("box = 60\n[fixed]\ncount = 2\ndiameter = 1e-300\n", ["p.txt:2: [fixed] diameter 1e-300", "box side"]),
+    ("box = 60\n[fixed]\ncount = 2\ndiameter = 1.1754943508222875e-38\n", ["[fixed] diameter 1.17549", "box side"]),
+    ("box = 1e-40\n[fixed]\ncount = 2\ndiameter = 1e-45\n", ["diameter 1e-45", "temperature_K = 300"]),
+    ("box = 60\ntemperature_K = 1e300\n[fixed]\ncount = 2\ndiameter = 1\n", ["temperature_K = 1e+300",
+                                                                             "diameter 1"]),
+], ids=["box-1e300", "diameter-1e-300", "diameter-1e-38", "diameter-1e-45-box-1e-40", "temperature-1e300"])
+def test_population_outside_the_engine_range_is_bad_input(hdmd, tmp_path, text, words):
+    (tmp_path / "p.txt").write_text(text)
     out = tmp_path / "out"
     out.mkdir()
     proc = call(hdmd, ["generate", "--population", tmp_path / "p.txt", "--seed", 1, "--out", out / "s.xyz",
                        "--quiet"], out)
-    assert proc.returncode == 2 and "box" in proc.stderr and "1e+300" in proc.stderr, proc.stderr
+    assert proc.returncode == 2, (proc.returncode, proc.stderr)
+    for w in words:
+        assert w in proc.stderr, (w, proc.stderr)
     assert not list(out.iterdir())
 
 

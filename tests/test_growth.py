@@ -105,6 +105,31 @@ def test_until_pressure_stops_the_run(hdmd, tmp_path):
 
 
 # ---------------------------------------------------------------- jamming ---
+@pytest.mark.parametrize("method", ["allpairs", "standard", "generalized"])
+def test_growth_without_a_target_stops_at_the_jam(method, hdmd, tmp_path):
+    """Growth with no --until-pressure ends where the packing jams: the collisions
+    come closer together than the clock resolves (64 n + 1000 events without it
+    moving).  Was exit 1, "endless loop ... without time advancing", and no output
+    (found by make fuzz).  The stop must be the jam, not earlier: denser than the
+    same run stopped at Z = 1000, a last window's Z beyond 1e6, the physics intact,
+    and the same collisions in every method."""
+    st = bidisperse(300, 0.5, seed=203)
+    path = states.write(tmp_path / "s.xyz", st)
+    r = enginerun.run(hdmd, path, tmp_path, method, method, 10 ** 9, "--grow", 0.05, "--observe", "none",
+                      dump=True, timeout=600)
+    s = r.summary
+    assert s["stopped_by_jamming"] is True and s["stopped_by_pressure"] is False, s
+    assert s["pressure_final"] > 1e6, s["pressure_final"]
+    assert "the packing jammed" not in r.stderr  # --quiet
+    check_physics(r, st)
+    p = grow(hdmd, tmp_path, st, "z1000", 0.05, 1000, method)
+    assert p.summary["stopped_by_jamming"] is False
+    phi, phi_1000 = s["area_fraction_final"], p.summary["area_fraction_final"]
+    assert phi_1000 < phi < phi_1000 + 0.01, (phi_1000, phi)
+    if method != "allpairs":
+        ref = enginerun.run(hdmd, path, tmp_path, "ref", "allpairs", 10 ** 9, "--grow", 0.05, "--observe", "none")
+        assert r.log.read_bytes() == ref.log.read_bytes(), "the same collisions as allpairs"
+
 def jam(hdmd, tmp_path, n, G, seed=3):
     st = bidisperse(n, 0.5, seed)
     r = grow(hdmd, tmp_path, st, f"jam{n}-{G}", G, 1000)
@@ -171,7 +196,9 @@ def elastic_mutant(engine_mutant):
 
 def test_elastic_rule_under_growth_is_caught(elastic_mutant, tmp_path):
     st = bidisperse(1000, 0.5, seed=3)
-    with pytest.raises(AssertionError, match="endless loop|overlap|failed"):
+    # caught by the engine (an endless loop, overlaps) or by where it "jams": the
+    # elastic rule stops far below phi_J (0.52 measured)
+    with pytest.raises(AssertionError, match="endless loop|overlap|failed|jams_near_phi_j"):
         r = grow(elastic_mutant, tmp_path, st, "mut", 0.01, 1000)
         check_physics(r, st)
         assert jams_near_phi_j(r.summary["area_fraction_final"])

@@ -1348,6 +1348,11 @@ static int run_measurement(run_ctx *x)
         return 1;
     }
     hdmd_sim_growth_info(s, &r->growth);
+    if (r->growth.jammed && !x->a.quiet)
+        fprintf(stderr,
+                "hdmd run: growth stopped at t = %.17g: the packing jammed (collisions closer together "
+                "than the clock resolves; stopped_by_jamming in the summary)\n",
+                hdmd_sim_time(s));
     hdmd_sim_counters(s, &r->c);
     /* the measured time span, whatever the chunks (a resumed run's differ) */
     r->c.sim_time = hdmd_sim_time(s) - rec->t_meas0;
@@ -1580,6 +1585,7 @@ static void write_summary(hdmd_json *j, const run_args *a, const hdmd_state *st,
     hdmd_json_int(j, "rescales", (long long)r->growth.rescales);
     hdmd_json_num(j, "pressure_final", r->growth.pressure_Z);
     hdmd_json_bool(j, "stopped_by_pressure", r->growth.stopped);
+    hdmd_json_bool(j, "stopped_by_jamming", r->growth.jammed);
     if (!a->coagulate) { /* coagulation writes its own two below */
         hdmd_json_int(j, "grid_rebuilds", (long long)r->growth.grid_rebuilds);
         hdmd_json_num(j, "area_fraction_final", hdmd_state_area_fraction(st));

@@ -1017,8 +1017,10 @@ int hdmd_sim_run(hdmd_sim *s, int64_t ncoll, double t_stop, char *err, size_t er
 {
     int64_t target = s->c.collisions + ncoll;
     double t_begin = s->origin + (double)s->now;
-    /* more than this many events without time moving is an endless loop */
-    const int64_t same_limit = 64 * (int64_t)s->n + 1000;
+    /* more than this many events without time moving is an endless loop;
+     * growth ends at a jam before (growth.c: 8 n + 1000 collisions at one
+     * clock value), so its limit is only the net under that */
+    const int64_t same_limit = s->growth ? 1024 * (int64_t)s->n + 16000 : 64 * (int64_t)s->n + 1000;
     /* this many events and no collision: the disks never meet */
     const int64_t lonely_limit = 1000 * (int64_t)s->n + 100000000;
     int64_t events_here = 0;

@@ -68,7 +68,12 @@ struct hdmd_growth {
     double ke_start; /* kinetic energy at the window's start */
     double Z;        /* the last complete window's reduced pressure */
     int64_t rescales, rebuilds;
-    int stopped;
+    int stopped; /* 1: --until-pressure reached, 2: jammed */
+    /* collisions at the clock value jam_t; more than jam_limit: jammed
+     * (not in the checkpoint: a run cut within its final jam counts anew) */
+    hdmd_real jam_t;
+    int64_t jam_count, jam_limit;
+    int jam;
 };
 
 void hdmd_growth_free(hdmd_sim *s)
@@ -90,6 +95,18 @@ hdmd_real hdmd_growth_impulse_b(hdmd_sim *s, const hdmd_body *p, const hdmd_body
                                 double mu)
 {
     hdmd_growth *g = s->growth;
+    /* the jam: jam_limit collisions without the clock moving (counted on
+     * collisions, which every method has alike, not on events, which
+     * crossings add to); the growth step it forces ends the run there */
+    if (s->now == g->jam_t) {
+        if (++g->jam_count > g->jam_limit && !g->jam) {
+            g->jam = 1;
+            s->grow_at = (hdmd_real)-INFINITY; /* below any event: hdmd_growth_step next */
+        }
+    } else {
+        g->jam_t = s->now;
+        g->jam_count = 0;
+    }
 #ifdef HDMD_MUTANT_GROWTH_ELASTIC
     /* a deliberate bug: the static elastic rule, for showing that the
      * growth tests catch it (tests/test_growth.py builds it) */
@@ -217,7 +234,24 @@ static int step_at(hdmd_sim *s, hdmd_real t, int full, char *err, size_t errlen)
 int hdmd_growth_step(hdmd_sim *s, char *err, size_t errlen)
 {
     if (s->growth->stopped) return 1;
+    if (s->growth->jam) {
+        int rc = hdmd_growth_jammed(s, err, errlen);
+        return rc ? rc : 1;
+    }
     return step_at(s, s->grow_at, 1, err, errlen);
+}
+
+/* The stop at a jam: the finish's step (radii rebased at now, kinetic
+ * energy restored), then no more growth.  stopped = 2 tells it from
+ * --until-pressure's 1 (the checkpoint's growth block keeps the number). */
+int hdmd_growth_jammed(hdmd_sim *s, char *err, size_t errlen)
+{
+    int rc = step_at(s, s->now, 0, err, errlen);
+    if (rc) return rc;
+    s->growth->rescales++;
+    s->growth->stopped = 2;
+    s->grow_at = (hdmd_real)-INFINITY; /* every later hdmd_sim_run returns at once */
+    return 0;
 }
 
 int hdmd_growth_init(hdmd_sim *s, char *err, size_t errlen)
@@ -269,6 +303,8 @@ int hdmd_growth_init(hdmd_sim *s, char *err, size_t errlen)
     g->step_frac = 0.005;
     if (g->step_frac > 0.25 * rmin / rmax) g->step_frac = 0.25 * rmin / rmax;
     g->coll_cap = 20 * (int64_t)s->n + 1000;
+    g->jam_limit = 8 * (int64_t)s->n + 1000;
+    g->jam_t = (hdmd_real)NAN;
     g->Z = NAN;
     return step_at(s, s->now, 0, err, errlen);
 oom:
@@ -293,7 +329,8 @@ void hdmd_sim_growth_info(const hdmd_sim *s, hdmd_growth_info *out)
     out->rescales = s->growth->rescales;
     out->grid_rebuilds = s->growth->rebuilds;
     out->pressure_Z = s->growth->Z;
-    out->stopped = s->growth->stopped;
+    out->stopped = s->growth->stopped == 1;
+    out->jammed = s->growth->stopped == 2;
 }
 
 int hdmd_sim_growth_stopped(const hdmd_sim *s) { return s->growth && s->growth->stopped; }
@@ -385,7 +422,8 @@ int hdmd_growth_load(hdmd_buf *in, size_t n, hdmd_growth **out, hdmd_real *grow_
     hdmd_buf_get(in, g->r0, n * sizeof *g->r0);
     hdmd_buf_get(in, g->rg, n * sizeof *g->rg);
     g->stopped = stopped;
-    if (in->bad || !(g->G > 0) || !isfinite(g->G) || !(g->step_frac > 0) || g->coll_cap < 1) {
+    if (in->bad || stopped < 0 || stopped > 2 || !(g->G > 0) || !isfinite(g->G) || !(g->step_frac > 0) ||
+        g->coll_cap < 1) {
         hdmd_growth_discard(g);
         snprintf(err, errlen, "checkpoint: the growth block is truncated or invalid");
         return HDMD_EFORMAT;
@@ -402,6 +440,8 @@ int hdmd_growth_attach(hdmd_sim *s, hdmd_growth *g, hdmd_real grow_at, hdmd_real
                        double R0, char *err, size_t errlen)
 {
     s->growth = g;
+    g->jam_limit = 8 * (int64_t)s->n + 1000;
+    g->jam_t = (hdmd_real)NAN;
     if (!(g->inv = malloc((s->n ? s->n : 1) * sizeof *g->inv))) {
         snprintf(err, errlen, "checkpoint: out of memory (growth)");
         return HDMD_ENOMEM;

@@ -252,6 +252,9 @@ void hdmd_growth_free(hdmd_sim *s);
 /* A growth step at time s->grow_at: 0, 1 (--until-pressure reached: stop)
  * or an HDMD_E* code with a message. */
 int hdmd_growth_step(hdmd_sim *s, char *err, size_t errlen);
+/* The packing jammed (events.c): radii and kinetic energy at now, growth
+ * stopped as at --until-pressure (hdmd_growth_info.jammed). */
+int hdmd_growth_jammed(hdmd_sim *s, char *err, size_t errlen);
 /* checkpoints (dynamics/checkpoint.c): the growth block after the disks */
 void hdmd_growth_save(const hdmd_sim *s, hdmd_buf *out);
 int hdmd_growth_load(hdmd_buf *in, size_t n, struct hdmd_growth **g, hdmd_real *grow_at, hdmd_real *grow_g, char *err,

@@ -314,9 +314,12 @@ typedef struct hdmd_growth_info {
     int64_t grid_rebuilds; /* standard method: grids rebuilt for larger disks  */
     double pressure_Z;     /* reduced pressure of the last complete window (NaN: none) */
     int stopped;           /* 1: --until-pressure reached, hdmd_sim_run returns at once */
+    int jammed;            /* 1: the packing jammed (8 n + 1000 collisions without the clock
+                              moving); hdmd_sim_run returns at once, as when stopped */
 } hdmd_growth_info;
 void hdmd_sim_growth_info(const hdmd_sim *s, hdmd_growth_info *g);
-/* 1 when --until-pressure stopped the growth (hdmd_sim_run then does nothing). */
+/* 1 when --until-pressure stopped the growth or the packing jammed
+ * (hdmd_sim_run then does nothing). */
 int hdmd_sim_growth_stopped(const hdmd_sim *s);
 /* The largest disk radius now (the growing radius at the current time). */
 double hdmd_sim_max_radius(const hdmd_sim *s);

@@ -46,7 +46,14 @@ static int parse_header(char *line, kv *out, int maxkv, char *err, size_t errlen
         }
         out[n].key[k] = 0;
         if (*p != '=') {
-            snprintf(err, errlen, "header: key '%s' has no '=value'", out[n].key);
+            /* after a key, name it: a bare word there is most often the rest
+             * of its value (Lattice="" 0 0 ...: the quotes closed too early) */
+            if (n > 0)
+                snprintf(err, errlen,
+                         "header: '%s' after %s=\"%.40s\" is not key=value "
+                         "(a value with spaces goes in one pair of double quotes)",
+                         out[n].key, out[n - 1].key, out[n - 1].val);
+            else snprintf(err, errlen, "header: key '%s' has no '=value'", out[n].key);
             return -1;
         }
         p++;

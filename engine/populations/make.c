@@ -13,6 +13,7 @@
  * Returns HDMD_OK; HDMD_EINVAL or HDMD_EFORMAT for a population that cannot
  * be made (bad input); HDMD_ESTATE when a packing could not be reached or the
  * final check failed; HDMD_ENOMEM.  err says why. */
+#include <float.h>
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
@@ -90,6 +91,30 @@ static int make_sizes(const hdmd_pop_spec *spec, uint64_t seed, size_t n, arrays
                  "%s: area fraction %.6f >= 1: the disks cannot fit in the box "
                  "(box = %.17g %.17g)",
                  spec->name, phi, spec->lx, spec->ly);
+        return HDMD_EINVAL;
+    }
+    return 0;
+}
+
+/* The fastest disks (the lightest: m = D^3, speed sqrt(3 kT / m)) within
+ * io/state.c's limit on velocity components (1e50; 1e49 here, for the drift
+ * removal and the rescale after it), so that a too hot or too fine
+ * population is refused naming its fields, not a disk of the state made from
+ * it (a diameter of 1.2e-38 in a box of 60 gave speeds of 1e57). */
+static int check_speeds(const hdmd_pop_spec *spec, size_t n, const arrays *w, double kT, char *err, size_t errlen)
+{
+    size_t lo = 0;
+    for (size_t i = 1; i < n; i++)
+        if (w->m[i] < w->m[lo]) lo = i;
+    const double v = sqrt(3.0 * kT / w->m[lo]);
+    /* the float build's own range ends below 1e50 */
+    const double lim = sizeof(hdmd_real) < sizeof(double) ? 0.1 * FLT_MAX : 1e49;
+    if (n && !(v <= lim)) {
+        snprintf(err, errlen,
+                 "%s: the smallest disks (diameter %.6g, mass D^3 = %.3g) would move at %.3g at "
+                 "temperature_K = %.6g, above a state's limit of %.0e length units per time unit: "
+                 "larger diameters or a lower temperature_K",
+                 spec->name, w->d[lo], w->m[lo], v, spec->temperature_K, 10 * lim);
         return HDMD_EINVAL;
     }
     return 0;
@@ -210,6 +235,7 @@ int hdmd_pop_make(const hdmd_pop_spec *spec, uint64_t seed, const hdmd_pop_make_
     if ((rc = make_sizes(spec, seed, n, &w, err, errlen))) goto done;
     if ((rc = make_positions(spec, seed, n, o, &w, made, err, errlen))) goto done;
     hdmd_pop_units_of(spec, &made->units);
+    if ((rc = check_speeds(spec, n, &w, made->units.kT, err, errlen))) goto done;
     hdmd_rng rng;
     hdmd_rng_seed(&rng, seed, HDMD_RNG_VELO);
     if ((rc = hdmd_pop_velocities(n, w.d, w.m, made->units.kT, &rng, w.vx, w.vy, err, errlen))) goto done;
