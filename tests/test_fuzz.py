@@ -555,15 +555,41 @@ def _two(vx, m=1.0, r=0.5, L=10.0, v2=None):
     ('2\nLattice="" 0 0 0 12.0 0 0 0 1" Properties=id:I:1:pos:R:3:velo:R:3:radius:R:1:mass:R:1 Time=0\n'
      "10 2.0 2.0 0 0.0 0.0 0 0.5 1.0\n13 6.0 2.0 0 0.0 0.0 0 0.5 1.0\n",
      ["header", "'0' after Lattice=\"\"", "double quotes"]),
+    # (session 14) two disks of one id: the message said "id: 13", not which field
+    ("2\n" + HEADER_TMPL.format(lx=12, ly=12, time=0) + "\n13 6 2 0 0 0 0 0.5 1\n13 6 2 0 0 0 0 0.5 1\n",
+     ["disk id 13 appears more than once"]),
+    # (session 14) control characters echoed into the message split it into four lines
+    ("\x0b\x0b\x1c", ["number of disks '\\x0b\\x0b\\x1c'"]),
 ], ids=["ke-overflow", "speed-1e300", "ke-overflow-mass", "radius-subnormal", "box-1e-300", "at-rest",
         "moving-together", "speed-1e-300", "no-disk", "one-disk", "count-int64", "count-4e9", "time-1e300",
-        "mass-1e-300-box-1e-29", "mass-1e300-radius-1e5", "header-quote-closed-early"])
+        "mass-1e-300-box-1e-29", "mass-1e300-radius-1e5", "header-quote-closed-early", "id-twice",
+        "control-characters"])
 def test_hostile_state_regressions(hdmd, tmp_path, text, words):
     proc, left = _run_text(hdmd, tmp_path, text)
     assert proc.returncode == 2, (proc.returncode, proc.stderr)
     assert not left, left
+    assert len(proc.stderr.strip().splitlines()) == 1, proc.stderr
     for w in words:
         assert w in proc.stderr, (w, proc.stderr)
+
+
+@pytest.mark.parametrize("cmd,args", [
+    ("run", ["--state", "in.xyz", "--method", "generalized", "--collisions", "5", "--cell-factor"]),
+    ("generate", ["--population", "mono", "--out", "s.xyz", "--seed"]),
+    ("geometry", ["--diameter"]),
+])
+def test_control_characters_in_a_value_stay_on_one_line(hdmd, tmp_path, cmd, args):
+    """Found by make fuzz (session 14): --cell-factor $'\\x1e\\r\\x85' printed its value raw,
+    and the message took four lines (a carriage return overwrites it on a terminal).
+    Every command writes stderr through one sink (cli/args.c hdmd_cli_err) that shows
+    C0 and C1 controls as escapes."""
+    (tmp_path / "in.xyz").write_text(GOOD_STATE)
+    out = tmp_path / "out"
+    out.mkdir()
+    proc = call(hdmd, [cmd, *args, "1\x1e\r\x85\u2028x"], out)
+    assert proc.returncode == 2, (proc.returncode, proc.stderr)
+    assert len(proc.stderr.strip().splitlines()) == 1, repr(proc.stderr)
+    assert "1\\x1e\\x0d\\u0085\\u2028x" in proc.stderr, repr(proc.stderr)
 
 
 @pytest.mark.parametrize("text,words", [

@@ -1,6 +1,7 @@
 /* cli/args.c -- numbers and option names on the command line (cli/args.h). */
 #include <errno.h>
 #include <math.h>
+#include <stdarg.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -17,9 +18,9 @@ int hdmd_arg_real(const char *cmd, const char *flag, const char *v, double lo, i
         *out = x;
         return 0;
     }
-    if (isinf(lo)) fprintf(stderr, "hdmd %s: %s = '%s' is not a finite number\n", cmd, flag, v);
-    else if (strict && lo == 0) fprintf(stderr, "hdmd %s: %s = '%s' must be a positive number\n", cmd, flag, v);
-    else fprintf(stderr, "hdmd %s: %s = '%s' must be a number %s %g\n", cmd, flag, v, strict ? ">" : ">=", lo);
+    if (isinf(lo)) hdmd_cli_err("hdmd %s: %s = '%s' is not a finite number\n", cmd, flag, v);
+    else if (strict && lo == 0) hdmd_cli_err("hdmd %s: %s = '%s' must be a positive number\n", cmd, flag, v);
+    else hdmd_cli_err("hdmd %s: %s = '%s' must be a number %s %g\n", cmd, flag, v, strict ? ">" : ">=", lo);
     return -1;
 }
 
@@ -29,7 +30,7 @@ int hdmd_arg_i64(const char *cmd, const char *flag, const char *v, int64_t lo, i
     errno = 0;
     long long x = strtoll(v, &end, 10);
     if (end == v || *end || errno || x < lo) {
-        fprintf(stderr, "hdmd %s: %s = '%s' must be an integer >= %lld\n", cmd, flag, v, (long long)lo);
+        hdmd_cli_err("hdmd %s: %s = '%s' must be an integer >= %lld\n", cmd, flag, v, (long long)lo);
         return -1;
     }
     *out = x;
@@ -48,7 +49,7 @@ int hdmd_arg_u64(const char *cmd, const char *flag, const char *v, uint64_t lo, 
             return 0;
         }
     }
-    fprintf(stderr, "hdmd %s: %s = '%s' must be an integer in %llu .. 2^64-1\n", cmd, flag, v, (unsigned long long)lo);
+    hdmd_cli_err("hdmd %s: %s = '%s' must be an integer in %llu .. 2^64-1\n", cmd, flag, v, (unsigned long long)lo);
     return -1;
 }
 
@@ -57,4 +58,42 @@ int hdmd_arg_known(const char *flag, const char *const *names)
     for (int q = 0; names[q]; q++)
         if (!strcmp(flag, names[q])) return 1;
     return 0;
+}
+
+void hdmd_cli_err(const char *fmt, ...)
+{
+    char small[1024], *buf = small;
+    va_list ap;
+    va_start(ap, fmt);
+    int n = vsnprintf(small, sizeof small, fmt, ap);
+    va_end(ap);
+    if (n < 0) return;
+    if ((size_t)n >= sizeof small) { /* a long message: format it again in full */
+        buf = malloc((size_t)n + 1);
+        if (!buf) {
+            fputs(small, stderr);
+            return;
+        }
+        va_start(ap, fmt);
+        vsnprintf(buf, (size_t)n + 1, fmt, ap);
+        va_end(ap);
+    }
+    size_t keep = (size_t)n; /* the trailing newlines */
+    while (keep > 0 && buf[keep - 1] == '\n') keep--;
+    for (size_t k = 0; k < (size_t)n; k++) {
+        unsigned char c = (unsigned char)buf[k], c1 = k + 1 < (size_t)n ? (unsigned char)buf[k + 1] : 0;
+        if ((c < 0x20 || c == 0x7f) && !(c == '\n' && k >= keep)) {
+            fprintf(stderr, "\\x%02x", c);
+        } else if (c == 0xc2 && c1 >= 0x80 && c1 <= 0x9f) { /* UTF-8 of a C1 control (U+0085: next line) */
+            fprintf(stderr, "\\u%04x", c1);
+            k++;
+        } else if (c == 0xe2 && c1 == 0x80 && k + 2 < (size_t)n &&
+                   ((unsigned char)buf[k + 2] == 0xa8 || (unsigned char)buf[k + 2] == 0xa9)) { /* U+2028, U+2029 */
+            fprintf(stderr, "\\u%04x", 0x2000 + (unsigned char)buf[k + 2] - 0x80);
+            k += 2;
+        } else {
+            fputc(c, stderr);
+        }
+    }
+    if (buf != small) free(buf);
 }

@@ -16,4 +16,11 @@ int hdmd_arg_i64(const char *cmd, const char *flag, const char *v, int64_t lo, i
 int hdmd_arg_u64(const char *cmd, const char *flag, const char *v, uint64_t lo, uint64_t *out);
 /* 1 when flag is one of names (NULL-terminated): the option tables. */
 int hdmd_arg_known(const char *flag, const char *const *names);
+/* The one way the commands write to stderr: printf's format, but a control
+ * character in the text (a value echoed from the command line or a file:
+ * a vertical tab, a carriage return) is written as \xNN (UTF-8's C1 controls
+ * and line separators as \uNNNN), so that it cannot
+ * split or overwrite the message on a terminal; only the trailing newlines
+ * of each call stay newlines. */
+void hdmd_cli_err(const char *fmt, ...) __attribute__((format(printf, 1, 2)));
 #endif

@@ -90,11 +90,11 @@ static int parse_args(int argc, char **argv, gen_args *a)
             continue;
         }
         if (!hdmd_arg_known(f, takes_value)) {
-            fprintf(stderr, "hdmd generate: unknown option '%s' (see hdmd generate --help)\n", f);
+            hdmd_cli_err("hdmd generate: unknown option '%s' (see hdmd generate --help)\n", f);
             return 2;
         }
         if (k + 1 >= argc) {
-            fprintf(stderr, "hdmd generate: %s needs a value\n", f);
+            hdmd_cli_err("hdmd generate: %s needs a value\n", f);
             return 2;
         }
         const char *v = argv[++k];
@@ -103,7 +103,7 @@ static int parse_args(int argc, char **argv, gen_args *a)
         else if (!strcmp(f, "--report")) a->report = v;
         else if (!strcmp(f, "--placement")) {
             if (strcmp(v, "auto") && strcmp(v, "insert") && strcmp(v, "compress")) {
-                fprintf(stderr, "hdmd generate: --placement = '%s' must be auto, insert or compress\n", v);
+                hdmd_cli_err("hdmd generate: --placement = '%s' must be auto, insert or compress\n", v);
                 return 2;
             }
             a->make.placement = v;
@@ -120,16 +120,16 @@ static int parse_args(int argc, char **argv, gen_args *a)
         }
     }
     if (!a->population) {
-        fprintf(stderr, "hdmd generate: --population is required (see --help)\n");
+        hdmd_cli_err("hdmd generate: --population is required (see --help)\n");
         return 2;
     }
     if (a->print) return 0;
     if (!a->have_seed) {
-        fprintf(stderr, "hdmd generate: --seed is required (see --help)\n");
+        hdmd_cli_err("hdmd generate: --seed is required (see --help)\n");
         return 2;
     }
     if (!a->out) {
-        fprintf(stderr, "hdmd generate: --out is required (see --help)\n");
+        hdmd_cli_err("hdmd generate: --out is required (see --help)\n");
         return 2;
     }
     return 0;
@@ -243,7 +243,7 @@ int hdmd_cli_generate(int argc, char **argv)
     char err[1024];
     hdmd_pop_spec spec;
     if ((rc = hdmd_pop_load(a.population, &spec, err, sizeof err))) {
-        fprintf(stderr, "hdmd generate: %s\n", err);
+        hdmd_cli_err("hdmd generate: %s\n", err);
         return rc == HDMD_ENOMEM ? 1 : 2;
     }
     if (a.print) {
@@ -254,21 +254,21 @@ int hdmd_cli_generate(int argc, char **argv)
     hdmd_state st;
     hdmd_pop_made made;
     if ((rc = hdmd_pop_make(&spec, a.seed, &a.make, &st, &made, err, sizeof err))) {
-        fprintf(stderr, "hdmd generate: %s\n", err);
+        hdmd_cli_err("hdmd generate: %s\n", err);
         hdmd_pop_free(&spec);
         return exit_of(rc);
     }
     int status = 0;
     if ((rc = write_outputs(&a, &spec, &st, &made, hdmd_pop_seconds() - t0, err, sizeof err))) {
-        fprintf(stderr, "hdmd generate: %s\n", err);
+        hdmd_cli_err("hdmd generate: %s\n", err);
         status = 1;
     } else if (!a.make.quiet) {
-        fprintf(stderr, "hdmd generate: %s seed %llu: %zu disks, area fraction %.6f, %s", spec.name,
-                (unsigned long long)a.seed, st.n, hdmd_state_area_fraction(&st), made.placement);
+        hdmd_cli_err("hdmd generate: %s seed %llu: %zu disks, area fraction %.6f, %s", spec.name,
+                     (unsigned long long)a.seed, st.n, hdmd_state_area_fraction(&st), made.placement);
         if (made.have_comp)
-            fprintf(stderr, " (%lld collisions, %lld growth steps, %.1f s)", (long long)made.comp.collisions,
-                    (long long)made.comp.growth_steps, made.comp.seconds);
-        fprintf(stderr, ", %.2f s -> %s\n", hdmd_pop_seconds() - t0, a.out);
+            hdmd_cli_err(" (%lld collisions, %lld growth steps, %.1f s)", (long long)made.comp.collisions,
+                         (long long)made.comp.growth_steps, made.comp.seconds);
+        hdmd_cli_err(", %.2f s -> %s\n", hdmd_pop_seconds() - t0, a.out);
     }
     hdmd_state_free(&st);
     hdmd_pop_free(&spec);

@@ -38,7 +38,7 @@ static int hgrid_levels(const char *state, int levels, double ratio, const char 
     char err[512];
     int rc = hdmd_xyz_read(state, &st, err, sizeof err);
     if (rc) {
-        fprintf(stderr, "hdmd geometry: --hgrid %s: %s\n", state, err);
+        hdmd_cli_err("hdmd geometry: --hgrid %s: %s\n", state, err);
         return rc == HDMD_EIO ? 1 : 2;
     }
     hdmd_options opt;
@@ -48,14 +48,14 @@ static int hgrid_levels(const char *state, int levels, double ratio, const char 
     opt.hgrid_ratio = ratio;
     hdmd_sim *s;
     if ((rc = hdmd_sim_create(&s, &st, &opt, err, sizeof err))) {
-        fprintf(stderr, "hdmd geometry: --hgrid %s: %s\n", state, err);
+        hdmd_cli_err("hdmd geometry: --hgrid %s: %s\n", state, err);
         hdmd_state_free(&st);
         return rc == HDMD_ENOMEM ? 1 : 2;
     }
     char *tmp = NULL;
     FILE *f = stdout;
     if (out && hdmd_atomic_open(out, &f, &tmp, err, sizeof err)) {
-        fprintf(stderr, "hdmd geometry: --out %s: %s\n", out, err);
+        hdmd_cli_err("hdmd geometry: --out %s: %s\n", out, err);
         hdmd_sim_free(s);
         hdmd_state_free(&st);
         return 1;
@@ -87,7 +87,7 @@ static int hgrid_levels(const char *state, int levels, double ratio, const char 
         rc = hdmd_atomic_commit(f, tmp, out, err, sizeof err);
         free(tmp);
         if (rc) {
-            fprintf(stderr, "hdmd geometry: --out %s: %s\n", out, err);
+            hdmd_cli_err("hdmd geometry: --out %s: %s\n", out, err);
             return 1;
         }
     }
@@ -122,7 +122,7 @@ int hdmd_cli_geometry(int argc, char **argv)
             return 0;
         }
         if (k + 1 >= argc) {
-            fprintf(stderr, "hdmd geometry: '%s' needs a value (see --help)\n", a);
+            hdmd_cli_err("hdmd geometry: '%s' needs a value (see --help)\n", a);
             return 2;
         }
         const char *v = argv[++k];
@@ -139,28 +139,28 @@ int hdmd_cli_geometry(int argc, char **argv)
         else if (!strcmp(a, "--levels")) {
             if (hdmd_arg_i64("geometry", a, v, 1, &levels)) return 2;
             if (levels > 32) {
-                fprintf(stderr, "hdmd geometry: --levels = '%s' must be 1 .. 32\n", v);
+                hdmd_cli_err("hdmd geometry: --levels = '%s' must be 1 .. 32\n", v);
                 return 2;
             }
         } else if (!strcmp(a, "--level-ratio")) {
             if (hdmd_arg_real("geometry", a, v, 1, 1, &level_ratio)) return 2;
         } else if (!strcmp(a, "--hosts")) {
             if (hdmd_host_policy_parse(v, &hosts)) {
-                fprintf(stderr, "hdmd geometry: --hosts = '%s' is not symmetric, dense or sparse\n", v);
+                hdmd_cli_err("hdmd geometry: --hosts = '%s' is not symmetric, dense or sparse\n", v);
                 return 2;
             }
         } else {
-            fprintf(stderr, "hdmd geometry: unknown option '%s' (see --help)\n", a);
+            hdmd_cli_err("hdmd geometry: unknown option '%s' (see --help)\n", a);
             return 2;
         }
     }
     if (hgrid) return hgrid_levels(hgrid, (int)levels, level_ratio, out);
     if (levels || level_ratio) {
-        fprintf(stderr, "hdmd geometry: --levels and --level-ratio go with --hgrid STATE.xyz\n");
+        hdmd_cli_err("hdmd geometry: --levels and --level-ratio go with --hgrid STATE.xyz\n");
         return 2;
     }
     if (D < 0) {
-        fprintf(stderr, "hdmd geometry: --diameter is required\n");
+        hdmd_cli_err("hdmd geometry: --diameter is required\n");
         return 2;
     }
     if (hy < 0) hy = h;
@@ -169,20 +169,20 @@ int hdmd_cli_geometry(int argc, char **argv)
      * the count to int first; a ratio past 1e6 is refused here, before that
      * conversion can overflow */
     if (!(D / h <= 1e6) || !(D / hy <= 1e6) || !(r0 / h <= 1e6)) {
-        fprintf(stderr, "hdmd geometry: --diameter = %g is %g cells of --cell = %g: too large\n", D,
-                D / (h < hy ? h : hy), h < hy ? h : hy);
+        hdmd_cli_err("hdmd geometry: --diameter = %g is %g cells of --cell = %g: too large\n", D, D / (h < hy ? h : hy),
+                     h < hy ? h : hy);
         return 2;
     }
     hdmd_geometry g;
     char err[256];
     if (hdmd_geometry_build(&g, D / 2, r0, h, hy, hosts, err, sizeof err)) {
-        fprintf(stderr, "hdmd geometry: %s\n", err);
+        hdmd_cli_err("hdmd geometry: %s\n", err);
         return 2;
     }
     char *tmp = NULL;
     FILE *f = stdout;
     if (out && hdmd_atomic_open(out, &f, &tmp, err, sizeof err)) {
-        fprintf(stderr, "hdmd geometry: --out %s: %s\n", out, err);
+        hdmd_cli_err("hdmd geometry: --out %s: %s\n", out, err);
         hdmd_geometry_free(&g);
         return 1;
     }
@@ -207,7 +207,7 @@ int hdmd_cli_geometry(int argc, char **argv)
         int rc = hdmd_atomic_commit(f, tmp, out, err, sizeof err);
         free(tmp);
         if (rc) {
-            fprintf(stderr, "hdmd geometry: --out %s: %s\n", out, err);
+            hdmd_cli_err("hdmd geometry: --out %s: %s\n", out, err);
             return 1;
         }
     }

@@ -3,6 +3,7 @@
 #include <string.h>
 
 #include "hdmd.h"
+#include "cli/args.h"
 #include "cli/cli.h"
 
 static void usage(FILE *out)
@@ -46,7 +47,7 @@ int main(int argc, char **argv)
         usage(stdout);
         return 0;
     }
-    fprintf(stderr, "hdmd: unknown command '%s'\n\n", cmd);
+    hdmd_cli_err("hdmd: unknown command '%s'\n\n", cmd);
     usage(stderr);
     return 2;
 }

@@ -222,7 +222,7 @@ static int obs_parse(observers *o, const char *v, int *pressure)
 {
     char buf[256];
     if (strlen(v) >= sizeof buf) {
-        fprintf(stderr, "hdmd run: --observe: list too long\n");
+        hdmd_cli_err("hdmd run: --observe: list too long\n");
         return -1;
     }
     snprintf(buf, sizeof buf, "%s", v);
@@ -248,10 +248,9 @@ static int obs_parse(observers *o, const char *v, int *pressure)
                 found = 1;
             }
         if (!found) {
-            fprintf(stderr,
-                    "hdmd run: --observe: '%s' is not an observable this engine models "
-                    "(known: pressure, velocity, gr, overlap, frames, events, series, none)\n",
-                    t);
+            hdmd_cli_err("hdmd run: --observe: '%s' is not an observable this engine models "
+                         "(known: pressure, velocity, gr, overlap, frames, events, series, none)\n",
+                         t);
             return -1;
         }
     }
@@ -293,7 +292,7 @@ static int obs_paths(observers *o)
         o->path[k] =
             join(o->prefix, OBS_SUFFIX[k], k == 3 ? (o->frames_format == HDMD_FRAMES_GSD ? ".gsd" : ".xyz") : NULL);
         if (!o->path[k]) {
-            fprintf(stderr, "hdmd run: out of memory\n");
+            hdmd_cli_err("hdmd run: out of memory\n");
             return 1;
         }
     }
@@ -325,7 +324,7 @@ static int obs_open(observers *o, hdmd_sim *s, hdmd_state *st)
         o->have_fr = 1;
     if (!rc && (o->want & OBS_SERIES) && !(rc = hdmd_series_open(&o->se, o->path[4], err, sizeof err))) o->have_se = 1;
     if (rc) {
-        fprintf(stderr, "hdmd run: --observe: %s\n", err);
+        hdmd_cli_err("hdmd run: --observe: %s\n", err);
         return rc == HDMD_EINVAL ? 2 : 1;
     }
     return 0;
@@ -359,7 +358,7 @@ static int obs_finish(observers *o)
     }
     return 0;
 fail:
-    fprintf(stderr, "hdmd run: --observe: %s\n", err);
+    hdmd_cli_err("hdmd run: --observe: %s\n", err);
     return -1;
 }
 
@@ -497,7 +496,7 @@ static int obs_continue(observers *o, hdmd_sim *s, hdmd_state *st, hdmd_buf *b, 
         rc = HDMD_EFORMAT;
     }
     if (rc) {
-        fprintf(stderr, "hdmd run: --resume %s: %s\n", ckpt, err);
+        hdmd_cli_err("hdmd run: --resume %s: %s\n", ckpt, err);
         return rc == HDMD_ENOMEM ? 1 : 2;
     }
     return 0;
@@ -651,9 +650,9 @@ static int run_phase(hdmd_sim *s, const char *phase, int64_t ncoll, int64_t done
         if (progress > 0 && t - last >= progress) {
             hdmd_counters c;
             hdmd_sim_counters(s, &c);
-            fprintf(stderr, "hdmd run: %s %lld/%lld collisions (%.1f%%), %.3g collisions/s, t = %.6g\n", phase,
-                    (long long)done, (long long)ncoll, 100.0 * (double)done / (double)ncoll,
-                    (double)(c.collisions - c0.collisions) / (t - t0), hdmd_sim_time(s));
+            hdmd_cli_err("hdmd run: %s %lld/%lld collisions (%.1f%%), %.3g collisions/s, t = %.6g\n", phase,
+                         (long long)done, (long long)ncoll, 100.0 * (double)done / (double)ncoll,
+                         (double)(c.collisions - c0.collisions) / (t - t0), hdmd_sim_time(s));
             last = t;
         }
         if (max_wall > 0 && t - t0 >= max_wall && done < ncoll) {
@@ -731,7 +730,7 @@ static int choice(const char *flag, const char *v, const char *w0, const char *w
 {
     if (!strcmp(v, w0)) return 0;
     if (!strcmp(v, w1)) return 1;
-    fprintf(stderr, "hdmd run: %s = '%s' is not %s or %s\n", flag, v, w0, w1);
+    hdmd_cli_err("hdmd run: %s = '%s' is not %s or %s\n", flag, v, w0, w1);
     return -1;
 }
 
@@ -759,7 +758,7 @@ static int parse_option(run_args *r, const char *a, const char *v)
     else if (!strcmp(a, "--summary")) r->summary_path = v;
     else if (!strcmp(a, "--method")) {
         if (hdmd_method_parse(v, &opt->method)) {
-            fprintf(stderr, "hdmd run: --method = '%s' is not one of allpairs, standard, generalized, hgrid\n", v);
+            hdmd_cli_err("hdmd run: --method = '%s' is not one of allpairs, standard, generalized, hgrid\n", v);
             return 2;
         }
         r->have_method = 1;
@@ -779,7 +778,7 @@ static int parse_option(run_args *r, const char *a, const char *v)
         int64_t k;
         if (hdmd_arg_i64("run", a, v, 1, &k)) return 2;
         if (k > 32) {
-            fprintf(stderr, "hdmd run: --levels = '%s' must be 1 .. 32\n", v);
+            hdmd_cli_err("hdmd run: --levels = '%s' must be 1 .. 32\n", v);
             return 2;
         }
         opt->hgrid_levels = (int)k;
@@ -801,12 +800,12 @@ static int parse_option(run_args *r, const char *a, const char *v)
         else opt->crossing_scan = c ? HDMD_SCAN_FORWARD : HDMD_SCAN_FULL;
     } else if (!strcmp(a, "--hosts")) {
         if (hdmd_host_policy_parse(v, &opt->hosts)) {
-            fprintf(stderr, "hdmd run: --hosts = '%s' is not symmetric, dense or sparse\n", v);
+            hdmd_cli_err("hdmd run: --hosts = '%s' is not symmetric, dense or sparse\n", v);
             return 2;
         }
     } else if (!strcmp(a, "--kernel")) {
         if (hdmd_kernel_parse(v, &opt->kernel)) {
-            fprintf(stderr, "hdmd run: --kernel = '%s' is not auto, scalar, avx2 or avx512\n", v);
+            hdmd_cli_err("hdmd run: --kernel = '%s' is not auto, scalar, avx2 or avx512\n", v);
             return 2;
         }
     } else if (!strcmp(a, "--small-scan")) {
@@ -814,7 +813,7 @@ static int parse_option(run_args *r, const char *a, const char *v)
         else if (!strcmp(v, "direct")) opt->small_scan = HDMD_SMALL_DIRECT;
         else if (!strcmp(v, "batch")) opt->small_scan = HDMD_SMALL_BATCH;
         else {
-            fprintf(stderr, "hdmd run: --small-scan = '%s' is not auto, direct or batch\n", v);
+            hdmd_cli_err("hdmd run: --small-scan = '%s' is not auto, direct or batch\n", v);
             return 2;
         }
     } else if (!strcmp(a, "--queue")) {
@@ -824,7 +823,7 @@ static int parse_option(run_args *r, const char *a, const char *v)
         if (obs_parse(obs, v, &opt->observe_pressure)) return 2;
     } else if (!strcmp(a, "--observe-out")) {
         if (!*v) {
-            fprintf(stderr, "hdmd run: --observe-out needs a non-empty prefix\n");
+            hdmd_cli_err("hdmd run: --observe-out needs a non-empty prefix\n");
             return 2;
         }
         obs->prefix = v;
@@ -899,15 +898,15 @@ static int parse_args(int argc, char **argv, run_args *r)
             continue;
         }
         if (strncmp(a, "--", 2) != 0) {
-            fprintf(stderr, "hdmd run: unexpected argument '%s' (see hdmd run --help)\n", a);
+            hdmd_cli_err("hdmd run: unexpected argument '%s' (see hdmd run --help)\n", a);
             return 2;
         }
         if (!hdmd_arg_known(a, takes_value)) {
-            fprintf(stderr, "hdmd run: unknown option '%s' (see hdmd run --help)\n", a);
+            hdmd_cli_err("hdmd run: unknown option '%s' (see hdmd run --help)\n", a);
             return 2;
         }
         if (k + 1 >= argc) {
-            fprintf(stderr, "hdmd run: option '%s' needs a value\n", a);
+            hdmd_cli_err("hdmd run: option '%s' needs a value\n", a);
             return 2;
         }
         if (!r->defining && !hdmd_arg_known(a, outputs)) r->defining = a;
@@ -922,8 +921,7 @@ static int check_args(run_args *r)
 {
     observers *obs = &r->obs;
     if (r->resume_path && r->defining) {
-        fprintf(
-            stderr,
+        hdmd_cli_err(
             "hdmd run: %s comes from the checkpoint: with --resume give only --summary, --dump, "
             "--checkpoint, --checkpoint-every, --stop-after, --progress, --max-wall, --kernel, --small-scan, --quiet\n",
             r->defining);
@@ -931,7 +929,7 @@ static int check_args(run_args *r)
     }
     if (r->resume_path && !r->ckpt_path) r->ckpt_path = r->resume_path;
     if (!r->ckpt_path && (r->ckpt_every > 0 || r->stop_after > 0)) {
-        fprintf(stderr, "hdmd run: --checkpoint-every and --stop-after need --checkpoint FILE\n");
+        hdmd_cli_err("hdmd run: --checkpoint-every and --stop-after need --checkpoint FILE\n");
         return 2;
     }
     if (r->resume_path) return 0; /* the rest is the checkpoint's */
@@ -941,69 +939,65 @@ static int check_args(run_args *r)
             : r->merge_log_path                ? "--merge-log"
                                                : NULL;
         if (needs && !r->coagulate) {
-            fprintf(stderr, "hdmd run: %s needs --coagulate\n", needs);
+            hdmd_cli_err("hdmd run: %s needs --coagulate\n", needs);
             return 2;
         }
         if (r->have_seed && !r->thermostat) {
-            fprintf(stderr, "hdmd run: --seed = %llu: only --thermostat draws random numbers\n",
-                    (unsigned long long)r->seed);
+            hdmd_cli_err("hdmd run: --seed = %llu: only --thermostat draws random numbers\n",
+                         (unsigned long long)r->seed);
             return 2;
         }
         if (r->merge_log_path && r->ckpt_path) {
-            fprintf(stderr,
-                    "hdmd run: --merge-log %s with --checkpoint: a resumed run does not continue the "
-                    "merge log yet (the coagulation itself is checkpointed)\n",
-                    r->merge_log_path);
+            hdmd_cli_err("hdmd run: --merge-log %s with --checkpoint: a resumed run does not continue the "
+                         "merge log yet (the coagulation itself is checkpointed)\n",
+                         r->merge_log_path);
             return 2;
         }
         if (r->coagulate && (obs->want & (OBS_VELOCITY | OBS_GR))) {
-            fprintf(stderr,
-                    "hdmd run: --coagulate with --observe velocity or gr: their normalisation assumes "
-                    "a fixed number of equal-mass disks\n");
+            hdmd_cli_err("hdmd run: --coagulate with --observe velocity or gr: their normalisation assumes "
+                         "a fixed number of equal-mass disks\n");
             return 2;
         }
         if (r->coagulate && r->opt.method == HDMD_HGRID) {
             /* a merged disk soon outgrows the levels the recipe built, and
              * re-levelling inside a merge is not written yet */
-            fprintf(stderr,
-                    "hdmd run: --coagulate with --method hgrid: not supported yet (merged disks "
-                    "outgrow the levels); use allpairs, standard or generalized\n");
+            hdmd_cli_err("hdmd run: --coagulate with --method hgrid: not supported yet (merged disks "
+                         "outgrow the levels); use allpairs, standard or generalized\n");
             return 2;
         }
         if (r->coagulate && r->until_disks > 0 && r->ncoll < 0) r->ncoll = INT64_MAX / 4; /* until M are left */
     }
     if (!r->state_path) {
-        fprintf(stderr, "hdmd run: --state is required (see hdmd run --help)\n");
+        hdmd_cli_err("hdmd run: --state is required (see hdmd run --help)\n");
         return 2;
     }
     if (!r->have_method) {
-        fprintf(stderr, "hdmd run: --method is required (allpairs, standard, generalized, hgrid)\n");
+        hdmd_cli_err("hdmd run: --method is required (allpairs, standard, generalized, hgrid)\n");
         return 2;
     }
     if ((r->opt.hgrid_levels || r->opt.hgrid_ratio) && r->opt.method != HDMD_HGRID) {
-        fprintf(stderr, "hdmd run: %s is a knob of --method hgrid, not of --method %s\n",
-                r->opt.hgrid_levels ? "--levels" : "--level-ratio", hdmd_method_name(r->opt.method));
+        hdmd_cli_err("hdmd run: %s is a knob of --method hgrid, not of --method %s\n",
+                     r->opt.hgrid_levels ? "--levels" : "--level-ratio", hdmd_method_name(r->opt.method));
         return 2;
     }
     if (r->auto_knob && r->opt.method != (strcmp(r->auto_knob, "--scale") ? HDMD_STANDARD : HDMD_GENERALIZED)) {
-        fprintf(stderr,
-                "hdmd run: %s auto with --method %s: auto is --scale for generalized, --cell-factor for standard\n",
-                r->auto_knob, hdmd_method_name(r->opt.method));
+        hdmd_cli_err(
+            "hdmd run: %s auto with --method %s: auto is --scale for generalized, --cell-factor for standard\n",
+            r->auto_knob, hdmd_method_name(r->opt.method));
         return 2;
     }
     if (r->ncoll < 0) {
-        fprintf(stderr, "hdmd run: --collisions is required\n");
+        hdmd_cli_err("hdmd run: --collisions is required\n");
         return 2;
     }
     if ((obs->want & OBS_SAMPLED) && !obs->prefix) {
-        fprintf(stderr,
-                "hdmd run: --observe velocity, gr, overlap, frames and series write files: "
-                "give --observe-out PREFIX\n");
+        hdmd_cli_err("hdmd run: --observe velocity, gr, overlap, frames and series write files: "
+                     "give --observe-out PREFIX\n");
         return 2;
     }
     if ((obs->want & OBS_EVENTS) && !r->log_path) {
         if (!obs->prefix) {
-            fprintf(stderr, "hdmd run: --observe events needs --observe-out PREFIX or --event-log FILE\n");
+            hdmd_cli_err("hdmd run: --observe events needs --observe-out PREFIX or --event-log FILE\n");
             return 2;
         }
         if (!(r->events_path = join(obs->prefix, ".events.csv", NULL))) return 1;
@@ -1011,25 +1005,24 @@ static int check_args(run_args *r)
     }
     if (r->log_path) obs->want |= OBS_EVENTS;
     if (r->opt.until_pressure > 0 && !(r->opt.grow > 0)) { /* growth (issue 13) */
-        fprintf(stderr, "hdmd run: --until-pressure %g needs --grow G (a static run's pressure does not rise)\n",
-                r->opt.until_pressure);
+        hdmd_cli_err("hdmd run: --until-pressure %g needs --grow G (a static run's pressure does not rise)\n",
+                     r->opt.until_pressure);
         return 2;
     }
     if (r->opt.grow > 0) {
         if (r->coagulate) {
-            fprintf(stderr, "hdmd run: --grow %g with --coagulate: growth and coagulation do not go together yet\n",
-                    r->opt.grow);
+            hdmd_cli_err("hdmd run: --grow %g with --coagulate: growth and coagulation do not go together yet\n",
+                         r->opt.grow);
             return 2;
         }
         if (r->opt.root == HDMD_ROOT_TEXTBOOK) {
-            fprintf(stderr, "hdmd run: --grow %g with --root textbook: growing disks use the stable root only\n",
-                    r->opt.grow);
+            hdmd_cli_err("hdmd run: --grow %g with --root textbook: growing disks use the stable root only\n",
+                         r->opt.grow);
             return 2;
         }
         if (r->opt.reset_every > 0) {
-            fprintf(stderr,
-                    "hdmd run: --grow %g with --reset-every %lld: growth steps move the time origin themselves\n",
-                    r->opt.grow, (long long)r->opt.reset_every);
+            hdmd_cli_err("hdmd run: --grow %g with --reset-every %lld: growth steps move the time origin themselves\n",
+                         r->opt.grow, (long long)r->opt.reset_every);
             return 2;
         }
     }
@@ -1045,13 +1038,13 @@ static int load_checkpoint(run_ctx *x)
     hdmd_small_scan small = a->opt.small_scan;
     int rc = hdmd_cli_checkpoint_read(a->resume_path, &x->rec, &x->s, &x->st, &x->obs_section, x->err, sizeof x->err);
     if (rc) {
-        fprintf(stderr, "hdmd run: --resume %s\n", x->err);
+        hdmd_cli_err("hdmd run: --resume %s\n", x->err);
         x->s = NULL;
         return rc == HDMD_ENOMEM ? 1 : 2;
     }
     x->have_state = 1;
     if ((rc = hdmd_sim_set_kernel(x->s, kernel, x->err, sizeof x->err))) {
-        fprintf(stderr, "hdmd run: --kernel: %s\n", x->err);
+        hdmd_cli_err("hdmd run: --kernel: %s\n", x->err);
         return 2;
     }
     hdmd_sim_set_small_scan(x->s, small);
@@ -1067,7 +1060,7 @@ static int load_checkpoint(run_ctx *x)
     a->ncoll = x->rec.ncoll;
     a->obs.want = x->rec.observe;
     if ((rc = obs_load_settings(&a->obs, &x->obs_section, &x->obs_opened, x->err, sizeof x->err))) {
-        fprintf(stderr, "hdmd run: --resume %s: %s\n", a->resume_path, x->err);
+        hdmd_cli_err("hdmd run: --resume %s: %s\n", a->resume_path, x->err);
         return rc == HDMD_ENOMEM ? 1 : 2;
     }
     a->state_path = x->rec.state_path;
@@ -1132,7 +1125,7 @@ static int load(run_ctx *x)
     rc = hdmd_xyz_read(a->state_path, &x->st, x->err, sizeof x->err);
     /* a state that cannot be read -- missing, unreadable, malformed -- is bad input */
     if (rc) {
-        fprintf(stderr, "hdmd run: %s\n", x->err);
+        hdmd_cli_err("hdmd run: %s\n", x->err);
         return rc == HDMD_ENOMEM ? 1 : 2;
     }
     x->have_state = 1;
@@ -1140,32 +1133,31 @@ static int load(run_ctx *x)
         size_t moved;
         double worst;
         if ((rc = hdmd_state_separate_rounded(&x->st, &moved, &worst))) {
-            fprintf(stderr, "hdmd run: out of memory\n");
+            hdmd_cli_err("hdmd run: out of memory\n");
             return 1;
         }
         if (moved)
-            fprintf(stderr,
-                    "hdmd run: %s: %zu pairs overlapped by rounding to this build's precision "
-                    "(at most %.3g) and were moved apart by that much\n",
-                    a->state_path, moved, worst);
+            hdmd_cli_err("hdmd run: %s: %zu pairs overlapped by rounding to this build's precision "
+                         "(at most %.3g) and were moved apart by that much\n",
+                         a->state_path, moved, worst);
     }
     if ((rc = hdmd_state_validate(&x->st, 1, 1e-9, x->err, sizeof x->err))) {
-        fprintf(stderr, "hdmd run: %s: %s\n", a->state_path, x->err);
+        hdmd_cli_err("hdmd run: %s: %s\n", a->state_path, x->err);
         return 2;
     }
     if (a->until_disks > 0 && (size_t)a->until_disks >= x->st.n) {
-        fprintf(stderr, "hdmd run: --until-disks = %lld must be below the number of disks (%zu in %s)\n",
-                (long long)a->until_disks, x->st.n, a->state_path);
+        hdmd_cli_err("hdmd run: --until-disks = %lld must be below the number of disks (%zu in %s)\n",
+                     (long long)a->until_disks, x->st.n, a->state_path);
         return 2;
     }
     if (a->ncoll + a->warmup > 0 && !can_collide(&x->st, x->err, sizeof x->err)) {
-        fprintf(stderr, "hdmd run: %s: %s (--collisions %lld, --warmup %lld)\n", a->state_path, x->err,
-                (long long)a->ncoll, (long long)a->warmup);
+        hdmd_cli_err("hdmd run: %s: %s (--collisions %lld, --warmup %lld)\n", a->state_path, x->err,
+                     (long long)a->ncoll, (long long)a->warmup);
         return 2;
     }
     if (a->auto_knob) { /* the cost model picks the grid (geometry/costmodel.c) */
         if ((rc = hdmd_costmodel_choose(&x->st, &a->opt, &a->auto_table, x->err, sizeof x->err))) {
-            fprintf(stderr, "hdmd run: %s auto: %s\n", a->auto_knob, x->err);
+            hdmd_cli_err("hdmd run: %s auto: %s\n", a->auto_knob, x->err);
             return rc == HDMD_ENOMEM ? 1 : 2;
         }
         double v = a->auto_table.p[a->auto_table.best].value;
@@ -1177,7 +1169,7 @@ static int load(run_ctx *x)
     if ((rc = !(a->obs.want & OBS_SAMPLED) && !a->coagulate
              ? hdmd_sim_create_taking(&x->s, &x->st, &a->opt, x->err, sizeof x->err)
              : hdmd_sim_create(&x->s, &x->st, &a->opt, x->err, sizeof x->err))) {
-        fprintf(stderr, "hdmd run: %s\n", x->err);
+        hdmd_cli_err("hdmd run: %s\n", x->err);
         x->s = NULL;
         return rc == HDMD_ENOMEM ? 1 : 2;
     }
@@ -1210,7 +1202,7 @@ static int coag_start(run_ctx *x)
     /* a resumed run coagulates already (the checkpoint's) */
     int rc = hdmd_sim_coag_options(x->s, &co) ? 0 : hdmd_sim_coagulate(x->s, &x->st, &co, x->err, sizeof x->err);
     if (rc) {
-        fprintf(stderr, "hdmd run: --coagulate: %s\n", x->err);
+        hdmd_cli_err("hdmd run: --coagulate: %s\n", x->err);
         return rc == HDMD_EINVAL ? 2 : 1;
     }
     size_t n0 = hdmd_sim_live(x->s) + (size_t)hdmd_sim_merges(x->s); /* a resumed run's st holds the live ones */
@@ -1223,7 +1215,7 @@ static int coag_start(run_ctx *x)
     if (x->ck.path) x->ck.st = &x->st_ck;
     if (a->merge_log_path) {
         if (hdmd_atomic_open(a->merge_log_path, &x->mlog.f, &x->mlog_tmp, x->err, sizeof x->err)) {
-            fprintf(stderr, "hdmd run: --merge-log %s: %s\n", a->merge_log_path, x->err);
+            hdmd_cli_err("hdmd run: --merge-log %s: %s\n", a->merge_log_path, x->err);
             return 1;
         }
         fputs("time,i,j,diameter\n", x->mlog.f);
@@ -1265,7 +1257,7 @@ static int run_measurement(run_ctx *x)
         if (a->warmup > 0 &&
             (rc = run_phase(s, "warm-up", a->warmup, cnow.collisions, a->progress, 0, t_start, &r->stopped, NULL, ck,
                             x->err, sizeof x->err))) {
-            fprintf(stderr, "hdmd run: warm-up: %s\n", x->err);
+            hdmd_cli_err("hdmd run: warm-up: %s\n", x->err);
             return 1;
         }
         if (ck && ck->stopped_by) return 3;
@@ -1283,7 +1275,7 @@ static int run_measurement(run_ctx *x)
         if (resumed_measuring) { /* the log so far, cut to the checkpoint */
             if (!(x->log_tmp = hdmd_atomic_tmp_name(a->log_path))) return 1;
             if (!(x->elog.f = hdmd_checkpoint_continue(x->log_tmp, rec->log_bytes, "a", x->err, sizeof x->err))) {
-                fprintf(stderr, "hdmd run: --resume: %s\n", x->err);
+                hdmd_cli_err("hdmd run: --resume: %s\n", x->err);
                 free(x->log_tmp);
                 x->log_tmp = NULL; /* not ours to remove */
                 return 2;
@@ -1291,7 +1283,7 @@ static int run_measurement(run_ctx *x)
             x->elog.rows = rec->log_rows;
         } else {
             if (hdmd_atomic_open(a->log_path, &x->elog.f, &x->log_tmp, x->err, sizeof x->err)) {
-                fprintf(stderr, "hdmd run: --event-log %s: %s\n", a->log_path, x->err);
+                hdmd_cli_err("hdmd run: --event-log %s: %s\n", a->log_path, x->err);
                 return 1;
             }
             fputs("time,i,j\n", x->elog.f);
@@ -1318,7 +1310,7 @@ static int run_measurement(run_ctx *x)
     a->obs.ck_wall = ck ? &ck->seconds : NULL;
     a->obs.ck_cpu = ck ? &ck->cpu_seconds : NULL;
     if ((a->obs.want & OBS_SAMPLED) && !resumed_sampling && (rc = obs_sample(&a->obs, 0, x->err, sizeof x->err))) {
-        fprintf(stderr, "hdmd run: --observe: %s\n", x->err);
+        hdmd_cli_err("hdmd run: --observe: %s\n", x->err);
         return 1;
     }
     hdmd_sim_counters(s, &cnow);
@@ -1339,20 +1331,19 @@ static int run_measurement(run_ctx *x)
     }
     r->resumes = rec->resumes;
     if (rc) {
-        fprintf(stderr, "hdmd run: %s\n", x->err);
+        hdmd_cli_err("hdmd run: %s\n", x->err);
         return 1;
     }
     hdmd_sim_set_collision_hook(s, NULL, NULL);
     if (hdmd_sim_growth_finish(s, x->err, sizeof x->err)) { /* growth: radii and energy at the end */
-        fprintf(stderr, "hdmd run: %s\n", x->err);
+        hdmd_cli_err("hdmd run: %s\n", x->err);
         return 1;
     }
     hdmd_sim_growth_info(s, &r->growth);
     if (r->growth.jammed && !x->a.quiet)
-        fprintf(stderr,
-                "hdmd run: growth stopped at t = %.17g: the packing jammed (collisions closer together "
-                "than the clock resolves; stopped_by_jamming in the summary)\n",
-                hdmd_sim_time(s));
+        hdmd_cli_err("hdmd run: growth stopped at t = %.17g: the packing jammed (collisions closer together "
+                     "than the clock resolves; stopped_by_jamming in the summary)\n",
+                     hdmd_sim_time(s));
     hdmd_sim_counters(s, &r->c);
     /* the measured time span, whatever the chunks (a resumed run's differ) */
     r->c.sim_time = hdmd_sim_time(s) - rec->t_meas0;
@@ -1365,7 +1356,7 @@ static int run_measurement(run_ctx *x)
     /* the state now, the event loop's memory freed first (coagulating: the
      * live disks only, n the final count) */
     if (hdmd_sim_finish(s, &x->st, x->err, sizeof x->err)) {
-        fprintf(stderr, "hdmd run: %s\n", x->err);
+        hdmd_cli_err("hdmd run: %s\n", x->err);
         return 1;
     }
     r->cells_x = hdmd_sim_cells_x(s);
@@ -1409,14 +1400,13 @@ static int stop_at_checkpoint(run_ctx *x)
     hdmd_counters c;
     hdmd_sim_counters(s, &c);
     long long run = (long long)((rec->phase == 1 ? rec->cw.collisions : 0) + c.collisions);
-    fprintf(stderr,
-            "hdmd run: stopped (%s) after %lld collisions of the run (%s): checkpoint written to %s; "
-            "continue with: hdmd run --resume %s\n",
-            ck->stopped_by, run, rec->phase == 1 ? "measurement" : "warm-up", ck->path, ck->path);
+    hdmd_cli_err("hdmd run: stopped (%s) after %lld collisions of the run (%s): checkpoint written to %s; "
+                 "continue with: hdmd run --resume %s\n",
+                 ck->stopped_by, run, rec->phase == 1 ? "measurement" : "warm-up", ck->path, ck->path);
     if (!a->summary_path) return 3;
     FILE *f;
     if (hdmd_atomic_open(a->summary_path, &f, &x->sum_tmp, x->err, sizeof x->err)) {
-        fprintf(stderr, "hdmd run: --summary %s: %s\n", a->summary_path, x->err);
+        hdmd_cli_err("hdmd run: --summary %s: %s\n", a->summary_path, x->err);
         return 1;
     }
     size_t oi = 0, oj = 0;
@@ -1451,7 +1441,7 @@ static int stop_at_checkpoint(run_ctx *x)
     hdmd_json_int(&j, "resumes", (long long)rec->resumes);
     hdmd_json_end(&j);
     if (hdmd_atomic_commit(f, x->sum_tmp, a->summary_path, x->err, sizeof x->err)) {
-        fprintf(stderr, "hdmd run: --summary: %s\n", x->err);
+        hdmd_cli_err("hdmd run: --summary: %s\n", x->err);
         return 1;
     }
     free(x->sum_tmp);
@@ -1634,7 +1624,7 @@ static int write_outputs(run_ctx *x)
         FILE *f = x->elog.f;
         x->elog.f = NULL;
         if (hdmd_atomic_close(f, x->log_tmp, x->err, sizeof x->err)) {
-            fprintf(stderr, "hdmd run: --event-log: write failed\n");
+            hdmd_cli_err("hdmd run: --event-log: write failed\n");
             return 1;
         }
     }
@@ -1642,7 +1632,7 @@ static int write_outputs(run_ctx *x)
         FILE *f = x->mlog.f;
         x->mlog.f = NULL;
         if (hdmd_atomic_close(f, x->mlog_tmp, x->err, sizeof x->err)) {
-            fprintf(stderr, "hdmd run: --merge-log: write failed\n");
+            hdmd_cli_err("hdmd run: --merge-log: write failed\n");
             return 1;
         }
     }
@@ -1650,7 +1640,7 @@ static int write_outputs(run_ctx *x)
     if (a->summary_path) {
         FILE *f;
         if (hdmd_atomic_open(a->summary_path, &f, &x->sum_tmp, x->err, sizeof x->err)) {
-            fprintf(stderr, "hdmd run: --summary %s: %s\n", a->summary_path, x->err);
+            hdmd_cli_err("hdmd run: --summary %s: %s\n", a->summary_path, x->err);
             return 1;
         }
         hdmd_json j;
@@ -1658,31 +1648,31 @@ static int write_outputs(run_ctx *x)
         write_summary(&j, a, &x->st, &x->r);
         hdmd_json_end(&j);
         if (hdmd_atomic_close(f, x->sum_tmp, x->err, sizeof x->err)) {
-            fprintf(stderr, "hdmd run: --summary: write failed\n");
+            hdmd_cli_err("hdmd run: --summary: write failed\n");
             return 1;
         }
     }
     /* the dump last of the files that can fail, so that a failed summary or
      * log leaves no dump behind (hdmd_xyz_write renames it into place) */
     if (a->dump_path && hdmd_xyz_write(a->dump_path, &x->st, x->err, sizeof x->err)) {
-        fprintf(stderr, "hdmd run: --dump: %s\n", x->err);
+        hdmd_cli_err("hdmd run: --dump: %s\n", x->err);
         return 1;
     }
     /* everything written: make it visible */
     if (x->log_tmp && hdmd_atomic_rename(x->log_tmp, a->log_path, x->err, sizeof x->err)) {
-        fprintf(stderr, "hdmd run: --event-log: rename failed\n");
+        hdmd_cli_err("hdmd run: --event-log: rename failed\n");
         return 1;
     }
     free(x->log_tmp);
     x->log_tmp = NULL;
     if (x->mlog_tmp && hdmd_atomic_rename(x->mlog_tmp, a->merge_log_path, x->err, sizeof x->err)) {
-        fprintf(stderr, "hdmd run: --merge-log: rename failed\n");
+        hdmd_cli_err("hdmd run: --merge-log: rename failed\n");
         return 1;
     }
     free(x->mlog_tmp);
     x->mlog_tmp = NULL;
     if (x->sum_tmp && hdmd_atomic_rename(x->sum_tmp, a->summary_path, x->err, sizeof x->err)) {
-        fprintf(stderr, "hdmd run: --summary: rename failed\n");
+        hdmd_cli_err("hdmd run: --summary: rename failed\n");
         return 1;
     }
     free(x->sum_tmp);
@@ -1694,7 +1684,7 @@ int hdmd_cli_run(int argc, char **argv)
 {
     run_ctx *x = calloc(1, sizeof *x);
     if (!x) {
-        fprintf(stderr, "hdmd run: out of memory\n");
+        hdmd_cli_err("hdmd run: out of memory\n");
         return 1;
     }
     run_args *a = &x->a;
@@ -1711,20 +1701,18 @@ int hdmd_cli_run(int argc, char **argv)
     if (a->ckpt_path) remove(a->ckpt_path); /* the run is complete: nothing to resume */
     if (!a->quiet) {
         const run_result *r = &x->r;
-        fprintf(stderr,
-                "hdmd run: %s n=%zu cells=%zux%zu: %lld collisions in %.3f s = %.4g /s "
-                "(%.4g /min), max overlap %.3g%s\n",
-                hdmd_method_name(a->opt.method), x->st.n, r->cells_x, r->cells_y, (long long)r->c.collisions, r->wall,
-                r->rate, 60 * r->rate, r->overlap, r->stopped ? " [wall limit]" : "");
+        hdmd_cli_err("hdmd run: %s n=%zu cells=%zux%zu: %lld collisions in %.3f s = %.4g /s "
+                     "(%.4g /min), max overlap %.3g%s\n",
+                     hdmd_method_name(a->opt.method), x->st.n, r->cells_x, r->cells_y, (long long)r->c.collisions,
+                     r->wall, r->rate, 60 * r->rate, r->overlap, r->stopped ? " [wall limit]" : "");
     }
     { /* the engine's own check: a candidate was missed and found later */
         const run_result *r = &x->r;
         long long late = (long long)(r->c.late_collisions + r->warm.late_collisions);
         if (late > 0)
-            fprintf(stderr,
-                    "hdmd run: warning: %lld collisions were found too late (latest by %.3g time units): "
-                    "the candidate search missed a pair\n",
-                    late, r->c.late_max > r->warm.late_max ? r->c.late_max : r->warm.late_max);
+            hdmd_cli_err("hdmd run: warning: %lld collisions were found too late (latest by %.3g time units): "
+                         "the candidate search missed a pair\n",
+                         late, r->c.late_max > r->warm.late_max ? r->c.late_max : r->warm.late_max);
     }
 out:
     if (x->mlog.f) fclose(x->mlog.f);

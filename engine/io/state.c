@@ -283,7 +283,7 @@ int hdmd_state_validate(const hdmd_state *st, int check_overlap, double tol, cha
         qsort(ids, st->n, sizeof *ids, cmp_i64);
         for (size_t i = 1; i < st->n; i++)
             if (ids[i] == ids[i - 1]) {
-                snprintf(err, errlen, "id: %lld appears more than once", (long long)ids[i]);
+                snprintf(err, errlen, "disk id %lld appears more than once (ids must be unique)", (long long)ids[i]);
                 free(ids);
                 return HDMD_EINVAL;
             }
