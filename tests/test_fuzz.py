@@ -573,6 +573,25 @@ def test_hostile_state_regressions(hdmd, tmp_path, text, words):
         assert w in proc.stderr, (w, proc.stderr)
 
 
+@pytest.mark.parametrize("text,args,words", [
+    (GOOD_STATE, ["--method", "generalized", "--scale", "1.7976931348623157e308"],
+     ["--scale = 1.79769e+308", "more than 1e9"]),
+    ("2\n" + HEADER_TMPL.format(lx=100, ly=100, time=0) + "\n0 2 2 0 1 0 0 1e-9 1\n1 6 2 0 -1 0 0 1e-9 1\n",
+     ["--method", "standard"], ["--cell-factor = 1 with the largest diameter 2e-09", "more than 1e9"]),
+], ids=["scale-huge", "standard-tiny-disks"])
+def test_too_many_cells_names_the_flag(hdmd, tmp_path, text, args, words):
+    """Found by make fuzz (session 14): the message said "scale = ..." (not the flag),
+    and blamed the scale for the standard method's cells too."""
+    (tmp_path / "in.xyz").write_text(text)
+    out = tmp_path / "out"
+    out.mkdir()
+    proc = call(hdmd, ["run", "--state", tmp_path / "in.xyz", "--collisions", 5, "--summary", out / "s.json", *args],
+                out)
+    assert proc.returncode == 2 and not list(out.iterdir()), (proc.returncode, proc.stderr)
+    for w in words:
+        assert w in proc.stderr, (w, proc.stderr)
+
+
 @pytest.mark.parametrize("cmd,args", [
     ("run", ["--state", "in.xyz", "--method", "generalized", "--collisions", "5", "--cell-factor"]),
     ("generate", ["--population", "mono", "--out", "s.xyz", "--seed"]),

@@ -474,7 +474,15 @@ static int create(hdmd_sim **out, const hdmd_state *st, const hdmd_options *opt,
     if (ncx < 1) ncx = 1;
     if (ncy < 1) ncy = 1;
     if (ncx * ncy > 1.0e9) {
-        snprintf(err, errlen, "scale = %g cuts the box into %.0f x %.0f cells: more than 1e9", opt->scale, ncx, ncy);
+        /* named by the command-line flag, as hgrid.c does: the CLI passes this on */
+        if (opt->method == HDMD_STANDARD)
+            snprintf(err, errlen,
+                     "--cell-factor = %g with the largest diameter %g cuts the box into %.0f x %.0f cells: "
+                     "more than 1e9",
+                     opt->cell_factor, 2.0 * rmax, ncx, ncy);
+        else
+            snprintf(err, errlen, "--scale = %g cuts the box into %.0f x %.0f cells: more than 1e9", opt->scale, ncx,
+                     ncy);
         hdmd_sim_free(s);
         return HDMD_EINVAL;
     }
