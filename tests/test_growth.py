@@ -105,10 +105,39 @@ def test_until_pressure_stops_the_run(hdmd, tmp_path):
 
 
 # ---------------------------------------------------------------- jamming ---
+def test_a_checkpoint_at_the_jam_resumes_to_the_same_stop(hdmd, tmp_path):
+    """The collision that finds the jam leaves its stop pending (grow_at = -inf,
+    growth.c); a checkpoint written right after it (--stop-after that collision)
+    must resume to the same stop.  It did not (review, session 14): the flag was not
+    in the checkpoint, and the resumed run took a growth step to t = -inf."""
+    st = bidisperse(60, 0.5, seed=11)
+    path = states.write(tmp_path / "s.xyz", st)
+    common = ["--state", path, "--method", "generalized", "--collisions", 10 ** 9, "--warmup", 0,
+              "--grow", 0.05, "--observe", "none", "--quiet"]
+    def run(*args):
+        return subprocess.run([hdmd, "run", *map(str, common + list(args))], capture_output=True, text=True,
+                              timeout=300)
+    a = run("--summary", tmp_path / "a.json", "--event-log", tmp_path / "a.csv")
+    assert a.returncode == 0, a.stderr
+    sa = formats.read_summary(tmp_path / "a.json")
+    assert sa["stopped_by_jamming"] is True
+    b = run("--summary", tmp_path / "b.json", "--event-log", tmp_path / "b.csv", "--checkpoint", tmp_path / "c.bin",
+            "--stop-after", sa["collisions"])
+    assert b.returncode == 3, b.stderr  # stopped, checkpoint written
+    r = subprocess.run([hdmd, "run", "--resume", tmp_path / "c.bin", "--summary", tmp_path / "r.json", "--quiet"],
+                       capture_output=True, text=True, timeout=300)
+    assert r.returncode == 0, r.stderr
+    sr = formats.read_summary(tmp_path / "r.json")
+    for k in ("collisions", "stopped_by_jamming", "area_fraction_final", "kinetic_energy_final", "max_overlap",
+              "pressure_final", "rescales"):
+        assert sr[k] == sa[k], (k, sa[k], sr[k])
+    assert (tmp_path / "b.csv").read_bytes() == (tmp_path / "a.csv").read_bytes()
+
+
 @pytest.mark.parametrize("method", ["allpairs", "standard", "generalized"])
 def test_growth_without_a_target_stops_at_the_jam(method, hdmd, tmp_path):
     """Growth with no --until-pressure ends where the packing jams: the collisions
-    come closer together than the clock resolves (64 n + 1000 events without it
+    come closer together than the clock resolves (8 n + 1000 collisions without it
     moving).  Was exit 1, "endless loop ... without time advancing", and no output
     (found by make fuzz).  The stop must be the jam, not earlier: denser than the
     same run stopped at Z = 1000, a last window's Z beyond 1e6, the physics intact,

@@ -60,6 +60,13 @@ int hdmd_arg_known(const char *flag, const char *const *names)
     return 0;
 }
 
+int hdmd_arg_file(const char *cmd, const char *flag, const char *v)
+{
+    if (*v) return 0;
+    hdmd_cli_err("hdmd %s: %s needs a file name, not an empty string\n", cmd, flag);
+    return -1;
+}
+
 void hdmd_cli_err(const char *fmt, ...)
 {
     char small[1024], *buf = small;
@@ -67,33 +74,43 @@ void hdmd_cli_err(const char *fmt, ...)
     va_start(ap, fmt);
     int n = vsnprintf(small, sizeof small, fmt, ap);
     va_end(ap);
-    if (n < 0) return;
-    if ((size_t)n >= sizeof small) { /* a long message: format it again in full */
-        buf = malloc((size_t)n + 1);
-        if (!buf) {
-            fputs(small, stderr);
-            return;
-        }
-        va_start(ap, fmt);
-        vsnprintf(buf, (size_t)n + 1, fmt, ap);
-        va_end(ap);
+    if (n < 0) {
+        fputs("hdmd: (a message could not be formatted)\n", stderr);
+        return;
     }
-    size_t keep = (size_t)n; /* the trailing newlines */
+    if ((size_t)n >= sizeof small) { /* a long message: format it again in full */
+        if (!(buf = malloc((size_t)n + 1))) buf = small, n = (int)sizeof small - 1; /* the part that fits */
+        else {
+            va_start(ap, fmt);
+            vsnprintf(buf, (size_t)n + 1, fmt, ap);
+            va_end(ap);
+        }
+    }
+    /* escaped into one buffer (at most 6 bytes for one), written in one call */
+    char *outb = malloc(6 * (size_t)n + 1);
+    if (!outb) {
+        if (buf != small) free(buf);
+        fputs("hdmd: out of memory for a message\n", stderr);
+        return;
+    }
+    size_t m = 0, keep = (size_t)n; /* keep: where the trailing newlines start */
     while (keep > 0 && buf[keep - 1] == '\n') keep--;
     for (size_t k = 0; k < (size_t)n; k++) {
         unsigned char c = (unsigned char)buf[k], c1 = k + 1 < (size_t)n ? (unsigned char)buf[k + 1] : 0;
         if ((c < 0x20 || c == 0x7f) && !(c == '\n' && k >= keep)) {
-            fprintf(stderr, "\\x%02x", c);
+            m += (size_t)sprintf(outb + m, "\\x%02x", c);
         } else if (c == 0xc2 && c1 >= 0x80 && c1 <= 0x9f) { /* UTF-8 of a C1 control (U+0085: next line) */
-            fprintf(stderr, "\\u%04x", c1);
+            m += (size_t)sprintf(outb + m, "\\u%04x", c1);
             k++;
         } else if (c == 0xe2 && c1 == 0x80 && k + 2 < (size_t)n &&
                    ((unsigned char)buf[k + 2] == 0xa8 || (unsigned char)buf[k + 2] == 0xa9)) { /* U+2028, U+2029 */
-            fprintf(stderr, "\\u%04x", 0x2000 + (unsigned char)buf[k + 2] - 0x80);
+            m += (size_t)sprintf(outb + m, "\\u%04x", 0x2000 + (unsigned char)buf[k + 2] - 0x80);
             k += 2;
         } else {
-            fputc(c, stderr);
+            outb[m++] = (char)c;
         }
     }
+    fwrite(outb, 1, m, stderr);
+    free(outb);
     if (buf != small) free(buf);
 }

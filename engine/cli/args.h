@@ -14,6 +14,9 @@ int hdmd_arg_real(const char *cmd, const char *flag, const char *v, double lo, i
 int hdmd_arg_i64(const char *cmd, const char *flag, const char *v, int64_t lo, int64_t *out);
 /* An unsigned integer lo .. 2^64-1 (no sign). */
 int hdmd_arg_u64(const char *cmd, const char *flag, const char *v, uint64_t lo, uint64_t *out);
+/* A file name: not empty (an empty one failed only when the output was
+ * renamed into place, after the work, exit 1). */
+int hdmd_arg_file(const char *cmd, const char *flag, const char *v);
 /* 1 when flag is one of names (NULL-terminated): the option tables. */
 int hdmd_arg_known(const char *flag, const char *const *names);
 /* The one way the commands write to stderr: printf's format, but a control

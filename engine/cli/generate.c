@@ -98,6 +98,7 @@ static int parse_args(int argc, char **argv, gen_args *a)
             return 2;
         }
         const char *v = argv[++k];
+        if ((!strcmp(f, "--out") || !strcmp(f, "--report")) && hdmd_arg_file("generate", f, v)) return 2;
         if (!strcmp(f, "--population")) a->population = v;
         else if (!strcmp(f, "--out")) a->out = v;
         else if (!strcmp(f, "--report")) a->report = v;

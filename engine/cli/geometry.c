@@ -134,8 +134,10 @@ int hdmd_cli_geometry(int argc, char **argv)
             if (num(a, v, &h)) return 2;
         } else if (!strcmp(a, "--cell-y")) {
             if (num(a, v, &hy)) return 2;
-        } else if (!strcmp(a, "--out")) out = v;
-        else if (!strcmp(a, "--hgrid")) hgrid = v;
+        } else if (!strcmp(a, "--out")) {
+            if (hdmd_arg_file("geometry", a, v)) return 2;
+            out = v;
+        } else if (!strcmp(a, "--hgrid")) hgrid = v;
         else if (!strcmp(a, "--levels")) {
             if (hdmd_arg_i64("geometry", a, v, 1, &levels)) return 2;
             if (levels > 32) {

@@ -740,6 +740,9 @@ static int parse_option(run_args *r, const char *a, const char *v)
     hdmd_options *opt = &r->opt;
     observers *obs = &r->obs;
     int c;
+    static const char *const files[] = { "--checkpoint", "--resume", "--merge-log", "--state",
+                                         "--event-log",  "--dump",   "--summary",   NULL };
+    if (hdmd_arg_known(a, files) && hdmd_arg_file("run", a, v)) return 2;
     if (!strcmp(a, "--checkpoint")) r->ckpt_path = v;
     else if (!strcmp(a, "--resume")) r->resume_path = v;
     else if (!strcmp(a, "--checkpoint-every")) {

@@ -198,6 +198,8 @@ static int step_at(hdmd_sim *s, hdmd_real t, int full, char *err, size_t errlen)
     }
     g->virial = 0;
     g->in_interval = 0;
+    g->jam_t = (hdmd_real)NAN; /* a new interval's clock starts at 0: count anew */
+    g->jam_count = 0;
     /* radii at t, from the radii at T0 (invariant 1) */
     double F = 1.0 + g->G * (s->origin + (double)t - g->T0);
     for (size_t i = 0; i < n; i++) s->b[i].r = (hdmd_real)(g->r0[i] * F);
@@ -315,6 +317,7 @@ oom:
 int hdmd_sim_growth_finish(hdmd_sim *s, char *err, size_t errlen)
 {
     if (!s->growth || s->growth->stopped) return 0;
+    if (s->growth->jam) return hdmd_growth_jammed(s, err, errlen); /* found at the run's last collision */
     int rc = step_at(s, s->now, 0, err, errlen);
     if (!rc) s->growth->rescales++;
     return rc;
@@ -422,6 +425,9 @@ int hdmd_growth_load(hdmd_buf *in, size_t n, hdmd_growth **out, hdmd_real *grow_
     hdmd_buf_get(in, g->r0, n * sizeof *g->r0);
     hdmd_buf_get(in, g->rg, n * sizeof *g->rg);
     g->stopped = stopped;
+    /* saved between the collision that found the jam and its stop (growth
+     * step): grow_at is -inf already and the stop must still come */
+    g->jam = stopped == 0 && *grow_at == (hdmd_real)-INFINITY;
     if (in->bad || stopped < 0 || stopped > 2 || !(g->G > 0) || !isfinite(g->G) || !(g->step_frac > 0) ||
         g->coll_cap < 1) {
         hdmd_growth_discard(g);

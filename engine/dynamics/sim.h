@@ -252,7 +252,8 @@ void hdmd_growth_free(hdmd_sim *s);
 /* A growth step at time s->grow_at: 0, 1 (--until-pressure reached: stop)
  * or an HDMD_E* code with a message. */
 int hdmd_growth_step(hdmd_sim *s, char *err, size_t errlen);
-/* The packing jammed (events.c): radii and kinetic energy at now, growth
+/* The packing jammed (found by hdmd_growth_impulse_b, stopped by the growth
+ * step it forces or by the finish): radii and kinetic energy at now, growth
  * stopped as at --until-pressure (hdmd_growth_info.jammed). */
 int hdmd_growth_jammed(hdmd_sim *s, char *err, size_t errlen);
 /* checkpoints (dynamics/checkpoint.c): the growth block after the disks */

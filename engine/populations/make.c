@@ -233,9 +233,9 @@ int hdmd_pop_make(const hdmd_pop_spec *spec, uint64_t seed, const hdmd_pop_make_
         goto done;
     }
     if ((rc = make_sizes(spec, seed, n, &w, err, errlen))) goto done;
-    if ((rc = make_positions(spec, seed, n, o, &w, made, err, errlen))) goto done;
-    hdmd_pop_units_of(spec, &made->units);
+    hdmd_pop_units_of(spec, &made->units); /* before placement: a refusal should not wait for it */
     if ((rc = check_speeds(spec, n, &w, made->units.kT, err, errlen))) goto done;
+    if ((rc = make_positions(spec, seed, n, o, &w, made, err, errlen))) goto done;
     hdmd_rng rng;
     hdmd_rng_seed(&rng, seed, HDMD_RNG_VELO);
     if ((rc = hdmd_pop_velocities(n, w.d, w.m, made->units.kT, &rng, w.vx, w.vy, err, errlen))) goto done;
