@@ -592,6 +592,28 @@ def test_too_many_cells_names_the_flag(hdmd, tmp_path, text, args, words):
         assert w in proc.stderr, (w, proc.stderr)
 
 
+@pytest.mark.parametrize("cmd,args,flag", [
+    ("generate", ["--population", "mono", "--seed", "1", "--out", "s.xyz"], "--report"),
+    ("generate", ["--population", "mono", "--seed", "1"], "--out"),
+    ("run", ["--state", "in.xyz", "--method", "allpairs", "--collisions", "3"], "--summary"),
+    ("run", ["--state", "in.xyz", "--method", "allpairs", "--collisions", "3"], "--dump"),
+    ("run", ["--state", "in.xyz", "--method", "allpairs", "--collisions", "3"], "--event-log"),
+    ("run", ["--state", "in.xyz", "--method", "allpairs", "--collisions", "3"], "--checkpoint"),
+    ("run", ["--method", "allpairs", "--collisions", "3"], "--state"),
+    ("geometry", ["--diameter", "3"], "--out"),
+])
+def test_an_empty_file_name_is_refused_up_front(hdmd, tmp_path, cmd, args, flag):
+    """Found by make fuzz (session 14): generate --report '' wrote the state, then
+    failed to rename the report into place (exit 1, the state left behind)."""
+    (tmp_path / "in.xyz").write_text(GOOD_STATE)
+    out = tmp_path / "out"
+    out.mkdir()
+    proc = call(hdmd, [cmd, *args, flag, ""], out)
+    assert proc.returncode == 2, (proc.returncode, proc.stderr)
+    assert f"{flag} needs a file name" in proc.stderr, proc.stderr
+    assert not list(out.iterdir()) and not (tmp_path / "s.xyz").exists()
+
+
 @pytest.mark.parametrize("cmd,args", [
     ("run", ["--state", "in.xyz", "--method", "generalized", "--collisions", "5", "--cell-factor"]),
     ("generate", ["--population", "mono", "--out", "s.xyz", "--seed"]),
