@@ -246,6 +246,10 @@ BAD = [
     (["--grow", "0.1", "--method", "allpairs", "--root", "textbook"], "--root textbook"),
     (["--grow", "0.1", "--method", "hgrid"], "method = hgrid"),
     (["--grow", "0.1", "--coagulate"], "--coagulate"),
+    # make fuzz (session 14): growth 3e9 times faster than the disks move drifted the energy and
+    # the momentum by 1e-6 (G = 7e8), and G = 1e300 ended in the endless-loop error
+    (["--grow", "718080525"], "times the rms speed"),
+    (["--grow", "1e300"], "--grow = 1e+300"),
 ]
 
 

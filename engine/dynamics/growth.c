@@ -218,6 +218,7 @@ static int step_at(hdmd_sim *s, hdmd_real t, int full, char *err, size_t errlen)
     s->origin += (double)t;
     s->now = 0;
     s->last_time = 0;
+    s->same_time_events = 0; /* the interval's clock starts at 0: not the last one's time */
     s->grow_g = (hdmd_real)(g->G / F);
     double dt = g->step_frac * F / g->G;
     s->grow_at = (hdmd_real)dt;
@@ -302,6 +303,22 @@ int hdmd_growth_init(hdmd_sim *s, char *err, size_t errlen)
     g->T0 = s->origin + (double)s->now;
     double ux, uy;
     g->ke0_rel = ke_rel(s, &ux, &uy);
+    { /* the growth speed of the largest radius against the rms speed: far
+       * above it the collisions' growth impulses (~G r) swamp the thermal
+       * velocities and the rescale after them leaves rounding of their size
+       * (make fuzz: G = 7e8 on speeds ~0.2, 3e9 times, drifted energy and
+       * momentum by 1e-6); LS compressions run at 1e-3 .. 1 */
+        double M = 0;
+        for (size_t i = 0; i < s->n; i++) M += (double)s->d[i].m;
+        double vrms = M > 0 ? sqrt(2.0 * g->ke0_rel / M) : 0;
+        if (vrms > 0 && !(g->G * rmax <= 1e4 * vrms)) {
+            snprintf(err, errlen,
+                     "--grow = %g: the largest radius would grow at %.3g per time unit, %.3g times the rms speed "
+                     "%.3g (at most 1e4)",
+                     g->G, g->G * rmax, g->G * rmax / vrms, vrms);
+            return HDMD_EINVAL;
+        }
+    }
     g->step_frac = 0.005;
     if (g->step_frac > 0.25 * rmin / rmax) g->step_frac = 0.25 * rmin / rmax;
     g->coll_cap = 20 * (int64_t)s->n + 1000;
