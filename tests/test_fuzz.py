@@ -318,6 +318,16 @@ RUN_FLAGS = {
 }
 
 
+def _bounded_warmup(v):
+    """--max-wall bounds the measurement only (docs/INTERFACE.md), so a legal warm-up of
+    millions of collisions is a long run, not a hang (make fuzz, session 14: --warmup
+    8068029 of the 6 disks took 30 s, the harness's limit): larger counts become 1e5."""
+    try:
+        return "100000" if int(v) > 100000 else v
+    except ValueError:
+        return v
+
+
 @st.composite
 def run_command_line(draw):
     args, fields = [], set()
@@ -327,6 +337,8 @@ def run_command_line(draw):
         if f in RUN_FLAGS:
             v = draw(st.one_of(st.sampled_from(RUN_FLAGS[f]), st.sampled_from(RUN_FLAGS[f]),
                                number_token, garbage))
+            if f == "--warmup":
+                v = _bounded_warmup(v)
             args += [f, v]
             fields.add(f)
         elif f == "--state":
