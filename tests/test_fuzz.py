@@ -115,7 +115,7 @@ def check_outcome(proc, outdir, outputs, fields=(), allow1=()):
     return "ok"
 
 
-def check_run_result(outdir, summary="s.json", dump="d.xyz", log="e.csv"):
+def check_run_result(outdir, summary="s.json", dump="d.xyz", log="e.csv", drift=True):
     outdir = pathlib.Path(outdir)
     s = _strict_json(outdir / summary)
     for k in ("kinetic_energy_initial", "kinetic_energy_final", "max_overlap", "sim_time"):
@@ -123,7 +123,8 @@ def check_run_result(outdir, summary="s.json", dump="d.xyz", log="e.csv"):
     for k in ("momentum_initial", "momentum_final"):
         assert all(isinstance(v, (int, float)) and math.isfinite(v) for v in s[k]), (k, s[k])
     assert s["kinetic_energy_initial"] > 0
-    assert abs(s["energy_drift_rel"]) < 1e-6, s["energy_drift_rel"]
+    if drift:
+        assert abs(s["energy_drift_rel"]) < 1e-6, s["energy_drift_rel"]
     d = formats.read_xyz(outdir / dump)
     assert d["n"] == s["n"] == len(d["id"])
     for k in ("x", "y", "vx", "vy", "radius", "mass"):
@@ -373,7 +374,12 @@ def test_fuzz_run_command_line(hdmd, case):
             return
         what = check_outcome(proc, out, ["s.json", "d.xyz", "e.csv"], fields)
         if what == "ok":
-            check_run_result(out)
+            # a growing run's energy is restored at its steps and its end, not kept between
+            # them: after a warm-up the measurement starts mid-interval, heated, and
+            # energy_drift_rel is that heat (docs/INTERFACE.md: with --warmup 0 it checks the
+            # restore); make fuzz, session 14: --grow 0.01 --warmup 10, 0.035
+            warm = [extra[k + 1] for k in range(len(extra) - 1) if extra[k] == "--warmup"]
+            check_run_result(out, drift="--grow" not in extra or warm[-1:] in ([], ["0"]))
 
 
 # ------------------------------------------------------- population files ---
@@ -567,6 +573,11 @@ def _two(vx, m=1.0, r=0.5, L=10.0, v2=None):
     ('2\nLattice="" 0 0 0 12.0 0 0 0 1" Properties=id:I:1:pos:R:3:velo:R:3:radius:R:1:mass:R:1 Time=0\n'
      "10 2.0 2.0 0 0.0 0.0 0 0.5 1.0\n13 6.0 2.0 0 0.0 0.0 0 0.5 1.0\n",
      ["header", "'0' after Lattice=\"\"", "double quotes"]),
+    # make fuzz (session 14): masses 5e-301 and 1e-300 at speeds 1e-9: a kinetic energy of 1e-318
+    # (subnormal) drifted by 3e-6
+    ('2\nLattice="12.0 0 0 0 12.0 0 0 0 1" Properties=id:I:1:pos:R:3:velo:R:3:radius:R:1:mass:R:1 Time=0\n'
+     "10 2.0 2.0 0 2.5e-09 0.0 0 0.5 5e-301\n13 6.0 2.0 0 0.0 6.25e-10 0 0.5 1e-300\n",
+     ["velo, mass", "below the smallest normal number"]),
     # (session 14) two disks of one id: the message said "id: 13", not which field
     ("2\n" + HEADER_TMPL.format(lx=12, ly=12, time=0) + "\n13 6 2 0 0 0 0 0.5 1\n13 6 2 0 0 0 0 0.5 1\n",
      ["disk id 13 appears more than once"]),
@@ -574,7 +585,7 @@ def _two(vx, m=1.0, r=0.5, L=10.0, v2=None):
     ("\x0b\x0b\x1c", ["number of disks '\\x0b\\x0b\\x1c'"]),
 ], ids=["ke-overflow", "speed-1e300", "ke-overflow-mass", "radius-subnormal", "box-1e-300", "at-rest",
         "moving-together", "speed-1e-300", "no-disk", "one-disk", "count-int64", "count-4e9", "time-1e300",
-        "mass-1e-300-box-1e-29", "mass-1e300-radius-1e5", "header-quote-closed-early", "id-twice",
+        "mass-1e-300-box-1e-29", "mass-1e300-radius-1e5", "header-quote-closed-early", "ke-subnormal", "id-twice",
         "control-characters"])
 def test_hostile_state_regressions(hdmd, tmp_path, text, words):
     proc, left = _run_text(hdmd, tmp_path, text)

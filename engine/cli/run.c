@@ -4,6 +4,7 @@
  * succeeded, so a failed run leaves nothing that looks like a result. */
 #define _GNU_SOURCE
 #include <errno.h>
+#include <float.h>
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
@@ -1075,9 +1076,11 @@ static int load_checkpoint(run_ctx *x)
 
 /* A state that can never give a collision asked for is bad input, not a
  * run that fails (or never ends) later: fewer than two disks, no motion
- * relative to the centre of mass, or relative speeds so small against the
- * box that the times of its collisions leave the double range.  0 and a
- * message naming the field if so. */
+ * relative to the centre of mass, relative speeds so small against the
+ * box that the times of its collisions leave the double range, or a kinetic
+ * energy so small that it is a subnormal number (its sums lose digits, and
+ * energy_drift_rel measures the rounding).  0 and a message naming the
+ * field if so. */
 static int can_collide(const hdmd_state *st, char *err, size_t errlen)
 {
     if (st->n < 2) {
@@ -1111,6 +1114,13 @@ static int can_collide(const hdmd_state *st, char *err, size_t errlen)
                  "velo: relative speeds (rms %g) so small against the box (%g) that "
                  "collision times exceed 1e50 (change the time unit)",
                  vrms, lmin);
+        return 0;
+    }
+    if (!(ke * vmax * vmax >= DBL_MIN)) { /* make fuzz: masses 1e-300 at speeds 1e-9 drifted by 3e-6 */
+        snprintf(err, errlen,
+                 "velo, mass: the kinetic energy in the centre-of-mass frame (%g) is below the smallest normal "
+                 "number (%g), where its sums lose digits (change the mass or time unit)",
+                 ke * vmax * vmax, DBL_MIN);
         return 0;
     }
     return 1;
