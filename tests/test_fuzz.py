@@ -679,6 +679,24 @@ def test_population_outside_the_engine_range_is_bad_input(hdmd, tmp_path, text, 
     assert not list(out.iterdir())
 
 
+@pytest.mark.parametrize("box", [47383, 63246])
+def test_compress_of_two_disks_in_a_huge_box(hdmd, tmp_path, box):
+    """Found by make fuzz (session 14): the compression's cells followed the disk size
+    alone, so two disks of D = 1 in a box of 47,383 had 5.6e8 cells, rebuilt at every
+    growth step (44 s), and in a box of 63,246 more than the engine's 1e9 (exit 1).
+    Now at most 64 n + 4096 cells (compress.c cell_side)."""
+    (tmp_path / "p.txt").write_text(f"box = {box}\n[fixed]\ncount = 2\ndiameter = 1\n")
+    out = tmp_path / "out"
+    out.mkdir()
+    proc = call(hdmd, ["generate", "--population", tmp_path / "p.txt", "--seed", 1, "--out", out / "s.xyz",
+                       "--report", out / "r.json", "--placement", "compress", "--quiet"], out)
+    assert proc.returncode == 0, proc.stderr
+    rep = json.loads((out / "r.json").read_text())
+    cells = (box * rep["compression"]["scale"]) ** 2
+    assert cells <= 64 * 2 + 4096, cells
+    assert rep["compression"]["area_fraction_reached"] == pytest.approx(rep["compression"]["area_fraction_target"])
+
+
 def test_compress_of_a_dilute_population(engine_build, tmp_path):
     """Found by the fuzzer: 24 disks of diameter 1 in a 60 x 60 box, --placement compress, seed 1:
     exit 1 "disk 10: new radius ... would overlap disk 0 by 0" (ASan: heap-buffer-overflow,

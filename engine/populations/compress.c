@@ -123,13 +123,18 @@ static double median_radius(size_t n, const double *r)
 /* Cell side of the generalized method during compression: the smallest power
  * of two above the median target diameter, so the common disks take the
  * small (3x3) path and the cell count stays near the disk count (for Table 1,
- * side 1 = scale 1: the paper's cells). */
-static double cell_side(size_t n, const double *r)
+ * side 1 = scale 1: the paper's cells).  In a dilute box it is doubled until
+ * the cells number at most 64 n + 4096 (Table 1's scenes have under 5 a disk,
+ * so their cells do not change): two disks of D = 1 in a box of 47,383 had
+ * 5.6e8 cells, rebuilt at every step (44 s), and in a box of 63,246 more
+ * than the engine's 1e9 (make fuzz, session 14). */
+static double cell_side(double lx, double ly, size_t n, const double *r)
 {
     double med = 2.0 * median_radius(n, r);
     double c = 1.0;
     while (c <= med) c *= 2.0;
     while (c / 2.0 > med) c /= 2.0;
+    while ((lx / c) * (ly / c) > 64.0 * (double)n + 4096.0) c *= 2.0;
     return c;
 }
 
@@ -191,7 +196,7 @@ static int working_state(compressor *k, hdmd_rng *rng, const double *x, const do
     k->have_state = 1;
     k->st.lx = k->lx;
     k->st.ly = k->ly;
-    k->cell = cell_side(n, k->r);
+    k->cell = cell_side(k->lx, k->ly, n, k->r);
     k->stats->scale = 1.0 / k->cell;
     for (size_t i = 0; i < n; i++) {
         double ux, uy;
