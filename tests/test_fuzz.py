@@ -615,6 +615,17 @@ def test_too_many_cells_names_the_flag(hdmd, tmp_path, text, args, words):
         assert w in proc.stderr, (w, proc.stderr)
 
 
+def test_a_count_past_int64_is_named(hdmd, tmp_path):
+    """Found by make fuzz (session 14): --max-compression-collisions 2^63 exited 2 with
+    no message (its range check after the parse printed nothing)."""
+    out = tmp_path / "out"
+    out.mkdir()
+    proc = call(hdmd, ["generate", "--population", "mono", "--seed", 1, "--out", out / "s.xyz",
+                       "--max-compression-collisions", "9223372036854775808"], out)
+    assert proc.returncode == 2 and not list(out.iterdir()), (proc.returncode, proc.stderr)
+    assert "--max-compression-collisions = '9223372036854775808' must be an integer in 1 .. 2^63-1" in proc.stderr
+
+
 @pytest.mark.parametrize("cmd,args,flag", [
     ("generate", ["--population", "mono", "--seed", "1", "--out", "s.xyz"], "--report"),
     ("generate", ["--population", "mono", "--seed", "1"], "--out"),

@@ -30,7 +30,7 @@ int hdmd_arg_i64(const char *cmd, const char *flag, const char *v, int64_t lo, i
     errno = 0;
     long long x = strtoll(v, &end, 10);
     if (end == v || *end || errno || x < lo) {
-        hdmd_cli_err("hdmd %s: %s = '%s' must be an integer >= %lld\n", cmd, flag, v, (long long)lo);
+        hdmd_cli_err("hdmd %s: %s = '%s' must be an integer in %lld .. 2^63-1\n", cmd, flag, v, (long long)lo);
         return -1;
     }
     *out = x;

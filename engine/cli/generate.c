@@ -114,8 +114,9 @@ static int parse_args(int argc, char **argv, gen_args *a)
         } else if (!strcmp(f, "--max-insertion-attempts")) {
             if (hdmd_arg_u64("generate", f, v, 1, &a->make.max_insert)) return 2;
         } else if (!strcmp(f, "--max-compression-collisions")) {
-            if (hdmd_arg_u64("generate", f, v, 1, &a->make.max_coll) || a->make.max_coll > (uint64_t)INT64_MAX)
-                return 2;
+            int64_t mc; /* an int64 bound: hdmd_arg_i64 names a value past 2^63-1 (make fuzz) */
+            if (hdmd_arg_i64("generate", f, v, 1, &mc)) return 2;
+            a->make.max_coll = (uint64_t)mc;
         } else if (!strcmp(f, "--progress")) {
             if (hdmd_arg_real("generate", f, v, 0, 0, &a->make.progress)) return 2;
         }
