@@ -69,12 +69,18 @@ struct hdmd_growth {
     double Z;        /* the last complete window's reduced pressure */
     int64_t rescales, rebuilds;
     int stopped; /* 1: --until-pressure reached, 2: jammed */
-    /* collisions at the clock value jam_t; more than jam_limit: jammed
-     * (not in the checkpoint: a run cut within its final jam counts anew) */
+    /* collisions at the clock value jam_t; more than JAM_LIMIT: jammed (not
+     * in the checkpoint: a run cut within its final jam counts anew).  A jam
+     * found and not yet stopped is stopped == 0 with grow_at == -inf
+     * (jam_pending), so that a checkpoint taken between the two keeps it. */
     hdmd_real jam_t;
-    int64_t jam_count, jam_limit;
-    int jam;
+    int64_t jam_count;
 };
+
+/* collisions at one clock value that make a jam */
+#define JAM_LIMIT(n) (8 * (int64_t)(n) + 1000)
+
+static int jam_pending(const hdmd_sim *s) { return !s->growth->stopped && s->grow_at == (hdmd_real)-INFINITY; }
 
 void hdmd_growth_free(hdmd_sim *s)
 {
@@ -95,14 +101,12 @@ hdmd_real hdmd_growth_impulse_b(hdmd_sim *s, const hdmd_body *p, const hdmd_body
                                 double mu)
 {
     hdmd_growth *g = s->growth;
-    /* the jam: jam_limit collisions without the clock moving (counted on
+    /* the jam: JAM_LIMIT collisions without the clock moving (counted on
      * collisions, which every method has alike, not on events, which
      * crossings add to); the growth step it forces ends the run there */
     if (s->now == g->jam_t) {
-        if (++g->jam_count > g->jam_limit && !g->jam) {
-            g->jam = 1;
-            s->grow_at = (hdmd_real)-INFINITY; /* below any event: hdmd_growth_step next */
-        }
+        if (++g->jam_count > JAM_LIMIT(s->n))
+            s->grow_at = (hdmd_real)-INFINITY; /* below any event: hdmd_growth_step next (jam_pending) */
     } else {
         g->jam_t = s->now;
         g->jam_count = 0;
@@ -237,7 +241,7 @@ static int step_at(hdmd_sim *s, hdmd_real t, int full, char *err, size_t errlen)
 int hdmd_growth_step(hdmd_sim *s, char *err, size_t errlen)
 {
     if (s->growth->stopped) return 1;
-    if (s->growth->jam) {
+    if (jam_pending(s)) {
         int rc = hdmd_growth_jammed(s, err, errlen);
         return rc ? rc : 1;
     }
@@ -322,8 +326,6 @@ int hdmd_growth_init(hdmd_sim *s, char *err, size_t errlen)
     g->step_frac = 0.005;
     if (g->step_frac > 0.25 * rmin / rmax) g->step_frac = 0.25 * rmin / rmax;
     g->coll_cap = 20 * (int64_t)s->n + 1000;
-    g->jam_limit = 8 * (int64_t)s->n + 1000;
-    g->jam_t = (hdmd_real)NAN;
     g->Z = NAN;
     return step_at(s, s->now, 0, err, errlen);
 oom:
@@ -334,7 +336,7 @@ oom:
 int hdmd_sim_growth_finish(hdmd_sim *s, char *err, size_t errlen)
 {
     if (!s->growth || s->growth->stopped) return 0;
-    if (s->growth->jam) return hdmd_growth_jammed(s, err, errlen); /* found at the run's last collision */
+    if (jam_pending(s)) return hdmd_growth_jammed(s, err, errlen); /* found at the run's last collision */
     int rc = step_at(s, s->now, 0, err, errlen);
     if (!rc) s->growth->rescales++;
     return rc;
@@ -442,9 +444,6 @@ int hdmd_growth_load(hdmd_buf *in, size_t n, hdmd_growth **out, hdmd_real *grow_
     hdmd_buf_get(in, g->r0, n * sizeof *g->r0);
     hdmd_buf_get(in, g->rg, n * sizeof *g->rg);
     g->stopped = stopped;
-    /* saved between the collision that found the jam and its stop (growth
-     * step): grow_at is -inf already and the stop must still come */
-    g->jam = stopped == 0 && *grow_at == (hdmd_real)-INFINITY;
     if (in->bad || stopped < 0 || stopped > 2 || !(g->G > 0) || !isfinite(g->G) || !(g->step_frac > 0) ||
         g->coll_cap < 1) {
         hdmd_growth_discard(g);
@@ -463,8 +462,7 @@ int hdmd_growth_attach(hdmd_sim *s, hdmd_growth *g, hdmd_real grow_at, hdmd_real
                        double R0, char *err, size_t errlen)
 {
     s->growth = g;
-    g->jam_limit = 8 * (int64_t)s->n + 1000;
-    g->jam_t = (hdmd_real)NAN;
+    g->jam_t = (hdmd_real)NAN; /* the count starts anew (step_at's reset for a fresh run) */
     if (!(g->inv = malloc((s->n ? s->n : 1) * sizeof *g->inv))) {
         snprintf(err, errlen, "checkpoint: out of memory (growth)");
         return HDMD_ENOMEM;

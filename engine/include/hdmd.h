@@ -84,6 +84,10 @@ void hdmd_state_free(hdmd_state *st);
  * n, the box, the ids and the header stay (hdmd_sim_create_taking). */
 int hdmd_state_alloc_values(hdmd_state *st, char *err, size_t errlen);
 void hdmd_state_free_values(hdmd_state *st);
+/* hdmd_state_validate's magnitude limits, in the state's units (populations/
+ * checks its own input against them, so that its messages name its fields). */
+#define HDMD_STATE_LIMIT 1e50       /* lengths, speeds, |Time| within 1/LIMIT .. LIMIT */
+#define HDMD_STATE_MIN_RADIUS 1e-12 /* a radius at least this much of the longer box side */
 /* Checks finiteness, positive radii and masses, unique ids, box sizes,
  * magnitudes the event loop computes with safely (lengths, speeds and |Time|
  * within 1e-50 .. 1e50, finite kinetic energy and momentum, radii at least

@@ -171,7 +171,7 @@ int hdmd_state_validate(const hdmd_state *st, int check_overlap, double tol, cha
      * and speeds must keep a collision's impulse in range (below the loop;
      * masses are not bounded otherwise), and a radius must be resolvable by
      * the positions of its box. */
-    const double LIM = 1e50;
+    const double LIM = HDMD_STATE_LIMIT;
     double lmax = st->lx > st->ly ? st->lx : st->ly;
     if (!(st->lx >= 1 / LIM && st->lx <= LIM) || !(st->ly >= 1 / LIM && st->ly <= LIM)) {
         snprintf(err, errlen,
@@ -231,7 +231,7 @@ int hdmd_state_validate(const hdmd_state *st, int check_overlap, double tol, cha
                      (long long)st->id[i], (double)st->vx[i], (double)st->vy[i]);
             return HDMD_EINVAL;
         }
-        if (!((double)st->radius[i] >= 1e-12 * lmax)) {
+        if (!((double)st->radius[i] >= HDMD_STATE_MIN_RADIUS * lmax)) {
             snprintf(err, errlen,
                      "disk id %lld: radius = %g is below 1e-12 of the box side %g, "
                      "finer than its positions resolve",

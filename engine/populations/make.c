@@ -108,7 +108,7 @@ static int check_speeds(const hdmd_pop_spec *spec, size_t n, const arrays *w, do
         if (w->m[i] < w->m[lo]) lo = i;
     const double v = sqrt(3.0 * kT / w->m[lo]);
     /* the float build's own range ends below 1e50 */
-    const double lim = sizeof(hdmd_real) < sizeof(double) ? 0.1 * FLT_MAX : 1e49;
+    const double lim = sizeof(hdmd_real) < sizeof(double) ? 0.1 * FLT_MAX : 0.1 * HDMD_STATE_LIMIT;
     if (n && !(v <= lim)) {
         snprintf(err, errlen,
                  "%s: the smallest disks (diameter %.6g, mass D^3 = %.3g) would move at %.3g at "

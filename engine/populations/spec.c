@@ -709,7 +709,7 @@ int hdmd_pop_diameters(const hdmd_pop_spec *spec, hdmd_rng *rng, double *d, char
          * than positions resolve), here so that the message names the
          * population file's section rather than a disk of a state never
          * written (a diameter of 1e-300 made masses D^3 of 0) */
-        const double dlow = 2e-12 * (spec->lx > spec->ly ? spec->lx : spec->ly);
+        const double dlow = 2 * HDMD_STATE_MIN_RADIUS * (spec->lx > spec->ly ? spec->lx : spec->ly);
         for (size_t i = 0; i < k->count; i++) {
             if (!(d[o + i] > 0) || !isfinite(d[o + i])) {
                 snprintf(err, errlen, "%s:%d: [%s] produced diameter %.17g", spec->name, k->line, kind_name(k->kind),
@@ -720,7 +720,7 @@ int hdmd_pop_diameters(const hdmd_pop_spec *spec, hdmd_rng *rng, double *d, char
                 snprintf(err, errlen,
                          "%s:%d: [%s] diameter %.17g is below %.3g (2e-12 of the box side %.6g), "
                          "finer than positions resolve",
-                         spec->name, k->line, kind_name(k->kind), d[o + i], dlow, dlow / 2e-12);
+                         spec->name, k->line, kind_name(k->kind), d[o + i], dlow, dlow / (2 * HDMD_STATE_MIN_RADIUS));
                 return HDMD_EINVAL;
             }
         }
