@@ -650,3 +650,57 @@ def test_resume_with_another_small_scan(scenes, hdmd, tmp_path):
     assert json.loads(summ.read_text())["small_scan"] == "direct"
     assert json.loads(full_summ.read_text())["small_scan"] == "batch"
     assert compared(full_summ) == compared(summ)
+
+
+# ------------------------------------------- the growth block's two formats ---
+GRW1, GRW2 = b"HDMDGRW1"[::-1], b"HDMDGRW2"[::-1]  # the tags' little-endian bytes
+JAM_AT = 8 + 12 * 8 + 4 + 2 * 8  # tag, the struct's scalars, stopped, grow_at, grow_g (double build)
+
+
+def with_growth_block(ck, change):
+    """The checkpoint with its sim section's growth block (engine/dynamics/growth.c)
+    passed through change(sim bytes, offset of the tag), the checksum made right."""
+    h, secs = sections(ck)
+    out = []
+    for name, b in secs:
+        if name == b"sim":
+            at = b.index(GRW2)
+            assert b.find(GRW2, at + 1) < 0
+            b = change(b, at)
+        out.append((name, b))
+    write_sections(ck, h, out)
+
+
+def test_a_growth_block_of_the_first_format_is_read(scenes, hdmd, tmp_path):
+    """Session 15 added the jam's clock value and count to the growth block
+    (HDMDGRW2); a checkpoint of session 14's engines (HDMDGRW1, the same without
+    them) must still resume.  Cut far from any jam, it resumes to the run never
+    cut.  The checkpoint is made HDMDGRW1 by hand: its tag, and the 16 bytes cut."""
+    args = ["--state", scenes["small-mono"], "--method", "generalized", "--grow", "0.02", "--collisions", NCOLL,
+            "--warmup", WARMUP]
+    full_log, full_summ = reference(hdmd, tmp_path, args)
+    ck, log, summ = tmp_path / "c.ck", tmp_path / "cut.csv", tmp_path / "cut.json"
+    p = run(hdmd, *args, "--event-log", log, "--summary", summ, "--checkpoint", ck, "--stop-after", 9000, "--quiet")
+    assert p.returncode == 3, p.stderr
+    with_growth_block(ck, lambda b, at: b[:at] + GRW1 + b[at + 8:at + JAM_AT] + b[at + JAM_AT + 16:])
+    p = run(hdmd, "--resume", ck, "--summary", summ, "--quiet")
+    assert p.returncode == 0, p.stderr
+    assert log.read_bytes() == full_log.read_bytes()
+    assert compared(summ) == compared(full_summ)
+
+
+def test_a_negative_jam_count_is_refused(scenes, hdmd, tmp_path):
+    """A growth block whose jam count is negative (a checksum cannot see a wrong
+    writer) is refused by name, exit 2, and nothing is written."""
+    args = ["--state", scenes["small-mono"], "--method", "generalized", "--grow", "0.02", "--collisions", NCOLL,
+            "--warmup", WARMUP]
+    ck, summ = tmp_path / "c.ck", tmp_path / "cut.json"
+    p = run(hdmd, *args, "--summary", summ, "--checkpoint", ck, "--stop-after", 9000, "--quiet")
+    assert p.returncode == 3, p.stderr
+    minus_one = (-1).to_bytes(8, "little", signed=True)
+    with_growth_block(ck, lambda b, at: b[:at + JAM_AT + 8] + minus_one + b[at + JAM_AT + 16:])
+    summ.unlink()
+    p = run(hdmd, "--resume", ck, "--summary", summ, "--quiet")
+    assert p.returncode == 2, p.stderr
+    assert "growth block is truncated or invalid" in p.stderr, p.stderr
+    assert not summ.exists()

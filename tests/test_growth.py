@@ -105,11 +105,16 @@ def test_until_pressure_stops_the_run(hdmd, tmp_path):
 
 
 # ---------------------------------------------------------------- jamming ---
-def test_a_checkpoint_at_the_jam_resumes_to_the_same_stop(hdmd, tmp_path):
+@pytest.mark.parametrize("back", [0, 200, 1000])
+def test_a_checkpoint_at_the_jam_resumes_to_the_same_stop(back, hdmd, tmp_path):
     """The collision that finds the jam leaves its stop pending (grow_at = -inf,
-    growth.c); a checkpoint written right after it (--stop-after that collision)
-    must resume to the same stop.  It did not (review, session 14): the flag was not
-    in the checkpoint, and the resumed run took a growth step to t = -inf."""
+    growth.c); a checkpoint written right after it (--stop-after that collision,
+    back = 0) must resume to the same stop.  It did not (review, session 14): the
+    flag was not in the checkpoint, and the resumed run took a growth step to
+    t = -inf.  A checkpoint written within the final jam (back = 200 and 1000 of its
+    8 n + 1000 = 1480 collisions at one clock value) must too: the count is in the
+    checkpoint (block HDMDGRW2, session 15); before, the resumed run counted anew
+    and stopped 1480 - back collisions later."""
     st = bidisperse(60, 0.5, seed=11)
     path = states.write(tmp_path / "s.xyz", st)
     common = ["--state", path, "--method", "generalized", "--collisions", 10 ** 9, "--warmup", 0,
@@ -122,7 +127,7 @@ def test_a_checkpoint_at_the_jam_resumes_to_the_same_stop(hdmd, tmp_path):
     sa = formats.read_summary(tmp_path / "a.json")
     assert sa["stopped_by_jamming"] is True
     b = run("--summary", tmp_path / "b.json", "--event-log", tmp_path / "b.csv", "--checkpoint", tmp_path / "c.bin",
-            "--stop-after", sa["collisions"])
+            "--stop-after", sa["collisions"] - back)
     assert b.returncode == 3, b.stderr  # stopped, checkpoint written
     r = subprocess.run([hdmd, "run", "--resume", tmp_path / "c.bin", "--summary", tmp_path / "r.json", "--quiet"],
                        capture_output=True, text=True, timeout=300)

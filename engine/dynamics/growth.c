@@ -69,10 +69,11 @@ struct hdmd_growth {
     double Z;        /* the last complete window's reduced pressure */
     int64_t rescales, rebuilds;
     int stopped; /* 1: --until-pressure reached, 2: jammed */
-    /* collisions at the clock value jam_t; more than JAM_LIMIT: jammed (not
-     * in the checkpoint: a run cut within its final jam counts anew).  A jam
-     * found and not yet stopped is stopped == 0 with grow_at == -inf
-     * (jam_pending), so that a checkpoint taken between the two keeps it. */
+    /* collisions at the clock value jam_t; more than JAM_LIMIT: jammed.  Both
+     * are in the checkpoint (block HDMDGRW2), so a run cut within its final
+     * jam stops at the same collision.  A jam found and not yet stopped is
+     * stopped == 0 with grow_at == -inf (jam_pending), so that a checkpoint
+     * taken between the two keeps it. */
     hdmd_real jam_t;
     int64_t jam_count;
 };
@@ -368,8 +369,12 @@ double hdmd_sim_max_radius(const hdmd_sim *s)
 /* ---- checkpoints (dynamics/checkpoint.c calls these) ---------------------
  * The growth block follows the disks in the sim section, only in a growing
  * run's checkpoint (a static run's checkpoint is unchanged): its tag, the
- * struct's scalars, r0[] and rg[] (internal order), grow_at, grow_g. */
-#define GROWTH_TAG 0x48444d4447525731ULL /* "HDMDGRW1" */
+ * struct's scalars, grow_at, grow_g, the jam's clock value and count, r0[]
+ * and rg[] (internal order).  Written as HDMDGRW2; a block HDMDGRW1 (the
+ * same without the jam's two fields, session 14's engines) is still read,
+ * its count starting anew. */
+#define GROWTH_TAG1 0x48444d4447525731ULL /* "HDMDGRW1" */
+#define GROWTH_TAG 0x48444d4447525732ULL  /* "HDMDGRW2" */
 #define PUT(x) hdmd_buf_put(out, &(x), sizeof(x))
 #define GET(x) hdmd_buf_get(in, &(x), sizeof(x))
 
@@ -395,6 +400,8 @@ void hdmd_growth_save(const hdmd_sim *s, hdmd_buf *out)
     PUT(stopped);
     PUT(s->grow_at);
     PUT(s->grow_g);
+    PUT(g->jam_t);
+    PUT(g->jam_count);
     hdmd_buf_put(out, g->r0, s->n * sizeof *g->r0);
     hdmd_buf_put(out, g->rg, s->n * sizeof *g->rg);
 }
@@ -415,7 +422,7 @@ int hdmd_growth_load(hdmd_buf *in, size_t n, hdmd_growth **out, hdmd_real *grow_
     uint64_t tag = 0;
     if (in->len - in->pos < sizeof tag) return 0;
     GET(tag);
-    if (tag != GROWTH_TAG) { /* a static run's checkpoint: the calendar follows */
+    if (tag != GROWTH_TAG && tag != GROWTH_TAG1) { /* a static run's checkpoint: the calendar follows */
         in->pos -= sizeof tag;
         return 0;
     }
@@ -441,11 +448,17 @@ int hdmd_growth_load(hdmd_buf *in, size_t n, hdmd_growth **out, hdmd_real *grow_
     GET(stopped);
     GET(*grow_at);
     GET(*grow_g);
+    g->jam_t = (hdmd_real)NAN; /* HDMDGRW1: the count starts anew */
+    g->jam_count = 0;
+    if (tag == GROWTH_TAG) {
+        GET(g->jam_t);
+        GET(g->jam_count);
+    }
     hdmd_buf_get(in, g->r0, n * sizeof *g->r0);
     hdmd_buf_get(in, g->rg, n * sizeof *g->rg);
     g->stopped = stopped;
     if (in->bad || stopped < 0 || stopped > 2 || !(g->G > 0) || !isfinite(g->G) || !(g->step_frac > 0) ||
-        g->coll_cap < 1) {
+        g->coll_cap < 1 || g->jam_count < 0) {
         hdmd_growth_discard(g);
         snprintf(err, errlen, "checkpoint: the growth block is truncated or invalid");
         return HDMD_EFORMAT;
@@ -462,7 +475,6 @@ int hdmd_growth_attach(hdmd_sim *s, hdmd_growth *g, hdmd_real grow_at, hdmd_real
                        double R0, char *err, size_t errlen)
 {
     s->growth = g;
-    g->jam_t = (hdmd_real)NAN; /* the count starts anew (step_at's reset for a fresh run) */
     if (!(g->inv = malloc((s->n ? s->n : 1) * sizeof *g->inv))) {
         snprintf(err, errlen, "checkpoint: out of memory (growth)");
         return HDMD_ENOMEM;
