@@ -4,9 +4,11 @@ invariants at every event (engine/dynamics/invariants.c, issue 11).
 Two halves: the debug engine runs every method on polydisperse scenes and
 finishes (no invariant breaks in a correct run); and the checker itself, in
 tests/c/test_invariants.c, passes untouched simulations and aborts on each of
-four deliberately broken ones (a wrong centre cell, a clock ahead of the
-simulation, an event not filed in the calendar, a stale 1/v), so a checker
-that checks nothing fails here."""
+deliberately broken ones (a wrong centre cell, a clock ahead of the
+simulation, an event not filed in the calendar, a stale 1/v; since session 15
+a clock of -inf, a flight of more than half the box since the clock, an event
+time NaN), so a checker that checks nothing fails here.  A checkpoint's
+restore asks the same checker of every disk (tests/test_fuzz.py)."""
 import os
 import subprocess
 
@@ -57,7 +59,8 @@ def checker_lines(debug_engine, tmp_path_factory):
 
 
 @pytest.mark.parametrize("name", ["clean_generalized", "clean_standard", "clean_allpairs", "wrong_cell",
-                                  "clock_ahead", "unfiled_event", "stale_inverse", "clean_hgrid",
+                                  "clock_ahead", "unfiled_event", "stale_inverse", "clock_minus_inf", "flown_far",
+                                  "nan_event", "clean_hgrid",
                                   "wrong_cell_hgrid"])
 def test_checker(name, checker_lines):
     lines, out = checker_lines

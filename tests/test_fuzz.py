@@ -1,5 +1,6 @@
-"""Hostile input, fuzzed (Hypothesis): state files, population files and the
-command lines of `hdmd run`, `hdmd generate` and `hdmd geometry`.
+"""Hostile input, fuzzed (Hypothesis): state files, population files, the
+command lines of `hdmd run`, `hdmd generate` and `hdmd geometry`, and
+checkpoints whose sections were changed and their checksum made right again.
 
 The contract (docs/INTERFACE.md, docs/POPULATIONS.md): every input ends in
   * exit 0 with a valid result: every output file asked for is there, the
@@ -97,6 +98,7 @@ def check_outcome(proc, outdir, outputs, fields=(), allow1=()):
     assert "runtime error" not in err and "Sanitizer" not in err, err[-3000:]
     assert not [n for n in left if n.endswith(".tmp")], f"exit {rc}: .tmp files left: {left}\n{err}"
     if rc == 1 and any(a in err for a in allow1):
+        event(f"exit 1 ({[a for a in allow1 if a in err][0]})")
         assert err.strip(), "exit 1 without a message"
         assert not left, f"exit 1 left files: {left}"
         return "allowed-1"
@@ -519,6 +521,158 @@ def test_fuzz_geometry_command_line(hdmd, args):
             _strict_json(out / "g.json")
 
 
+# ------------------------------------------------------------ checkpoints ---
+# A checkpoint's checksum catches accidental damage; this fuzzes what it cannot
+# see (a wrong writer, a hand edit): sections changed and the checksum made right
+# again, so that the resume's own checks are what stands between the bytes and
+# the event loop.  The contract is the one above (exit 0 with valid output, or
+# exit 2 naming the checkpoint and writing nothing; exit 1 only for the named
+# runtime failures of a state no check can tell from a real one, e.g. disks
+# moved onto each other), and the checkpoint itself left as it was on exit 2.
+CK_SCENES = {
+    # name: (state, run arguments); 1200 of 3300 collisions, a coagulation's 310 of 340
+    "allpairs": ("mono", ["--method", "allpairs"]),
+    "standard": ("mono", ["--method", "standard"]),
+    "generalized-huge": ("huge", ["--method", "generalized", "--scale", "1"]),
+    "generalized-heap4": ("mono", ["--method", "generalized", "--queue", "heap4", "--multiplicity", "recheck"]),
+    "hgrid-huge": ("huge", ["--method", "hgrid"]),
+    "grow": ("mono", ["--method", "generalized", "--grow", "0.02"]),
+    "grow-standard": ("mono", ["--method", "standard", "--grow", "0.02"]),
+    "coagulate": ("mono", ["--method", "generalized", "--coagulate"]),
+}
+CK_RUNTIME = ["overlap", "late", "endless loop", "NaN", "no further events", "half the box", "out of memory",
+              "not finite", "cells"]
+
+
+def _ck_sections(raw):
+    k = raw.index(b"\n", raw.index(b"\n") + 1) + 1
+    head, p, out, at = raw[:k], raw[k:], [], 0
+    while at + 24 <= len(p):
+        n = int.from_bytes(p[at + 16:at + 24], "little")
+        out.append([p[at:at + 16], p[at + 24:at + 24 + n]])
+        at += 24 + n
+    return head, out
+
+
+def _ck_write(head, secs, fix_header=True):
+    pay = b"".join(name + len(b).to_bytes(8, "little") + b for name, b in secs)
+    hv = 14695981039346656037
+    for c in pay:
+        hv = ((hv ^ c) * 1099511628211) % 2 ** 64
+    lines = head.decode().split("\n")
+    f = dict(kv.split("=", 1) for kv in lines[1].split())
+    if fix_header:
+        f["sections"], f["payload_bytes"] = str(len(secs)), str(len(pay))
+    f["fnv1a64"] = f"{hv:016x}"
+    lines[1] = " ".join(f"{k}={v}" for k, v in f.items())
+    return "\n".join(lines).encode() + pay
+
+
+class _Seeds(dict):
+    def __repr__(self):  # Hypothesis prints the fixtures of a failing example
+        return f"<seed checkpoints {sorted(self)}>"
+
+
+@pytest.fixture(scope="module")
+def seed_checkpoints(hdmd, tmp_path_factory):
+    """name -> bytes of a checkpoint in the measurement (no event log, no
+    observable files: a resume continues those files in place)."""
+    from hdmdpy import states
+    d = tmp_path_factory.mktemp("ck_seeds")
+    st_files = {"mono": states.write(d / "mono.xyz", states.mono(60, 0.4, seed=5)),
+                "huge": states.write(d / "huge.xyz", states.huge(seed=8, L=30.0, big=12.0, small=0.49, eta=0.25))}
+    out = _Seeds()
+    for name, (state, args) in CK_SCENES.items():
+        ck = d / f"{name}.ck"
+        coag = "--coagulate" in args
+        p = subprocess.run([hdmd, "run", "--state", st_files[state], *args, "--warmup", "300", "--collisions",
+                            str(40 if coag else 3000), "--checkpoint", ck, "--stop-after", str(310 if coag else 1200),
+                            "--quiet"],
+                           capture_output=True, text=True, timeout=120)
+        assert p.returncode == 3, (name, p.stderr)
+        out[name] = ck.read_bytes()
+    return out
+
+
+HOSTILE_WORDS = [v.to_bytes(4, "little", signed=True) for v in (-1, -2, 0, 1, 2, 59, 60, 61, 2 ** 31 - 1, -2 ** 31)] + \
+    [v.to_bytes(8, "little", signed=True) for v in (-1, 0, 1, 60, 2 ** 62, -2 ** 63)] + \
+    [np.float64(v).tobytes() for v in (np.nan, np.inf, -np.inf, 0.0, -0.0, 1e308, -1e308, 5e-324, 1e-300, 1e300,
+                                        0.5, 30.0, 29.999999)]
+
+
+@st.composite
+def checkpoint_damage(draw):
+    """(scene, [(section index or name, operation, offset fraction, value)], header kept?)"""
+    scene = draw(st.sampled_from(sorted(CK_SCENES)))
+    ops = draw(st.lists(st.tuples(
+        st.sampled_from(["sim"] * 6 + ["run", "state", "observe", "any"]),
+        st.sampled_from(["word"] * 6 + ["flip", "truncate", "extend", "drop", "dup", "rename", "swap"]),
+        st.floats(0, 1, exclude_max=True),
+        st.sampled_from(HOSTILE_WORDS),
+        st.integers(0, 7)), min_size=1, max_size=3))
+    return scene, ops, draw(st.integers(0, 9)) > 0
+
+
+def _ck_damage(raw, ops, fix_header):
+    head, secs = _ck_sections(raw)
+    for where, op, frac, word, bit in ops:
+        if not secs:
+            break
+        names = [n.rstrip(b"\0").decode() for n, _ in secs]
+        k = names.index(where) if where in names else int(frac * len(secs))
+        name, b = secs[k]
+        at = int(frac * len(b))
+        if op == "word" and b:
+            align = len(word)
+            at -= at % align
+            b = b[:at] + word + b[at + len(word):]
+        elif op == "flip" and b:
+            b = b[:at] + bytes([b[at] ^ (1 << bit)]) + b[at + 1:]
+        elif op == "truncate":
+            b = b[:at]
+        elif op == "extend":
+            b = b + word
+        elif op == "drop":
+            del secs[k]
+            continue
+        elif op == "dup":
+            secs.insert(k, [name, b])
+        elif op == "rename":
+            name = (b"sim", b"run", b"state", b"observe", b"bogus", b"")[bit % 6].ljust(16, b"\0")
+        elif op == "swap" and len(secs) > 1:
+            j = (k + 1) % len(secs)
+            secs[k], secs[j] = secs[j], secs[k]
+            continue
+        secs[k] = [name, b]
+    return _ck_write(head, secs, fix_header)
+
+
+@budget(150)
+@given(case=checkpoint_damage())
+def test_fuzz_checkpoints(hdmd, seed_checkpoints, case):
+    scene, ops, fix_header = case
+    raw = _ck_damage(seed_checkpoints[scene], ops, fix_header)
+    with tempfile.TemporaryDirectory(prefix="hdmd-fuzz-") as d:
+        d = pathlib.Path(d)
+        ck = d / "c.ck"
+        ck.write_bytes(raw)
+        out = d / "out"
+        out.mkdir()
+        args = ["run", "--resume", ck, "--summary", out / "s.json", "--dump", out / "d.xyz", "--checkpoint",
+                out / "again.ck", "--max-wall", "0.3", "--quiet"]
+        proc = call(hdmd, args, out)
+        what = check_outcome(proc, out, ["s.json", "d.xyz"], ["--resume"], allow1=CK_RUNTIME)
+        if what != "ok":
+            assert ck.read_bytes() == raw, "a refused checkpoint was changed"
+            return
+        s = _strict_json(out / "s.json")
+        for k in ("kinetic_energy_final", "max_overlap", "sim_time"):
+            assert isinstance(s[k], (int, float)) and math.isfinite(s[k]), (k, s[k])
+        dump = formats.read_xyz(out / "d.xyz")
+        for k in ("x", "y", "vx", "vy", "radius", "mass"):
+            assert np.all(np.isfinite(dump[k])), k
+
+
 # ------------------------------------------------- regression tests -------
 # Each failed before the fix named in its docstring.
 def _run_text(hdmd, tmp_path, text, *flags):
@@ -759,3 +913,94 @@ def test_geometry_of_a_huge_disk_is_refused(engine_build, tmp_path, args):
     proc = subprocess.run([exe, "geometry", *args], capture_output=True, text=True, timeout=60)
     assert proc.returncode == 2 and "too large" in proc.stderr, proc.stderr
     assert "runtime error" not in proc.stderr
+
+
+def _first_body(sim):
+    """Offset in a sim section (double build) of the first disk body x, y, vx,
+    vy, t, r, 1/vx, 1/vy of a moving disk: found by its bits (1/vx and 1/vy
+    stored beside vx and vy), not by the section's layout."""
+    for s in range(8):  # the section's fields are not all 8 bytes: try each alignment of the array
+        w = np.frombuffer(sim[s:s + (len(sim) - s) // 8 * 8], dtype="<f8")
+        with np.errstate(all="ignore"):
+            for k in range(len(w) - 8):
+                b = w[k:k + 8]
+                if b[2] != 0 and b[3] != 0 and b[6] == 1 / b[2] and b[7] == 1 / b[3] and 0 < b[5] < 1:
+                    return s + 8 * k
+    raise AssertionError("no body found")
+
+
+@pytest.mark.parametrize("scene", ["allpairs", "generalized-huge", "grow"])
+@pytest.mark.parametrize("clock", [np.inf, -np.inf, -1e300, np.nan])
+def test_a_checkpoint_whose_clock_is_off_is_refused(hdmd, seed_checkpoints, tmp_path, scene, clock):
+    """make fuzz (session 15, the checkpoint fuzzer's first round): a disk's
+    clock (its body's t) of inf in a checkpoint whose checksum was made right
+    again hung the resume: hdmd_sim_advance wrapped an infinite position into
+    the box for ever, and SIGTERM only sets a flag the loop never reached.  A
+    restore now checks sim.h's invariants of every disk (dynamics/invariants.c,
+    the debug build's checker) and refuses the file by the first it breaks."""
+    raw = seed_checkpoints[scene]
+    head, secs = _ck_sections(raw)
+    for sec in secs:
+        if sec[0].rstrip(b"\0") == b"sim":
+            at = _first_body(sec[1]) + 4 * 8
+            sec[1] = sec[1][:at] + np.float64(clock).tobytes() + sec[1][at + 8:]
+    ck = tmp_path / "c.ck"
+    ck.write_bytes(_ck_write(head, secs))
+    out = tmp_path / "out"
+    out.mkdir()
+    proc = call(hdmd, ["run", "--resume", ck, "--summary", out / "s.json", "--max-wall", "0.3", "--quiet"], out)
+    assert proc.returncode == 2, proc.stderr
+    assert "invariant 1 (clock)" in proc.stderr and str(ck) in proc.stderr, proc.stderr
+    assert len(proc.stderr.strip().splitlines()) == 1 and not list(out.iterdir())
+
+
+@pytest.mark.parametrize("where", ["path", "header"])
+def test_a_summary_stays_json_for_bytes_that_are_not_utf8(hdmd, tmp_path, where):
+    """The checkpoint fuzzer (session 15) wrote 0xff into the state path a
+    checkpoint records, and the resumed run's summary was not UTF-8, so not
+    JSON.  A file name is bytes on Linux, and a state's header value is what
+    its file says: io/json.c writes a byte outside well-formed UTF-8 as U+FFFD
+    and keeps well-formed sequences (here an e-acute) as they are."""
+    name = b"a\xffb\xc3\xa9.xyz" if where == "path" else b"in.xyz"
+    header = b"" if where == "path" else b' population="x\xffy\xc3\xa9"'
+    lines = GOOD_STATE.encode().split(b"\n")
+    lines[1] += header
+    path = os.path.join(os.fsencode(tmp_path), name)
+    with open(path, "wb") as f:
+        f.write(b"\n".join(lines))
+    out = tmp_path / "out"
+    out.mkdir()
+    p = subprocess.run([os.fsencode(hdmd), b"run", b"--state", path, b"--method", b"generalized", b"--collisions",
+                        b"20", b"--summary", os.fsencode(out / "s.json"), b"--quiet"], capture_output=True,
+                       timeout=60)
+    assert p.returncode == 0, p.stderr
+    s = json.loads((out / "s.json").read_bytes().decode("utf-8"))
+    if where == "path":
+        assert s["state"].endswith("a\ufffdb\u00e9.xyz"), s["state"]
+    else:
+        assert s["population"] == "x\ufffdy\u00e9", s["population"]
+
+
+# the checkpoint fuzzer's findings, each the damage it found (on the seeds above)
+CK_FINDINGS = [
+    # a bucket list whose next id is past n: the walk that checks the calendar read
+    # nd[id] of it before its own test stopped it (SIGSEGV; dynamics/checkpoint.c get_queue)
+    ("coagulate", [("sim", "flip", 0.875, b"", 0)], "the calendar is inconsistent"),
+    # a NaN in the run section's start of the measurement: exit 0 with "sim_time": null
+    ("allpairs", [("run", "word", 0.5625, b"\xff" * 8, 0)], "measurement start is not valid"),
+    # a NaN radius at the growth's start (the block's r0[]): exit 0 with "max_overlap": null
+    ("grow-standard", [("sim", "word", 0.78125, b"\xff" * 4, 0)], "the growth block is truncated or invalid"),
+]
+
+
+@pytest.mark.parametrize("scene,ops,words", CK_FINDINGS)
+def test_checkpoint_fuzz_findings(hdmd, seed_checkpoints, tmp_path, scene, ops, words):
+    """make fuzz, session 15: each of these crashed or hung the resume."""
+    ck = tmp_path / "c.ck"
+    ck.write_bytes(_ck_damage(seed_checkpoints[scene], ops, False))
+    before = ck.read_bytes()
+    out = tmp_path / "out"
+    out.mkdir()
+    proc = call(hdmd, ["run", "--resume", ck, "--summary", out / "s.json", "--max-wall", "0.3", "--quiet"], out)
+    assert proc.returncode == 2 and words in proc.stderr, proc.stderr
+    assert not list(out.iterdir()) and ck.read_bytes() == before

@@ -7,6 +7,7 @@
 #define _GNU_SOURCE
 #include <errno.h>
 #include <stdlib.h>
+#include <math.h>
 #include <string.h>
 #include <stdio.h>
 #include <unistd.h>
@@ -106,7 +107,7 @@ int hdmd_cli_checkpoint_read(const char *path, hdmd_run_record *rec, hdmd_sim **
     GET(rec->warmup);
     GET(rec->ncoll);
     GET(rec->phase);
-    hdmd_counters_get(b, &rec->cw);
+    int cw_bad = hdmd_counters_get(b, &rec->cw);
     GET(rec->ke0);
     GET(rec->p0[0]);
     GET(rec->p0[1]);
@@ -126,6 +127,19 @@ int hdmd_cli_checkpoint_read(const char *path, hdmd_run_record *rec, hdmd_sim **
                  "checkpoint %s: the 'run' section is malformed (phase = %d, warmup = %lld, "
                  "collisions = %lld)",
                  path, (int)rec->phase, (long long)rec->warmup, (long long)rec->ncoll);
+        rc = HDMD_EFORMAT;
+        goto out;
+    }
+    /* what the summary reports from (the measurement's start, the earlier
+     * processes' seconds): finite, so that the summary's numbers are */
+    if (cw_bad || !(isfinite(rec->ke0) && rec->ke0 >= 0) || !isfinite(rec->p0[0]) || !isfinite(rec->p0[1]) ||
+        !isfinite(rec->t_meas0) || !(isfinite(rec->wall) && rec->wall >= 0) || !(isfinite(rec->cpu) && rec->cpu >= 0) ||
+        rec->log_rows < 0 || rec->resumes < 0) {
+        snprintf(err, errlen,
+                 "checkpoint %s: the 'run' section's measurement start is not valid (kinetic energy %g, momentum "
+                 "(%g, %g), time %g, %g s wall, %g s CPU, %lld log rows, %lld resumes, warm-up counters %s)",
+                 path, rec->ke0, rec->p0[0], rec->p0[1], rec->t_meas0, rec->wall, rec->cpu, (long long)rec->log_rows,
+                 (long long)rec->resumes, cw_bad ? "negative or not finite" : "valid");
         rc = HDMD_EFORMAT;
         goto out;
     }
@@ -175,6 +189,23 @@ int hdmd_cli_checkpoint_read(const char *path, hdmd_run_record *rec, hdmd_sim **
         goto out;
     }
     hdmd_sim_sync(*s, st);
+    /* the state section's box and ids with the disks restored: what the
+     * dump and the summary will say (the sim section has its own box) */
+    double blx, bly;
+    hdmd_sim_box(*s, &blx, &bly);
+    if ((hdmd_real)st->lx != (hdmd_real)blx ||
+        (hdmd_real)st->ly != (hdmd_real)bly) { /* (a float build's box is rounded) */
+        snprintf(err, errlen,
+                 "checkpoint %s: the 'state' section's box %.17g x %.17g is not the simulation's %.17g x %.17g", path,
+                 st->lx, st->ly, blx, bly);
+        rc = HDMD_EFORMAT;
+        goto out;
+    }
+    if ((rc = hdmd_state_validate(st, 0, 0, e2, sizeof e2))) {
+        snprintf(err, errlen, "checkpoint %s: the saved state: %s", path, e2);
+        rc = HDMD_EFORMAT;
+        goto out;
+    }
     if ((b = hdmd_checkpoint_section(&ck, "observe"))) {
         hdmd_buf_put(observe, b->p, b->len);
         if (observe->bad) {

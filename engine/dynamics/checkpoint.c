@@ -203,13 +203,14 @@ static int get_queue(hdmd_buf *in, hdmd_queue *q, char *err, size_t errlen)
     if (q->kind != HDMD_QUEUE_HEAP4)
         for (size_t slot = 0; slot <= q->nb && !bad; slot++) {
             int32_t prev = -1 - (int32_t)slot;
-            for (int32_t id = q->head[slot]; id >= 0 && !bad; id = q->nd[id].next) {
+            /* (the step to the next id reads nd[id]: leave before it once id is bad;
+             * an id past n read past the nodes, make fuzz, session 15) */
+            for (int32_t id = q->head[slot]; id >= 0; id = q->nd[id].next) {
                 bad = id >= n || seen[id] || q->nd[id].where == HDMD_QUEUE_IN_HEAP || q->nd[id].prev != prev;
-                if (!bad) {
-                    seen[id] = 1;
-                    held++;
-                    prev = id;
-                }
+                if (bad) break;
+                seen[id] = 1;
+                held++;
+                prev = id;
             }
         }
     free(seen);
@@ -235,7 +236,7 @@ void hdmd_counters_put(hdmd_buf *out, const hdmd_counters *c)
     PUT(c->sim_time);
 }
 
-void hdmd_counters_get(hdmd_buf *in, hdmd_counters *c)
+int hdmd_counters_get(hdmd_buf *in, hdmd_counters *c)
 {
     GET(c->collisions);
     GET(c->cell_crossings);
@@ -247,6 +248,16 @@ void hdmd_counters_get(hdmd_buf *in, hdmd_counters *c)
     GET(c->late_max);
     GET(c->virial);
     GET(c->sim_time);
+    /* counts never go below 0 and sums of |dp| and of time never below 0 or
+     * past finite (a NaN made the summary's pressure null; make fuzz) */
+    const int64_t k[] = { c->collisions, c->cell_crossings, c->events,         c->pair_checks,
+                          c->resets,     c->refreshes,      c->late_collisions };
+    for (size_t q = 0; q < sizeof k / sizeof k[0]; q++)
+        if (k[q] < 0) return -1;
+    const double v[] = { c->late_max, c->virial, c->sim_time };
+    for (size_t q = 0; q < sizeof v / sizeof v[0]; q++)
+        if (!(v[q] >= 0 && isfinite(v[q]))) return -1;
+    return 0;
 }
 
 int hdmd_sim_save(const hdmd_sim *s, hdmd_buf *out)
@@ -365,7 +376,10 @@ int hdmd_sim_restore(hdmd_sim **out, hdmd_buf *in, size_t n_expected, char *err,
     GET(since_reset);
     GET(same_time);
     GET(lonely);
-    hdmd_counters_get(in, &c);
+    if (hdmd_counters_get(in, &c) && !in->bad)
+        BAD("checkpoint: the simulation's counters are not valid (collisions %lld, events %lld, virial %g, "
+            "time %g)",
+            (long long)c.collisions, (long long)c.events, c.virial, c.sim_time);
     orig = malloc((n ? n : 1) * sizeof *orig);
     b = malloc((n ? n : 1) * sizeof *b);
     d = calloc(n ? n : 1, sizeof *d);
@@ -524,6 +538,14 @@ int hdmd_sim_restore(hdmd_sim **out, hdmd_buf *in, size_t n_expected, char *err,
         if (!(qt == t || (isnan((double)t) && isnan((double)qt))) || qp != what)
             BAD("checkpoint: disk %d: its calendar entry (t = %g, partner %d) is not its event (t = %g, %d)",
                 (int)orig[k], (double)qt, (int)qp, (double)t, (int)what);
+    }
+    /* sim.h's invariants, as the debug build checks them after every event:
+     * what the event loop assumes of a disk and does not test (a clock of
+     * -inf hung hdmd_sim_advance; make fuzz, session 15) */
+    for (size_t k = 0; k < n; k++) {
+        char why[512];
+        if (!hdmd_sim_dead(s, (int32_t)k) && hdmd_sim_disk_broken(s, (int32_t)k, why, sizeof why))
+            BAD("checkpoint: invariant %s", why);
     }
 #ifdef HDMD_MUTANT_CKPT_REPREDICT
     /* the wrong way, for tests/test_checkpoint.py to show it catches it */

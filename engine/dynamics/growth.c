@@ -293,7 +293,9 @@ int hdmd_growth_init(hdmd_sim *s, char *err, size_t errlen)
     if (!g) goto oom;
     s->growth = g;
     g->r0 = malloc((s->n ? s->n : 1) * sizeof *g->r0);
-    g->rg = malloc((s->n ? s->n : 1) * sizeof *g->rg);
+    /* zeros: only the generalized method fills rg, and the checkpoint writes
+     * it for every method (it wrote uninitialised bytes for the others) */
+    g->rg = calloc(s->n ? s->n : 1, sizeof *g->rg);
     g->inv = malloc((s->n ? s->n : 1) * sizeof *g->inv);
     if (!g->r0 || !g->rg || !g->inv) goto oom;
     for (size_t k = 0; k < s->n; k++) g->inv[s->orig[k]] = (int32_t)k;
@@ -457,8 +459,17 @@ int hdmd_growth_load(hdmd_buf *in, size_t n, hdmd_growth **out, hdmd_real *grow_
     hdmd_buf_get(in, g->r0, n * sizeof *g->r0);
     hdmd_buf_get(in, g->rg, n * sizeof *g->rg);
     g->stopped = stopped;
+    /* every radius read and the window's sums in range (a NaN radius made the
+     * summary's overlap null; make fuzz on checkpoints, session 15) */
+    int radii_ok = 1;
+    for (size_t k = 0; k < n && !in->bad && radii_ok; k++)
+        radii_ok = g->r0[k] > 0 && isfinite(g->r0[k]); /* (rg: hdmd_growth_attach, which knows the method) */
     if (in->bad || stopped < 0 || stopped > 2 || !(g->G > 0) || !isfinite(g->G) || !(g->step_frac > 0) ||
-        g->coll_cap < 1 || g->jam_count < 0) {
+        !isfinite(g->step_frac) || g->coll_cap < 1 || g->jam_count < 0 || !radii_ok || !isfinite(g->T0) ||
+        !(g->until_p >= 0 && isfinite(g->until_p)) || !(g->ke0_rel > 0 && isfinite(g->ke0_rel)) ||
+        !(g->ke_start >= 0 && isfinite(g->ke_start)) || !(g->virial >= 0 && isfinite(g->virial)) ||
+        g->in_interval < 0 || g->rescales < 0 || g->rebuilds < 0 || isnan((double)*grow_at) ||
+        !(*grow_g >= 0 && isfinite((double)*grow_g))) {
         hdmd_growth_discard(g);
         snprintf(err, errlen, "checkpoint: the growth block is truncated or invalid");
         return HDMD_EFORMAT;
@@ -485,6 +496,25 @@ int hdmd_growth_attach(hdmd_sim *s, hdmd_growth *g, hdmd_real grow_at, hdmd_real
     s->grow_at = grow_at;
     s->grow_g = grow_g;
     s->R0 = R0;
+    /* rg: the generalized method's geometries are built for it; the others
+     * never read it (engines before 2026-12-24 saved it uninitialised) */
+    for (size_t k = 0; k < s->n; k++)
+        if (s->opt.method != HDMD_GENERALIZED) g->rg[k] = 0;
+        else if (!(g->rg[k] > 0 && isfinite(g->rg[k]))) {
+            snprintf(err, errlen, "checkpoint: the growth block's geometry radius of disk %d is %g", (int)s->orig[k],
+                     g->rg[k]);
+            return HDMD_EFORMAT;
+        }
+    /* invariant 1 (to rounding: F is computed again here) */
+    const double F = 1.0 + g->G * (s->origin - g->T0);
+    for (size_t k = 0; k < s->n; k++)
+        if (!(fabs((double)s->b[k].r - g->r0[k] * F) <= 1e-9 * (double)s->b[k].r)) {
+            snprintf(err, errlen,
+                     "checkpoint: the growth block's radius %.17g at its start, grown by %.17g, is not disk %d's "
+                     "radius %.17g",
+                     g->r0[k], F, (int)s->orig[k], (double)s->b[k].r);
+            return HDMD_EFORMAT;
+        }
     (void)ncx; /* the standard method's saved grid: restore's own regrid, after this */
     (void)ncy;
     return s->opt.method == HDMD_GENERALIZED ? hdmd_sim_rebuild_geometries(s, g->rg, err, errlen) : 0;

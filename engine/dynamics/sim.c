@@ -871,6 +871,12 @@ void hdmd_sim_sync(const hdmd_sim *s, hdmd_state *st)
 
 void hdmd_sim_counters(const hdmd_sim *s, hdmd_counters *c) { *c = s->c; }
 
+void hdmd_sim_box(const hdmd_sim *s, double *lx, double *ly)
+{
+    *lx = (double)s->lx;
+    *ly = (double)s->ly;
+}
+
 void hdmd_sim_reset_counters(hdmd_sim *s) { memset(&s->c, 0, sizeof s->c); }
 
 double hdmd_sim_time(const hdmd_sim *s) { return s->origin + (double)s->now; }

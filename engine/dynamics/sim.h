@@ -214,6 +214,9 @@ void hdmd_sim_rescan(hdmd_sim *s, int32_t i);
 void hdmd_sim_lookahead(hdmd_sim *s);
 void hdmd_sim_advance(hdmd_sim *s, int32_t i, hdmd_real t);
 double hdmd_sim_overlap_of(const hdmd_sim *s, int32_t i, int32_t *with);
+/* invariants.c: 0, or 1 and the first invariant disk i breaks in msg (the
+ * disk named by its state index); the debug build's check, and a restore's */
+int hdmd_sim_disk_broken(const hdmd_sim *s, int32_t i, char *msg, size_t len);
 /* invariants.c: abort with a message at the first broken invariant (debug build) */
 void hdmd_sim_check_disk(const hdmd_sim *s, int32_t i);
 void hdmd_sim_check_all(const hdmd_sim *s);

@@ -248,6 +248,8 @@ void hdmd_sim_sync(const hdmd_sim *s, hdmd_state *st);
 void hdmd_sim_counters(const hdmd_sim *s, hdmd_counters *c);
 void hdmd_sim_reset_counters(hdmd_sim *s);
 double hdmd_sim_time(const hdmd_sim *s);
+/* The periodic box the simulation runs in. */
+void hdmd_sim_box(const hdmd_sim *s, double *lx, double *ly);
 /* A lower bound of the next change: the time of the calendar's next entry
  * (a collision, perhaps a stale one, a crossing, a clock refresh) or of the
  * growth interval's end; INFINITY if nothing is left to happen or after
@@ -390,9 +392,11 @@ int hdmd_sim_save(const hdmd_sim *s, hdmd_buf *out);
  * names the field) if the section is short, inconsistent or not of n disks.  Hooks and the event limit are not saved: set
  * them again. */
 int hdmd_sim_restore(hdmd_sim **out, hdmd_buf *in, size_t n, char *err, size_t errlen);
-/* The work counters, field by field (the sim section and callers' own). */
+/* The work counters, field by field (the sim section and callers' own).
+ * _get returns -1 if a count read is negative or a sum (late_max, virial,
+ * sim_time) negative or not finite, else 0 (a short buffer sets in->bad). */
 void hdmd_counters_put(hdmd_buf *out, const hdmd_counters *c);
-void hdmd_counters_get(hdmd_buf *in, hdmd_counters *c);
+int hdmd_counters_get(hdmd_buf *in, hdmd_counters *c);
 /* The options the simulation runs with. */
 void hdmd_sim_options(const hdmd_sim *s, hdmd_options *opt);
 /* Run kernel k from now on (AUTO: the widest this CPU runs); HDMD_EINVAL if

@@ -13,16 +13,49 @@ static void sep(hdmd_json *j)
     for (int k = 0; k < j->depth; k++) fputs("  ", j->f);
 }
 
+/* Length of the well-formed UTF-8 sequence at s (RFC 3629: no overlong
+ * forms, no surrogates, nothing past U+10FFFF), 0 if there is none. */
+static int utf8_len(const unsigned char *s)
+{
+    unsigned char c = s[0];
+    int n = c >= 0xC2 && c <= 0xDF ? 2 : c >= 0xE0 && c <= 0xEF ? 3 : c >= 0xF0 && c <= 0xF4 ? 4 : 0;
+    if (!n) return 0;
+    for (int k = 1; k < n; k++)
+        if ((s[k] & 0xC0) != 0x80) return 0; /* (a NUL ends the string here too) */
+    if (c == 0xE0 && s[1] < 0xA0) return 0;  /* overlong */
+    if (c == 0xED && s[1] > 0x9F) return 0;  /* a surrogate */
+    if (c == 0xF0 && s[1] < 0x90) return 0;  /* overlong */
+    if (c == 0xF4 && s[1] > 0x8F) return 0;  /* past U+10FFFF */
+    return n;
+}
+
+/* A JSON string.  JSON is UTF-8 (RFC 8259), and the strings written here come
+ * from outside (file names are bytes, a state's header values are what its
+ * file says): a byte that is not part of well-formed UTF-8 is written as
+ * U+FFFD, so that the file stays JSON (a path with byte 0xff made the
+ * summary unreadable; the checkpoint fuzzer, session 15). */
 static void put_string(FILE *f, const char *s)
 {
+    const unsigned char *u = (const unsigned char *)s;
     fputc('"', f);
-    for (; *s; s++) {
-        unsigned char c = (unsigned char)*s;
+    while (*u) {
+        unsigned char c = *u;
         if (c == '"' || c == '\\') {
             fputc('\\', f);
             fputc(c, f);
-        } else if (c < 0x20) fprintf(f, "\\u%04x", c);
-        else fputc(c, f);
+            u++;
+        } else if (c < 0x20) {
+            fprintf(f, "\\u%04x", c);
+            u++;
+        } else if (c < 0x80) {
+            fputc(c, f);
+            u++;
+        } else {
+            int n = utf8_len(u);
+            if (n) fwrite(u, 1, (size_t)n, f);
+            else fputs("\xEF\xBF\xBD", f); /* U+FFFD for the one byte */
+            u += n ? n : 1;
+        }
     }
     fputc('"', f);
 }
