@@ -28,6 +28,7 @@ import time
 
 import pytest
 
+from hdmdpy import checkpoint as ckfile
 from hdmdpy import states
 
 ROOT = pathlib.Path(__file__).resolve().parent.parent
@@ -265,9 +266,7 @@ def checkpoint(scenes, hdmd, tmp_path):
 
 
 def header_payload(ck):
-    raw = ck.read_bytes()
-    k = raw.index(b"\n", raw.index(b"\n") + 1) + 1
-    return raw[:k], raw[k:]
+    return ckfile.header_payload(ck.read_bytes())
 
 
 def spoil_truncate(ck):
@@ -542,27 +541,13 @@ def obs_checkpoint(scenes, hdmd, tmp_path):
 
 
 def sections(ck):
-    """header lines, [(name, bytes)] of a checkpoint."""
-    h, p = header_payload(ck)
-    out, at = [], 0
-    while at < len(p):
-        name, n = p[at:at + 16].rstrip(b"\0"), int.from_bytes(p[at + 16:at + 24], "little")
-        out.append((name, p[at + 24:at + 24 + n]))
-        at += 24 + n
-    return h, out
+    """header lines, [[name, bytes]] of a checkpoint."""
+    return ckfile.split(ck.read_bytes())
 
 
 def write_sections(ck, h, secs):
     """A checkpoint with these sections and a correct checksum (damage the checksum cannot see)."""
-    pay = b"".join(name.ljust(16, b"\0") + len(b).to_bytes(8, "little") + b for name, b in secs)
-    hv = 14695981039346656037
-    for c in pay:
-        hv = ((hv ^ c) * 1099511628211) % 2 ** 64
-    lines = h.decode().split("\n")
-    f = dict(kv.split("=") for kv in lines[1].split())
-    f["sections"], f["payload_bytes"], f["fnv1a64"] = str(len(secs)), str(len(pay)), f"{hv:016x}"
-    lines[1] = " ".join(f"{k}={v}" for k, v in f.items())
-    ck.write_bytes("\n".join(lines).encode() + pay)
+    ck.write_bytes(ckfile.join(h, secs))
 
 
 def spoil_observe_short(ck):

@@ -40,6 +40,7 @@ import pytest
 from hypothesis import HealthCheck, assume, event, given, settings
 from hypothesis import strategies as st
 
+from hdmdpy import checkpoint as ckfile
 from hdmdpy import formats
 
 LONG = int(os.environ.get("HDMD_FUZZ_EXAMPLES", "0") or 0)
@@ -544,30 +545,6 @@ CK_RUNTIME = ["overlap", "late", "endless loop", "NaN", "no further events", "ha
               "not finite", "cells"]
 
 
-def _ck_sections(raw):
-    k = raw.index(b"\n", raw.index(b"\n") + 1) + 1
-    head, p, out, at = raw[:k], raw[k:], [], 0
-    while at + 24 <= len(p):
-        n = int.from_bytes(p[at + 16:at + 24], "little")
-        out.append([p[at:at + 16], p[at + 24:at + 24 + n]])
-        at += 24 + n
-    return head, out
-
-
-def _ck_write(head, secs, fix_header=True):
-    pay = b"".join(name + len(b).to_bytes(8, "little") + b for name, b in secs)
-    hv = 14695981039346656037
-    for c in pay:
-        hv = ((hv ^ c) * 1099511628211) % 2 ** 64
-    lines = head.decode().split("\n")
-    f = dict(kv.split("=", 1) for kv in lines[1].split())
-    if fix_header:
-        f["sections"], f["payload_bytes"] = str(len(secs)), str(len(pay))
-    f["fnv1a64"] = f"{hv:016x}"
-    lines[1] = " ".join(f"{k}={v}" for k, v in f.items())
-    return "\n".join(lines).encode() + pay
-
-
 class _Seeds(dict):
     def __repr__(self):  # Hypothesis prints the fixtures of a failing example
         return f"<seed checkpoints {sorted(self)}>"
@@ -614,11 +591,11 @@ def checkpoint_damage(draw):
 
 
 def _ck_damage(raw, ops, fix_header):
-    head, secs = _ck_sections(raw)
+    head, secs = ckfile.split(raw)
     for where, op, frac, word, bit in ops:
         if not secs:
             break
-        names = [n.rstrip(b"\0").decode() for n, _ in secs]
+        names = [n.decode(errors="replace") for n, _ in secs]
         k = names.index(where) if where in names else int(frac * len(secs))
         name, b = secs[k]
         at = int(frac * len(b))
@@ -638,13 +615,13 @@ def _ck_damage(raw, ops, fix_header):
         elif op == "dup":
             secs.insert(k, [name, b])
         elif op == "rename":
-            name = (b"sim", b"run", b"state", b"observe", b"bogus", b"")[bit % 6].ljust(16, b"\0")
+            name = (b"sim", b"run", b"state", b"observe", b"bogus", b"")[bit % 6]
         elif op == "swap" and len(secs) > 1:
             j = (k + 1) % len(secs)
             secs[k], secs[j] = secs[j], secs[k]
             continue
         secs[k] = [name, b]
-    return _ck_write(head, secs, fix_header)
+    return ckfile.join(head, secs, fix_header)
 
 
 @budget(150)
@@ -939,13 +916,13 @@ def test_a_checkpoint_whose_clock_is_off_is_refused(hdmd, seed_checkpoints, tmp_
     restore now checks sim.h's invariants of every disk (dynamics/invariants.c,
     the debug build's checker) and refuses the file by the first it breaks."""
     raw = seed_checkpoints[scene]
-    head, secs = _ck_sections(raw)
+    head, secs = ckfile.split(raw)
     for sec in secs:
-        if sec[0].rstrip(b"\0") == b"sim":
+        if sec[0] == b"sim":
             at = _first_body(sec[1]) + 4 * 8
             sec[1] = sec[1][:at] + np.float64(clock).tobytes() + sec[1][at + 8:]
     ck = tmp_path / "c.ck"
-    ck.write_bytes(_ck_write(head, secs))
+    ck.write_bytes(ckfile.join(head, secs))
     out = tmp_path / "out"
     out.mkdir()
     proc = call(hdmd, ["run", "--resume", ck, "--summary", out / "s.json", "--max-wall", "0.3", "--quiet"], out)
