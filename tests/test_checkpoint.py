@@ -53,11 +53,11 @@ def compared(path):
 
 @pytest.fixture(scope="module")
 def scenes(tmp_path_factory, hdmd):
-    """name -> state file: two Table 1 populations from the engine's own
+    """name -> state file: three Table 1 populations from the engine's own
     generator and two small scenes for allpairs (O(N) per scan)."""
     d = tmp_path_factory.mktemp("ckpt_states")
     out = {}
-    for pop in ("mono+1x50", "mono+30lin"):
+    for pop in ("mono+1x50", "mono+30lin", "mono"):
         p = d / f"{pop}.xyz"
         subprocess.run([hdmd, "generate", "--population", pop, "--seed", "1", "--out", p, "--quiet"],
                        check=True)
@@ -367,6 +367,34 @@ def test_other_precisions_resume_exactly(precision, scenes, engine_build, tmp_pa
             "--warmup", 2001]
     full_log, full_summ = reference(exe, tmp_path, args)
     log, summ = cut_and_resume(exe, tmp_path, args, [1000, 5555], every=1500,
+                               overlap_tol=1e-4 if precision == "float" else 1e-9)
+    assert log.read_bytes() == full_log.read_bytes()
+    assert compared(summ) == compared(full_summ)
+
+
+PRECISION_CASES = {
+    # the restore checks sim.h's invariants in every build (session 15): cell positions to the
+    # build's rounding (a float position near 200 is good to 1.5e-5), radii of a growing run to
+    # the rounding of r0 F (4e-8 in float); both refused correct float checkpoints at first
+    "standard-mono": ("mono", ["--method", "standard"], 0),
+    "hgrid-1x50": ("mono+1x50", ["--method", "hgrid"], 0),
+    "generalized-30lin-grow": ("mono+30lin", ["--method", "generalized", "--scale", "2", "--grow", "0.02"], 2001),
+    "standard-mono-grow": ("small-mono", ["--method", "standard", "--grow", "0.02"], 2001),
+    "allpairs-mono-grow": ("small-mono", ["--method", "allpairs", "--grow", "0.02"], 2001),
+}
+
+
+@pytest.mark.parametrize("precision", ["float", "longdouble"])
+@pytest.mark.parametrize("case", sorted(PRECISION_CASES))
+def test_other_precisions_resume_exactly_at_many_cuts(case, precision, scenes, engine_build, tmp_path):
+    """Twelve cuts of one run in the float and long double builds, every method and growth:
+    each resume passes the restore's checks and the run is the run never cut."""
+    exe = engine_build(f"hdmd-{precision}")
+    scene, opts, warmup = PRECISION_CASES[case]
+    args = ["--state", scenes[scene], *opts, "--collisions", 8000, "--warmup", warmup]
+    full_log, full_summ = reference(exe, tmp_path, args)
+    stops = [warmup + 450 * k + k * k for k in range(1, 13)]
+    log, summ = cut_and_resume(exe, tmp_path, args, stops, every=10 ** 9,
                                overlap_tol=1e-4 if precision == "float" else 1e-9)
     assert log.read_bytes() == full_log.read_bytes()
     assert compared(summ) == compared(full_summ)
@@ -687,5 +715,5 @@ def test_a_negative_jam_count_is_refused(scenes, hdmd, tmp_path):
     summ.unlink()
     p = run(hdmd, "--resume", ck, "--summary", summ, "--quiet")
     assert p.returncode == 2, p.stderr
-    assert "growth block is truncated or invalid" in p.stderr, p.stderr
+    assert "the growth block is invalid: its jam count is -1" in p.stderr, p.stderr
     assert not summ.exists()

@@ -7,7 +7,7 @@ tests/c/test_invariants.c, passes untouched simulations and aborts on each of
 deliberately broken ones (a wrong centre cell, a clock ahead of the
 simulation, an event not filed in the calendar, a stale 1/v; since session 15
 a clock of -inf, a flight of more than half the box since the clock, an event
-time NaN), so a checker that checks nothing fails here.  A checkpoint's
+time NaN, a position outside the box), so a checker that checks nothing fails here.  A checkpoint's
 restore asks the same checker of every disk (tests/test_fuzz.py)."""
 import os
 import subprocess
@@ -33,7 +33,10 @@ RUNS = [("lognormal", "generalized", "--scale", 0.5), ("lognormal", "generalized
         ("touching", "hgrid", "--levels", 5, "--level-ratio", 1.6),
         # growth (issue 13): rebuilt grids and geometries keep the invariants too
         ("lognormal", "generalized", "--grow", 0.05), ("lognormal", "standard", "--grow", 0.05),
-        ("huge", "generalized", "--scale", 1.5, "--grow", 0.05)]
+        ("huge", "generalized", "--scale", 1.5, "--grow", 0.05),
+        # merges, and time-origin resets (session 15: a restore checks these invariants too)
+        ("lognormal", "generalized", "--coagulate"), ("lognormal", "standard", "--coagulate"),
+        ("huge", "allpairs", "--reset-every", 500)]
 
 
 @pytest.mark.parametrize("run", RUNS, ids=["-".join(map(str, r)) for r in RUNS])
@@ -60,7 +63,7 @@ def checker_lines(debug_engine, tmp_path_factory):
 
 @pytest.mark.parametrize("name", ["clean_generalized", "clean_standard", "clean_allpairs", "wrong_cell",
                                   "clock_ahead", "unfiled_event", "stale_inverse", "clock_minus_inf", "flown_far",
-                                  "nan_event", "clean_hgrid",
+                                  "nan_event", "outside_box", "clean_hgrid",
                                   "wrong_cell_hgrid"])
 def test_checker(name, checker_lines):
     lines, out = checker_lines

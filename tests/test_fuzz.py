@@ -527,9 +527,9 @@ def test_fuzz_geometry_command_line(hdmd, args):
 # see (a wrong writer, a hand edit): sections changed and the checksum made right
 # again, so that the resume's own checks are what stands between the bytes and
 # the event loop.  The contract is the one above (exit 0 with valid output, or
-# exit 2 naming the checkpoint and writing nothing; exit 1 only for the named
-# runtime failures of a state no check can tell from a real one, e.g. disks
-# moved onto each other), and the checkpoint itself left as it was on exit 2.
+# exit 2 naming the checkpoint and writing nothing; never exit 1: a state the
+# restore lets through must run), and the checkpoint itself left as it was on
+# exit 2.
 CK_SCENES = {
     # name: (state, run arguments); 1200 of 3300 collisions, a coagulation's 310 of 340
     "allpairs": ("mono", ["--method", "allpairs"]),
@@ -541,8 +541,7 @@ CK_SCENES = {
     "grow-standard": ("mono", ["--method", "standard", "--grow", "0.02"]),
     "coagulate": ("mono", ["--method", "generalized", "--coagulate"]),
 }
-CK_RUNTIME = ["overlap", "late", "endless loop", "NaN", "no further events", "half the box", "out of memory",
-              "not finite", "cells"]
+CK_RUNTIME = ()  # no exit 1 at all: 10^4 examples of session 15 had none (a refusal is exit 2)
 
 
 class _Seeds(dict):
@@ -600,7 +599,7 @@ def _ck_damage(raw, ops, fix_header):
         name, b = secs[k]
         at = int(frac * len(b))
         if op == "word" and b:
-            align = len(word)
+            align = 4 if bit % 2 else len(word)  # (the run section's doubles sit at 4 mod 8)
             at -= at % align
             b = b[:at] + word + b[at + len(word):]
         elif op == "flip" and b:
@@ -966,7 +965,9 @@ CK_FINDINGS = [
     # a NaN in the run section's start of the measurement: exit 0 with "sim_time": null
     ("allpairs", [("run", "word", 0.5625, b"\xff" * 8, 0)], "measurement start is not valid"),
     # a NaN radius at the growth's start (the block's r0[]): exit 0 with "max_overlap": null
-    ("grow-standard", [("sim", "word", 0.78125, b"\xff" * 4, 0)], "the growth block is truncated or invalid"),
+    ("grow-standard", [("sim", "word", 0.78125, b"\xff" * 4, 0)], "the growth block is invalid: its radius at the start"),
+    # a body's x of 5e19 (one bit of its exponent): hdmd_sim_advance's wrap loop never ended
+    ("allpairs", [("sim", "flip", 0.33153941822266453, b"", 2)], "invariant 4 (box)"),
 ]
 
 

@@ -460,20 +460,44 @@ int hdmd_growth_load(hdmd_buf *in, size_t n, hdmd_growth **out, hdmd_real *grow_
     hdmd_buf_get(in, g->rg, n * sizeof *g->rg);
     g->stopped = stopped;
     /* every radius read and the window's sums in range (a NaN radius made the
-     * summary's overlap null; make fuzz on checkpoints, session 15) */
-    int radii_ok = 1;
-    for (size_t k = 0; k < n && !in->bad && radii_ok; k++)
-        radii_ok = g->r0[k] > 0 && isfinite(g->r0[k]); /* (rg: hdmd_growth_attach, which knows the method) */
-    if (in->bad || stopped < 0 || stopped > 2 || !(g->G > 0) || !isfinite(g->G) || !(g->step_frac > 0) ||
-        !isfinite(g->step_frac) || g->coll_cap < 1 || g->jam_count < 0 || !radii_ok || !isfinite(g->T0) ||
-        !(g->until_p >= 0 && isfinite(g->until_p)) || !(g->ke0_rel > 0 && isfinite(g->ke0_rel)) ||
-        !(g->ke_start >= 0 && isfinite(g->ke_start)) || !(g->virial >= 0 && isfinite(g->virial)) ||
-        g->in_interval < 0 || g->rescales < 0 || g->rebuilds < 0 || isnan((double)*grow_at) ||
-        !(*grow_g >= 0 && isfinite((double)*grow_g))) {
+     * summary's overlap null; make fuzz on checkpoints, session 15); the
+     * message names the first field out of range */
+    size_t bad_r = n;
+    for (size_t k = 0; k < n && !in->bad && bad_r == n; k++)
+        if (!(g->r0[k] > 0 && isfinite(g->r0[k]))) bad_r = k; /* (rg: hdmd_growth_attach, which knows the method) */
+    const struct {
+        int ok;
+        const char *name;
+        double v;
+    } f[] = {
+        { stopped >= 0 && stopped <= 2, "stop", (double)stopped },
+        { g->G > 0 && isfinite(g->G), "growth rate G", g->G },
+        { g->step_frac > 0 && isfinite(g->step_frac), "step", g->step_frac },
+        { g->coll_cap >= 1, "collisions a step", (double)g->coll_cap },
+        { g->jam_count >= 0, "jam count", (double)g->jam_count },
+        { bad_r == n, "radius at the start", bad_r < n ? g->r0[bad_r] : 0 },
+        { isfinite(g->T0), "start time T0", g->T0 },
+        { g->until_p >= 0 && isfinite(g->until_p), "target pressure", g->until_p },
+        { g->ke0_rel > 0 && isfinite(g->ke0_rel), "kinetic energy at the start", g->ke0_rel },
+        { g->ke_start >= 0 && isfinite(g->ke_start), "kinetic energy of the window", g->ke_start },
+        { g->virial >= 0 && isfinite(g->virial), "virial of the window", g->virial },
+        { g->in_interval >= 0, "collisions in the step", (double)g->in_interval },
+        { g->rescales >= 0, "steps", (double)g->rescales },
+        { g->rebuilds >= 0, "rebuilds", (double)g->rebuilds },
+        { !isnan((double)*grow_at), "step end", (double)*grow_at },
+        { *grow_g >= 0 && isfinite((double)*grow_g), "rate now", (double)*grow_g },
+    };
+    if (in->bad) {
         hdmd_growth_discard(g);
-        snprintf(err, errlen, "checkpoint: the growth block is truncated or invalid");
+        snprintf(err, errlen, "checkpoint: the growth block is truncated");
         return HDMD_EFORMAT;
     }
+    for (size_t k = 0; k < sizeof f / sizeof f[0]; k++)
+        if (!f[k].ok) {
+            snprintf(err, errlen, "checkpoint: the growth block is invalid: its %s is %g", f[k].name, f[k].v);
+            hdmd_growth_discard(g);
+            return HDMD_EFORMAT;
+        }
     *out = g;
     return 0;
 }
@@ -505,10 +529,13 @@ int hdmd_growth_attach(hdmd_sim *s, hdmd_growth *g, hdmd_real grow_at, hdmd_real
                      g->rg[k]);
             return HDMD_EFORMAT;
         }
-    /* invariant 1 (to rounding: F is computed again here) */
+    /* invariant 1, to the rounding of b.r to the build's precision (F is
+     * computed again here, from the origin the step set; a float build's
+     * radius is off by up to half its ulp, 4e-8 relative, from r0 F) */
     const double F = 1.0 + g->G * (s->origin - g->T0);
+    const double rel = 4.0 * (double)HDMD_REAL_EPSILON > 1e-12 ? 4.0 * (double)HDMD_REAL_EPSILON : 1e-12;
     for (size_t k = 0; k < s->n; k++)
-        if (!(fabs((double)s->b[k].r - g->r0[k] * F) <= 1e-9 * (double)s->b[k].r)) {
+        if (!(fabs((double)s->b[k].r - g->r0[k] * F) <= rel * (double)s->b[k].r)) {
             snprintf(err, errlen,
                      "checkpoint: the growth block's radius %.17g at its start, grown by %.17g, is not disk %d's "
                      "radius %.17g",

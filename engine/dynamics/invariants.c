@@ -58,6 +58,11 @@ int hdmd_sim_disk_broken(const hdmd_sim *s, int32_t i, char *msg, size_t len)
                (double)b->t);
     if (b->ivx != (hdmd_real)1 / b->vx || b->ivy != (hdmd_real)1 / b->vy)
         BROKEN("body: disk %d has ivx, ivy that are not 1/vx, 1/vy", id);
+    /* 4: the position at the clock is wrapped into the box (hdmd_sim_advance;
+     * a position of 5e19 made its wrap loop endless, make fuzz, session 15) */
+    if (!(b->x >= 0 && b->x < s->lx && b->y >= 0 && b->y < s->ly))
+        BROKEN("4 (box): disk %d at (%.17g, %.17g) at its clock is outside the box [0, %.17g) x [0, %.17g)", id,
+               (double)b->x, (double)b->y, (double)s->lx, (double)s->ly);
     /* 3: the calendar holds the earliest of the disk's events */
     if (isnan((double)d->ct) || isnan((double)d->xt) || isnan((double)d->rt))
         BROKEN("3 (one event): disk %d has event times ct = %g, xt = %g, rt = %g", id, (double)d->ct, (double)d->xt,
@@ -79,7 +84,7 @@ int hdmd_sim_disk_broken(const hdmd_sim *s, int32_t i, char *msg, size_t len)
     if (d->cx < 0 || d->cx >= s->ncx || d->cy < 0 || d->cy >= s->ncy || abs(d->kx) > 2 || abs(d->ky) > 2)
         BROKEN("4 (cells): disk %d has cell (%d, %d), wraps (%d, %d)", id, d->cx, d->cy, d->kx, d->ky);
     double x = (double)(b->x + b->vx * (s->now - b->t)), y = (double)(b->y + b->vy * (s->now - b->t));
-    double tol = 1e-9 * ((double)s->lx + (double)s->ly);
+    double tol = hdmd_cell_tol(s, b);
     double cxu = (double)hdmd_cxu(s, i), cyu = (double)hdmd_cyu(s, i);
     if (s->cross_x && (x < cxu * (double)s->hx - tol || x > (cxu + 1) * (double)s->hx + tol))
         BROKEN("4 (cells): disk %d at x = %.17g now is outside its column %g (side %g)", id, x, cxu, (double)s->hx);

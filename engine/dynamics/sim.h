@@ -40,6 +40,8 @@
  */
 #ifndef HDMD_SIM_H
 #define HDMD_SIM_H
+#include <math.h>
+
 #include "hdmd.h"
 #include "queue/queue.h"
 #include "registry/registry.h"
@@ -214,6 +216,17 @@ void hdmd_sim_rescan(hdmd_sim *s, int32_t i);
 void hdmd_sim_lookahead(hdmd_sim *s);
 void hdmd_sim_advance(hdmd_sim *s, int32_t i, hdmd_real t);
 double hdmd_sim_overlap_of(const hdmd_sim *s, int32_t i, int32_t *with);
+/* How far rounding may put disk b's position now outside its cell
+ * (invariant 4; invariants.c, hgrid.c's H2): a part in 1e9 of the box or 64
+ * units in the last place of the build's precision, whichever is larger,
+ * and as much of the flight's rounding since the clock.  The float build
+ * needs the second (a position near 191 is good to 1.5e-5 there). */
+static inline double hdmd_cell_tol(const hdmd_sim *s, const hdmd_body *b)
+{
+    const double e = 64.0 * (double)HDMD_REAL_EPSILON, span = (double)s->lx + (double)s->ly;
+    const double flight = (fabs((double)b->vx) + fabs((double)b->vy)) * (fabs((double)s->now) + fabs((double)b->t));
+    return (e > 1e-9 ? e : 1e-9) * span + e * flight;
+}
 /* invariants.c: 0, or 1 and the first invariant disk i breaks in msg (the
  * disk named by its state index); the debug build's check, and a restore's */
 int hdmd_sim_disk_broken(const hdmd_sim *s, int32_t i, char *msg, size_t len);

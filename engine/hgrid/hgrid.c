@@ -550,7 +550,7 @@ const char *hdmd_hgrid_check(const hdmd_sim *s, int32_t i, char *msg, size_t len
         return msg;
     }
     double x = (double)(b->x + b->vx * (s->now - b->t)), y = (double)(b->y + b->vy * (s->now - b->t));
-    double tol = 1e-9 * (g->lx + g->ly);
+    double tol = hdmd_cell_tol(s, b);
     double cxu = (double)(d->cx + d->kx * L->ncx), cyu = (double)(d->cy + d->ky * L->ncy);
     if ((L->cross_x && (x < cxu * L->hx - tol || x > (cxu + 1) * L->hx + tol)) ||
         (L->cross_y && (y < cyu * L->hy - tol || y > (cyu + 1) * L->hy + tol))) {

@@ -27,6 +27,7 @@
 
 #include <stddef.h>
 #include <stdint.h>
+#include <float.h>
 #include <stdio.h>
 
 #ifdef __cplusplus
@@ -37,12 +38,15 @@ extern "C" {
 #if defined(HDMD_PRECISION_FLOAT)
 typedef float hdmd_real;
 #define HDMD_PRECISION_NAME "float"
+#define HDMD_REAL_EPSILON FLT_EPSILON
 #elif defined(HDMD_PRECISION_LONGDOUBLE)
 typedef long double hdmd_real;
 #define HDMD_PRECISION_NAME "longdouble"
+#define HDMD_REAL_EPSILON LDBL_EPSILON
 #else
 typedef double hdmd_real;
 #define HDMD_PRECISION_NAME "double"
+#define HDMD_REAL_EPSILON DBL_EPSILON
 #endif
 
 #define HDMD_VERSION "0.1.0"

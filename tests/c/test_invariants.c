@@ -64,10 +64,11 @@ static void clock_ahead(hdmd_sim *s) { s->b[9].t = s->now + 1; }
 static void unfiled(hdmd_sim *s) { s->d[11].ct = s->d[11].ct * 0.5; s->d[11].xt = INFINITY; s->d[11].rt = INFINITY; }
 static void stale_inverse(hdmd_sim *s) { s->b[3].ivx = 2 * s->b[3].ivx; }
 /* session 15 (make fuzz on checkpoints): a clock of -inf, a flight of more than
- * half the box since the clock, an event time NaN (filed as NaN too) */
+ * half the box since the clock, an event time NaN */
 static void clock_minus_inf(hdmd_sim *s) { s->b[9].t = -INFINITY; }
 static void flown_far(hdmd_sim *s) { s->b[9].t = s->now - 0.6 * s->lx / fabs(s->b[9].vx); }
 static void nan_event(hdmd_sim *s) { s->d[11].rt = NAN; }
+static void outside_box(hdmd_sim *s) { s->b[5].x = 3 * s->lx; }
 /* hgrid (issue 12): a centre cell off by five columns of the disk's level */
 static void wrong_cell_hgrid(hdmd_sim *s) { s->d[7].cx = (s->d[7].cx + 5) % s->hg->lev[s->hg->level[7]].ncx; }
 
@@ -85,6 +86,7 @@ int main(void)
     check("clock_minus_inf", aborts(clock_minus_inf, HDMD_ALLPAIRS));
     check("flown_far", aborts(flown_far, HDMD_ALLPAIRS));
     check("nan_event", aborts(nan_event, HDMD_GENERALIZED));
+    check("outside_box", aborts(outside_box, HDMD_ALLPAIRS));
     check("clean_hgrid", !aborts(nothing, HDMD_HGRID));
     check("wrong_cell_hgrid", aborts(wrong_cell_hgrid, HDMD_HGRID));
     return 0;
