@@ -14,6 +14,7 @@ differ in the last bit, the logs part after a few hundred collisions), a lane
 mask applied in the wrong order (INFINITY where the scalar code has t_ref),
 a wrong read-ahead pad (a neighbour's body predicted as a candidate).
 """
+import math
 import subprocess
 
 import pytest
@@ -98,6 +99,43 @@ def test_small_scans_give_the_same_bits(scene, hdmd, tmp_path):
     assert got.log.read_bytes() == ref_log, f"batch parts from direct on {scene}"
     for key in ("events", "pair_checks", "cell_crossings", "time_final"):
         assert got.summary[key] == ref.summary[key], key
+
+
+def narrow(lx, ly, eta, seed):
+    """Disks of diameter 1 at area fraction eta in a box lx wide: a grid a few cells
+    across, so that most centre cells are at its edge (or it has fewer than 3 columns,
+    and the block and forward cells come from the tables)."""
+    n = int(round(eta * lx * ly / (math.pi * 0.25)))
+    x, y, r = states.insert(lx, ly, [0.5] * n, seed)
+    return states.make_state(lx, ly, x, y, r, seed=seed)
+
+
+NARROW = {"3-columns": (3.4, 260.0, 1), "2-columns": (2.6, 300.0, 1), "1-column": (2.2, 400.0, 0.5),
+          "4-rows": (220.0, 4.2, 1)}  # lx, ly, s: floor(lx s) cells across
+
+
+@pytest.mark.parametrize("shape", sorted(NARROW))
+def test_narrow_grids_scan_what_allpairs_sees(shape, hdmd, tmp_path):
+    """A small disk's block and forward cells are offsets of its centre cell's index
+    away from the grid's edges and wrapped columns and rows at them, and the direct
+    scan gathers the cells' disks without a branch (events.c block_cells, scan_forward,
+    scan_cells; docs/ENGINE.md, tenth pass).  On grids 1 to 4 cells across, where
+    nearly every cell is at an edge, direct and batch give allpairs' event log; fails
+    when a block or forward cell is wrong or a gathered disk is lost or repeated."""
+    lx, ly, scale = NARROW[shape]
+    path = states.write(tmp_path / "state.xyz", narrow(lx, ly, 0.3, seed=211))
+    jobs = {m: (hdmd, path, tmp_path, m, "generalized", NCOLL, "--scale", scale, "--small-scan", m)
+            for m in ("direct", "batch")}
+    jobs["allpairs"] = (hdmd, path, tmp_path, "allpairs", "allpairs", NCOLL)
+    runs = enginerun.run_many(jobs)
+    ref = enginerun.result(runs, "allpairs")
+    ref_log = ref.log.read_bytes()
+    assert ref_log.count(b"\n") == NCOLL + 1
+    for m in ("direct", "batch"):
+        got = enginerun.result(runs, m)
+        assert got.log.read_bytes() == ref_log, f"{m} parts from allpairs on {shape}"
+    assert (enginerun.result(runs, "direct").summary["pair_checks"]
+            == enginerun.result(runs, "batch").summary["pair_checks"])
 
 
 def test_auto_small_scan_batches_crowded_blocks(hdmd, tmp_path):

@@ -203,15 +203,57 @@ static inline int seen(hdmd_sim *s, int32_t j, uint32_t scan)
     s->stamp[j] = scan;
     return 0;
 }
+/* Append cell c's inline disks to g[*m..], each stored whatever it holds and
+ * counted only when it is a disk (and, with self, not i): no branch on
+ * whether the cell holds someone.  Returns the cell's list word. */
+static inline __attribute__((always_inline)) int32_t gather_inline(const hdmd_cell *c, int32_t i, const int self,
+                                                                   int32_t *g, uint32_t *m)
+{
+    const int32_t j0 = c->first, more = c->more, j1 = -2 - more; /* hdmd_cell_second */
+    g[*m] = j0;
+    *m += ((uint32_t)~j0 >> 31) & (uint32_t)(!self || j0 != i);
+    g[*m] = j1;
+    *m += ((uint32_t)~j1 >> 31) & (uint32_t)(!self || j1 != i);
+    return more;
+}
+
 static inline __attribute__((always_inline)) void scan_cells(hdmd_sim *s, int32_t i, size_t nc, const int32_t *cells,
                                                              int dedup_all, uint32_t scan, scan_state *sc,
-                                                             scan_direct *sd, const int grow)
+                                                             scan_direct *sd, const int grow, const int form)
 {
     const hdmd_node *node = s->reg.node;
     const hdmd_cell *cell = s->reg.cell;
     const int dedup = scan != 0;
     if (s->reg.crowd) { /* crowded cells always go as a batch (scan_small) */
         for (size_t o = 0; o < nc; o++) scan_crowd(s, i, cells[o], sc);
+        return;
+    }
+    if (sd && form && !(dedup && dedup_all)) {
+        /* the direct scan of a small disk's block (form 9: 9 distinct cells,
+         * i in the centre one, cells[4]) or forward projection (form 3: 3
+         * distinct cells, i in none): the inline disks gathered without a
+         * branch on whether a cell holds someone (a coin toss for the
+         * predictor at 0.2 disks a cell), then predicted */
+        int32_t g[2 * 9];
+        uint32_t m = 0;
+        int32_t all = -1; /* the AND of the list words: >= 0 iff some cell has a list */
+#pragma GCC unroll 9
+        for (int o = 0; o < form; o++) /* unrolled: o, and so self, constants */
+            all &= gather_inline(&cell[cells[o]], i, form == 9 && o == 4, g, &m);
+        for (uint32_t q = 0; q < m; q++) TAKE(g[q]);
+        if (__builtin_expect(all >= 0, 0)) /* a list: hosts, or a third small disk */
+            for (int o = 0; o < form; o++)
+                for (int32_t k = cell[cells[o]].more; k >= 0; k = node[k].next) {
+                    int32_t j = node[k].owner;
+                    int large = j < 0;
+                    if (large) j = ~j;
+                    if (j == i) continue;
+                    if (dedup && large) {
+                        if (s->stamp[j] == scan) continue;
+                        s->stamp[j] = scan;
+                    }
+                    TAKE(j);
+                }
         return;
     }
     for (size_t o = 0; o < nc; o++) {
@@ -287,7 +329,7 @@ static void scan_offsets(hdmd_sim *s, int32_t i, size_t no, const int32_t *ox, c
         else
             for (size_t o = 0; o < nc; o++)
                 cells[o] = wrapcell(cy + oy[o0 + o], ncy) * ncx + wrapcell(cx + ox[o0 + o], ncx);
-        scan_cells(s, i, nc, cells, dedup_all, scan, &sc, NULL, 0); /* one stamp for all chunks */
+        scan_cells(s, i, nc, cells, dedup_all, scan, &sc, NULL, 0, 0); /* one stamp for all chunks */
     }
     scan_end(s, i, &sc);
 }
@@ -394,7 +436,7 @@ static __attribute__((noinline)) void scan_small_grow(hdmd_sim *s, int32_t i, in
                                                       uint32_t scan)
 {
     scan_direct sd = { kparams(s), s->b[i], s->d[i].ct, s->d[i].cj, 0 };
-    scan_cells(s, i, (size_t)nsb, cells, 0, scan, NULL, &sd, 1);
+    scan_cells(s, i, (size_t)nsb, cells, 0, scan, NULL, &sd, 1, 0);
     direct_end(s, i, &sd);
 }
 
@@ -405,7 +447,7 @@ static __attribute__((noinline)) void scan_small_batch(hdmd_sim *s, int32_t i, i
 {
     scan_state sc;
     scan_begin_best(s, i, &sc);
-    scan_cells(s, i, (size_t)nsb, cells, 0, scan, &sc, NULL, 0);
+    scan_cells(s, i, (size_t)nsb, cells, 0, scan, &sc, NULL, 0, 0);
     scan_end(s, i, &sc);
 }
 
@@ -414,7 +456,7 @@ static __attribute__((noinline)) void scan_small_batch(hdmd_sim *s, int32_t i, i
  * cases out of line: as one function it spent 19 instructions a call saving
  * and restoring registers (callgrind, row 1: 1.7 million calls). */
 static inline __attribute__((always_inline)) void scan_small_cells(hdmd_sim *s, int32_t i, int nsb,
-                                                                   const int32_t *cells)
+                                                                   const int32_t *cells, const int form)
 {
     const uint32_t scan = scan_begin(s, i);
     if (s->reg.crowd) {
@@ -426,8 +468,17 @@ static inline __attribute__((always_inline)) void scan_small_cells(hdmd_sim *s, 
         return;
     }
     scan_direct sd = { kparams(s), s->b[i], s->d[i].ct, s->d[i].cj, 0 };
-    scan_cells(s, i, (size_t)nsb, cells, 0, scan, NULL, &sd, 0);
+    scan_cells(s, i, (size_t)nsb, cells, 0, scan, NULL, &sd, 0, form);
     direct_end(s, i, &sd);
+}
+
+/* Whether the centre cell (cx, cy) has a neighbour on every side without a
+ * wrap: then its block and forward cells are the offsets sbo, sfo of its
+ * index (sim.h), a few adds instead of wrapped columns and rows chosen by
+ * direction (row 1: 1.3 mispredicted branches a crossing, callgrind). */
+static inline int away_from_edges(int32_t cx, int32_t cy, int32_t ncx, int32_t ncy)
+{
+    return (uint32_t)(cx - 1) < (uint32_t)(ncx - 2) && (uint32_t)(cy - 1) < (uint32_t)(ncy - 2);
 }
 
 /* The cells of the small disk's block (or of its forward projection),
@@ -436,6 +487,12 @@ static inline __attribute__((always_inline)) void block_cells(const hdmd_sim *s,
                                                               const int32_t *oy, int32_t *cells)
 {
     const int32_t cx = s->d[i].cx, cy = s->d[i].cy, ncx = s->ncx, ncy = s->ncy;
+    if (nsb == 9 && away_from_edges(cx, cy, ncx, ncy)) {
+        const int32_t base = cy * ncx + cx;
+#pragma GCC unroll 9
+        for (int o = 0; o < 9; o++) cells[o] = base + s->sbo[o];
+        return;
+    }
     const int32_t col[3] = { cx == 0 ? ncx - 1 : cx - 1, cx, cx + 1 == ncx ? 0 : cx + 1 };
     const int32_t row[3] = { (cy == 0 ? ncy - 1 : cy - 1) * ncx, cy * ncx, (cy + 1 == ncy ? 0 : cy + 1) * ncx };
     if (nsb == 9) /* the whole block of a grid of >= 3 x 3 cells (the set small_block lists), unrolled:
@@ -450,7 +507,8 @@ static inline void scan_small(hdmd_sim *s, int32_t i, int nsb, const int32_t *ox
 {
     int32_t cells[9];
     block_cells(s, i, nsb, ox, oy, cells);
-    scan_small_cells(s, i, nsb, cells);
+    if (nsb == 9) scan_small_cells(s, i, 9, cells, 9); /* a block of 3 x 3 distinct cells, the centre cells[4] */
+    else scan_small_cells(s, i, nsb, cells, 0);
 }
 
 /* A small disk's full scan as a batch (s->small_batch, sim.c
@@ -478,7 +536,12 @@ static inline void scan_forward(hdmd_sim *s, int32_t i, int d)
     }
     const int32_t cx = s->d[i].cx, cy = s->d[i].cy, ncx = s->ncx, ncy = s->ncy;
     int32_t cells[3];
-    if (d < 2) { /* the column cx +- 1, rows cy - 1 .. cy + 1 */
+    if (away_from_edges(cx, cy, ncx, ncy)) {
+        const int32_t base = cy * ncx + cx;
+        cells[0] = base + s->sfo[d][0];
+        cells[1] = base + s->sfo[d][1];
+        cells[2] = base + s->sfo[d][2];
+    } else if (d < 2) { /* the column cx +- 1, rows cy - 1 .. cy + 1 */
         const int32_t c = d == 0 ? (cx + 1 == ncx ? 0 : cx + 1) : (cx == 0 ? ncx - 1 : cx - 1);
         cells[0] = (cy == 0 ? ncy - 1 : cy - 1) * ncx + c;
         cells[1] = cy * ncx + c;
@@ -489,7 +552,7 @@ static inline void scan_forward(hdmd_sim *s, int32_t i, int d)
         cells[1] = r + cx;
         cells[2] = r + (cx + 1 == ncx ? 0 : cx + 1);
     }
-    scan_small_cells(s, i, 3, cells);
+    scan_small_cells(s, i, 3, cells, 3);
 }
 
 /* Next cell crossing of disk i (cell methods), stored in xt/xd. */

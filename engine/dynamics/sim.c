@@ -332,6 +332,9 @@ static void small_block(hdmd_sim *s)
             s->sfy[3][a] = -1;
             s->nsf[2] = s->nsf[3] = nx;
         }
+    for (int k = 0; k < s->nsb; k++) s->sbo[k] = s->sby[k] * (int32_t)s->ncx + s->sbx[k];
+    for (int d = 0; d < 4; d++)
+        for (int k = 0; k < s->nsf[d]; k++) s->sfo[d][k] = s->sfy[d][k] * (int32_t)s->ncx + s->sfx[d][k];
 }
 
 #define ALLOC(p, k)                                                                                                    \

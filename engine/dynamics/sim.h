@@ -102,6 +102,10 @@ struct hdmd_sim {
     int32_t sbx[9], sby[9];
     int nsf[4]; /* small forward projections          */
     int32_t sfx[4][3], sfy[4][3];
+    /* the same cells as offsets of the centre cell's index, for a centre
+     * cell away from the grid's edges (no wrap): the block when nsb == 9,
+     * forward projection d when nsf[d] == 3 */
+    int32_t sbo[9], sfo[4][3];
     hdmd_geometry *geo;   /* cache of large geometries          */
     uint8_t *geo_alias;   /* its N hits a cell twice (tiny box) */
     int32_t *geo_ext;     /* 2 per geometry: max |dx|, max |dy| of N */
@@ -177,32 +181,26 @@ static inline void hdmd_next_crossing_in(hdmd_disk *di, const hdmd_body *bi, int
  * hgrid's H2 on each level).  The one cell step of every method. */
 static inline void hdmd_cell_step(hdmd_disk *di, int d, int32_t ncx, int32_t ncy)
 {
-    switch (d) {
-    case 0:
-        if (++di->cx == ncx) {
-            di->cx = 0;
-            di->kx++;
-        }
-        break;
-    case 1:
-        if (di->cx-- == 0) {
-            di->cx = ncx - 1;
-            di->kx--;
-        }
-        break;
-    case 2:
-        if (++di->cy == ncy) {
-            di->cy = 0;
-            di->ky++;
-        }
-        break;
-    default:
-        if (di->cy-- == 0) {
-            di->cy = ncy - 1;
-            di->ky--;
-        }
-        break;
+    /* the step from a table, not a switch on d: a crossing's direction is a
+     * coin toss for the branch predictor; the wraps are rare and predicted */
+    static const int8_t step_x[4] = { 1, -1, 0, 0 }, step_y[4] = { 0, 0, 1, -1 };
+    int32_t cx = di->cx + step_x[d], cy = di->cy + step_y[d];
+    if (cx == ncx) {
+        cx = 0;
+        di->kx++;
+    } else if (cx < 0) {
+        cx = ncx - 1;
+        di->kx--;
     }
+    if (cy == ncy) {
+        cy = 0;
+        di->ky++;
+    } else if (cy < 0) {
+        cy = ncy - 1;
+        di->ky--;
+    }
+    di->cx = cx;
+    di->cy = cy;
 }
 /* Unwrapped centre cell (invariant 4). */
 static inline int32_t hdmd_cxu(const hdmd_sim *s, int32_t i) { return s->d[i].cx + s->d[i].kx * s->ncx; }
