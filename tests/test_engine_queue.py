@@ -16,4 +16,10 @@ def test_calendar_gives_the_heaps_order(c_unit):
     names = {ln.split()[1] for ln in lines}
     assert {"few_per_bucket", "wide_per_bucket", "wider_buckets", "clumps_past_the_run", "wide_and_clumps",
             "infinities", "tiny", "never_tuned"} <= names, out
+    # queue.h's invariants, as hdmd_queue_broken checks them for the debug build and a
+    # checkpoint's restore: each kind of damage is named
+    assert {"damage_width", "damage_inverse_width", "damage_current_bucket_late", "damage_current_bucket_early",
+            "damage_year_end", "damage_list_count", "damage_overflow_count", "damage_list_event_moved",
+            "damage_overflow_event_due", "damage_current_entry_late", "damage_run_order", "damage_partner",
+            "damage_list_link"} <= names, out
     assert rc == 0 and not any(" FAIL" in ln for ln in lines), out

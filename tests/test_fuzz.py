@@ -32,6 +32,7 @@ import json
 import math
 import os
 import pathlib
+import re
 import subprocess
 import tempfile
 
@@ -927,6 +928,61 @@ def test_a_checkpoint_whose_clock_is_off_is_refused(hdmd, seed_checkpoints, tmp_
     proc = call(hdmd, ["run", "--resume", ck, "--summary", out / "s.json", "--max-wall", "0.3", "--quiet"], out)
     assert proc.returncode == 2, proc.stderr
     assert "invariant 1 (clock)" in proc.stderr and str(ck) in proc.stderr, proc.stderr
+    assert len(proc.stderr.strip().splitlines()) == 1 and not list(out.iterdir())
+
+
+def _calendar_at(sim, n):
+    """Offset in a sim section (double build) of the calendar's scalars (dynamics/checkpoint.c
+    put_queue: kind i32, m u64, nb u64, w, 1/w, cur i64, year_end i64, nlist u64, nover u64):
+    found by their bits (nb a power of two >= n, 1/w beside w), not by the section's layout."""
+    for at in range(len(sim) - 76):
+        nb = int.from_bytes(sim[at + 12:at + 20], "little")
+        if nb < 16 or nb < n or nb & (nb - 1) or nb > 1 << 40:
+            continue
+        w, iw = np.frombuffer(sim[at + 20:at + 36], dtype="<f8")
+        m = int.from_bytes(sim[at + 4:at + 12], "little")
+        cur, year_end = (int.from_bytes(sim[at + k:at + k + 8], "little", signed=True) for k in (36, 44))
+        if (int.from_bytes(sim[at:at + 4], "little") == 0 and m <= n + 1 and w > 0 and iw == 1 / w  # CALENDAR
+                and cur < year_end <= cur + nb):
+            return at
+    raise AssertionError("no calendar found")
+
+
+def _i64(b, at, change):
+    v = change(int.from_bytes(b[at:at + 8], "little", signed=True))
+    return b[:at] + (v % (1 << 64)).to_bytes(8, "little") + b[at + 8:]
+
+
+CALENDAR_DAMAGE = {  # field: (offset after the calendar's start, change), the checker's words for it
+    "current-bucket": (36, lambda v: v + 3, "the calendar is inconsistent: calendar: disk"),
+    "sorted-out-to": (44, lambda v: v - 10**6, "sorted out to"),
+    "list-count": (52, lambda v: v + 1, "events in the lists"),
+    "overflow-count": (60, lambda v: v + 1, "finite in overflow"),
+}
+
+
+@pytest.mark.parametrize("field", sorted(CALENDAR_DAMAGE))
+@pytest.mark.parametrize("scene", ["generalized-huge", "standard", "grow"])
+def test_a_checkpoint_whose_calendar_is_off_is_refused(hdmd, seed_checkpoints, tmp_path, scene, field):
+    """The calendar's scalars (its current bucket, the bucket its overflow is sorted out to,
+    the counts of its lists and overflow) were read and trusted (session 15's note): a
+    current bucket 3 ahead, or a count off by one, resumed with exit 0 and not a word (bab8d48).
+    The restore now asks queue.h's invariants of the calendar it read by the calendar's own
+    checker (queue/calendar.c hdmd_queue_broken, the debug build's too) and refuses the file
+    by the first it breaks, exit 2, nothing written."""
+    at, change, words = CALENDAR_DAMAGE[field]
+    head, secs = ckfile.split(seed_checkpoints[scene])
+    n = int(re.search(rb" n=(\d+)", head).group(1))
+    for sec in secs:
+        if sec[0] == b"sim":
+            sec[1] = _i64(sec[1], _calendar_at(sec[1], n) + at, change)
+    ck = tmp_path / "c.ck"
+    ck.write_bytes(ckfile.join(head, secs))
+    out = tmp_path / "out"
+    out.mkdir()
+    proc = call(hdmd, ["run", "--resume", ck, "--summary", out / "s.json", "--max-wall", "0.3", "--quiet"], out)
+    assert proc.returncode == 2, proc.stderr
+    assert words in proc.stderr and str(ck) in proc.stderr, proc.stderr
     assert len(proc.stderr.strip().splitlines()) == 1 and not list(out.iterdir())
 
 

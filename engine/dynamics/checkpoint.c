@@ -127,8 +127,9 @@ static void put_queue(hdmd_buf *out, const hdmd_queue *q)
 }
 
 /* Read the calendar into q (made by hdmd_queue_init for the same n and
- * kind) and check that it is one: every disk held exactly once, in the heap
- * or a list, links in range.  Returns 0 or -1 (message in err). */
+ * kind) and check that it is one (hdmd_queue_broken: every disk held once,
+ * each event in its bucket, the counts, the width and the current bucket).
+ * Returns 0 or -1 (message in err). */
 static int get_queue(hdmd_buf *in, hdmd_queue *q, char *err, size_t errlen)
 {
     int32_t kind = 0;
@@ -181,44 +182,21 @@ static int get_queue(hdmd_buf *in, hdmd_queue *q, char *err, size_t errlen)
         snprintf(err, errlen, "checkpoint: the calendar is truncated");
         return -1;
     }
-    /* every disk exactly once: in the heap at its recorded place, or on the
-     * list of one slot (walked from the heads, at most n steps in all) */
-    const int32_t n = (int32_t)q->n;
-    uint8_t *seen = calloc(q->n ? q->n : 1, 1);
-    if (!seen) {
-        snprintf(err, errlen, "checkpoint: out of memory");
-        return -1;
-    }
-    int bad = 0;
-    size_t held = 0;
-    for (size_t k = 0; k < q->m && !bad; k++) {
-        int32_t id = q->e[k].id;
-        bad = id < 0 || id >= n || seen[id] || q->nd[id].prev != (int32_t)k ||
-            (q->kind != HDMD_QUEUE_HEAP4 && q->nd[id].where != HDMD_QUEUE_IN_HEAP);
-        if (!bad) {
-            seen[id] = 1;
-            held++;
+    /* what hdmd_queue_restored reads and writes first: the current bucket's
+     * disks and partners in range; then every invariant of queue.h, by the
+     * calendar's own checker (the debug build's too) */
+    for (size_t k = 0; k < q->m; k++)
+        if (q->e[k].id < 0 || (size_t)q->e[k].id >= q->n || q->e[k].partner < -2 || q->e[k].partner >= (int32_t)q->n) {
+            snprintf(err, errlen, "checkpoint: the calendar is inconsistent (entry %zu: disk %d, partner %d)", k,
+                     (int)q->e[k].id, (int)q->e[k].partner);
+            return -1;
         }
-    }
-    if (q->kind != HDMD_QUEUE_HEAP4)
-        for (size_t slot = 0; slot <= q->nb && !bad; slot++) {
-            int32_t prev = -1 - (int32_t)slot;
-            /* (the step to the next id reads nd[id]: leave before it once id is bad;
-             * an id past n read past the nodes, make fuzz, session 15) */
-            for (int32_t id = q->head[slot]; id >= 0; id = q->nd[id].next) {
-                bad = id >= n || seen[id] || q->nd[id].where == HDMD_QUEUE_IN_HEAP || q->nd[id].prev != prev;
-                if (bad) break;
-                seen[id] = 1;
-                held++;
-                prev = id;
-            }
-        }
-    free(seen);
-    if (bad || held != q->n) {
-        snprintf(err, errlen, "checkpoint: the calendar is inconsistent (%zu of %zu disks held once)", held, q->n);
-        return -1;
-    }
     hdmd_queue_restored(q); /* a heap written by an older engine becomes this one's sorted run */
+    char why[256];
+    if (hdmd_queue_broken(q, why, sizeof why)) {
+        snprintf(err, errlen, "checkpoint: the calendar is inconsistent: %s", why);
+        return -1;
+    }
     return 0;
 }
 

@@ -3,7 +3,8 @@
  * hdmd_sim_disk_broken names the first invariant disk i breaks (cheap): the
  * debug build (make -C engine debug: bin/hdmd-debug, -DHDMD_DEBUG) calls it
  * after every event through hdmd_sim_check_disk, and hdmd_sim_check_all
- * checks every disk and the registry's counts (O(N), every n events); a
+ * checks every disk, the numbering and the calendar (queue.h's invariants,
+ * hdmd_queue_broken) (O(N), every n events); a
  * violation prints the invariant, the disk and the values, and aborts, so a
  * debug run either passes silently or stops at the first event that broke
  * the state.  A checkpoint's restore (dynamics/checkpoint.c) asks the same
@@ -124,4 +125,6 @@ void hdmd_sim_check_all(const hdmd_sim *s)
     if (s->orig && s->inv)
         for (size_t k = 0; k < s->n; k++)
             if (s->inv[s->orig[k]] != (int32_t)k) FAIL("6 (numbering): inv[orig[%zu]] != %zu", k, k);
+    char msg[512];
+    if (hdmd_queue_broken(&s->q, msg, sizeof msg)) FAIL("queue.h: %s", msg);
 }

@@ -1,5 +1,6 @@
 /* queue/calendar.c -- the two event calendars of queue.h (invariants there). */
 #include <math.h>
+#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -384,6 +385,98 @@ hdmd_qentry hdmd_queue_top(hdmd_queue *q)
     if (q->look) q->look(q->look_ctx); /* after advance: the bucket holds what comes next */
     return q->e[hdmd_queue_top_at(q)];
 }
+
+/* ---- the invariants, checked (queue.h) ----------------------------------- */
+
+#define BROKEN(...)                                                                                                    \
+    do {                                                                                                               \
+        snprintf(msg, len, __VA_ARGS__);                                                                               \
+        free(seen);                                                                                                    \
+        return 1;                                                                                                      \
+    } while (0)
+
+int hdmd_queue_broken(const hdmd_queue *q, char *msg, size_t len)
+{
+    const int32_t n = (int32_t)q->n;
+    const int cal = q->kind == HDMD_QUEUE_CALENDAR;
+    uint8_t *seen = NULL;
+    if (q->m > q->ecap) BROKEN("calendar: %zu entries in the current bucket, room for %zu", q->m, q->ecap);
+    if (!cal && q->m != q->n) BROKEN("heap: %zu entries for %zu disks", q->m, q->n);
+    if (cal) {
+        if (!(q->w > 0 && isfinite(q->w)) || q->iw != 1.0 / q->w)
+            BROKEN("calendar: bucket width w = %.17g, 1/w = %.17g", q->w, q->iw);
+        if (!(q->cur < q->year_end && q->year_end - q->cur <= (int64_t)q->nb))
+            BROKEN("calendar: current bucket %lld, sorted out to %lld (%zu buckets)", (long long)q->cur,
+                   (long long)q->year_end, q->nb);
+    }
+    seen = calloc(q->n ? q->n : 1, 1);
+    if (!seen) BROKEN("calendar: out of memory for the check");
+    /* the current bucket (the whole heap for HEAP4): positions, and its order */
+    for (size_t k = 0; k < q->m; k++) {
+        const hdmd_qentry *e = &q->e[k];
+        if (e->id < 0 || e->id >= n || seen[e->id] || e->partner < -2 || e->partner >= n || isnan((double)e->t))
+            BROKEN("calendar: entry %zu of the current bucket (disk %d, partner %d, t = %g)", k, (int)e->id,
+                   (int)e->partner, (double)e->t);
+        seen[e->id] = 1;
+        const hdmd_qnode *nd = &q->nd[e->id];
+        if (nd->prev != (int32_t)k)
+            BROKEN("calendar: disk %d is entry %zu but records %d", (int)e->id, k, (int)nd->prev);
+        if (cal && (nd->where != HDMD_QUEUE_IN_HEAP || nd->t != e->t || nd->partner != e->partner))
+            BROKEN("calendar: disk %d's node does not hold its entry in the current bucket", (int)e->id);
+        if (cal && bucket_of(q, e->t) > q->cur)
+            BROKEN("calendar: disk %d's event at t = %.17g is in the current bucket %lld, not its own", (int)e->id,
+                   (double)e->t, (long long)q->cur);
+    }
+    const int run = cal && q->m <= HDMD_QUEUE_RUN;
+    for (size_t k = 1; k < q->m; k++)
+        if (run ? hdmd_qless(q, &q->e[k - 1], &q->e[k]) : hdmd_qless(q, &q->e[k], &q->e[(k - 1) / 4]))
+            BROKEN("calendar: the current bucket is not a %s at entry %zu", run ? "run sorted latest first" : "heap",
+                   k);
+    if (!cal) {
+        free(seen);
+        return 0;
+    }
+    /* the lists: every other disk once, each in its bucket's slot */
+    size_t nlist = 0, nover = 0;
+    for (size_t slot = 0; slot <= q->nb; slot++) {
+        int32_t prev = -1 - (int32_t)slot;
+        /* the step to the next id reads nd[id]: checked before it (an id past
+         * n read past the nodes, make fuzz, session 15) */
+        for (int32_t id = q->head[slot]; id >= 0; id = q->nd[id].next) {
+            if (id >= n || seen[id])
+                BROKEN("calendar: slot %zu's list holds disk %d twice or out of range", slot, (int)id);
+            seen[id] = 1;
+            const hdmd_qnode *nd = &q->nd[id];
+            if (nd->prev != prev)
+                BROKEN("calendar: disk %d's back link is %d, not %d", (int)id, (int)nd->prev, (int)prev);
+            if (nd->partner < -2 || nd->partner >= n || isnan((double)nd->t))
+                BROKEN("calendar: disk %d's event (t = %g, partner %d)", (int)id, (double)nd->t, (int)nd->partner);
+            const int64_t b = bucket_of(q, nd->t);
+            if (slot < q->nb) {
+                if (nd->where != HDMD_QUEUE_IN_LIST || !(b > q->cur && b - q->cur < (int64_t)q->nb) ||
+                    ((size_t)b & (q->nb - 1)) != slot)
+                    BROKEN("calendar: disk %d's event at t = %.17g (bucket %lld) is in the list of slot %zu "
+                           "(current bucket %lld)",
+                           (int)id, (double)nd->t, (long long)b, slot, (long long)q->cur);
+                nlist++;
+            } else {
+                if (nd->where != HDMD_QUEUE_IN_OVER || b < q->year_end)
+                    BROKEN("calendar: disk %d's event at t = %.17g (bucket %lld) is in overflow, due before %lld",
+                           (int)id, (double)nd->t, (long long)b, (long long)q->year_end);
+                nover += nd->t < (hdmd_real)INFINITY;
+            }
+            prev = id;
+        }
+    }
+    for (int32_t id = 0; id < n; id++)
+        if (!seen[id]) BROKEN("calendar: disk %d is held nowhere", (int)id);
+    if (nlist != q->nlist || nover != q->nover_finite)
+        BROKEN("calendar: %zu events in the lists and %zu finite in overflow, counted as %zu and %zu", nlist, nover,
+               q->nlist, q->nover_finite);
+    free(seen);
+    return 0;
+}
+#undef BROKEN
 
 void hdmd_queue_clear(hdmd_queue *q, double now, double w)
 {

@@ -74,7 +74,7 @@
 typedef struct hdmd_qentry {
     hdmd_real t;
     int32_t id;
-    int32_t partner; /* -1: crossing */
+    int32_t partner; /* -1: crossing, -2: clock refresh, else the partner */
 } hdmd_qentry;
 
 /* Disk id's event and its place in the calendar (see the invariants). */
@@ -226,6 +226,12 @@ static inline void hdmd_queue_set_per_bucket(hdmd_queue *q, double events) { q->
  * engine whose current bucket was always a heap): put it in this engine's
  * form (queue.h invariants; the order of events does not change). */
 void hdmd_queue_restored(hdmd_queue *q);
+/* Whether q breaks an invariant above: 0 if it keeps them all, else 1 with
+ * msg naming the first one broken (O(n + nb), no change to q).  The one
+ * checker of the calendar: the debug build asks it every n events
+ * (dynamics/invariants.c hdmd_sim_check_all), a checkpoint's restore asks it
+ * of the calendar it read (dynamics/checkpoint.c), in every build. */
+int hdmd_queue_broken(const hdmd_queue *q, char *msg, size_t len);
 /* Forget every entry (all at t = inf) and restart the calendar at time now;
  * w > 0 sets the bucket width, w = 0 keeps it. */
 void hdmd_queue_clear(hdmd_queue *q, double now, double w);

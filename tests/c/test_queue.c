@@ -2,7 +2,9 @@
  * in the order of the plain 4-ary heap, whatever its current bucket holds: a
  * few entries (the sorted run), more than HDMD_QUEUE_RUN (the heap it turns
  * into and back), ties, infinities, and a current bucket read back from a
- * checkpoint written when it was always a heap (hdmd_queue_restored).
+ * checkpoint written when it was always a heap (hdmd_queue_restored); and
+ * queue.h's invariants, checked by hdmd_queue_broken all along and broken
+ * on purpose (damage: each kind named).
  * Linked against engine/build/double/libhdmd.a; reaches into queue/queue.h.
  * Prints `check NAME ok|FAIL detail` lines (tests/test_engine_queue.py). */
 #include <math.h>
@@ -105,6 +107,12 @@ static int scenario(const char *name, size_t n, int steps, size_t clump, double 
             bad = 1;
             break;
         }
+        char why[256];
+        if (step % 61 == 0 && (hdmd_queue_broken(&cal, why, sizeof why) || hdmd_queue_broken(&ref, why, sizeof why))) {
+            printf("check %s FAIL step %d: hdmd_queue_broken: %s\n", name, step, why);
+            bad = 1;
+            break;
+        }
         if (!bucket_ok(&cal)) {
             printf("check %s FAIL step %d: the current bucket breaks queue.h's invariant (m = %zu)\n", name, step,
                    cal.m);
@@ -147,6 +155,86 @@ static int scenario(const char *name, size_t n, int steps, size_t clump, double 
     return bad;
 }
 
+/* hdmd_queue_broken names each kind of damage a checkpoint could carry
+ * (dynamics/checkpoint.c asks it of every calendar it reads): a healthy
+ * calendar, then one damage at a time, each undone after. */
+static int damage(void)
+{
+    const size_t n = 1009;
+    int32_t *orig = malloc(n * sizeof *orig);
+    for (size_t k = 0; k < n; k++) orig[k] = (int32_t)k;
+    hdmd_queue q;
+    if (hdmd_queue_init(&q, n, HDMD_QUEUE_CALENDAR, orig)) return 1;
+    for (size_t k = 0; k < n; k++) hdmd_queue_update(&q, (int32_t)k, k % 50 == 0 ? INFINITY : 10 * urand(), -1);
+    hdmd_queue_tune(&q, 0);
+    for (int step = 0; step < 3000; step++) { /* a calendar in mid-run: lists, overflow, a current bucket */
+        hdmd_qentry a = hdmd_queue_top(&q);
+        hdmd_queue_update(&q, a.id, a.t + (urand() < 0.05 ? 1000 : 10) * urand(), -1); /* some past the lists */
+    }
+    (void)hdmd_queue_top(&q);
+    char why[256];
+    int bad = 0;
+    if (hdmd_queue_broken(&q, why, sizeof why)) {
+        printf("check damage FAIL: a healthy calendar is called broken: %s\n", why);
+        free(orig);
+        return 1;
+    }
+    /* a disk in a list, and one in overflow with a finite time */
+    int32_t inlist = -1, inover = -1;
+    for (int32_t id = 0; id < (int32_t)n; id++) {
+        if (inlist < 0 && q.nd[id].where == HDMD_QUEUE_IN_LIST) inlist = id;
+        if (inover < 0 && q.nd[id].where == HDMD_QUEUE_IN_OVER && isfinite(q.nd[id].t)) inover = id;
+    }
+    if (inlist < 0 || inover < 0 || q.m < 2) {
+        printf("check damage FAIL: no list, overflow or current bucket to damage (%d %d %zu)\n", inlist, inover, q.m);
+        free(orig);
+        return 1;
+    }
+#define TRY(what, change, undo)                                                                                        \
+    do {                                                                                                               \
+        change;                                                                                                        \
+        int broken = hdmd_queue_broken(&q, why, sizeof why);                                                           \
+        undo;                                                                                                          \
+        if (!broken) {                                                                                                 \
+            printf("check damage FAIL: %s passes\n", what);                                                           \
+            bad = 1;                                                                                                   \
+        } else printf("check damage_%s ok (%s)\n", what, why);                                                        \
+    } while (0)
+    double w = q.w, iw = q.iw, t;
+    int64_t cur = q.cur, ye = q.year_end;
+    size_t nl = q.nlist, no = q.nover_finite;
+    int32_t p;
+    TRY("width", q.w = 2 * w, q.w = w);
+    TRY("inverse_width", q.iw = 0.5 * iw, q.iw = iw);
+    TRY("current_bucket_late", q.cur = cur + 3, q.cur = cur);
+    TRY("current_bucket_early", q.cur = cur - 1, q.cur = cur);
+    TRY("year_end", q.year_end = cur, q.year_end = ye);
+    TRY("list_count", q.nlist = nl + 1, q.nlist = nl);
+    TRY("overflow_count", q.nover_finite = no - 1, q.nover_finite = no);
+    t = q.nd[inlist].t;
+    TRY("list_event_moved", q.nd[inlist].t = t + 2 * w, q.nd[inlist].t = t);
+    t = q.nd[inover].t;
+    TRY("overflow_event_due", q.nd[inover].t = (double)(cur + 1) * w, q.nd[inover].t = t);
+    t = q.e[0].t;
+    TRY("current_entry_late", (q.e[0].t = t + 3 * w, q.nd[q.e[0].id].t = t + 3 * w),
+        (q.e[0].t = t, q.nd[q.e[0].id].t = t));
+    hdmd_qentry e0 = q.e[0], e1 = q.e[1];
+    TRY("run_order", (q.e[0] = e1, q.e[1] = e0, q.nd[e1.id].prev = 0, q.nd[e0.id].prev = 1),
+        (q.e[0] = e0, q.e[1] = e1, q.nd[e0.id].prev = 0, q.nd[e1.id].prev = 1));
+    p = q.nd[inlist].partner;
+    TRY("partner", q.nd[inlist].partner = (int32_t)n, q.nd[inlist].partner = p);
+    int32_t nx = q.nd[inlist].next;
+    TRY("list_link", q.nd[inlist].next = inlist, q.nd[inlist].next = nx);
+#undef TRY
+    if (!bad && hdmd_queue_broken(&q, why, sizeof why)) {
+        printf("check damage FAIL: not undone: %s\n", why);
+        bad = 1;
+    }
+    hdmd_queue_free(&q);
+    free(orig);
+    return bad;
+}
+
 int main(void)
 {
     int bad = 0;
@@ -165,5 +253,6 @@ int main(void)
     bad |= scenario("infinities", 509, 100000, 40, 0.05, 1, 0, NULL);
     bad |= scenario("tiny", 3, 20000, 2, 0.1, 1, 0, NULL);
     bad |= scenario("never_tuned", 2003, 200000, 0, 0.0, 0, 0, NULL);
+    bad |= damage();
     return bad;
 }
