@@ -38,9 +38,9 @@ REPORT_DIR := report
 # snakefmt runs shfmt from the venv
 VENV_PATH  := PATH="$(CURDIR)/$(VENV)/bin:$$PATH"
 
-# The C files clang-format keeps in shape (.clang-format): this list is the one place
+# The C files clang-format keeps in shape (.clang-format), the engine's and its C unit tests': this list is the one place
 # that says which.  Not benchmarks/reference/kernel.c: the gate's yardstick is hashed.
-LINT_C := $(sort $(wildcard engine/*/*.c engine/*/*.h))
+LINT_C := $(sort $(wildcard engine/*/*.c engine/*/*.h tests/c/*.c))
 # every config the workflow ships, for snakemake --lint
 LINT_CONFIGS := $(wildcard configs/*.yaml)
 

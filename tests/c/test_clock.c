@@ -189,8 +189,7 @@ static void one_method(hdmd_method m, double grow, const char *name)
     int same = log_a.n == COLL && log_b.n == COLL && ca.events == cb.events;
     size_t first = 0;
     for (size_t e = 0; same && e < COLL; e++)
-        if (memcmp(&log_a.t[e], &log_b.t[e], sizeof(double)) || log_a.i[e] != log_b.i[e] ||
-            log_a.j[e] != log_b.j[e]) {
+        if (memcmp(&log_a.t[e], &log_b.t[e], sizeof(double)) || log_a.i[e] != log_b.i[e] || log_a.j[e] != log_b.j[e]) {
             same = 0;
             first = e;
         }

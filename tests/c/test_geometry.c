@@ -43,9 +43,9 @@
 typedef struct {
     double D, R;
     hdmd_geometry g;
-    int K;                /* N and I lie in [-K, K]^2 */
+    int K; /* N and I lie in [-K, K]^2 */
     int W;
-    unsigned char *cls;   /* 0 out, 1 N, 2 I, |4 host */
+    unsigned char *cls; /* 0 out, 1 N, 2 I, |4 host */
 } geo;
 
 static unsigned char get(const geo *q, int m, int n)
@@ -69,35 +69,47 @@ static void lminmax(int m, int n, double hx, double hy, double *lmin, double *lm
 static int build(geo *q, double D, double R0, double hx, double hy, hdmd_host_policy pol)
 {
     char err[256];
-    q->D = D; q->R = 0.5 * D;
+    q->D = D;
+    q->R = 0.5 * D;
     if (hdmd_geometry_build(&q->g, q->R, R0, hx, hy, pol, err, sizeof err)) {
         fprintf(stderr, "build D=%g R0=%g hx=%g hy=%g: %s\n", D, R0, hx, hy, err);
         return -1;
     }
     int K = 1;
-    const hdmd_offsets *lists[3] = {&q->g.neighbour, &q->g.interior, &q->g.host};
+    const hdmd_offsets *lists[3] = { &q->g.neighbour, &q->g.interior, &q->g.host };
     for (int l = 0; l < 3; l++)
         for (size_t k = 0; k < lists[l]->n; k++) {
             if (abs(lists[l]->dx[k]) > K) K = abs(lists[l]->dx[k]);
             if (abs(lists[l]->dy[k]) > K) K = abs(lists[l]->dy[k]);
         }
-    q->K = K + 2; q->W = 2 * q->K + 1;
+    q->K = K + 2;
+    q->W = 2 * q->K + 1;
     q->cls = calloc((size_t)q->W * q->W, 1);
     if (!q->cls) return -1;
     for (size_t k = 0; k < q->g.neighbour.n; k++)
         q->cls[(q->g.neighbour.dy[k] + q->K) * q->W + q->g.neighbour.dx[k] + q->K] |= 1;
     for (size_t k = 0; k < q->g.interior.n; k++)
         q->cls[(q->g.interior.dy[k] + q->K) * q->W + q->g.interior.dx[k] + q->K] |= 2;
-    for (size_t k = 0; k < q->g.host.n; k++)
-        q->cls[(q->g.host.dy[k] + q->K) * q->W + q->g.host.dx[k] + q->K] |= 4;
+    for (size_t k = 0; k < q->g.host.n; k++) q->cls[(q->g.host.dy[k] + q->K) * q->W + q->g.host.dx[k] + q->K] |= 4;
     return 0;
 }
 
-static void drop(geo *q) { hdmd_geometry_free(&q->g); free(q->cls); q->cls = NULL; }
+static void drop(geo *q)
+{
+    hdmd_geometry_free(&q->g);
+    free(q->cls);
+    q->cls = NULL;
+}
 
 static int nexamples;
 static char exbuf[6][256];
-#define EXAMPLE(...) do { if (nexamples < 6) { snprintf(exbuf[nexamples], sizeof exbuf[0], "example " __VA_ARGS__); nexamples++; } } while (0)
+#define EXAMPLE(...)                                                                                                   \
+    do {                                                                                                               \
+        if (nexamples < 6) {                                                                                           \
+            snprintf(exbuf[nexamples], sizeof exbuf[0], "example " __VA_ARGS__);                                       \
+            nexamples++;                                                                                               \
+        }                                                                                                              \
+    } while (0)
 
 /* Structure checks of one geometry; returns the number of violations. */
 static long structure(const geo *q, double R0, double hx, double hy, hdmd_host_policy pol)
@@ -106,16 +118,27 @@ static long structure(const geo *q, double R0, double hx, double hy, hdmd_host_p
     long bad = 0;
     double h = hx < hy ? hx : hy, rs = 0.5 * h, R = q->R;
     int small_possible = 2.0 * R0 < h;
-    static const int ex[4] = {1, -1, 0, 0}, ey[4] = {0, 0, 1, -1};
+    static const int ex[4] = { 1, -1, 0, 0 }, ey[4] = { 0, 0, 1, -1 };
     if (2.0 * R < h) {
-        if (!q->g.small) { bad++; EXAMPLE("D=%g: 2R < cell but not small\n", q->D); }
-        if (q->g.neighbour.n != 9 || q->g.host.n != 1 || q->g.host.dx[0] || q->g.host.dy[0] ||
-            q->g.interior.n) { bad++; EXAMPLE("D=%g: small disk lists are not 3x3 / (0,0)\n", q->D); }
+        if (!q->g.small) {
+            bad++;
+            EXAMPLE("D=%g: 2R < cell but not small\n", q->D);
+        }
+        if (q->g.neighbour.n != 9 || q->g.host.n != 1 || q->g.host.dx[0] || q->g.host.dy[0] || q->g.interior.n) {
+            bad++;
+            EXAMPLE("D=%g: small disk lists are not 3x3 / (0,0)\n", q->D);
+        }
         for (int n = -1; n <= 1; n++)
             for (int m = -1; m <= 1; m++)
-                if (!inN(q, m, n)) { bad++; EXAMPLE("D=%g: small N lacks (%d,%d)\n", q->D, m, n); }
+                if (!inN(q, m, n)) {
+                    bad++;
+                    EXAMPLE("D=%g: small N lacks (%d,%d)\n", q->D, m, n);
+                }
     } else {
-        if (q->g.small) { bad++; EXAMPLE("D=%g: 2R >= cell but small\n", q->D); }
+        if (q->g.small) {
+            bad++;
+            EXAMPLE("D=%g: 2R >= cell but small\n", q->D);
+        }
         /* Eq. (1) and I, over a box that surely holds both.  Soundness, not
          * one construction: I may only hold cells where no centre of radius
          * >= R0 fits (Lmax < R + R0); every Eq. (1) cell is in N; N and I are
@@ -129,48 +152,68 @@ static long structure(const geo *q, double R0, double hx, double hy, hdmd_host_p
                 double lmin, lmax;
                 lminmax(m, n, hx, hy, &lmin, &lmax);
                 int eq1 = lmin < R + rs && lmax >= R + R0;
-                if (eq1 && !inN(q, m, n)) { bad++; EXAMPLE("D=%g R0=%g: Eq.(1) cell (%d,%d) not in N\n", q->D, R0, m, n); }
-                if (inI(q, m, n) && !(lmax < R + R0)) { bad++; EXAMPLE("D=%g R0=%g: interior cell (%d,%d) has Lmax %g >= R + R0\n", q->D, R0, m, n, lmax); }
-                if ((get(q, m, n) & 3) == 3) { bad++; EXAMPLE("D=%g: (%d,%d) in both N and I\n", q->D, m, n); }
+                if (eq1 && !inN(q, m, n)) {
+                    bad++;
+                    EXAMPLE("D=%g R0=%g: Eq.(1) cell (%d,%d) not in N\n", q->D, R0, m, n);
+                }
+                if (inI(q, m, n) && !(lmax < R + R0)) {
+                    bad++;
+                    EXAMPLE("D=%g R0=%g: interior cell (%d,%d) has Lmax %g >= R + R0\n", q->D, R0, m, n, lmax);
+                }
+                if ((get(q, m, n) & 3) == 3) {
+                    bad++;
+                    EXAMPLE("D=%g: (%d,%d) in both N and I\n", q->D, m, n);
+                }
                 /* the paper's regime (square cells, small disks possible):
                  * I is exactly { Lmax < R + R0 } */
                 if (hx == hy && R0 < rs && !sym && inI(q, m, n) != (lmax < R + R0)) {
-                    bad++; EXAMPLE("D=%g R0=%g: cell (%d,%d) interior %d, expected %d\n", q->D, R0, m, n,
-                                   inI(q, m, n), lmax < R + R0);
+                    bad++;
+                    EXAMPLE("D=%g R0=%g: cell (%d,%d) interior %d, expected %d\n", q->D, R0, m, n, inI(q, m, n),
+                            lmax < R + R0);
                 }
                 if (hx == hy && R0 < rs && sym && (lmax < R + R0) && !(get(q, m, n) & 3)) {
-                    bad++; EXAMPLE("D=%g R0=%g: cell (%d,%d) has Lmax < R + R0 but is neither N nor I\n", q->D, R0, m, n);
+                    bad++;
+                    EXAMPLE("D=%g R0=%g: cell (%d,%d) has Lmax < R + R0 but is neither N nor I\n", q->D, R0, m, n);
                 }
                 int near = 0;
                 for (int b = -1; b <= 1; b++)
                     for (int a = -1; a <= 1; a++) near |= isH(q, m + a, n + b);
                 if (inN(q, m, n) && !(lmin < R + 0.5 * hmax + 1e-12) && !near) {
-                    bad++; EXAMPLE("D=%g: N cell (%d,%d) is far (Lmin %g) and next to no host\n", q->D, m, n, lmin);
+                    bad++;
+                    EXAMPLE("D=%g: N cell (%d,%d) is far (Lmin %g) and next to no host\n", q->D, m, n, lmin);
                 }
                 /* SYMMETRIC: N is exactly the cells within one cell of a host,
                  * which makes "A sees a host of B" symmetric */
                 if (sym && inN(q, m, n) != near) {
-                    bad++; EXAMPLE("D=%g R0=%g: cell (%d,%d) in N %d but next to a host %d\n", q->D, R0, m, n,
-                                   inN(q, m, n), near);
+                    bad++;
+                    EXAMPLE("D=%g R0=%g: cell (%d,%d) in N %d but next to a host %d\n", q->D, R0, m, n, inN(q, m, n),
+                            near);
                 }
             }
     }
     for (size_t k = 0; k < q->g.host.n; k++) {
         int m = q->g.host.dx[k], n = q->g.host.dy[k];
-        if (!inN(q, m, n)) { bad++; EXAMPLE("D=%g: host (%d,%d) not in N\n", q->D, m, n); }
+        if (!inN(q, m, n)) {
+            bad++;
+            EXAMPLE("D=%g: host (%d,%d) not in N\n", q->D, m, n);
+        }
         if (small_possible && !q->g.small && !sym)
             for (int b = -1; b <= 1; b++)
                 for (int a = -1; a <= 1; a++)
                     if (!(get(q, m + a, n + b) & 3)) {
-                        bad++; EXAMPLE("D=%g R0=%g: host (%d,%d) not immersed: (%d,%d) outside N u I\n",
-                                       q->D, R0, m, n, m + a, n + b);
+                        bad++;
+                        EXAMPLE("D=%g R0=%g: host (%d,%d) not immersed: (%d,%d) outside N u I\n", q->D, R0, m, n, m + a,
+                                n + b);
                     }
     }
     for (size_t k = 0; k < q->g.neighbour.n; k++) {
         int m = q->g.neighbour.dx[k], n = q->g.neighbour.dy[k], near = 0;
         for (int b = -1; b <= 1 && !near; b++)
             for (int a = -1; a <= 1 && !near; a++) near = isH(q, m + a, n + b);
-        if (!near) { bad++; EXAMPLE("D=%g: N cell (%d,%d) has no host within one cell\n", q->D, m, n); }
+        if (!near) {
+            bad++;
+            EXAMPLE("D=%g: N cell (%d,%d) has no host within one cell\n", q->D, m, n);
+        }
     }
     for (int d = 0; d < 4; d++) {
         size_t want_f = 0, want_b = 0;
@@ -180,16 +223,23 @@ static long structure(const geo *q, double R0, double hx, double hy, hdmd_host_p
             want_b += !inN(q, m - ex[d], n - ey[d]);
         }
         if (q->g.forward[d].n != want_f || q->g.backward[d].n != want_b) {
-            bad++; EXAMPLE("D=%g: projection %d sizes %zu/%zu, expected %zu/%zu\n", q->D, d,
-                           q->g.forward[d].n, q->g.backward[d].n, want_f, want_b);
+            bad++;
+            EXAMPLE("D=%g: projection %d sizes %zu/%zu, expected %zu/%zu\n", q->D, d, q->g.forward[d].n,
+                    q->g.backward[d].n, want_f, want_b);
         }
         for (size_t k = 0; k < q->g.forward[d].n; k++) {
             int m = q->g.forward[d].dx[k], n = q->g.forward[d].dy[k];
-            if (!inN(q, m, n) || inN(q, m + ex[d], n + ey[d])) { bad++; EXAMPLE("D=%g: bad forward[%d] (%d,%d)\n", q->D, d, m, n); }
+            if (!inN(q, m, n) || inN(q, m + ex[d], n + ey[d])) {
+                bad++;
+                EXAMPLE("D=%g: bad forward[%d] (%d,%d)\n", q->D, d, m, n);
+            }
         }
         for (size_t k = 0; k < q->g.backward[d].n; k++) {
             int m = q->g.backward[d].dx[k], n = q->g.backward[d].dy[k];
-            if (!inN(q, m, n) || inN(q, m - ex[d], n - ey[d])) { bad++; EXAMPLE("D=%g: bad backward[%d] (%d,%d)\n", q->D, d, m, n); }
+            if (!inN(q, m, n) || inN(q, m - ex[d], n - ey[d])) {
+                bad++;
+                EXAMPLE("D=%g: bad backward[%d] (%d,%d)\n", q->D, d, m, n);
+            }
         }
     }
     return bad;
@@ -203,17 +253,23 @@ static int sees(const geo *a, const geo *b, int m, int n)
     return 0;
 }
 
-typedef struct { long pairs, offsets, fail, asym; } tally;
+typedef struct {
+    long pairs, offsets, fail, asym;
+} tally;
 
 /* Sizes and the D ranges they stand for: a grid point (lo = hi = D), or a
  * piece of the continuum (lo < D < hi, open) on which the geometry is
  * constant. */
-typedef struct { double D, lo, hi; } sizept;
+typedef struct {
+    double D, lo, hi;
+} sizept;
 
 static void fail_example(const geo *A, const geo *B, int m, int n, int ab, int ba)
 {
     EXAMPLE("invariant D_A=%.17g D_B=%.17g offset=(%d,%d): %s\n", A->D, B->D, m, n,
-            !ab && !ba ? "neither sees the other" : !ab ? "A sees no host of B" : "B sees no host of A");
+            !ab && !ba ? "neither sees the other"
+                : !ab  ? "A sees no host of B"
+                       : "B sees no host of A");
 }
 
 /* Every pair of sizes, every centre-cell offset at which the two can touch
@@ -225,7 +281,7 @@ static void fail_example(const geo *A, const geo *B, int m, int n, int ab, int b
  * two need not overlap (Lmax >= the smallest sum). */
 static tally invariant(geo *gs, const sizept *sz, int ns, double hx, double hy, int report, int symcheck)
 {
-    tally t = {0, 0, 0, 0};
+    tally t = { 0, 0, 0, 0 };
     for (int i = 0; i < ns; i++)
         for (int j = i; j < ns; j++) {
             const geo *A = &gs[i], *B = &gs[j];
@@ -254,8 +310,9 @@ static tally invariant(geo *gs, const sizept *sz, int ns, double hx, double hy, 
                     if (lmax < slo) continue; /* the two would overlap */
                     if (sees(A, B, m, n) != sees(B, A, -m, -n)) {
                         t.asym++;
-                        if (report) EXAMPLE("asymmetric D_A=%.17g D_B=%.17g offset=(%d,%d): A sees B %d, B sees A %d\n",
-                                            A->D, B->D, m, n, sees(A, B, m, n), sees(B, A, -m, -n));
+                        if (report)
+                            EXAMPLE("asymmetric D_A=%.17g D_B=%.17g offset=(%d,%d): A sees B %d, B sees A %d\n", A->D,
+                                    B->D, m, n, sees(A, B, m, n), sees(B, A, -m, -n));
                     }
                 }
         }
@@ -297,11 +354,15 @@ static long forward_paths(geo *gs, int ns, double hx, double hy, int report, lon
             int W = 2 * Mx + 1, H = 2 * My + 1;
             unsigned char *vis = malloc((size_t)W * H);
             int *q = malloc(2 * sizeof *q * (size_t)W * H);
-            if (!vis || !q) { free(vis); free(q); return -1; }
+            if (!vis || !q) {
+                free(vis);
+                free(q);
+                return -1;
+            }
             for (int quad = 0; quad < 16; quad++) {
                 int sax = quad & 1 ? -1 : 1, say = quad & 2 ? -1 : 1;
                 int sbx = quad & 4 ? -1 : 1, sby = quad & 8 ? -1 : 1;
-                int mv[4][2] = {{-sax, 0}, {0, -say}, {sbx, 0}, {0, sby}}; /* A crosses: v - e; B: v + e */
+                int mv[4][2] = { { -sax, 0 }, { 0, -say }, { sbx, 0 }, { 0, sby } }; /* A crosses: v - e; B: v + e */
                 memset(vis, 0, (size_t)W * H);
                 int h = 0, t = 0, failed = 0, starts;
                 for (int n = -My; n <= My; n++)
@@ -310,7 +371,8 @@ static long forward_paths(geo *gs, int ns, double hx, double hy, int report, lon
                         lminmax(m, n, hx, hy, &lmin, &lmax);
                         if (lmax < sig || (sees(A, B, m, n) && sees(B, A, -m, -n))) continue;
                         vis[(n + My) * W + m + Mx] = 1;
-                        q[t++] = m; q[t++] = n;
+                        q[t++] = m;
+                        q[t++] = n;
                     }
                 starts = t;
                 while (h < t && !failed) {
@@ -321,8 +383,10 @@ static long forward_paths(geo *gs, int ns, double hx, double hy, int report, lon
                         /* dropped at a touching offset: a failure of the pair
                          * invariant itself; after crossings: of the scans */
                         failed = h <= starts ? 1 : 2;
-                        if (report) EXAMPLE("forward D_A=%g D_B=%g quadrants A (%d,%d) B (%d,%d): offset (%d,%d) reached unpredicted\n",
-                                            A->D, B->D, sax, say, sbx, sby, m, n);
+                        if (report)
+                            EXAMPLE("forward D_A=%g D_B=%g quadrants A (%d,%d) B (%d,%d): offset (%d,%d) reached "
+                                    "unpredicted\n",
+                                    A->D, B->D, sax, say, sbx, sby, m, n);
                         break;
                     }
                     for (int k = 0; k < 4; k++) {
@@ -335,13 +399,15 @@ static long forward_paths(geo *gs, int ns, double hx, double hy, int report, lon
                                           : finds_on_crossing(B, A, -m2, -n2, mv[k][0], mv[k][1]);
                         if (found) continue;
                         vis[(n2 + My) * W + m2 + Mx] = 1;
-                        q[t++] = m2; q[t++] = n2;
+                        q[t++] = m2;
+                        q[t++] = n2;
                     }
                 }
                 *after += failed == 2;
                 fail += failed != 0;
             }
-            free(vis); free(q);
+            free(vis);
+            free(q);
         }
     return fail;
 }
@@ -382,8 +448,8 @@ static int make_pieces(sizept *out, int cap, double R0, double hx, double hy, do
     for (int b = 0; b < nb && k + 2 < cap; b++) {
         double d = bp[b];
         if (d < 2.0 * R0 || d > dmax || d == last) continue;
-        if (last >= 0) out[k++] = (sizept){0.5 * (last + d), last, d};
-        out[k++] = (sizept){d, d, d};
+        if (last >= 0) out[k++] = (sizept){ 0.5 * (last + d), last, d };
+        out[k++] = (sizept){ d, d, d };
         last = d;
     }
     free(bp);
@@ -396,7 +462,8 @@ static int make_sizes(double *out, int cap, double R0, double dmax, double step,
     if (with_small) {
         /* the small path: 2 R0 itself and a grid of D < 1 above it */
         out[k++] = 2.0 * R0;
-        for (int s = 2; s <= 9; s++) if (s / 10.0 > 2.0 * R0 + 1e-12 && k < cap) out[k++] = s / 10.0;
+        for (int s = 2; s <= 9; s++)
+            if (s / 10.0 > 2.0 * R0 + 1e-12 && k < cap) out[k++] = s / 10.0;
         if (0.99 > 2.0 * R0 + 1e-12 && k < cap) out[k++] = 0.99;
     }
     int nstep = (int)floor((dmax - 1.0) / step + 1e-9);
@@ -413,8 +480,8 @@ static const char *pol_name(int pol)
 }
 
 /* One configuration: build every size, check the structure, then the pairs. */
-static int run_config(int pol, const char *mode, double r0, double hx, double hy, double dmax,
-                      const sizept *sz, int ns, int symcheck, long *tot_struct, long *tot_fail, long *tot_asym)
+static int run_config(int pol, const char *mode, double r0, double hx, double hy, double dmax, const sizept *sz, int ns,
+                      int symcheck, long *tot_struct, long *tot_fail, long *tot_asym)
 {
     geo *gs = calloc((size_t)ns, sizeof *gs);
     if (!gs) return 1;
@@ -425,15 +492,17 @@ static int run_config(int pol, const char *mode, double r0, double hx, double hy
         if (build(&gs[i], sz[i].D, r0, hx, hy, (hdmd_host_policy)pol)) return 1;
         sbad += structure(&gs[i], r0, hx, hy, (hdmd_host_policy)pol);
     }
-    (void)hmin; (void)hmax;
+    (void)hmin;
+    (void)hmax;
     tally t = invariant(gs, sz, ns, hx, hy, 1, symcheck);
     printf("config policy=%s mode=%s r0=%g hx=%g hy=%g sizes=%d dmin=%g dmax=%g pairs=%ld offsets=%ld "
            "structure_failures=%ld invariant_failures=%ld asymmetric=%ld symcheck=%d\n",
-           pol_name(pol), mode, r0, hx, hy, ns, sz[0].D, dmax, t.pairs, t.offsets, sbad, t.fail,
-           t.asym, symcheck);
+           pol_name(pol), mode, r0, hx, hy, ns, sz[0].D, dmax, t.pairs, t.offsets, sbad, t.fail, t.asym, symcheck);
     for (int e = 0; e < nexamples; e++) fputs(exbuf[e], stdout);
     fflush(stdout);
-    *tot_struct += sbad; *tot_fail += t.fail; *tot_asym += t.asym;
+    *tot_struct += sbad;
+    *tot_fail += t.fail;
+    *tot_asym += t.asym;
     for (int i = 0; i < ns; i++) drop(&gs[i]);
     free(gs);
     return 0;
@@ -443,36 +512,46 @@ int main(int argc, char **argv)
 {
     int quick = argc > 1 && !strcmp(argv[1], "--quick");
     /* fwd: also the forward-scan search (sizes every 0.5 up to 16) */
-    struct { double r0, hx, hy, dmax, step; int fwd; } cfg[16] = {
-        {0.1, 1.0, 1.0, 30.0, 0.1, 1},
-        {0.3, 1.0, 1.0, 30.0, 0.1, 0},
-        {0.495, 1.0, 1.0, 30.0, 0.1, 1},
-        {0.75, 1.0, 1.0, 20.0, 0.25, 0},   /* no small disk can exist (2 R0 >= cell) */
-        {2.0, 1.0, 1.0, 16.0, 0.25, 0},    /* every disk large, R0 = 2 cells */
-        {3.0, 1.0, 1.0, 16.0, 0.5, 0},     /* R0 = 3 cells (D = 6: N once vanished) */
-        {0.3, 1.0, 1.25, 12.0, 0.2, 0},    /* rectangular cells */
-        {0.3, 1.0, 1.01025, 12.0, 0.1, 1}, /* rectangular: the D = 9.1 pair ten rows apart */
-        {0.495, 1.0, 1.003, 12.0, 0.2, 0}, /* almost square: D4 broken by a hair */
+    struct {
+        double r0, hx, hy, dmax, step;
+        int fwd;
+    } cfg[16] = {
+        { 0.1, 1.0, 1.0, 30.0, 0.1, 1 },
+        { 0.3, 1.0, 1.0, 30.0, 0.1, 0 },
+        { 0.495, 1.0, 1.0, 30.0, 0.1, 1 },
+        { 0.75, 1.0, 1.0, 20.0, 0.25, 0 },   /* no small disk can exist (2 R0 >= cell) */
+        { 2.0, 1.0, 1.0, 16.0, 0.25, 0 },    /* every disk large, R0 = 2 cells */
+        { 3.0, 1.0, 1.0, 16.0, 0.5, 0 },     /* R0 = 3 cells (D = 6: N once vanished) */
+        { 0.3, 1.0, 1.25, 12.0, 0.2, 0 },    /* rectangular cells */
+        { 0.3, 1.0, 1.01025, 12.0, 0.1, 1 }, /* rectangular: the D = 9.1 pair ten rows apart */
+        { 0.495, 1.0, 1.003, 12.0, 0.2, 0 }, /* almost square: D4 broken by a hair */
         /* Table 1's small disks (D = 0.99) at the scaling factors 0.5, 2, 3 */
-        {0.2475, 1.0, 1.0, 30.0, 0.1, 0},
-        {0.99, 1.0, 1.0, 20.0, 0.25, 1},
-        {1.485, 1.0, 1.0, 20.0, 0.25, 0},
+        { 0.2475, 1.0, 1.0, 30.0, 0.1, 0 },
+        { 0.99, 1.0, 1.0, 20.0, 0.25, 1 },
+        { 1.485, 1.0, 1.0, 20.0, 0.25, 0 },
     };
     int ncfg = 12;
     enum { NPOL = 3, CAP = 20000 };
     int pol0 = 0, pol1 = NPOL - 1;
     /* --config R0 HX HY DMAX STEP [POLICY]: that one configuration only */
     if ((argc == 7 || argc == 8) && !strcmp(argv[1], "--config")) {
-        cfg[0].r0 = atof(argv[2]); cfg[0].hx = atof(argv[3]); cfg[0].hy = atof(argv[4]);
-        cfg[0].dmax = atof(argv[5]); cfg[0].step = atof(argv[6]); cfg[0].fwd = 1;
+        cfg[0].r0 = atof(argv[2]);
+        cfg[0].hx = atof(argv[3]);
+        cfg[0].hy = atof(argv[4]);
+        cfg[0].dmax = atof(argv[5]);
+        cfg[0].step = atof(argv[6]);
+        cfg[0].fwd = 1;
         ncfg = 1;
         hdmd_host_policy p;
         if (argc == 8) {
-            if (hdmd_host_policy_parse(argv[7], &p)) { fprintf(stderr, "unknown policy %s\n", argv[7]); return 1; }
+            if (hdmd_host_policy_parse(argv[7], &p)) {
+                fprintf(stderr, "unknown policy %s\n", argv[7]);
+                return 1;
+            }
             pol0 = pol1 = (int)p;
         }
     }
-    long total[NPOL] = {0}, total_struct[NPOL] = {0}, total_asym[NPOL] = {0};
+    long total[NPOL] = { 0 }, total_struct[NPOL] = { 0 }, total_asym[NPOL] = { 0 };
     sizept *sz = malloc(CAP * sizeof *sz);
     double *grid = malloc(CAP * sizeof *grid);
     if (!sz || !grid) return 1;
@@ -482,15 +561,17 @@ int main(int argc, char **argv)
             /* a grid of sizes (independent of the breakpoint analysis) ... */
             double step = quick ? cfg[c].step * 5 : cfg[c].step;
             int ng = make_sizes(grid, CAP, r0, cfg[c].dmax, step, 1);
-            for (int i = 0; i < ng; i++) sz[i] = (sizept){grid[i], grid[i], grid[i]};
+            for (int i = 0; i < ng; i++) sz[i] = (sizept){ grid[i], grid[i], grid[i] };
             if (run_config(pol, "grid", r0, hx, hy, cfg[c].dmax, sz, ng, pol == HDMD_HOSTS_SYMMETRIC,
-                           &total_struct[pol], &total[pol], &total_asym[pol])) return 1;
+                           &total_struct[pol], &total[pol], &total_asym[pol]))
+                return 1;
             /* ... and every piece of the continuum (the proof) */
             if (quick && c > 2) continue;
             int np = make_pieces(sz, CAP, r0, hx, hy, quick ? 0.5 * cfg[c].dmax : cfg[c].dmax);
             if (np < 0) return 1;
-            if (run_config(pol, "pieces", r0, hx, hy, cfg[c].dmax, sz, np, 0,
-                           &total_struct[pol], &total[pol], &total_asym[pol])) return 1;
+            if (run_config(pol, "pieces", r0, hx, hy, cfg[c].dmax, sz, np, 0, &total_struct[pol], &total[pol],
+                           &total_asym[pol]))
+                return 1;
             /* forward-only crossing scans against the adversary, sizes every
              * 0.5 up to 16 (quick: every 1.5) */
             if (!cfg[c].fwd) continue;
@@ -504,29 +585,36 @@ int main(int argc, char **argv)
             long after = 0, ff = forward_paths(gs, nf, hx, hy, 1, &after);
             if (ff < 0) return 1;
             printf("forward policy=%s r0=%g hx=%g hy=%g sizes=%d dmax=%g ordered_pairs=%d failing=%ld "
-                   "failing_after_crossings=%ld\n", pol_name(pol), r0, hx, hy, nf, fmax, nf * nf, ff, after);
+                   "failing_after_crossings=%ld\n",
+                   pol_name(pol), r0, hx, hy, nf, fmax, nf * nf, ff, after);
             for (int e = 0; e < nexamples; e++) fputs(exbuf[e], stdout);
             fflush(stdout);
             for (int i = 0; i < nf; i++) drop(&gs[i]);
             free(gs);
         }
     for (int pol = pol0; pol <= pol1; pol++)
-        printf("total policy=%s structure_failures=%ld invariant_failures=%ld asymmetric=%ld\n",
-               pol_name(pol), total_struct[pol], total[pol], total_asym[pol]);
+        printf("total policy=%s structure_failures=%ld invariant_failures=%ld asymmetric=%ld\n", pol_name(pol),
+               total_struct[pol], total[pol], total_asym[pol]);
     /* the documented cases: D_A = 2, D_B = 18, offset (9, 0) (the sparse
      * hosts' interior miss) and D_A = D_B = 11, offset (7, 7) (the issue's
      * case no minimum cover of the paper's rule sees), R0 = 0.495 */
-    static const struct { double a, b; int m, n; } cases[2] = {{2, 18, 9, 0}, {11, 11, 7, 7}};
+    static const struct {
+        double a, b;
+        int m, n;
+    } cases[2] = { { 2, 18, 9, 0 }, { 11, 11, 7, 7 } };
     for (int pol = 0; pol < NPOL; pol++)
         for (int c = 0; c < 2; c++) {
             geo g2[2];
             if (build(&g2[0], cases[c].a, 0.495, 1, 1, (hdmd_host_policy)pol) ||
-                build(&g2[1], cases[c].b, 0.495, 1, 1, (hdmd_host_policy)pol)) return 1;
+                build(&g2[1], cases[c].b, 0.495, 1, 1, (hdmd_host_policy)pol))
+                return 1;
             printf("case policy=%s D_A=%g D_B=%g offset=(%d,%d) r0=0.495 hosts=%zu A_sees_B=%d B_sees_A=%d\n",
                    pol_name(pol), cases[c].a, cases[c].b, cases[c].m, cases[c].n, g2[1].g.host.n,
                    sees(&g2[0], &g2[1], cases[c].m, cases[c].n), sees(&g2[1], &g2[0], -cases[c].m, -cases[c].n));
-            drop(&g2[0]); drop(&g2[1]);
+            drop(&g2[0]);
+            drop(&g2[1]);
         }
-    free(sz); free(grid);
+    free(sz);
+    free(grid);
     return 0;
 }

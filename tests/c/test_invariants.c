@@ -19,9 +19,12 @@ static hdmd_sim *make(hdmd_method m, double scale)
     hdmd_state st;
     char err[256];
     size_t n = 400;
-    if (hdmd_state_alloc(&st, n, err, sizeof err)) { puts(err); exit(1); }
+    if (hdmd_state_alloc(&st, n, err, sizeof err)) {
+        puts(err);
+        exit(1);
+    }
     st.lx = st.ly = 40;
-    for (size_t k = 0; k < n; k++) {     /* a 20 x 20 lattice, spacing 2, D 1 (disk 0: D 4) */
+    for (size_t k = 0; k < n; k++) { /* a 20 x 20 lattice, spacing 2, D 1 (disk 0: D 4) */
         st.id[k] = (int64_t)k;
         st.x[k] = 1 + 2.0 * (double)(k % 20) + (k == 0 ? 0.5 : 0);
         st.y[k] = 1 + 2.0 * (double)(k / 20);
@@ -36,9 +39,15 @@ static hdmd_sim *make(hdmd_method m, double scale)
     opt.method = m;
     opt.scale = scale;
     hdmd_sim *s;
-    if (hdmd_sim_create(&s, &st, &opt, err, sizeof err)) { puts(err); exit(1); }
+    if (hdmd_sim_create(&s, &st, &opt, err, sizeof err)) {
+        puts(err);
+        exit(1);
+    }
     hdmd_state_free(&st);
-    if (hdmd_sim_run(s, 2000, 0, err, sizeof err)) { puts(err); exit(1); }
+    if (hdmd_sim_run(s, 2000, 0, err, sizeof err)) {
+        puts(err);
+        exit(1);
+    }
     return s;
 }
 
@@ -61,7 +70,12 @@ static int aborts(void (*fn)(hdmd_sim *), hdmd_method m)
 static void nothing(hdmd_sim *s) { (void)s; }
 static void wrong_cell(hdmd_sim *s) { s->d[7].cx = (s->d[7].cx + 5) % s->ncx; }
 static void clock_ahead(hdmd_sim *s) { s->b[9].t = s->now + 1; }
-static void unfiled(hdmd_sim *s) { s->d[11].ct = s->d[11].ct * 0.5; s->d[11].xt = INFINITY; s->d[11].rt = INFINITY; }
+static void unfiled(hdmd_sim *s)
+{
+    s->d[11].ct = s->d[11].ct * 0.5;
+    s->d[11].xt = INFINITY;
+    s->d[11].rt = INFINITY;
+}
 static void stale_inverse(hdmd_sim *s) { s->b[3].ivx = 2 * s->b[3].ivx; }
 /* session 15 (make fuzz on checkpoints): a clock of -inf, a flight of more than
  * half the box since the clock, an event time NaN */

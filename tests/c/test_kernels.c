@@ -119,8 +119,8 @@ int main(void)
                 double ref = at < n ? hdmd_predict(&kp, &b[i], &b[jb[p]]) : NAN;
                 if (at == n || memcmp(&ref, &tb[p], sizeof ref) || !(tb[p] <= bound) || !(tb[p] < INFINITY)) {
                     if (!bad_below++)
-                        snprintf(why, sizeof why, "kept %d at %.17g: not a pair of the batch at <= %.17g", jb[p],
-                                 tb[p], bound);
+                        snprintf(why, sizeof why, "kept %d at %.17g: not a pair of the batch at <= %.17g", jb[p], tb[p],
+                                 bound);
                 }
                 at++;
                 if (tb[p] < best2 || (tb[p] == best2 && (bj2 < 0 || jb[p] < bj2))) {
@@ -130,8 +130,8 @@ int main(void)
             }
             if (bj != bj2 || memcmp(&best, &best2, sizeof best)) {
                 if (!bad_below++)
-                    snprintf(why, sizeof why, "bound %.17g: best %d at %.17g, below kept %d at %.17g", bound, bj,
-                             best, bj2, best2);
+                    snprintf(why, sizeof why, "bound %.17g: best %d at %.17g, below kept %d at %.17g", bound, bj, best,
+                             bj2, best2);
             }
         }
         printf("check times_%s %s %s\n", hdmd_kernel_name((hdmd_kernel)kind), bad_times ? "FAIL" : "ok",

@@ -86,8 +86,8 @@ static int scenario(const char *name, size_t n, int steps, size_t clump, double 
      * bucket (queue.h HDMD_QUEUE_W_UNFILED): the first predictions of all n
      * disks must not grow e[] to n entries */
     if (cal.m != at_zero) {
-        printf("check %s FAIL: %zu of the first %zu predictions in the current bucket (%zu at t = 0)\n", name, cal.m,
-               n, at_zero);
+        printf("check %s FAIL: %zu of the first %zu predictions in the current bucket (%zu at t = 0)\n", name, cal.m, n,
+               at_zero);
         bad = 1;
     }
     if (tune) hdmd_queue_tune(&cal, now); /* the engine's way; untuned, the first top chooses the width */
@@ -196,9 +196,9 @@ static int damage(void)
         int broken = hdmd_queue_broken(&q, why, sizeof why);                                                           \
         undo;                                                                                                          \
         if (!broken) {                                                                                                 \
-            printf("check damage FAIL: %s passes\n", what);                                                           \
+            printf("check damage FAIL: %s passes\n", what);                                                            \
             bad = 1;                                                                                                   \
-        } else printf("check damage_%s ok (%s)\n", what, why);                                                        \
+        } else printf("check damage_%s ok (%s)\n", what, why);                                                         \
     } while (0)
     double w = q.w, iw = q.iw, t;
     int64_t cur = q.cur, ye = q.year_end;

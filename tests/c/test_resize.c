@@ -56,7 +56,11 @@
 #define L 30.0
 #define CHUNK 400
 
-typedef struct { double *t; int64_t *i, *j; size_t n, cap; } events;
+typedef struct {
+    double *t;
+    int64_t *i, *j;
+    size_t n, cap;
+} events;
 
 static void on_collision(void *ctx, double t, size_t i, size_t j)
 {
@@ -66,9 +70,14 @@ static void on_collision(void *ctx, double t, size_t i, size_t j)
         e->t = realloc(e->t, e->cap * sizeof *e->t);
         e->i = realloc(e->i, e->cap * sizeof *e->i);
         e->j = realloc(e->j, e->cap * sizeof *e->j);
-        if (!e->t || !e->i || !e->j) { fprintf(stderr, "out of memory\n"); exit(2); }
+        if (!e->t || !e->i || !e->j) {
+            fprintf(stderr, "out of memory\n");
+            exit(2);
+        }
     }
-    e->t[e->n] = t; e->i[e->n] = (int64_t)i; e->j[e->n] = (int64_t)j;
+    e->t[e->n] = t;
+    e->i[e->n] = (int64_t)i;
+    e->j[e->n] = (int64_t)j;
     e->n++;
 }
 
@@ -86,7 +95,10 @@ static int poly = 0; /* 1: radii 0.3, 0.22, 0.14, 0.26, 0.18 by turns (the stand
 static void make_state(hdmd_state *st)
 {
     char err[256];
-    if (hdmd_state_alloc(st, N, err, sizeof err)) { fprintf(stderr, "%s\n", err); exit(2); }
+    if (hdmd_state_alloc(st, N, err, sizeof err)) {
+        fprintf(stderr, "%s\n", err);
+        exit(2);
+    }
     st->lx = st->ly = L;
     uint64_t seed = 12345;
     int side = 18; /* 18 x 18 >= 300 sites */
@@ -99,10 +111,11 @@ static void make_state(hdmd_state *st)
         double ang = 2 * HDMD_PI * uni(&seed);
         st->vx[k] = (hdmd_real)cos(ang);
         st->vy[k] = (hdmd_real)sin(ang);
-        static const double pr[5] = {0.3, 0.22, 0.14, 0.26, 0.18};
+        static const double pr[5] = { 0.3, 0.22, 0.14, 0.26, 0.18 };
         st->radius[k] = (hdmd_real)(poly ? pr[k % 5] : 0.3);
         st->mass[k] = (hdmd_real)1.0;
-        px += (double)st->vx[k]; py += (double)st->vy[k];
+        px += (double)st->vx[k];
+        py += (double)st->vy[k];
     }
     for (size_t k = 0; k < N; k++) {
         st->vx[k] -= (hdmd_real)(px / N);
@@ -126,7 +139,10 @@ static double room(const hdmd_state *st, size_t i, size_t *who)
         double dx = wrapd((double)st->x[k] - (double)st->x[i]);
         double dy = wrapd((double)st->y[k] - (double)st->y[i]);
         double d = sqrt(dx * dx + dy * dy) - (double)st->radius[k];
-        if (d < best) { best = d; if (who) *who = k; }
+        if (d < best) {
+            best = d;
+            if (who) *who = k;
+        }
     }
     return best;
 }
@@ -149,18 +165,18 @@ typedef struct {
     double ratio; /* hgrid: --level-ratio (0: the recipe) */
 } variant;
 
-static const double schedule_gen[] = {0.45, 0.55, 1.2, 2.5, 0.8, 0.49, 0.2, 0.05, 0.3};
+static const double schedule_gen[] = { 0.45, 0.55, 1.2, 2.5, 0.8, 0.49, 0.2, 0.05, 0.3 };
 /* the standard method's cells are sized for the largest disk at the start
  * (0.3: side 0.6), so under it disks only shrink and grow back within that;
  * disks 0 and 1 (radii 0.3, 0.22) follow these, below the smallest radius
  * (0.14) and back */
-static const double schedule_std[] = {0.2, 0.05, 0.28, 0.1, 0.3, 0.12, 0.25, 0.3, 0.08};
+static const double schedule_std[] = { 0.2, 0.05, 0.28, 0.1, 0.3, 0.12, 0.25, 0.3, 0.08 };
 static const double *schedule = schedule_gen;
-static int resize_both = 0;  /* also resize disk 1 (standard section) */
-#define STEPS 18 /* two chunks per schedule entry */
+static int resize_both = 0; /* also resize disk 1 (standard section) */
+#define STEPS 18            /* two chunks per schedule entry */
 
-static int run_variant(const variant *v, events *ev, double *max_ov, double *ke_drift, int *bad_resize,
-                       char *detail, size_t dlen)
+static int run_variant(const variant *v, events *ev, double *max_ov, double *ke_drift, int *bad_resize, char *detail,
+                       size_t dlen)
 {
     char err[256];
     hdmd_state st;
@@ -186,7 +202,8 @@ static int run_variant(const variant *v, events *ev, double *max_ov, double *ke_
     for (int step = 0; step < STEPS; step++) {
         if (hdmd_sim_run(s, CHUNK, 0, err, sizeof err)) {
             snprintf(detail, dlen, "%s: run: %s", v->name, err);
-            hdmd_sim_free(s); hdmd_state_free(&st);
+            hdmd_sim_free(s);
+            hdmd_state_free(&st);
             return -1;
         }
         size_t oi, oj;
@@ -214,8 +231,8 @@ static int run_variant(const variant *v, events *ev, double *max_ov, double *ke_
 }
 
 /* run every variant; the worst overlap and energy drift, resize and run failures */
-static void run_all(const variant *vs, int nv, events *ev, double *worst_ov, double *worst_ke,
-                    int *bad_total, int *run_fail)
+static void run_all(const variant *vs, int nv, events *ev, double *worst_ov, double *worst_ke, int *bad_total,
+                    int *run_fail)
 {
     char detail[1024];
     *worst_ov = *worst_ke = 0;
@@ -229,8 +246,8 @@ static void run_all(const variant *vs, int nv, events *ev, double *worst_ov, dou
             (*run_fail)++;
             continue;
         }
-        printf("variant %s collisions=%zu max_overlap=%.3g ke_drift=%.3g resize_failures=%d\n",
-               vs[k].name, ev[k].n, ov, ke, bad);
+        printf("variant %s collisions=%zu max_overlap=%.3g ke_drift=%.3g resize_failures=%d\n", vs[k].name, ev[k].n, ov,
+               ke, bad);
         if (ov > *worst_ov) *worst_ov = ov;
         if (ke > *worst_ke) *worst_ke = ke;
         *bad_total += bad;
@@ -246,15 +263,21 @@ static void check_same(const char *name, const variant *vs, events *ev, int nv)
     const char *who = "";
     for (int k = 1; k < nv && same; k++) {
         size_t n = ev[0].n < ev[k].n ? ev[0].n : ev[k].n;
-        if (ev[0].n != ev[k].n) { same = 0; first = n; who = vs[k].name; }
+        if (ev[0].n != ev[k].n) {
+            same = 0;
+            first = n;
+            who = vs[k].name;
+        }
         for (size_t q = 0; q < n; q++)
             if (ev[0].t[q] != ev[k].t[q] || ev[0].i[q] != ev[k].i[q] || ev[0].j[q] != ev[k].j[q]) {
-                same = 0; first = q; who = vs[k].name;
+                same = 0;
+                first = q;
+                who = vs[k].name;
                 break;
             }
     }
-    snprintf(detail, sizeof detail, same ? "collisions=%zu" : "first_difference=%zu variant=%s",
-             same ? ev[0].n : first, who);
+    snprintf(detail, sizeof detail, same ? "collisions=%zu" : "first_difference=%zu variant=%s", same ? ev[0].n : first,
+             who);
     check(name, same, detail);
 }
 
@@ -266,24 +289,26 @@ static void check_same(const char *name, const variant *vs, events *ev, int nv)
 static void standard_section(void)
 {
     const variant vs[] = {
-        {"std-allpairs", HDMD_ALLPAIRS, 1.0, HDMD_MULT_DEDUP, 0, 0, 0},
-        {"std-standard-cf1", HDMD_STANDARD, 1.0, HDMD_MULT_DEDUP, 1.0, 0, 0},
-        {"std-standard-cf1.5", HDMD_STANDARD, 1.0, HDMD_MULT_DEDUP, 1.5, 0, 0},
-        {"std-generalized-s3", HDMD_GENERALIZED, 3.0, HDMD_MULT_DEDUP, 0, 0, 0},
-        {"std-generalized-s6", HDMD_GENERALIZED, 6.0, HDMD_MULT_RECHECK, 0, 0, 0},
+        { "std-allpairs", HDMD_ALLPAIRS, 1.0, HDMD_MULT_DEDUP, 0, 0, 0 },
+        { "std-standard-cf1", HDMD_STANDARD, 1.0, HDMD_MULT_DEDUP, 1.0, 0, 0 },
+        { "std-standard-cf1.5", HDMD_STANDARD, 1.0, HDMD_MULT_DEDUP, 1.5, 0, 0 },
+        { "std-generalized-s3", HDMD_GENERALIZED, 3.0, HDMD_MULT_DEDUP, 0, 0, 0 },
+        { "std-generalized-s6", HDMD_GENERALIZED, 6.0, HDMD_MULT_RECHECK, 0, 0, 0 },
     };
     enum { NV = sizeof vs / sizeof vs[0] };
     events ev[NV];
     memset(ev, 0, sizeof ev);
     char detail[1024];
-    poly = 1; schedule = schedule_std; resize_both = 1;
+    poly = 1;
+    schedule = schedule_std;
+    resize_both = 1;
     double worst_ov, worst_ke;
     int bad_total, run_fail;
     run_all(vs, NV, ev, &worst_ov, &worst_ke, &bad_total, &run_fail);
-    snprintf(detail, sizeof detail, "runs_failed=%d resize_failures=%d max_overlap=%.3g ke_drift=%.3g",
-             run_fail, bad_total, worst_ov, worst_ke);
-    check("standard_resize_ok", run_fail == 0 && bad_total == 0 && worst_ov <= 1e-12 * 0.13 &&
-          worst_ke <= 1e-12, detail);
+    snprintf(detail, sizeof detail, "runs_failed=%d resize_failures=%d max_overlap=%.3g ke_drift=%.3g", run_fail,
+             bad_total, worst_ov, worst_ke);
+    check("standard_resize_ok", run_fail == 0 && bad_total == 0 && worst_ov <= 1e-12 * 0.13 && worst_ke <= 1e-12,
+          detail);
     check_same("standard_same_sequence", vs, ev, NV);
     {
         char err[256];
@@ -293,15 +318,24 @@ static void standard_section(void)
         hdmd_options_default(&opt);
         opt.method = HDMD_STANDARD;
         hdmd_sim *s;
-        if (hdmd_sim_create(&s, &st, &opt, err, sizeof err)) { fprintf(stderr, "%s\n", err); exit(2); }
+        if (hdmd_sim_create(&s, &st, &opt, err, sizeof err)) {
+            fprintf(stderr, "%s\n", err);
+            exit(2);
+        }
         int rc = hdmd_sim_set_radius(s, 2, 0.45, err, sizeof err);
         snprintf(detail, sizeof detail, "rc=%d: %s", rc, rc ? err : "accepted");
         check("standard_refuses_wider_than_cells", rc == HDMD_EINVAL, detail);
         hdmd_sim_free(s);
         hdmd_state_free(&st);
     }
-    for (int k = 0; k < NV; k++) { free(ev[k].t); free(ev[k].i); free(ev[k].j); }
-    poly = 0; schedule = schedule_gen; resize_both = 0;
+    for (int k = 0; k < NV; k++) {
+        free(ev[k].t);
+        free(ev[k].i);
+        free(ev[k].j);
+    }
+    poly = 0;
+    schedule = schedule_gen;
+    resize_both = 0;
 }
 
 /* hgrid (issue 12): resizes move a disk between levels, and past the top
@@ -309,22 +343,22 @@ static void standard_section(void)
 static void hgrid_section(void)
 {
     const variant vs[] = {
-        {"hg-allpairs", HDMD_ALLPAIRS, 1.0, HDMD_MULT_DEDUP, 0, 0, 0},
-        {"hg-recipe", HDMD_HGRID, 1.0, HDMD_MULT_DEDUP, 0, 0, 0},
-        {"hg-L3-r2", HDMD_HGRID, 1.0, HDMD_MULT_DEDUP, 0, 3, 2.0},
+        { "hg-allpairs", HDMD_ALLPAIRS, 1.0, HDMD_MULT_DEDUP, 0, 0, 0 },
+        { "hg-recipe", HDMD_HGRID, 1.0, HDMD_MULT_DEDUP, 0, 0, 0 },
+        { "hg-L3-r2", HDMD_HGRID, 1.0, HDMD_MULT_DEDUP, 0, 3, 2.0 },
     };
     enum { NV = sizeof vs / sizeof vs[0] };
     events ev[NV];
     memset(ev, 0, sizeof ev);
     char detail[1024];
-    poly = 1; resize_both = 1;
+    poly = 1;
+    resize_both = 1;
     double worst_ov, worst_ke;
     int bad_total, run_fail;
     run_all(vs, NV, ev, &worst_ov, &worst_ke, &bad_total, &run_fail);
-    snprintf(detail, sizeof detail, "runs_failed=%d resize_failures=%d max_overlap=%.3g ke_drift=%.3g",
-             run_fail, bad_total, worst_ov, worst_ke);
-    check("hgrid_resize_ok", run_fail == 0 && bad_total == 0 && worst_ov <= 1e-12 * 0.05 &&
-          worst_ke <= 1e-12, detail);
+    snprintf(detail, sizeof detail, "runs_failed=%d resize_failures=%d max_overlap=%.3g ke_drift=%.3g", run_fail,
+             bad_total, worst_ov, worst_ke);
+    check("hgrid_resize_ok", run_fail == 0 && bad_total == 0 && worst_ov <= 1e-12 * 0.05 && worst_ke <= 1e-12, detail);
     check_same("hgrid_same_sequence", vs, ev, NV);
     {
         char err[256];
@@ -336,7 +370,10 @@ static void hgrid_section(void)
         opt.hgrid_levels = 3;
         opt.hgrid_ratio = 2.0; /* cells 0.15, 0.3, 0.6: radii none | 0.14 | 0.18 .. 0.3 */
         hdmd_sim *s;
-        if (hdmd_sim_create(&s, &st, &opt, err, sizeof err)) { fprintf(stderr, "%s\n", err); exit(2); }
+        if (hdmd_sim_create(&s, &st, &opt, err, sizeof err)) {
+            fprintf(stderr, "%s\n", err);
+            exit(2);
+        }
         size_t nx, ny, before[3], after[3];
         double cell;
         for (int k = 0; k < 3; k++) hdmd_sim_hgrid_level(s, k, &nx, &ny, &cell, &before[k]);
@@ -352,22 +389,29 @@ static void hgrid_section(void)
         snprintf(detail, sizeof detail,
                  "rc=%d,%d,%d level1 %zu->%zu level2 %zu->%zu levels=%d top_cell=%g overlap=%.3g: %s", rc1, rc2, rc3,
                  before[1], after[1], before[2], after[2], nlev, top, ov, (rc1 || rc2 || rc3) ? err : "");
-        check("hgrid_moves_level", !rc1 && !rc2 && !rc3 && before[1] == after[1] + 1 && after[2] == before[2] + 1 &&
-              before[0] == 0 && nlev == 3 && top == 0.9 && ov <= 1e-12, detail);
+        check("hgrid_moves_level",
+              !rc1 && !rc2 && !rc3 && before[1] == after[1] + 1 && after[2] == before[2] + 1 && before[0] == 0 &&
+                  nlev == 3 && top == 0.9 && ov <= 1e-12,
+              detail);
         hdmd_sim_free(s);
         hdmd_state_free(&st);
     }
-    for (int k = 0; k < NV; k++) { free(ev[k].t); free(ev[k].i); free(ev[k].j); }
-    poly = 0; resize_both = 0;
+    for (int k = 0; k < NV; k++) {
+        free(ev[k].t);
+        free(ev[k].i);
+        free(ev[k].j);
+    }
+    poly = 0;
+    resize_both = 0;
 }
 
 int main(void)
 {
     const variant vs[] = {
-        {"allpairs", HDMD_ALLPAIRS, 1.0, HDMD_MULT_DEDUP, 0, 0, 0},
-        {"generalized-s1", HDMD_GENERALIZED, 1.0, HDMD_MULT_DEDUP, 0, 0, 0},
-        {"generalized-s2", HDMD_GENERALIZED, 2.0, HDMD_MULT_DEDUP, 0, 0, 0},
-        {"generalized-s1-recheck", HDMD_GENERALIZED, 1.0, HDMD_MULT_RECHECK, 0, 0, 0},
+        { "allpairs", HDMD_ALLPAIRS, 1.0, HDMD_MULT_DEDUP, 0, 0, 0 },
+        { "generalized-s1", HDMD_GENERALIZED, 1.0, HDMD_MULT_DEDUP, 0, 0, 0 },
+        { "generalized-s2", HDMD_GENERALIZED, 2.0, HDMD_MULT_DEDUP, 0, 0, 0 },
+        { "generalized-s1-recheck", HDMD_GENERALIZED, 1.0, HDMD_MULT_RECHECK, 0, 0, 0 },
     };
     enum { NV = sizeof vs / sizeof vs[0] };
     events ev[NV];
@@ -397,7 +441,10 @@ int main(void)
         hdmd_options opt;
         hdmd_options_default(&opt);
         hdmd_sim *s;
-        if (hdmd_sim_create(&s, &st, &opt, err, sizeof err)) { fprintf(stderr, "%s\n", err); return 2; }
+        if (hdmd_sim_create(&s, &st, &opt, err, sizeof err)) {
+            fprintf(stderr, "%s\n", err);
+            return 2;
+        }
         hdmd_sim_run(s, 200, 0, err, sizeof err);
         hdmd_sim_sync(s, &st);
         size_t who_k = 0;
@@ -407,8 +454,8 @@ int main(void)
         size_t oi, oj;
         double ov = hdmd_sim_max_overlap(s, &oi, &oj);
         hdmd_sim_sync(s, &st);
-        snprintf(detail, sizeof detail, "rc=%d (HDMD_ESTATE=%d) overlap_after=%.3g radius_after=%g (before %g): %s",
-                 rc, HDMD_ESTATE, ov, (double)st.radius[0], r_before, rc ? err : "accepted");
+        snprintf(detail, sizeof detail, "rc=%d (HDMD_ESTATE=%d) overlap_after=%.3g radius_after=%g (before %g): %s", rc,
+                 HDMD_ESTATE, ov, (double)st.radius[0], r_before, rc ? err : "accepted");
         check("refuses_overlap", rc == HDMD_ESTATE && ov <= 1e-12 && (double)st.radius[0] == r_before, detail);
         rc = hdmd_sim_set_radius(s, 1, 0.6 * L, err, sizeof err);
         snprintf(detail, sizeof detail, "rc=%d: %s", rc, rc ? err : "accepted");
@@ -416,7 +463,11 @@ int main(void)
         hdmd_sim_free(s);
         hdmd_state_free(&st);
     }
-    for (int k = 0; k < NV; k++) { free(ev[k].t); free(ev[k].i); free(ev[k].j); }
+    for (int k = 0; k < NV; k++) {
+        free(ev[k].t);
+        free(ev[k].i);
+        free(ev[k].j);
+    }
     printf("%s\n", failures ? "FAILED" : "PASSED");
     return failures ? 1 : 0;
 }
