@@ -101,17 +101,22 @@ def test_small_scans_give_the_same_bits(scene, hdmd, tmp_path):
         assert got.summary[key] == ref.summary[key], key
 
 
-def narrow(lx, ly, eta, seed):
-    """Disks of diameter 1 at area fraction eta in a box lx wide: a grid a few cells
+def narrow(lx, ly, eta, seed, radius=0.49):
+    """Disks of diameter 0.98 at area fraction eta in a box lx wide: a grid a few cells
     across, so that most centre cells are at its edge (or it has fewer than 3 columns,
-    and the block and forward cells come from the tables)."""
-    n = int(round(eta * lx * ly / (math.pi * 0.25)))
-    x, y, r = states.insert(lx, ly, [0.5] * n, seed)
+    and the block and forward cells come from the tables).  Not diameter 1: with cells
+    exactly 1 wide every disk is large (small means 2r < the cell side, sim.c), and the
+    small disks' scans would not run at all (the review of session 16)."""
+    n = int(round(eta * lx * ly / (math.pi * radius ** 2)))
+    x, y, r = states.insert(lx, ly, [radius] * n, seed)
     return states.make_state(lx, ly, x, y, r, seed=seed)
 
 
+# lx, ly, s: floor(lx s) cells across.  3 columns and 4 rows: the gathered block (form 9)
+# and forward projection (form 3), the centre cell mostly at an edge; 2 columns and 1: the
+# tables (form 0), every cell at an edge
 NARROW = {"3-columns": (3.4, 260.0, 1), "2-columns": (2.6, 300.0, 1), "1-column": (2.2, 400.0, 0.5),
-          "4-rows": (220.0, 4.2, 1)}  # lx, ly, s: floor(lx s) cells across
+          "4-rows": (220.0, 4.2, 1)}
 
 
 @pytest.mark.parametrize("shape", sorted(NARROW))
@@ -121,7 +126,9 @@ def test_narrow_grids_scan_what_allpairs_sees(shape, hdmd, tmp_path):
     scan gathers the cells' disks without a branch (events.c block_cells, scan_forward,
     scan_cells; docs/ENGINE.md, tenth pass).  On grids 1 to 4 cells across, where
     nearly every cell is at an edge, direct and batch give allpairs' event log; fails
-    when a block or forward cell is wrong or a gathered disk is lost or repeated."""
+    when a block or forward cell is wrong or a gathered disk is lost or repeated (a
+    gather that finds nothing fails 3-columns and 4-rows; one that counts the disk itself
+    in a 3-cell block fails 1-column on its pair checks)."""
     lx, ly, scale = NARROW[shape]
     path = states.write(tmp_path / "state.xyz", narrow(lx, ly, 0.3, seed=211))
     jobs = {m: (hdmd, path, tmp_path, m, "generalized", NCOLL, "--scale", scale, "--small-scan", m)

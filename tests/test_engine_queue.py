@@ -21,5 +21,5 @@ def test_calendar_gives_the_heaps_order(c_unit):
     assert {"damage_width", "damage_inverse_width", "damage_current_bucket_late", "damage_current_bucket_early",
             "damage_year_end", "damage_list_count", "damage_overflow_count", "damage_list_event_moved",
             "damage_overflow_event_due", "damage_current_entry_late", "damage_run_order", "damage_partner",
-            "damage_list_link"} <= names, out
+            "damage_list_link", "damage_current_bucket_far", "damage_beyond_any_calendar"} <= names, out
     assert rc == 0 and not any(" FAIL" in ln for ln in lines), out

@@ -254,45 +254,44 @@ static inline __attribute__((always_inline)) void scan_cells(hdmd_sim *s, int32_
                     }
                     TAKE(j);
                 }
-        return;
-    }
-    for (size_t o = 0; o < nc; o++) {
-        const hdmd_cell *c = &cell[cells[o]];
-        const int32_t j0 = c->first, more = c->more;
-        if (!sd && !(dedup && dedup_all)) {
-            /* the inline disks: small, each registered once, filled from
-             * the front; written unconditionally and counted only when they
-             * are a disk other than i (no branch to mispredict) */
-            const int32_t j1 = -2 - more; /* hdmd_cell_second */
-            if (sc->n + HDMD_CELL_INLINE > SCAN_CAP) scan_flush(s, i, sc);
-            sc->cand[sc->n] = j0;
-            sc->n += (j0 >= 0) & (j0 != i);
-            sc->cand[sc->n] = j1;
-            sc->n += (j1 >= 0) & (j1 != i);
-        } else if (j0 >= 0) {
-            if (j0 != i && !(dedup && dedup_all && seen(s, j0, scan))) TAKE(j0);
-            if (more <= -2) { /* a second inline disk, and then no list */
-                const int32_t j1 = -2 - more;
-                if (j1 != i && !(dedup && dedup_all && seen(s, j1, scan))) TAKE(j1);
-                continue;
+    } else
+        for (size_t o = 0; o < nc; o++) {
+            const hdmd_cell *c = &cell[cells[o]];
+            const int32_t j0 = c->first, more = c->more;
+            if (!sd && !(dedup && dedup_all)) {
+                /* the inline disks: small, each registered once, filled from
+                 * the front; written unconditionally and counted only when they
+                 * are a disk other than i (no branch to mispredict) */
+                const int32_t j1 = -2 - more; /* hdmd_cell_second */
+                if (sc->n + HDMD_CELL_INLINE > SCAN_CAP) scan_flush(s, i, sc);
+                sc->cand[sc->n] = j0;
+                sc->n += (j0 >= 0) & (j0 != i);
+                sc->cand[sc->n] = j1;
+                sc->n += (j1 >= 0) & (j1 != i);
+            } else if (j0 >= 0) {
+                if (j0 != i && !(dedup && dedup_all && seen(s, j0, scan))) TAKE(j0);
+                if (more <= -2) { /* a second inline disk, and then no list */
+                    const int32_t j1 = -2 - more;
+                    if (j1 != i && !(dedup && dedup_all && seen(s, j1, scan))) TAKE(j1);
+                    continue;
+                }
+            }
+            /* the list: host registrations of large disks (and small disks
+             * that do not fit inline).  A large disk may appear once per host
+             * (paper sec. 4): dedup skips the repeats, recheck predicts them
+             * again.  more < 0 (nothing, or a second inline disk): no list. */
+            for (int32_t k = more; k >= 0; k = node[k].next) {
+                int32_t j = node[k].owner;
+                int large = j < 0;
+                if (large) j = ~j;
+                if (j == i) continue;
+                if (dedup && (large || dedup_all)) {
+                    if (s->stamp[j] == scan) continue;
+                    s->stamp[j] = scan;
+                }
+                TAKE(j);
             }
         }
-        /* the list: host registrations of large disks (and small disks
-         * that do not fit inline).  A large disk may appear once per host
-         * (paper sec. 4): dedup skips the repeats, recheck predicts them
-         * again.  more < 0 (nothing, or a second inline disk): no list. */
-        for (int32_t k = more; k >= 0; k = node[k].next) {
-            int32_t j = node[k].owner;
-            int large = j < 0;
-            if (large) j = ~j;
-            if (j == i) continue;
-            if (dedup && (large || dedup_all)) {
-                if (s->stamp[j] == scan) continue;
-                s->stamp[j] = scan;
-            }
-            TAKE(j);
-        }
-    }
 #ifdef HDMD_SLOW_EXTRA_PASS
     /* a deliberately wasteful second pass, for showing that the benchmark
      * gate catches a slower engine (make -C engine EXTRA_CFLAGS=-DHDMD_SLOW_EXTRA_PASS) */

@@ -4,7 +4,7 @@
  * debug build (make -C engine debug: bin/hdmd-debug, -DHDMD_DEBUG) calls it
  * after every event through hdmd_sim_check_disk, and hdmd_sim_check_all
  * checks every disk, the numbering and the calendar (queue.h's invariants,
- * hdmd_queue_broken) (O(N), every n events); a
+ * hdmd_queue_broken) (O(N), every n + 1 events); a
  * violation prints the invariant, the disk and the values, and aborts, so a
  * debug run either passes silently or stops at the first event that broke
  * the state.  A checkpoint's restore (dynamics/checkpoint.c) asks the same

@@ -271,6 +271,13 @@ void hdmd_queue_update(hdmd_queue *q, int32_t id, hdmd_real t, int32_t partner)
     file_at(q, id, b);
 }
 
+/* cur + nb, saturated at INT64_MAX: cur itself is INT64_MAX when every
+ * event left is beyond any calendar (bucket_of), and the sum would overflow. */
+static inline int64_t year_after(const hdmd_queue *q)
+{
+    return q->cur > INT64_MAX - (int64_t)q->nb ? INT64_MAX : q->cur + (int64_t)q->nb;
+}
+
 /* Sort the overflow list out into lists and heap (once per nb buckets). */
 static void sort_overflow(hdmd_queue *q)
 {
@@ -285,7 +292,7 @@ static void sort_overflow(hdmd_queue *q)
         }
         id = nx;
     }
-    q->year_end = q->cur + (int64_t)q->nb;
+    q->year_end = year_after(q);
 }
 
 static void rebuild(hdmd_queue *q, double now, double w);
@@ -333,8 +340,9 @@ static void rebuild(hdmd_queue *q, double now, double w)
     q->m = 0;
     q->nlist = q->nover_finite = 0;
     for (size_t k = 0; k <= q->nb; k++) q->head[k] = -1;
-    q->cur = (int64_t)floor(now * q->iw);
-    q->year_end = q->cur + (int64_t)q->nb;
+    const double b = floor(now * q->iw);
+    q->cur = b < 9.0e18 ? (int64_t)b : INT64_MAX; /* capped as bucket_of: no overflow in the cast */
+    q->year_end = year_after(q);
     for (size_t id = 0; id < q->n; id++) file(q, (int32_t)id);
     q->since_tune = 0;
 }
@@ -405,7 +413,10 @@ int hdmd_queue_broken(const hdmd_queue *q, char *msg, size_t len)
     if (cal) {
         if (!(q->w > 0 && isfinite(q->w)) || q->iw != 1.0 / q->w)
             BROKEN("calendar: bucket width w = %.17g, 1/w = %.17g", q->w, q->iw);
-        if (!(q->cur < q->year_end && q->year_end - q->cur <= (int64_t)q->nb))
+        /* differences taken unsigned: a forged cur must not overflow them (a
+         * sanitizer run of the review's harness) */
+        if (!((q->cur < q->year_end || q->year_end == INT64_MAX) &&
+              (uint64_t)q->year_end - (uint64_t)q->cur <= (uint64_t)q->nb))
             BROKEN("calendar: current bucket %lld, sorted out to %lld (%zu buckets)", (long long)q->cur,
                    (long long)q->year_end, q->nb);
     }
@@ -453,7 +464,8 @@ int hdmd_queue_broken(const hdmd_queue *q, char *msg, size_t len)
                 BROKEN("calendar: disk %d's event (t = %g, partner %d)", (int)id, (double)nd->t, (int)nd->partner);
             const int64_t b = bucket_of(q, nd->t);
             if (slot < q->nb) {
-                if (nd->where != HDMD_QUEUE_IN_LIST || !(b > q->cur && b - q->cur < (int64_t)q->nb) ||
+                if (nd->where != HDMD_QUEUE_IN_LIST ||
+                    !(b > q->cur && (uint64_t)b - (uint64_t)q->cur < (uint64_t)q->nb) ||
                     ((size_t)b & (q->nb - 1)) != slot)
                     BROKEN("calendar: disk %d's event at t = %.17g (bucket %lld) is in the list of slot %zu "
                            "(current bucket %lld)",

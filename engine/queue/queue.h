@@ -48,9 +48,13 @@
  *   calendar: nd[id].where says which of heap / list / overflow holds id; an id
  *             in the list of slot (b mod nb) has floor(t / w) == b, and
  *             cur < b < cur + nb; an id in the heap has floor(t / w) <= cur;
- *             an id in overflow has floor(t / w) >= year_end - nb + nb ... i.e.
- *             it is not due before cur reaches year_end, when overflow is
- *             sorted out again.
+ *             an id in overflow has floor(t / w) >= year_end, i.e. it is not
+ *             due before cur reaches year_end, when overflow is sorted out
+ *             again; cur < year_end <= cur + nb (year_end saturates at
+ *             INT64_MAX, "beyond any calendar", where it may equal cur);
+ *             nlist counts the ids in lists, nover_finite those in overflow
+ *             at a finite time; w > 0 and iw == 1 / w.
+ *   Checked by hdmd_queue_broken (below), which says which one is broken.
  */
 #ifndef HDMD_QUEUE_H
 #define HDMD_QUEUE_H
@@ -228,7 +232,7 @@ static inline void hdmd_queue_set_per_bucket(hdmd_queue *q, double events) { q->
 void hdmd_queue_restored(hdmd_queue *q);
 /* Whether q breaks an invariant above: 0 if it keeps them all, else 1 with
  * msg naming the first one broken (O(n + nb), no change to q).  The one
- * checker of the calendar: the debug build asks it every n events
+ * checker of the calendar: the debug build asks it every n + 1 events
  * (dynamics/invariants.c hdmd_sim_check_all), a checkpoint's restore asks it
  * of the calendar it read (dynamics/checkpoint.c), in every build. */
 int hdmd_queue_broken(const hdmd_queue *q, char *msg, size_t len);

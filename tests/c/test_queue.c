@@ -209,6 +209,11 @@ static int damage(void)
     TRY("current_bucket_late", q.cur = cur + 3, q.cur = cur);
     TRY("current_bucket_early", q.cur = cur - 1, q.cur = cur);
     TRY("year_end", q.year_end = cur, q.year_end = ye);
+    /* both moved by a multiple of nb near INT64_MIN: the slots stay, and
+     * only differences that do not overflow see it (the review's forged
+     * calendar: accepted with signed differences, events out of order) */
+    const int64_t far = (INT64_MIN / (int64_t)q.nb) * (int64_t)q.nb;
+    TRY("current_bucket_far", (q.cur = cur + far, q.year_end = ye + far), (q.cur = cur, q.year_end = ye));
     TRY("list_count", q.nlist = nl + 1, q.nlist = nl);
     TRY("overflow_count", q.nover_finite = no - 1, q.nover_finite = no);
     t = q.nd[inlist].t;
@@ -230,6 +235,23 @@ static int damage(void)
         printf("check damage FAIL: not undone: %s\n", why);
         bad = 1;
     }
+    hdmd_queue_free(&q);
+    /* beyond any calendar: the only event at t = 1e300 with a width of
+     * order 1 puts cur at INT64_MAX (bucket_of), where cur + nb would
+     * overflow; year_end saturates and the calendar is still whole */
+    int32_t one = 0;
+    if (hdmd_queue_init(&q, 1, HDMD_QUEUE_CALENDAR, &one)) return 1;
+    hdmd_queue_update(&q, 0, 1.0, -1);
+    hdmd_queue_tune(&q, 0);
+    hdmd_queue_update(&q, 0, 1e300, -1);
+    hdmd_qentry top = hdmd_queue_top(&q);
+    if (top.t != 1e300 || hdmd_queue_broken(&q, why, sizeof why)) {
+        printf("check damage FAIL: an event beyond any calendar (top t = %g, cur %lld): %s\n", top.t, (long long)q.cur,
+               top.t != 1e300 ? "wrong top" : why);
+        bad = 1;
+    } else
+        printf("check damage_beyond_any_calendar ok (cur %lld, sorted out to %lld)\n", (long long)q.cur,
+               (long long)q.year_end);
     hdmd_queue_free(&q);
     free(orig);
     return bad;
