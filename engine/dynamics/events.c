@@ -108,8 +108,11 @@ static void scan_flush(const hdmd_sim *s, int32_t i, scan_state *sc)
     if (!n) return;
     hdmd_real t[SCAN_CAP + HDMD_KERNEL_PAD];
     int32_t j[SCAN_CAP + HDMD_KERNEL_PAD];
-    for (size_t q = n; q % HDMD_KERNEL_PAD; q++) sc->cand[q] = i; /* the self pair: INFINITY */
-    size_t m = s->growth                                          /* growth.c */
+    /* the self pair (INFINITY) in the kernels' read-ahead: a whole pad's
+     * worth, whatever n is (cand has the room), so that the loop's count is
+     * a constant (as n mod 8 it mispredicted, 2.4 a collision on row 4) */
+    for (size_t q = 0; q < HDMD_KERNEL_PAD; q++) sc->cand[n + q] = i;
+    size_t m = s->growth /* growth.c */
         ? hdmd_kernel_below_grow(&sc->kp, s->grow_g, s->b, &sc->bi, sc->cand, n, sc->t, t, j)
         : hdmd_kernel_below(s->kernel, &sc->kp, s->b, &sc->bi, sc->cand, n, sc->t, t, j);
     scan_select(s, i, sc, j, t, m);
@@ -228,22 +231,36 @@ static inline __attribute__((always_inline)) void scan_cells(hdmd_sim *s, int32_
         for (size_t o = 0; o < nc; o++) scan_crowd(s, i, cells[o], sc);
         return;
     }
-    if (sd && form && !(dedup && dedup_all)) {
-        /* the direct scan of a small disk's block (form 9: 9 distinct cells,
-         * i in the centre one, cells[4]) or forward projection (form 3: 3
-         * distinct cells, i in none): the inline disks gathered without a
-         * branch on whether a cell holds someone (a coin toss for the
-         * predictor at 0.2 disks a cell), then predicted */
-        int32_t g[2 * 9];
+    if (form && !(dedup && dedup_all)) {
+        /* a small disk's block (form 9: 9 distinct cells, i in the centre
+         * one, cells[4]) or forward projection (form 3: 3 distinct cells, i
+         * in none): the inline disks gathered without a branch on whether a
+         * cell holds someone (a coin toss for the predictor at 0.2 disks a
+         * cell), then predicted one by one (direct: sd) or left in the batch
+         * (sc), which they were gathered into */
+        int32_t gbuf[2 * 9], lh[9];
+        if (!sd && sc->n + 2 * 9 > SCAN_CAP) scan_flush(s, i, sc);
+        int32_t *g = sd ? gbuf : sc->cand + sc->n;
         uint32_t m = 0;
-        int32_t all = -1; /* the AND of the list words: >= 0 iff some cell has a list */
+        int32_t all = -1; /* direct: the AND of the list words, >= 0 iff some cell has a list */
+        int nl = 0;       /* batch: the list heads, lh[0 .. nl) (a block by large disks' hosts has several) */
 #pragma GCC unroll 9
-        for (int o = 0; o < form; o++) /* unrolled: o, and so self, constants */
-            all &= gather_inline(&cell[cells[o]], i, form == 9 && o == 4, g, &m);
-        for (uint32_t q = 0; q < m; q++) TAKE(g[q]);
-        if (__builtin_expect(all >= 0, 0)) /* a list: hosts, or a third small disk */
-            for (int o = 0; o < form; o++)
-                for (int32_t k = cell[cells[o]].more; k >= 0; k = node[k].next) {
+        for (int o = 0; o < form; o++) { /* unrolled: o, and so self, constants */
+            const int32_t more = gather_inline(&cell[cells[o]], i, form == 9 && o == 4, g, &m);
+            if (sd) all &= more;
+            else {
+                lh[nl] = more;
+                nl += more >= 0;
+            }
+        }
+        if (sd)
+            for (uint32_t q = 0; q < m; q++) TAKE(g[q]);
+        else sc->n += m;
+        if (!sd || __builtin_expect(all >= 0, 0)) { /* lists: hosts, or a third small disk */
+            if (sd)
+                for (int o = 0; o < form; o++) lh[nl++] = cell[cells[o]].more;
+            for (int l = 0; l < nl; l++)
+                for (int32_t k = lh[l]; k >= 0; k = node[k].next) {
                     int32_t j = node[k].owner;
                     int large = j < 0;
                     if (large) j = ~j;
@@ -254,6 +271,7 @@ static inline __attribute__((always_inline)) void scan_cells(hdmd_sim *s, int32_
                     }
                     TAKE(j);
                 }
+        }
     } else
         for (size_t o = 0; o < nc; o++) {
             const hdmd_cell *c = &cell[cells[o]];
@@ -446,7 +464,8 @@ static __attribute__((noinline)) void scan_small_batch(hdmd_sim *s, int32_t i, i
 {
     scan_state sc;
     scan_begin_best(s, i, &sc);
-    scan_cells(s, i, (size_t)nsb, cells, 0, scan, &sc, NULL, 0, 0);
+    if (nsb == 9) scan_cells(s, i, 9, cells, 0, scan, &sc, NULL, 0, 9); /* a 3 x 3 block, the centre cells[4] */
+    else scan_cells(s, i, (size_t)nsb, cells, 0, scan, &sc, NULL, 0, 0);
     scan_end(s, i, &sc);
 }
 
