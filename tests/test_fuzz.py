@@ -939,11 +939,11 @@ def _calendar_at(sim, n):
         nb = int.from_bytes(sim[at + 12:at + 20], "little")
         if nb < 16 or nb < n or nb & (nb - 1) or nb > 1 << 40:
             continue
-        w, iw = np.frombuffer(sim[at + 20:at + 36], dtype="<f8")
+        w, iw = (float(x) for x in np.frombuffer(sim[at + 20:at + 36], dtype="<f8"))
         m = int.from_bytes(sim[at + 4:at + 12], "little")
         cur, year_end = (int.from_bytes(sim[at + k:at + k + 8], "little", signed=True) for k in (36, 44))
-        if (int.from_bytes(sim[at:at + 4], "little") == 0 and m <= n + 1 and w > 0 and iw == 1 / w  # CALENDAR
-                and cur < year_end <= cur + nb):
+        if (int.from_bytes(sim[at:at + 4], "little") == 0 and m <= n + 1 and 1e-300 < w < 1e300
+                and iw == 1 / w and cur < year_end <= cur + nb):  # HDMD_QUEUE_CALENDAR, a width and 1/w
             return at
     raise AssertionError("no calendar found")
 
