@@ -906,6 +906,19 @@ def _first_body(sim):
     raise AssertionError("no body found")
 
 
+def _resume_is_refused(hdmd, head, secs, tmp_path, words):
+    """The checkpoint of these sections (the checksum made right) is refused: exit 2, one
+    line naming the file and `words`, nothing written."""
+    ck = tmp_path / "c.ck"
+    ck.write_bytes(ckfile.join(head, secs))
+    out = tmp_path / "out"
+    out.mkdir()
+    proc = call(hdmd, ["run", "--resume", ck, "--summary", out / "s.json", "--max-wall", "0.3", "--quiet"], out)
+    assert proc.returncode == 2, proc.stderr
+    assert words in proc.stderr and str(ck) in proc.stderr, proc.stderr
+    assert len(proc.stderr.strip().splitlines()) == 1 and not list(out.iterdir())
+
+
 @pytest.mark.parametrize("scene", ["allpairs", "generalized-huge", "grow"])
 @pytest.mark.parametrize("clock", [np.inf, -np.inf, -1e300, np.nan])
 def test_a_checkpoint_whose_clock_is_off_is_refused(hdmd, seed_checkpoints, tmp_path, scene, clock):
@@ -921,14 +934,7 @@ def test_a_checkpoint_whose_clock_is_off_is_refused(hdmd, seed_checkpoints, tmp_
         if sec[0] == b"sim":
             at = _first_body(sec[1]) + 4 * 8
             sec[1] = sec[1][:at] + np.float64(clock).tobytes() + sec[1][at + 8:]
-    ck = tmp_path / "c.ck"
-    ck.write_bytes(ckfile.join(head, secs))
-    out = tmp_path / "out"
-    out.mkdir()
-    proc = call(hdmd, ["run", "--resume", ck, "--summary", out / "s.json", "--max-wall", "0.3", "--quiet"], out)
-    assert proc.returncode == 2, proc.stderr
-    assert "invariant 1 (clock)" in proc.stderr and str(ck) in proc.stderr, proc.stderr
-    assert len(proc.stderr.strip().splitlines()) == 1 and not list(out.iterdir())
+    _resume_is_refused(hdmd, head, secs, tmp_path, "invariant 1 (clock)")
 
 
 def _calendar_at(sim, n):
@@ -976,14 +982,7 @@ def test_a_checkpoint_whose_calendar_is_off_is_refused(hdmd, seed_checkpoints, t
     for sec in secs:
         if sec[0] == b"sim":
             sec[1] = _i64(sec[1], _calendar_at(sec[1], n) + at, change)
-    ck = tmp_path / "c.ck"
-    ck.write_bytes(ckfile.join(head, secs))
-    out = tmp_path / "out"
-    out.mkdir()
-    proc = call(hdmd, ["run", "--resume", ck, "--summary", out / "s.json", "--max-wall", "0.3", "--quiet"], out)
-    assert proc.returncode == 2, proc.stderr
-    assert words in proc.stderr and str(ck) in proc.stderr, proc.stderr
-    assert len(proc.stderr.strip().splitlines()) == 1 and not list(out.iterdir())
+    _resume_is_refused(hdmd, head, secs, tmp_path, words)
 
 
 @pytest.mark.parametrize("where", ["path", "header"])

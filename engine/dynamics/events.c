@@ -206,6 +206,30 @@ static inline int seen(hdmd_sim *s, int32_t j, uint32_t scan)
     s->stamp[j] = scan;
     return 0;
 }
+/* The lists noted by a scan (their heads lists[0 .. nl)): host registrations
+ * of large disks, deduped by stamp (scan != 0), and small disks that do not
+ * fit inline; i itself left out.  Each to the batch sc, or predicted at once
+ * into sd (a constant at every call).  A large disk's spans (scan_spans)
+ * and a small disk's gathered block (scan_cells) note them. */
+static inline __attribute__((always_inline)) void take_lists(hdmd_sim *s, int32_t i, const int32_t *lists, int nl,
+                                                             uint32_t scan, scan_state *sc, scan_direct *sd)
+{
+    const hdmd_node *node = s->reg.node;
+    for (int q = 0; q < nl; q++)
+        for (int32_t k = lists[q]; k >= 0; k = node[k].next) {
+            int32_t j = node[k].owner;
+            int large = j < 0;
+            if (large) j = ~j;
+            if (j == i) continue;
+            if (scan && large) {
+                if (s->stamp[j] == scan) continue;
+                s->stamp[j] = scan;
+            }
+            if (sd) direct_take(s, i, sd, j, 0);
+            else scan_push(s, i, sc, j);
+        }
+}
+
 /* Append cell c's inline disks to g[*m..], each stored whatever it holds and
  * counted only when it is a disk (and, with self, not i): no branch on
  * whether the cell holds someone.  Returns the cell's list word. */
@@ -259,18 +283,7 @@ static inline __attribute__((always_inline)) void scan_cells(hdmd_sim *s, int32_
         if (!sd || __builtin_expect(all >= 0, 0)) { /* lists: hosts, or a third small disk */
             if (sd)
                 for (int o = 0; o < form; o++) lh[nl++] = cell[cells[o]].more;
-            for (int l = 0; l < nl; l++)
-                for (int32_t k = lh[l]; k >= 0; k = node[k].next) {
-                    int32_t j = node[k].owner;
-                    int large = j < 0;
-                    if (large) j = ~j;
-                    if (j == i) continue;
-                    if (dedup && large) {
-                        if (s->stamp[j] == scan) continue;
-                        s->stamp[j] = scan;
-                    }
-                    TAKE(j);
-                }
+            take_lists(s, i, lh, nl, scan, sc, sd); /* scan != 0 exactly when dedup */
         }
     } else
         for (size_t o = 0; o < nc; o++) {
@@ -351,25 +364,6 @@ static void scan_offsets(hdmd_sim *s, int32_t i, size_t no, const int32_t *ox, c
     scan_end(s, i, &sc);
 }
 
-/* The lists noted by a large disk's scan (scan_spans): host registrations of
- * large disks, deduped by stamp, and overflowing small disks. */
-static void take_lists(hdmd_sim *s, int32_t i, const int32_t *lists, int nl, uint32_t scan, scan_state *sc)
-{
-    const hdmd_node *node = s->reg.node;
-    for (int q = 0; q < nl; q++)
-        for (int32_t k = lists[q]; k >= 0; k = node[k].next) {
-            int32_t j = node[k].owner;
-            int large = j < 0;
-            if (large) j = ~j;
-            if (j == i) continue;
-            if (scan && large) {
-                if (s->stamp[j] == scan) continue;
-                s->stamp[j] = scan;
-            }
-            scan_push(s, i, sc, j);
-        }
-}
-
 /* A large disk's scan of the cells sp names around its centre cell, span by
  * span, the cells of a span contiguous in the registry (a span across the
  * box's edge in two pieces): scan_offsets' candidates and checks.  A large
@@ -401,7 +395,7 @@ static void scan_spans(hdmd_sim *s, int32_t i, const hdmd_spans *sp)
             if (m > SPAN_PIECE) m = SPAN_PIECE;
             if (sc.n + HDMD_CELL_INLINE * (size_t)m > SCAN_CAP) scan_flush(s, i, &sc);
             if (nl + m > SPAN_LISTS) {
-                take_lists(s, i, lists, nl, scan, &sc);
+                take_lists(s, i, lists, nl, scan, &sc, NULL);
                 nl = 0;
                 if (sc.n + HDMD_CELL_INLINE * (size_t)m > SCAN_CAP) scan_flush(s, i, &sc);
             }
@@ -422,7 +416,7 @@ static void scan_spans(hdmd_sim *s, int32_t i, const hdmd_spans *sp)
             col = col + m == ncx ? 0 : col + m;
         }
     }
-    take_lists(s, i, lists, nl, scan, &sc);
+    take_lists(s, i, lists, nl, scan, &sc, NULL);
     scan_end(s, i, &sc);
 }
 
