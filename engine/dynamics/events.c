@@ -291,14 +291,11 @@ static inline __attribute__((always_inline)) void scan_cells(hdmd_sim *s, int32_
             const int32_t j0 = c->first, more = c->more;
             if (!sd && !(dedup && dedup_all)) {
                 /* the inline disks: small, each registered once, filled from
-                 * the front; written unconditionally and counted only when they
-                 * are a disk other than i (no branch to mispredict) */
-                const int32_t j1 = -2 - more; /* hdmd_cell_second */
+                 * the front; gathered without a branch, i left out wherever */
                 if (sc->n + HDMD_CELL_INLINE > SCAN_CAP) scan_flush(s, i, sc);
-                sc->cand[sc->n] = j0;
-                sc->n += (j0 >= 0) & (j0 != i);
-                sc->cand[sc->n] = j1;
-                sc->n += (j1 >= 0) & (j1 != i);
+                uint32_t m = (uint32_t)sc->n;
+                gather_inline(c, i, 1, sc->cand, &m);
+                sc->n = m;
             } else if (j0 >= 0) {
                 if (j0 != i && !(dedup && dedup_all && seen(s, j0, scan))) TAKE(j0);
                 if (more <= -2) { /* a second inline disk, and then no list */
