@@ -15,7 +15,7 @@ warmed up by N + 1 collisions, `--observe none`).
 
 --side-by-side runs two engines at the same time, one a core (the cores swapped every round), and
 prints each round's ratio, their median and their geometric mean: a neighbour's spell on a shared
-host then slows both alike, where in turn it slows whichever runs during it (docs/ENGINE.md, eighth
+host then slows both alike, where in turn it slows whichever runs during it (docs/PERFORMANCE-LOG.md, eighth
 pass: interleaved rounds at 2e6 spread by a third here).  Over an even number of rounds the
 geometric mean also cancels a difference between the two cores (each engine has had each core
 equally often; in one series here the rounds with the new build on the second core averaged

@@ -3,9 +3,9 @@
 loop that takes events in time order pays for memory on this machine, with
 no look-ahead (chain) and with an ideal one fed by the known stream of
 events (pipeline).  benchmarks/reference/eventloop.c says what it touches.
-The input of docs/ENGINE.md's floor argument (the seventh pass), beside
-benchmarks/latency.py.  A benchmark, not a test: it prints and writes
-numbers, it judges nothing.
+The input of docs/ENGINE.md's floor argument ("Where the floors are"; the
+seventh pass of docs/PERFORMANCE-LOG.md), beside benchmarks/latency.py.  A
+benchmark, not a test: it prints and writes numbers, it judges nothing.
 
     .venv/bin/python benchmarks/floor.py                       # N = 10^4, 10^5, 2 x 10^6 (about 1 min)
     .venv/bin/python benchmarks/floor.py --sizes 10000,500000 --repeats 5

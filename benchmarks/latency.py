@@ -2,7 +2,7 @@
 """This machine's memory latency by level: a pointer chase over working sets
 from the L2's size to far beyond the L3 (benchmarks/reference/latency.c),
 nanoseconds per dependent load, best of --repeats.  The input of the floor
-argument in docs/ENGINE.md ("Where the floor is"): an event that must wait
+argument in docs/ENGINE.md ("Where the floors are"): an event that must wait
 for k misses it could not ask for in advance takes at least k times the
 latency of the level its data lives in.  A benchmark, not a test: it prints
 and writes numbers, it judges nothing.

@@ -124,7 +124,7 @@ def test_narrow_grids_scan_what_allpairs_sees(shape, hdmd, tmp_path):
     """A small disk's block and forward cells are offsets of its centre cell's index
     away from the grid's edges and wrapped columns and rows at them, and the direct
     scan gathers the cells' disks without a branch (events.c block_cells, scan_forward,
-    scan_cells; docs/ENGINE.md, tenth pass).  On grids 1 to 4 cells across, where
+    scan_cells; docs/PERFORMANCE-LOG.md, tenth pass).  On grids 1 to 4 cells across, where
     nearly every cell is at an edge, direct and batch give allpairs' event log; fails
     when a block or forward cell is wrong or a gathered disk is lost or repeated (a
     gather that finds nothing fails 3-columns and 4-rows; one that counts the disk itself

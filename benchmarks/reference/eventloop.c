@@ -1,5 +1,6 @@
 /* benchmarks/reference/eventloop.c -- the memory touches of the engine's
- * event alone, for the floor argument of docs/ENGINE.md ("The seventh pass").
+ * event alone, for the floor argument of docs/ENGINE.md ("Where the floors
+ * are"; the seventh pass of docs/PERFORMANCE-LOG.md).
  *
  * Not part of the engine.  benchmarks/floor.py compiles it (the reference
  * flags of hdmdpy.bench) and runs it.  It lays out n disks as the engine does

@@ -1,5 +1,5 @@
 /* benchmarks/reference/latency.c -- this machine's memory latency, for the
- * floor argument of docs/ENGINE.md ("Where the floor is").
+ * floor argument of docs/ENGINE.md ("Where the floors are").
  *
  * Not part of the engine.  benchmarks/latency.py compiles it (the reference
  * flags of hdmdpy.bench) and runs it.  A pointer chase: the working set is

@@ -1048,7 +1048,7 @@ static void lookahead_deep(void *ctx)
  * x0.96 with it, 10^4 x1.01, 2 x 10^4 x1.09, 4 x 10^4 x1.14; row 4 x1.04.
  * The deep pipeline, its wider buckets, eight records ahead and two walkers
  * from HDMD_DEEP_FROM disks: measured against the deep tier for every n >= 8192,
- * 10^4 x0.87, 2 x 10^4 x0.95, 4 x 10^4 x1.08 (docs/ENGINE.md, seventh pass).
+ * 10^4 x0.87, 2 x 10^4 x0.95, 4 x 10^4 x1.08 (docs/PERFORMANCE-LOG.md, seventh pass).
  * The middle tier's buckets hold eight events, not four: its look-ahead acts
  * only where the sorted run names the next event, which a wider bucket does
  * more often (+1.7 % instructions, row 1 x1.03 and row 2 x1.05 side by side;

@@ -279,7 +279,7 @@ static double block_mean(const hdmd_sim *s)
  * when the blocks hold SMALL_BATCH_MEAN others or more on average, read from
  * the registry whenever the cells are made.  Why: the kernel predicts 4 or 8
  * pairs in the time of one, but gathering first costs what a block of one or
- * two candidates saves (docs/ENGINE.md, fifth pass: the batch everywhere ran
+ * two candidates saves (docs/PERFORMANCE-LOG.md, fifth pass: the batch everywhere ran
  * row 4 x1.19 and row 5 x1.31, row 1 x0.90 and row 2 x0.92).  Speed only. */
 #define SMALL_BATCH_MEAN 3.5
 static void choose_small_scan(hdmd_sim *s)

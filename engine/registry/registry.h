@@ -15,7 +15,7 @@
  * cell array is the largest thing a small system reads at random (58 of row
  * 1's ~230 bytes a disk at 12 bytes a cell).  One slot and a list (8 bytes)
  * ran row 1 x1.05-x1.13 but cost row 5 its inline pairs (x0.90-x0.93); this
- * layout keeps them (docs/ENGINE.md, eighth and ninth passes).
+ * layout keeps them (docs/PERFORMANCE-LOG.md, eighth and ninth passes).
  *
  * `more` encodes three cases in one word:
  *     more == -1   nothing more;
