@@ -1,5 +1,6 @@
 """benchmarks/floor.py, the skeleton of the engine's event behind docs/ENGINE.md's
-floor argument (the seventh pass), on tiny systems: it compiles its C loop, writes
+floor argument ("Where the floors are"; the seventh pass of docs/PERFORMANCE-LOG.md), on
+tiny systems: it compiles its C loop, writes
 the JSON it documents (a row per size and mode, rates relative to the smallest
 size) and refuses a bad size by name.  Nothing here judges a time: it is a
 benchmark, and these tests only keep it from rotting."""
