@@ -184,28 +184,79 @@ def test_standard_refuses_nothing_it_can_do(hdmd, tmp_path):
         enginerun.compare_logs(ref.log, r.log)
 
 
-# ------------------------------------------------- failures after the run ---
-def test_unwritable_summary_leaves_nothing(run_hdmd, tmp_path):
+# ------------------------------------------ outputs that cannot be written ---
+# Every output's directory is checked before the state is read (cli/run.c
+# check_outputs): the summary, the dump and the observables are written only
+# at the end of a run that may take hours, so a typo in a directory must cost
+# nothing.  What cannot be foreseen (the temporary file itself cannot be
+# made) fails when the output is written, with exit status 1.
+OUTPUT_FLAGS = {
+    "--summary": [],
+    "--dump": [],
+    "--event-log": [],
+    "--checkpoint": ["--checkpoint-every", 10],
+    "--observe-out": ["--observe", "velocity"],
+    "--merge-log": ["--coagulate"],
+}
+
+
+@pytest.mark.parametrize("which", list(OUTPUT_FLAGS))
+def test_an_output_in_a_missing_directory_is_refused_before_the_run(which, run_hdmd, tmp_path):
     state = tmp_path / "ok.xyz"
     state.write_text(state_text())
     out = tmp_path / "out"
     out.mkdir()
+    paths = {"--dump": out / "d.xyz", "--event-log": out / "e.csv", "--summary": out / "s.json"}
+    bad = tmp_path / "no-such-dir" / "x"
+    paths[which] = bad
+    args = [a for k, v in paths.items() for a in (k, v)] + OUTPUT_FLAGS[which]
+    proc = run_hdmd("run", "--state", state, "--method", "generalized", "--collisions", 50, *args,
+                    check=False)
+    # before the run: exit 2 (bad input), and the outputs that would have
+    # been written (the event log at the start, the rest at the end) are not
+    assert_clear(proc, sorted(p.name for p in out.iterdir()), which, str(bad), "no-such-dir")
+    assert not (tmp_path / "no-such-dir").exists()
+
+
+def test_an_output_that_is_a_directory_is_refused_before_the_run(run_hdmd, tmp_path):
+    state = tmp_path / "ok.xyz"
+    state.write_text(state_text())
+    out = tmp_path / "out"
+    out.mkdir()
+    proc = run_hdmd("run", "--state", state, "--method", "generalized", "--collisions", 50,
+                    "--event-log", out / "e.csv", "--summary", tmp_path, check=False)
+    assert_clear(proc, sorted(p.name for p in out.iterdir()), "--summary", "is a directory")
+
+
+def _blocked(path):
+    """path's temporary file cannot be made (a directory stands in its
+    place), though path's directory is fine: the write fails when it comes."""
+    (path.parent / (path.name + ".tmp")).mkdir(parents=True)
+    return path
+
+
+def test_a_summary_that_fails_when_written_leaves_nothing(run_hdmd, tmp_path):
+    state = tmp_path / "ok.xyz"
+    state.write_text(state_text())
+    out = tmp_path / "out"
+    out.mkdir()
+    summary = _blocked(tmp_path / "late" / "s.json")
     proc = run_hdmd("run", "--state", state, "--method", "generalized", "--collisions", 0,
                     "--dump", out / "d.xyz", "--event-log", out / "e.csv",
-                    "--summary", tmp_path / "no-such-dir" / "s.json", check=False)
+                    "--summary", summary, check=False)
     assert proc.returncode == 1, proc.stderr
     assert "--summary" in proc.stderr
     assert sorted(p.name for p in out.iterdir()) == []
 
 
 @pytest.mark.parametrize("which", ["--dump", "--event-log"])
-def test_unwritable_output_leaves_nothing(which, run_hdmd, tmp_path):
+def test_an_output_that_fails_when_written_leaves_nothing(which, run_hdmd, tmp_path):
     state = tmp_path / "ok.xyz"
     state.write_text(state_text())
     out = tmp_path / "out"
     out.mkdir()
     paths = {"--dump": out / "d.xyz", "--event-log": out / "e.csv", "--summary": out / "s.json"}
-    paths[which] = tmp_path / "no-such-dir" / "x"
+    paths[which] = _blocked(tmp_path / "late" / "x")
     args = [a for k, v in paths.items() for a in (k, v)]
     proc = run_hdmd("run", "--state", state, "--method", "generalized", "--collisions", 0, *args,
                     check=False)

@@ -920,6 +920,30 @@ static int parse_args(int argc, char **argv, run_args *r)
     return 0;
 }
 
+/* Every output the options name can be written (hdmd_atomic_writable):
+ * checked before the state is read, because the summary, the dump and the
+ * observables are written only at the end of a run that may take hours.
+ * 0, 2 (bad input) or 1 (out of memory). */
+static int check_outputs(const run_args *r)
+{
+    const struct {
+        const char *flag, *path;
+        int prefix;
+    } out[] = { { "--summary", r->summary_path, 0 },     { "--dump", r->dump_path, 0 },
+                { "--checkpoint", r->ckpt_path, 0 },     { "--event-log", r->log_path, 0 },
+                { "--merge-log", r->merge_log_path, 0 }, { "--observe-out", r->obs.prefix, 1 } };
+    char err[512];
+    for (size_t k = 0; k < sizeof out / sizeof out[0]; k++) {
+        if (!out[k].path) continue;
+        int rc = hdmd_atomic_writable(out[k].path, out[k].prefix, err, sizeof err);
+        if (rc) {
+            hdmd_cli_err("hdmd run: %s %s\n", out[k].flag, err);
+            return rc == HDMD_ENOMEM ? 1 : 2;
+        }
+    }
+    return 0;
+}
+
 /* What the options need of each other: 0, 2 (bad input) or 1 (out of memory). */
 static int check_args(run_args *r)
 {
@@ -936,6 +960,8 @@ static int check_args(run_args *r)
         hdmd_cli_err("hdmd run: --checkpoint-every and --stop-after need --checkpoint FILE\n");
         return 2;
     }
+    int out_rc = check_outputs(r); /* a resumed run's outputs too: those it was given */
+    if (out_rc) return out_rc;
     if (r->resume_path) return 0; /* the rest is the checkpoint's */
     {                             /* coagulation (issue 13) */
         const char *needs = r->until_disks > 0 ? "--until-disks"

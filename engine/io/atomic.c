@@ -9,6 +9,8 @@
 #include <errno.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/stat.h>
+#include <unistd.h>
 
 #include "io/atomic.h"
 
@@ -66,4 +68,40 @@ int hdmd_atomic_commit(FILE *f, const char *tmp, const char *path, char *err, si
 {
     int rc = hdmd_atomic_close(f, tmp, err, errlen);
     return rc ? rc : hdmd_atomic_rename(tmp, path, err, errlen);
+}
+
+/* The outputs are written at the end of a run, which may have taken hours:
+ * a directory that does not exist (a typo) must be found before it starts. */
+int hdmd_atomic_writable(const char *path, int prefix, char *err, size_t errlen)
+{
+    const char *slash = strrchr(path, '/');
+    size_t n = slash ? (size_t)(slash - path) : 1;
+    char *dir = malloc(n + 1);
+    if (!dir) {
+        snprintf(err, errlen, "%s: out of memory", path);
+        return HDMD_ENOMEM;
+    }
+    if (!slash) memcpy(dir, ".", 2);
+    else if (n == 0) memcpy(dir, "/", 2); /* a file at the root */
+    else {
+        memcpy(dir, path, n);
+        dir[n] = 0;
+    }
+    struct stat st;
+    int rc = HDMD_OK;
+    if (stat(dir, &st)) {
+        snprintf(err, errlen, "%s: directory %s: %s", path, dir, strerror(errno));
+        rc = HDMD_EINVAL;
+    } else if (!S_ISDIR(st.st_mode)) {
+        snprintf(err, errlen, "%s: %s is not a directory", path, dir);
+        rc = HDMD_EINVAL;
+    } else if (access(dir, W_OK | X_OK)) {
+        snprintf(err, errlen, "%s: directory %s takes no new files: %s", path, dir, strerror(errno));
+        rc = HDMD_EINVAL;
+    } else if (!prefix && !stat(path, &st) && S_ISDIR(st.st_mode)) {
+        snprintf(err, errlen, "%s is a directory", path);
+        rc = HDMD_EINVAL;
+    }
+    free(dir);
+    return rc;
 }

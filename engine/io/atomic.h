@@ -25,4 +25,9 @@ int hdmd_atomic_close(FILE *f, const char *tmp, char *err, size_t errlen);
 int hdmd_atomic_rename(const char *tmp, const char *path, char *err, size_t errlen);
 /* hdmd_atomic_close, then hdmd_atomic_rename. */
 int hdmd_atomic_commit(FILE *f, const char *tmp, const char *path, char *err, size_t errlen);
+/* Whether PATH (or, with prefix, every PATH<suffix>) can be written as above:
+ * its directory exists and takes new files, and PATH is not a directory.
+ * HDMD_OK, or HDMD_EINVAL with err naming the directory and what is wrong
+ * (nothing is created).  For checking every output before a run begins. */
+int hdmd_atomic_writable(const char *path, int prefix, char *err, size_t errlen);
 #endif
