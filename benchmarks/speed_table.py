@@ -46,12 +46,15 @@ BARS = {"row1": (2.0, 3.0), "nscale": (0.5, 0.8), "memory": (300, 150), "std_che
 def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0],
                                  formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("--engine", default=str(ROOT / "engine" / "bin" / "hdmd"))
+    ap.add_argument("--engine", default=str(ROOT / "engine" / "bin" / "hdmd"),
+                    help="the hdmd binary to measure (default: engine/bin/hdmd)")
     ap.add_argument("--extra", default="", help="more `hdmd run` options for every run (e.g. '--kernel scalar')")
-    ap.add_argument("--repeats", type=int, default=3)
+    ap.add_argument("--repeats", type=int, default=3, help="rounds; each row's best is taken (default 3)")
     ap.add_argument("--quick", action="store_true", help="N up to 10^5 and shorter runs (a smoke test)")
-    ap.add_argument("--work", default=str(ROOT / "results" / "bench" / "states"))
-    ap.add_argument("--out", default=str(ROOT / "results" / "bench" / "speed_table.json"))
+    ap.add_argument("--work", default=str(ROOT / "results" / "bench" / "states"),
+                    help="where the generated states and the runs' summaries go (default: results/bench/states)")
+    ap.add_argument("--out", default=str(ROOT / "results" / "bench" / "speed_table.json"),
+                    help="the table as JSON (default: results/bench/speed_table.json)")
     a = ap.parse_args()
     work = pathlib.Path(a.work)
     work.mkdir(parents=True, exist_ok=True)
@@ -108,10 +111,12 @@ def main():
            "bars": {k: {"bar": v[0], "aim": v[1]} for k, v in BARS.items()},
            "command": " ".join([os.path.relpath(sys.argv[0], ROOT), *sys.argv[1:]])}
     atomic_write_json(a.out, out)
-    print(f"speed table ({a.engine} {a.extra}; kernel {out['kernel']}; best of {a.repeats}; "
-          f"load {load0} -> {out['load_after']}):")
+    quick = " QUICK (N <= 10^5, short runs: a smoke test, not issue 9's table)" if a.quick else ""
+    print(f"speed table{quick} "
+          f"({a.engine} {a.extra}; kernel {out['kernel']}; best of {a.repeats}; "
+          f"load {load0:.2f} -> {out['load_after']:.2f}):")
     for k, v in rows.items():
-        bar = BARS.get(k)
+        bar = None if a.quick else BARS.get(k)  # the bars are for the full table (N to 2 x 10^6)
         extra_txt = f"  (s = {v['best_scale']})" if "best_scale" in v else ""
         print(f"  {k:11s} {v['value']:12.4g} {v.get('unit', 'ratio'):18s}"
               f"{'' if not bar else f' bar {bar[0]:.3g}, aim {bar[1]:.3g}'}{extra_txt}")

@@ -12,7 +12,7 @@ static void usage(FILE *out)
           "\n"
           "usage: hdmd COMMAND [options]\n"
           "\n"
-          "  run        simulate a state with allpairs, standard or generalized cells\n"
+          "  run        simulate a state: allpairs, standard or generalized cells, or hgrid\n"
           "  generate   make a state: a Table 1 population or a population file\n"
           "  geometry   print the generalized cell method's offset lists for one diameter\n"
           "  version    print version and build information\n"
