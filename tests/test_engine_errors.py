@@ -134,6 +134,8 @@ FLAG_CASES = {
     "unknown-flag": (BASE + ["--bogus", 1], ["--bogus"]),
     "positional": (BASE + ["extra"], ["extra"]),
     "missing-value": (BASE + ["--scale"], ["--scale"]),
+    "value-forgotten": (["--method", "generalized", "--collisions", "--warmup", 5], ["--collisions", "needs a value",
+                                                                                      "--warmup"]),
     "no-method": (["--collisions", 10], ["--method"]),
     "no-collisions": (["--method", "generalized"], ["--collisions"]),
     "bad-method": (["--method", "fastest", "--collisions", 10], ["--method", "fastest"]),

@@ -913,6 +913,12 @@ static int parse_args(int argc, char **argv, run_args *r)
             hdmd_cli_err("hdmd run: option '%s' needs a value\n", a);
             return 2;
         }
+        if (hdmd_arg_known(argv[k + 1], takes_value) || !strcmp(argv[k + 1], "--quiet") ||
+            !strcmp(argv[k + 1], "--coagulate") || !strcmp(argv[k + 1], "--thermostat")) {
+            /* '--collisions --summary s.json': the value was forgotten */
+            hdmd_cli_err("hdmd run: option '%s' needs a value, not the option '%s'\n", a, argv[k + 1]);
+            return 2;
+        }
         if (!r->defining && !hdmd_arg_known(a, outputs)) r->defining = a;
         int rc = parse_option(r, a, argv[++k]);
         if (rc) return rc;
