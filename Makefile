@@ -128,7 +128,8 @@ reproduce: $(STAMP) engine
 	@echo
 	@echo "Report: $(CURDIR)/$(REPORT_DIR)/index.html (Markdown twin: $(REPORT_DIR)/index.md;"
 	@echo "        Snakemake's own report: $(REPORT_DIR)/snakemake-report.html)"
-	@echo "Numbers: $(CURDIR)/results/ ($$(cd results && ls *.csv 2>/dev/null | tr '\n' ' '))"
+	@echo "        $(REPORT_DIR)/ now holds this run's report; 'git checkout $(REPORT_DIR)/' restores the committed one"
+	@echo "Numbers: $(CURDIR)/results/ ($$(cd results && ls *.csv 2>/dev/null | paste -sd ' ' -))"
 
 # The committed report: the same Snakefile with the three configs merged (Snakemake's
 # multiple --configfile), so `all` builds every section and render_report draws them in

@@ -43,6 +43,11 @@ if DY:
 
     include: "workflows/dynamic.smk"  # "Table 2": growth and coagulation rates
 
+    # its bookkeeping rules, local as the ones below (listed only where they exist)
+    localrules:
+        aggregate_dynamic,
+        figure_dynamic,
+
 
 report: "report/workflow.rst"
 
@@ -64,8 +69,6 @@ localrules:
     figure_fig2,
     figure_scaling,
     render_report,
-    aggregate_dynamic,
-    figure_dynamic,
 
 
 rule all:

@@ -1,6 +1,7 @@
 # "Table 2" on reduced work (well under a minute on 2 cores): the smoke test of
 # workflows/dynamic.smk in tests/test_workflow.py.  Its numbers are not measurements.
 name: dynamic-quick
+smoke: true               # the report opens with a banner: a smoke test, not measurements
 
 dynamic:
   population: mono

@@ -1,6 +1,7 @@
 # The same pipeline as table1.yaml on reduced work: a few minutes, for CI and
 # tests/test_workflow.py.  Its numbers are a smoke test, not measurements.
 name: quick
+smoke: true               # the report opens with a banner: a smoke test, not measurements
 
 warmup_factor: 0.2        # shorter than the paper's > N: smoke only
 

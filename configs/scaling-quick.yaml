@@ -4,6 +4,7 @@
 # numbers are not measurements.  No warmup_factor here: merged after quick.yaml, that file's
 # applies (two files that set it differently are refused).
 name: scaling-quick
+smoke: true               # the report opens with a banner: a smoke test, not measurements
 
 figures:
   initial_state_max_n: 1000   # draw only the smallest systems

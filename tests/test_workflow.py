@@ -46,6 +46,10 @@ def test_dry_run(tmp_path, config):
     assert p.returncode == 0, p.stdout + p.stderr
     out = p.stdout + p.stderr
     assert "render_report" in out
+    # localrules names only rules that exist (dynamic's are listed where it is included);
+    # the paper's files default to the snapshot in the repository
+    assert "localrules directive specifies rules that are not present" not in out, out
+    assert "not found; using the snapshot" not in out, out
     if not config.startswith("scaling"):
         for rule in ("build_engine", "generate", "sweep_run", "optimum", "repeat_run",
                      "aggregate_table1", "figure_sweep", "figure_fig2"):
@@ -99,6 +103,33 @@ def test_slurm_profile_dry_run(tmp_path):
     p = snakemake(tmp_path, "-n", "--quiet", "rules", "--profile", ROOT / "profiles" / "slurm",
                   "--configfile", ROOT / "configs" / "quick.yaml")
     assert p.returncode == 0, p.stdout + p.stderr
+
+
+def test_paper_files_default_to_the_snapshot_in_the_repository(tmp_path):
+    """paper.table and paper.replication default to report/paper/ (a path outside the
+    repository made every run print a note); a missing file the user names gets the note."""
+    import yaml
+
+    schema = yaml.safe_load(open(ROOT / "workflows" / "schemas" / "config.schema.yaml"))
+    for key, props in schema["properties"]["paper"]["properties"].items():
+        path = (ROOT / props["default"]).resolve()
+        assert path.is_relative_to(ROOT / "report" / "paper") and path.is_file(), (key, path)
+    p = snakemake(tmp_path, "-n", "--quiet", "rules", "--cores", "1", "--configfile",
+                  ROOT / "configs" / "quick.yaml", "--config", "paper={table: missing.csv}")
+    assert p.returncode == 0, p.stdout + p.stderr
+    assert "note: paper.table 'missing.csv' not found; using the snapshot" in p.stderr, p.stderr
+    assert "paper.replication" not in p.stderr, p.stderr
+
+
+@pytest.mark.parametrize("config,smoke", [("quick.yaml", True), ("scaling-quick.yaml", True),
+                                          ("dynamic-quick.yaml", True), ("table1.yaml", False)])
+def test_smoke_configs_pass_the_banner_to_the_report(tmp_path, config, smoke):
+    """smoke: true (the quick configs) has the report open with a smoke-test banner."""
+    p = snakemake(tmp_path, "-n", "-p", "--cores", "1", "--configfile", ROOT / "configs" / config)
+    assert p.returncode == 0, p.stdout + p.stderr
+    cmd = [ln for ln in p.stdout.splitlines() if "render_report.py --templates" in ln]
+    assert len(cmd) == 1, p.stdout[-3000:]
+    assert ("--smoke" in cmd[0].split()) == smoke, cmd[0]
 
 
 # ---- the schema -----------------------------------------------------------------------
@@ -224,6 +255,13 @@ def test_quick_files_exist(quick_run):
     for pop in POPS + SCENES:
         assert pop in md
     assert "The methods side by side" in md and "Conclusion (computed from the numbers above)" in md
+    # a smoke test says so first; the team's notes (on the full report) are pointed to, not quoted
+    for text in (md, html):
+        assert "A smoke test, not measurements." in text.split("Table 1, side by side", 1)[0]
+        assert "Notes by the team" not in text and "are in report/notes.md" in text
+    # the every-variant table: hgrid's setting is its levels, as in the methods side by side
+    variants = md.split("| row | population | variant | optimum |", 1)[1].split("\n\n", 1)[0]
+    assert "nan" not in variants.lower() and "| hgrid | levels " in variants, variants
     # the machine table stays a table: the engine's multi-line `hdmd version` on one row
     machine = md.split("## Machine and build", 1)[1].split("\n## ", 1)[0].strip().splitlines()
     rows = [ln for ln in machine if ln.strip()]
@@ -445,6 +483,9 @@ def test_merged_report_has_every_section(merged_run):
     html = (wd / "report/index.html").read_text()
     for anchor in ('id="table1"', 'id="scaling"', 'id="table2"'):
         assert anchor in html, anchor
+    for text in (md, html):  # every section, but a smoke test: the notes (on the full report) pointed to
+        assert "A smoke test, not measurements." in text and "are in report/notes.md" in text
+        assert "Notes by the team" not in text
     p = snakemake(wd, "-n", "--cores", "2", "--configfile", *MERGED_QUICK)
     assert p.returncode == 0 and "Nothing to be done" in p.stdout + p.stderr, (p.stdout + p.stderr)[-2000:]
 
@@ -619,3 +660,41 @@ def test_methods_conclusion_is_computed_from_the_numbers():
     assert "1 of 2 times within 10 %" in text and "scene-x at 0.50" in text
     s.loc[s["variant"] == "hgrid", "mean_per_cpu_min"] = 5e6
     assert "generalized (swept s) at scale = 0.5 wins" in "\n".join(conclusion(s))
+
+
+def test_report_quotes_the_notes_only_with_every_section(tmp_path):
+    """report/notes.md is about the full report (Table 1 + N scaling + Table 2): another
+    report gets one line that says where the notes are, not their numbers."""
+    rr = script_module("render_report")
+    (tmp_path / "report").mkdir()
+    notes = tmp_path / "report" / "notes.md"
+    notes.write_text("# Notes by the team\n\n* row 2's ratio is 57.3\n")
+    assert "57.3" in rr.notes_markdown(str(notes), True, str(tmp_path))
+    line = rr.notes_markdown(str(notes), False, str(tmp_path))
+    assert "57.3" not in line and "are in report/notes.md" in line and "\n" not in line
+    assert rr.notes_markdown(str(tmp_path / "none.md"), True, str(tmp_path)) == ""
+
+
+def test_every_variant_table_names_hgrids_levels():
+    """hgrid has no knob (knob and optimum NaN in summary.csv): the report's every-variant
+    table shows its levels, as the methods side by side does, never 'nan'."""
+    import pandas as pd
+
+    rr = script_module("render_report")
+    base = {"population": "mono", "row": 1, "in_table1": False, "repeats": 2,
+            "collisions_per_run": 1000, "mean_per_min": 6e7, "sd_per_min": 1e6, "rel_sd": 0.01,
+            "mean_per_sec": 1e6, "mean_per_cpu_min": 6e7, "ratio_to_standard_cpu": 1.0,
+            "pair_checks_per_collision": 6.0, "events_per_collision": 3.0,
+            "crossings_per_collision": 2.0, "peak_rss_bytes": 4e6, "cells_per_side": 100,
+            "area_fraction": 0.159, "levels": float("nan")}
+    s = pd.DataFrame([
+        {**base, "variant": "standard", "method": "standard", "knob": "cell_factor", "optimum": 1.5},
+        {**base, "variant": "hgrid", "method": "hgrid", "knob": float("nan"),
+         "optimum": float("nan"), "levels": 3.0},
+        {**base, "population": "scene-x", "row": float("nan"), "variant": "hgrid", "method": "hgrid", "knob": float("nan"), "optimum": float("nan")},
+    ])
+    _, variants, _ = rr.table1_context(s, None)
+    shown = [f"{v['knob']} {v['optimum']}" for v in variants]
+    assert shown == ["cell_factor 1.5", "levels 3", " –"], shown
+    methods = {(m["population"], m["method"]): m["knob"] for m in rr.methods_context(s, "dedup")}
+    assert methods[("mono", "hgrid")] == "levels 3"

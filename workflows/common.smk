@@ -139,7 +139,8 @@ CONFIG_NAME = _config_name(_CONFIG_FILES)
 
 
 def _paper_file(key, snapshot):
-    """The paper's table / the brief from ../shared, else the snapshot committed in report/paper/."""
+    """The paper's table / the brief as configured (default: the snapshot committed in
+    report/paper/), else that snapshot, with a note."""
     p = repo_path(config["paper"][key])
     if os.path.exists(p):
         return p

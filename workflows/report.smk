@@ -169,6 +169,7 @@ rule render_report:
                 _opt("table2", input.get("table2")),
                 _opt("build-dynamic", input.get("build_dynamic")),
                 _opt("validation", input.get("validation")),
+                "--smoke" if config["smoke"] else "",
             ]
             if a
         ),

@@ -65,6 +65,12 @@ properties:
     type: string
     pattern: "^[A-Za-z0-9_.+ -]+$"
     default: unnamed
+  smoke:
+    description: >
+      a smoke test (the quick configs): reduced work that checks the pipeline end to end;
+      the report opens with a banner saying that its numbers are not measurements
+    type: boolean
+    default: false
   engine:
     type: object
     additionalProperties: false
@@ -88,11 +94,11 @@ properties:
       table:
         description: the paper's Table 1 (CSV), relative to the repository root
         type: string
-        default: ../shared/paper/table1.csv
+        default: report/paper/table1.csv
       replication:
         description: the replication brief whose decisions the report quotes
         type: string
-        default: ../shared/REPLICATION.md
+        default: report/paper/REPLICATION.md
   warmup_factor:
     description: >
       warm-up collisions before measuring = floor(warmup_factor * N) + 1

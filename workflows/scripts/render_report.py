@@ -20,7 +20,7 @@ import markdown
 import pandas as pd
 
 from hdmdpy.common import InputError, atomic_write_text, die, read_json
-from hdmdpy.methods import conclusion, side_by_side
+from hdmdpy.methods import conclusion, setting, side_by_side
 from hdmdpy.table1 import ROW_NAME
 
 ROW_AREA_FRACTION = {1: 0.159, 2: 0.200, 3: 0.266, 4: 0.865, 5: 0.213}  # REPLICATION.md sec. 2
@@ -103,10 +103,11 @@ def table1_context(summary, paper):
     # every variant, with its work counters
     variants = []
     for _, r in s.iterrows():
+        knob, value = setting(r)  # as the methods side by side names it (hgrid: its levels)
         variants.append({
             "row": int(r["row"]) if finite(r["row"]) else "",
             "population": r["population"], "variant": r["variant"],
-            "knob": r["knob"], "optimum": f_num(r["optimum"]),
+            "knob": knob, "optimum": f_num(value),
             "repeats": int(r["repeats"]), "collisions": f"{int(r['collisions_per_run']):,}",
             "rate": f_pm(r["mean_per_min"], r["sd_per_min"]), "spread": f_pct(r["rel_sd"]),
             "per_sec": f_mega(r["mean_per_sec"], 3),
@@ -455,6 +456,8 @@ def main(argv=None):
     ap.add_argument("--replication")
     ap.add_argument("--notes")
     ap.add_argument("--config-name", default="")
+    ap.add_argument("--smoke", action="store_true",
+                    help="the config's smoke: true (a smoke test): the report opens with a banner")
     ap.add_argument("--primary", default="dedup", help="table1.primary_multiplicity")
     ap.add_argument("--repo", default=".")
     ap.add_argument("--figures", nargs="*", default=[])
@@ -477,6 +480,20 @@ def main(argv=None):
     return 0
 
 
+def notes_markdown(notes, full, repo):
+    """The team's notes (report/notes.md) are written about the committed full report
+    (`make report-full`: Table 1, N scaling and Table 2 in one run) and quote its numbers:
+    verbatim in a report with all three sections that is not a smoke test (full), else one
+    line that says where they are."""
+    if not notes or not os.path.exists(notes):
+        return ""
+    if not full:
+        return (f"The team's notes on the committed full report (`make report-full`: Table 1, "
+                f"N scaling and Table 2) are in {os.path.relpath(notes, repo)}.")
+    with open(notes) as f:
+        return f.read()
+
+
 def build_context(a):
     if os.path.isdir(a.out_figures):
         shutil.rmtree(a.out_figures)
@@ -493,6 +510,7 @@ def build_context(a):
         paper = pd.read_csv(a.paper).set_index("population")
     ctx = {
         "config_name": a.config_name,
+        "smoke": a.smoke,
         "generated": datetime.datetime.now().astimezone().strftime("%Y-%m-%d %H:%M %Z"),
         "machine": machine,
         "build": build or {},
@@ -558,10 +576,8 @@ def build_context(a):
                 rep_md, rep_src = f.read(), fallback
     # demote headings by two levels so they sit under the report's own
     rep_md_demoted = "\n".join(("##" + l) if l.startswith("#") else l for l in rep_md.splitlines())
-    notes_md = ""
-    if a.notes and os.path.exists(a.notes):
-        with open(a.notes) as f:
-            notes_md = f.read()
+    # the notes quote the committed full report's numbers: a smoke run of every section has others
+    notes_md = notes_markdown(a.notes, bool(a.summary and a.scaling and a.table2) and not a.smoke, a.repo)
     notes_md_demoted = "\n".join(("#" + l) if l.startswith("#") else l for l in notes_md.splitlines())
     mdconv = lambda t: markdown.markdown(t, extensions=["tables", "fenced_code"])  # noqa: E731
     ctx.update(replication_md=rep_md_demoted, replication_html=mdconv(rep_md_demoted),

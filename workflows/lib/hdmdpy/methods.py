@@ -28,6 +28,15 @@ def _rate(r):
     return float(v) if _finite(v) else float(r["mean_per_min"])
 
 
+def setting(r):
+    """A summary row's setting as (knob, value): the swept knob at its optimum, hgrid's the
+    levels of the engine's recipe (it has no knob); ("", None) where there is none."""
+    if r.get("variant") == "hgrid" and _finite(r.get("levels")):
+        return "levels", float(r["levels"])
+    knob = r.get("knob") if isinstance(r.get("knob"), str) else ""
+    return knob, float(r["optimum"]) if _finite(r.get("optimum")) else None
+
+
 def side_by_side(summary, primary="dedup"):
     """One entry per population (Table 1 rows first, then the scenes): every method's
     rate, knob and work per collision, the winner and its margin over the runner-up."""
@@ -44,12 +53,10 @@ def side_by_side(summary, primary="dedup"):
             r = m.iloc[0].to_dict()
             if _finite(r.get("row")):
                 entry["row"] = int(r["row"])
-            if variant == "hgrid" and _finite(r.get("levels")):  # its setting: the recipe's levels
-                r["knob"], r["optimum"] = "levels", r["levels"]
+            knob, value = setting(r)
             entry["methods"].append({
                 "variant": variant, "label": label, "rate": _rate(r),
-                "knob": r.get("knob") if isinstance(r.get("knob"), str) else "",
-                "value": float(r["optimum"]) if _finite(r.get("optimum")) else None,
+                "knob": knob, "value": value,
                 "events": float(r["events_per_collision"]),
                 "crossings": float(r["crossings_per_collision"]),
                 "pair_checks": float(r["pair_checks_per_collision"]),
