@@ -202,12 +202,18 @@ OUTPUT_FLAGS = {
 }
 
 
-@pytest.mark.parametrize("which", list(OUTPUT_FLAGS))
-def test_an_output_in_a_missing_directory_is_refused_before_the_run(which, run_hdmd, tmp_path):
+def _state_and_out(tmp_path):
+    """A good state, and an empty directory for the outputs that must not appear."""
     state = tmp_path / "ok.xyz"
     state.write_text(state_text())
     out = tmp_path / "out"
     out.mkdir()
+    return state, out
+
+
+@pytest.mark.parametrize("which", list(OUTPUT_FLAGS))
+def test_an_output_in_a_missing_directory_is_refused_before_the_run(which, run_hdmd, tmp_path):
+    state, out = _state_and_out(tmp_path)
     paths = {"--dump": out / "d.xyz", "--event-log": out / "e.csv", "--summary": out / "s.json"}
     bad = tmp_path / "no-such-dir" / "x"
     paths[which] = bad
@@ -221,10 +227,7 @@ def test_an_output_in_a_missing_directory_is_refused_before_the_run(which, run_h
 
 
 def test_an_output_that_is_a_directory_is_refused_before_the_run(run_hdmd, tmp_path):
-    state = tmp_path / "ok.xyz"
-    state.write_text(state_text())
-    out = tmp_path / "out"
-    out.mkdir()
+    state, out = _state_and_out(tmp_path)
     proc = run_hdmd("run", "--state", state, "--method", "generalized", "--collisions", 50,
                     "--event-log", out / "e.csv", "--summary", tmp_path, check=False)
     assert_clear(proc, sorted(p.name for p in out.iterdir()), "--summary", "is a directory")
@@ -238,10 +241,7 @@ def _blocked(path):
 
 
 def test_a_summary_that_fails_when_written_leaves_nothing(run_hdmd, tmp_path):
-    state = tmp_path / "ok.xyz"
-    state.write_text(state_text())
-    out = tmp_path / "out"
-    out.mkdir()
+    state, out = _state_and_out(tmp_path)
     summary = _blocked(tmp_path / "late" / "s.json")
     proc = run_hdmd("run", "--state", state, "--method", "generalized", "--collisions", 0,
                     "--dump", out / "d.xyz", "--event-log", out / "e.csv",
@@ -253,10 +253,7 @@ def test_a_summary_that_fails_when_written_leaves_nothing(run_hdmd, tmp_path):
 
 @pytest.mark.parametrize("which", ["--dump", "--event-log"])
 def test_an_output_that_fails_when_written_leaves_nothing(which, run_hdmd, tmp_path):
-    state = tmp_path / "ok.xyz"
-    state.write_text(state_text())
-    out = tmp_path / "out"
-    out.mkdir()
+    state, out = _state_and_out(tmp_path)
     paths = {"--dump": out / "d.xyz", "--event-log": out / "e.csv", "--summary": out / "s.json"}
     paths[which] = _blocked(tmp_path / "late" / "x")
     args = [a for k, v in paths.items() for a in (k, v)]
