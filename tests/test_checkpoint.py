@@ -355,7 +355,8 @@ def test_event_log_missing_refused(scenes, hdmd, tmp_path):
     assert p.returncode == 3, p.stderr
     os.remove(str(log) + ".tmp")
     p = run(hdmd, "--resume", ck, "--summary", tmp_path / "s.json")
-    assert p.returncode == 2 and "is missing" in p.stderr
+    # named with the likely cause: a resume from another directory misses relative paths
+    assert p.returncode == 2 and "is missing" in p.stderr and "resume in its directory" in p.stderr
     assert not (tmp_path / "s.json").exists() and not log.exists()
 
 

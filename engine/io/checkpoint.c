@@ -278,7 +278,11 @@ FILE *hdmd_checkpoint_continue(const char *tmp, int64_t bytes, const char *mode,
 {
     struct stat sb;
     if (stat(tmp, &sb)) {
-        snprintf(err, errlen, "%s, written so far, is missing (%s): the run cannot continue it", tmp, strerror(errno));
+        /* paths are as the first run was given them: a resume elsewhere misses relative ones */
+        snprintf(err, errlen,
+                 "%s, written so far, is missing (%s): the run cannot continue it (paths are as given to the "
+                 "first run: resume in its directory)",
+                 tmp, strerror(errno));
         return NULL;
     }
     if ((int64_t)sb.st_size < bytes) {
