@@ -875,6 +875,8 @@ static int parse_args(int argc, char **argv, run_args *r)
     /* what a resumed run may be given: the rest comes from its checkpoint */
     /* --kernel too: a speed-only knob, every kernel gives the same bits
      * (tests/test_engine_kernels.py), so a run may resume on another */
+    /* the flags that take no value (--help, -h aside) */
+    static const char *const no_value[] = { "--quiet", "--coagulate", "--thermostat", NULL };
     static const char *const outputs[] = {
         "--summary", "--dump",   "--progress",   "--max-wall", "--checkpoint", "--checkpoint-every", "--stop-after",
         "--resume",  "--kernel", "--small-scan", NULL
@@ -913,8 +915,7 @@ static int parse_args(int argc, char **argv, run_args *r)
             hdmd_cli_err("hdmd run: option '%s' needs a value\n", a);
             return 2;
         }
-        if (hdmd_arg_known(argv[k + 1], takes_value) || !strcmp(argv[k + 1], "--quiet") ||
-            !strcmp(argv[k + 1], "--coagulate") || !strcmp(argv[k + 1], "--thermostat")) {
+        if (hdmd_arg_known(argv[k + 1], takes_value) || hdmd_arg_known(argv[k + 1], no_value)) {
             /* '--collisions --summary s.json': the value was forgotten */
             hdmd_cli_err("hdmd run: option '%s' needs a value, not the option '%s'\n", a, argv[k + 1]);
             return 2;
