@@ -63,7 +63,14 @@ $(STAMP): requirements.txt pyproject.toml
 	$(VPY) -m pip install --quiet --disable-pip-version-check -r requirements.txt
 	@touch $(STAMP)
 
+# The suite's package is installed editable (`-e .`), so the venv knows the checkout it was
+# installed from; a venv shared with another clone (pip run there) would import that clone's
+# workflows/lib.  Checked on every target that uses the venv, and reinstalled from here.
 venv: $(STAMP)
+	@$(VPY) -c 'import hdmdpy, pathlib, sys; here = pathlib.Path("$(CURDIR)").resolve(); \
+	  sys.exit(here not in pathlib.Path(hdmdpy.__file__).resolve().parents)' 2>/dev/null || { \
+	  echo "make: $(VENV)'s hdmdpy is not this checkout's (another clone installed it); reinstalling it from $(CURDIR)"; \
+	  $(VPY) -m pip install --quiet --disable-pip-version-check --no-deps -e . ; }
 
 engine:
 	$(MAKE) -C engine
@@ -83,16 +90,16 @@ FUZZ_EXAMPLES  ?= 2000
 SLOW_CI_TESTS  ?= tests/test_engine_long.py
 SLOW_CI_BUDGET ?= 600
 
-test: $(STAMP) engine lint
+test: venv engine lint
 	$(VPY) -m pytest tests
 	timeout $(SLOW_CI_BUDGET) $(VPY) -m pytest -q -m slow_ci $(SLOW_CI_TESTS)
 	$(MAKE) -C engine sanitize
 	HDMD_EXE=engine/bin/hdmd-sanitize $(VPY) -m pytest -q $(SANITIZE_TESTS)
 
-test-slow: $(STAMP) engine
+test-slow: venv engine
 	$(VPY) -m pytest tests --runslow -m slow
 
-fuzz: $(STAMP) engine
+fuzz: venv engine
 	HDMD_FUZZ_EXAMPLES=$(FUZZ_EXAMPLES) $(VPY) -m pytest tests/test_fuzz.py -k fuzz_ -p no:cacheprovider
 	$(MAKE) -C engine sanitize
 	HDMD_EXE=engine/bin/hdmd-sanitize HDMD_FUZZ_EXAMPLES=$(FUZZ_EXAMPLES) \
@@ -105,7 +112,7 @@ clang-format:
 	  echo "make: clang-format is missing; installing it with apt-get"; \
 	  apt-get update -qq && apt-get install -y -qq clang-format; }
 
-lint: $(STAMP) clang-format
+lint: venv clang-format
 	$(VENV)/bin/ruff check .
 	$(VENV_PATH) $(VENV)/bin/snakefmt --check Snakefile workflows
 	@for c in $(LINT_CONFIGS); do \
@@ -115,12 +122,12 @@ lint: $(STAMP) clang-format
 	done; echo "snakemake --lint: clean for $(LINT_CONFIGS)"
 	clang-format --dry-run --Werror $(LINT_C)
 
-format: $(STAMP) clang-format
+format: venv clang-format
 	$(VENV)/bin/ruff check --fix .
 	$(VENV_PATH) $(VENV)/bin/snakefmt Snakefile workflows
 	clang-format -i $(LINT_C)
 
-reproduce: $(STAMP) engine
+reproduce: venv engine
 	$(VENV)/bin/snakemake --cores $(CORES) --resources timing=$(TIMING) --configfile $(CONFIG) \
 	  --workflow-profile profiles/local $(SNAKEFLAGS)
 	$(VENV)/bin/snakemake --cores 1 --configfile $(CONFIG) \
@@ -140,7 +147,7 @@ report-full:
 	$(MAKE) reproduce CONFIG="$(REPORT_CONFIGS)" SNAKEFLAGS="--rerun-incomplete $(SNAKEFLAGS)"
 
 # The trade-off study: the same Snakefile, its `tradeoff` section (docs/TRADEOFF.md).
-tradeoff: $(STAMP) engine
+tradeoff: venv engine
 	$(VENV)/bin/snakemake --cores $(CORES) --resources timing=$(TIMING) \
 	  --configfile $(TRADEOFF_CONFIG) --workflow-profile profiles/local $(SNAKEFLAGS)
 	@echo
@@ -149,7 +156,7 @@ tradeoff: $(STAMP) engine
 
 # "Table 2": the same Snakefile, its `dynamic` section (growth and coagulation rates;
 # workflows/dynamic.smk).  Long runs, checkpointed: rerun after a kill to resume.
-dynamic: $(STAMP) engine
+dynamic: venv engine
 	$(VENV)/bin/snakemake dynamic --cores $(CORES) --resources timing=$(TIMING) \
 	  --configfile $(DYNAMIC_CONFIG) --workflow-profile profiles/local --rerun-incomplete $(SNAKEFLAGS)
 	@echo
@@ -158,7 +165,7 @@ dynamic: $(STAMP) engine
 
 # bench-check measures the engine as it is built (e.g. `make -C engine
 # OPTFLAGS=-O0` must fail it), so it builds the engine only when it is missing.
-bench-check: $(STAMP)
+bench-check: venv
 	@test -x engine/bin/hdmd || $(MAKE) -C engine
 	$(VPY) benchmarks/check.py
 

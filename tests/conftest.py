@@ -123,6 +123,13 @@ def pytest_addoption(parser):
 
 def pytest_configure(config):
     config.addinivalue_line("markers", "slow: long engine runs, skipped unless --runslow or -m slow")
+    # Refuse to test another checkout's package: hdmdpy is installed editable, so a venv
+    # shared with a second clone (pip run there) imports that clone's workflows/lib, and the
+    # tests would pass or fail on code that is not this tree's (`make venv` reinstalls it).
+    import hdmdpy
+    if ROOT not in pathlib.Path(hdmdpy.__file__).resolve().parents:
+        raise pytest.UsageError(f"hdmdpy is imported from {hdmdpy.__file__}, not from this checkout "
+                                f"({ROOT}): run `make venv` here to reinstall it")
 
 
 def pytest_collection_modifyitems(config, items):
