@@ -940,11 +940,12 @@ static inline int next_cells(const hdmd_sim *s, const hdmd_disk *dn, int32_t *ce
 }
 
 /* One disk of a coming bucket a step, walker w's (queue.h
- * hdmd_queue_ahead): its records asked for, so that they are in cache when
- * the calendar moves the bucket into its sorted run. */
-static inline void walk_ahead(hdmd_sim *s, int w)
+ * hdmd_queue_ahead, with track for the deep look-ahead's peek): its records
+ * asked for, so that they are in cache when the calendar moves the bucket
+ * into its sorted run. */
+static inline void walk_ahead(hdmd_sim *s, int w, int track)
 {
-    int32_t a = hdmd_queue_ahead(&s->q, w);
+    int32_t a = hdmd_queue_ahead(&s->q, w, track);
     if (a >= 0) {
         __builtin_prefetch(&s->d[a], 1);
         __builtin_prefetch(&s->b[a], 1);
@@ -971,7 +972,7 @@ static void lookahead(void *ctx)
 {
     hdmd_sim *s = ctx;
     int32_t ids[1];
-    if (hdmd_queue_soon(&s->q, ids, 1) && s->use_cells) {
+    if (hdmd_queue_soon(&s->q, ids, 1, 0) && s->use_cells) {
         const hdmd_disk *dn = &s->d[ids[0]];
         prefetch_partner(s, dn);
         /* its 3x3 block's rows (at the box's edges a row of the other side
@@ -982,7 +983,7 @@ static void lookahead(void *ctx)
         if (c + w - 1 < nc) __builtin_prefetch(&s->reg.cell[c + w - 1]);
         if (c >= w + 1) __builtin_prefetch(&s->reg.cell[c - w - 1]);
     }
-    walk_ahead(s, 0);
+    walk_ahead(s, 0, 0);
 }
 
 /* The look-ahead of large systems, a pipeline over the next events:
@@ -997,12 +998,17 @@ static void lookahead(void *ctx)
  * next to be known: with four events a bucket the sorted run showed it at
  * only 55 % of the events (and the next one at 77 %), so large systems get
  * 32 events a bucket (hdmd_sim_lookahead): then the next is known at 90 %
- * and the one after at 80 % (with 16; more with 32).  Touches no state. */
+ * and the one after at 80 % (with 16; more with 32).  Where the run ends
+ * before them, the walkers' peek at the next bucket names them
+ * (hdmd_queue_soon with peek): at 2e6 the named next event was right at 96 %
+ * of the events instead of 92 %, the one after at 93 % instead of 84 %, for
+ * 2e6 x1.04 to x1.11 and 10^5 x1.10 (docs/PERFORMANCE-LOG.md, eleventh
+ * pass).  Touches no state. */
 static void lookahead_deep(void *ctx)
 {
     hdmd_sim *s = ctx;
     int32_t ids[8], cells[9];
-    const size_t all = hdmd_queue_soon(&s->q, ids, 8);
+    const size_t all = hdmd_queue_soon(&s->q, ids, 8, 1);
     /* the records of the fifth to eighth coming disks (prefetch_soon asks
      * for the first four), here and not by a prefetch_soon whose count is
      * read from the state: that variable count, 4 below the deep tier, cost
@@ -1034,8 +1040,8 @@ static void lookahead_deep(void *ctx)
     }
     /* a step of each walker, the next bucket's and the one after it: two
      * disks an event, so that a bucket of ~32 is walked in time */
-    walk_ahead(s, 0);
-    walk_ahead(s, 1);
+    walk_ahead(s, 0, 1);
+    walk_ahead(s, 1, 1);
 }
 
 #ifndef HDMD_DEEP_FROM
@@ -1066,7 +1072,7 @@ void hdmd_sim_lookahead(hdmd_sim *s)
 static inline void prefetch_soon(const hdmd_sim *s)
 {
     int32_t ids[4];
-    size_t k = hdmd_queue_soon(&s->q, ids, 4);
+    size_t k = hdmd_queue_soon(&s->q, ids, 4, 0);
     for (size_t j = 0; j < k; j++) {
         __builtin_prefetch(&s->d[ids[j]], 1);
         __builtin_prefetch(&s->b[ids[j]], 1);

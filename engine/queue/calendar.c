@@ -513,6 +513,7 @@ int hdmd_queue_init(hdmd_queue *q, size_t n, hdmd_queue_kind kind, const int32_t
     q->kind = kind;
     q->orig = orig;
     q->per_bucket = 4.0;
+    q->pf_bucket[0] = q->pf_bucket[1] = -1; /* the walkers on no bucket yet: the peek names nothing */
     q->n = n;
     size_t nb = 16;
     while (nb < n) nb <<= 1;

@@ -58,6 +58,7 @@
  */
 #ifndef HDMD_QUEUE_H
 #define HDMD_QUEUE_H
+#include <math.h>
 #include <stddef.h>
 #include <stdint.h>
 #include "hdmd.h"
@@ -116,6 +117,10 @@ typedef struct hdmd_queue {
      * calls before it returns (hdmd_queue_set_lookahead): hints, never state */
     int32_t pf[2];        /* the two walkers' disks (hdmd_queue_ahead) */
     int64_t pf_bucket[2]; /* and the buckets they walk                */
+    int32_t pk[2][2];     /* the two earliest disks each walker passed in
+                             its bucket (-1: none yet), for the peek of
+                             hdmd_queue_soon; kept only by walks that track */
+    hdmd_real pkt[2][2];  /* and their times                          */
     void (*look)(void *ctx);
     void *look_ctx;
 } hdmd_queue;
@@ -133,17 +138,49 @@ static inline size_t hdmd_queue_top_at(const hdmd_queue *q)
 
 /* Up to k disks whose events are due soon after the top (the next ones of a
  * sorted run, the top's heap children): ids[] gets them, the count is
- * returned.  For prefetching only: the answer carries no ordering promise. */
-static inline size_t hdmd_queue_soon(const hdmd_queue *q, int32_t *ids, size_t k)
+ * returned.  With peek (a constant at each call), a run that ends before k
+ * is continued by the next bucket's two earliest disks as far as walker 0,
+ * walking with track, has passed them.  Measured at 2e6 (32 events a
+ * bucket; a count in a throwaway build): the run alone names the next event
+ * at 95 % of the events and the one after at 90 %, the peek at all of them;
+ * the named next event is the one that comes at 96 % instead of 92 %, the
+ * one after at 93 % instead of 84 %.  For prefetching only: the answer
+ * carries no ordering promise. */
+static inline size_t hdmd_queue_soon(const hdmd_queue *q, int32_t *ids, size_t k, int peek)
 {
     size_t c = 0;
     if (q->kind == HDMD_QUEUE_CALENDAR && q->m <= HDMD_QUEUE_RUN) {
         for (size_t j = q->m - (q->m > 0); j-- > 0 && c < k;) ids[c++] = q->e[j].id;
+        if (peek && c < k && q->pf_bucket[0] == q->cur + 1)
+            for (int a = 0; a < 2 && c < k; a++)
+                if (q->pk[0][a] >= 0 && (size_t)q->pk[0][a] < q->n) ids[c++] = q->pk[0][a];
         return c;
     }
     size_t m = q->m < k + 1 ? q->m : k + 1;
     for (size_t j = 1; j < m; j++) ids[c++] = q->e[j].id;
     return c;
+}
+
+/* The disk a walker passes counts for its bucket's earliest two (the peek
+ * of hdmd_queue_soon); its node is in cache, asked for a step before. */
+static inline void hdmd_queue_track(hdmd_queue *q, int w, int32_t id)
+{
+    const hdmd_real t = q->nd[id].t;
+    int32_t p0 = q->pk[w][0], p1 = q->pk[w][1];
+    hdmd_real t0 = q->pkt[w][0], t1 = q->pkt[w][1];
+    if (t < t0) {
+        p1 = p0;
+        t1 = t0;
+        p0 = id;
+        t0 = t;
+    } else if (t < t1) {
+        p1 = id;
+        t1 = t;
+    }
+    q->pk[w][0] = p0;
+    q->pk[w][1] = p1;
+    q->pkt[w][0] = t0;
+    q->pkt[w][1] = t1;
 }
 
 /* One step of a walk down the list of a coming bucket: walker w = 0 walks
@@ -159,22 +196,42 @@ static inline size_t hdmd_queue_soon(const hdmd_queue *q, int32_t *ids, size_t k
  * bucket is now the next one) and walker 1 starts on the new bucket.  A hint
  * only: a disk moved since a walker passed it leaves the walk on a wrong (but
  * valid) disk, which costs a useless prefetch; nothing the simulation
- * computes depends on it. */
-static inline int32_t hdmd_queue_ahead(hdmd_queue *q, int w)
+ * computes depends on it.  With track (a constant at each call: the deep
+ * look-ahead's walks) the disks passed count for the bucket's earliest two
+ * (hdmd_queue_track), which walker 0 takes over from walker 1 with its
+ * place; the mid-sized systems' walk does without (row 1: +2.3 % of the
+ * loop's instructions, +9 % mispredictions, for nothing at 10^4). */
+static inline int32_t hdmd_queue_ahead(hdmd_queue *q, int w, int track)
 {
     if (q->kind != HDMD_QUEUE_CALENDAR) return -1;
     const int64_t want = q->cur + 1 + w;
     int32_t id;
     if (q->pf_bucket[w] == want) {
         id = q->pf[w];
-        if (id >= 0) id = q->nd[id].next;
+        if (id >= 0) {
+            if (track) hdmd_queue_track(q, w, id);
+            id = q->nd[id].next;
+        }
     } else if (w == 0 && q->pf_bucket[1] == want) { /* walker 1 was on it: go on from there */
         q->pf_bucket[0] = want;
         q->pf_bucket[1] = -1;
         id = q->pf[1];
-        if (id >= 0) id = q->nd[id].next;
+        if (track) {
+            q->pk[0][0] = q->pk[1][0];
+            q->pk[0][1] = q->pk[1][1];
+            q->pkt[0][0] = q->pkt[1][0];
+            q->pkt[0][1] = q->pkt[1][1];
+        }
+        if (id >= 0) {
+            if (track) hdmd_queue_track(q, 0, id);
+            id = q->nd[id].next;
+        }
     } else {
         q->pf_bucket[w] = want;
+        if (track) {
+            q->pk[w][0] = q->pk[w][1] = -1;
+            q->pkt[w][0] = q->pkt[w][1] = (hdmd_real)INFINITY;
+        }
         id = q->head[(size_t)want & (q->nb - 1)];
     }
     if (id < 0 || (size_t)id >= q->n) id = -1;

@@ -155,6 +155,64 @@ static int scenario(const char *name, size_t n, int steps, size_t clump, double 
     return bad;
 }
 
+/* The peek of hdmd_queue_soon (queue.h): the deep look-ahead's two walkers
+ * step once an event with track, and when the current bucket's run is down to
+ * its top and walker 0 has walked the whole next bucket, the peek must name
+ * that bucket's two earliest disks, earliest first (a hint the event logs
+ * cannot check: a wrong one only costs speed).  The popped disk goes far
+ * ahead, so no disk moves into a bucket behind a walker. */
+static int peek(void)
+{
+    const size_t n = 2003;
+    int32_t *orig = malloc(n * sizeof *orig);
+    for (size_t k = 0; k < n; k++) orig[k] = (int32_t)k;
+    hdmd_queue q;
+    if (hdmd_queue_init(&q, n, HDMD_QUEUE_CALENDAR, orig)) {
+        printf("check peek FAIL init\n");
+        return 1;
+    }
+    hdmd_queue_set_per_bucket(&q, 32);
+    for (size_t k = 0; k < n; k++) hdmd_queue_update(&q, (int32_t)k, urand(), -1);
+    hdmd_queue_tune(&q, 0);
+    int bad = 0, checked = 0;
+    for (int step = 0; step < 100000 && !bad; step++) {
+        hdmd_qentry top = hdmd_queue_top(&q);
+        hdmd_queue_ahead(&q, 0, 1);
+        hdmd_queue_ahead(&q, 1, 1);
+        if (q.m == 1 && q.pf_bucket[0] == q.cur + 1 && q.pf[0] < 0) {
+            int32_t want[2] = { -1, -1 }, got[3];
+            double wt[2] = { INFINITY, INFINITY };
+            for (int32_t id = q.head[(size_t)(q.cur + 1) & (q.nb - 1)]; id >= 0; id = q.nd[id].next) {
+                double t = q.nd[id].t;
+                if (t < wt[0]) {
+                    want[1] = want[0], wt[1] = wt[0];
+                    want[0] = id, wt[0] = t;
+                } else if (t < wt[1]) {
+                    want[1] = id, wt[1] = t;
+                }
+            }
+            size_t c = hdmd_queue_soon(&q, got, 3, 1), plain = hdmd_queue_soon(&q, got + 2, 1, 0);
+            size_t expect = (want[0] >= 0) + (want[1] >= 0);
+            if (plain != 0 || c != expect || (c > 0 && got[0] != want[0]) || (c > 1 && got[1] != want[1])) {
+                printf("check peek FAIL step %d: the peek gave %zu disks (%d, %d), the next bucket's earliest are %d, "
+                       "%d\n",
+                       step, c, c > 0 ? got[0] : -1, c > 1 ? got[1] : -1, want[0], want[1]);
+                bad = 1;
+            }
+            checked++;
+        }
+        hdmd_queue_update(&q, top.id, top.t + 0.5 + urand(), -1);
+    }
+    if (!bad && checked < 100) {
+        printf("check peek FAIL: only %d bucket ends checked\n", checked);
+        bad = 1;
+    }
+    if (!bad) printf("check peek ok (%d bucket ends)\n", checked);
+    hdmd_queue_free(&q);
+    free(orig);
+    return bad;
+}
+
 /* hdmd_queue_broken names each kind of damage a checkpoint could carry
  * (dynamics/checkpoint.c asks it of every calendar it reads): a healthy
  * calendar, then one damage at a time, each undone after. */
@@ -275,6 +333,7 @@ int main(void)
     bad |= scenario("infinities", 509, 100000, 40, 0.05, 1, 0, NULL);
     bad |= scenario("tiny", 3, 20000, 2, 0.1, 1, 0, NULL);
     bad |= scenario("never_tuned", 2003, 200000, 0, 0.0, 0, 0, NULL);
+    bad |= peek();
     bad |= damage();
     return bad;
 }
