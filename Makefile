@@ -44,7 +44,7 @@ LINT_C := $(sort $(wildcard engine/*/*.c engine/*/*.h tests/c/*.c))
 # every config the workflow ships, for snakemake --lint
 LINT_CONFIGS := $(wildcard configs/*.yaml)
 
-.PHONY: all test test-slow fuzz lint format clang-format reproduce report-full tradeoff dynamic bench-check engine venv clean distclean
+.PHONY: all test test-slow fuzz lint format clang-format reproduce table1-summary report-full tradeoff dynamic bench-check engine venv clean distclean
 
 all: test
 
@@ -137,6 +137,15 @@ reproduce: venv engine
 	@echo "        Snakemake's own report: $(REPORT_DIR)/snakemake-report.html)"
 	@echo "        $(REPORT_DIR)/ now holds this run's report; 'git checkout $(REPORT_DIR)/' restores the committed one"
 	@echo "Numbers: $(CURDIR)/results/ ($$(cd results && ls *.csv 2>/dev/null | paste -sd ' ' -))"
+	@$(MAKE) -s table1-summary
+
+# Table 1's ratios from the report just rendered, printed at the end of reproduce (nothing
+# when the config has no Table 1).
+table1-summary:
+	@t1=$$(sed -n '/^## Table 1, side by side/,/^### /p' $(REPORT_DIR)/index.md 2>/dev/null | grep '^| [0-9r]' | \
+	  awk -F'|' '{ for (i = 2; i <= 10; i++) gsub(/^ +| +$$|\*\*/, "", $$i); \
+	    printf "  %-4s %-12s %-12s %-16s %s\n", $$2, $$3, $$6, $$9, $$10 }'); \
+	  if [ -n "$$t1" ]; then echo; echo "Table 1, generalized over standard ($(REPORT_DIR)/index.md has the rates and how they were measured):"; echo "$$t1"; fi
 
 # The committed report: the same Snakefile with the three configs merged (Snakemake's
 # multiple --configfile), so `all` builds every section and render_report draws them in

@@ -698,3 +698,24 @@ def test_every_variant_table_names_hgrids_levels():
     assert shown == ["cell_factor 1.5", "levels 3", " –"], shown
     methods = {(m["population"], m["method"]): m["knob"] for m in rr.methods_context(s, "dedup")}
     assert methods[("mono", "hgrid")] == "levels 3"
+
+
+def test_reproduce_ends_with_table1s_ratios(tmp_path):
+    """make reproduce ends by printing Table 1's ratios from the report it rendered
+    (`make table1-summary`): the paper's, ours and their quotient a row, from the report's
+    own table; a report without Table 1 (another config, or none yet) prints nothing."""
+    head = "| row | population | paper std | paper gen | paper ratio | ours std | ours gen | ours ratio | ratio / paper's | opt. s |"
+    md = "\n".join(["# r", "", "## Table 1, side by side", "", "text", "", head,
+                    "|---:|:---|---:|---:|---:|---:|---:|---:|---:|---:|",
+                    "| 2 | mono+1x50 | 0.11 | 6.293 | 57 | 0.86 ± 0.09 | 51.4 ± 9 | **59.9 ± 13** | 1.05 | 0.5 |",
+                    "", "### Rates normalised to row 1", "", "| 1 | mono | 1 | 1 | 1 | 1 | 1 | 1 | 1 | 1 |", ""])
+    (tmp_path / "index.md").write_text(md)
+    run = lambda d: subprocess.run(["make", "-s", "-C", str(ROOT), "table1-summary", f"REPORT_DIR={d}"],
+                                   capture_output=True, text=True, check=True).stdout
+    lines = [ln.split() for ln in run(tmp_path).splitlines() if ln.strip()]
+    assert lines[1] == ["row", "population", "paper", "ratio", "ours", "ratio", "ratio", "/", "paper's"], lines
+    assert lines[2] == ["2", "mono+1x50", "57", "59.9", "±", "13", "1.05"], lines
+    assert len(lines) == 3, "the section ends at its first subsection"
+    (tmp_path / "other").mkdir()
+    (tmp_path / "other" / "index.md").write_text("# r\n\n## Rates against N\n\n| 1 | 2 |\n")
+    assert run(tmp_path / "other") == "" and run(tmp_path / "missing") == ""
