@@ -137,7 +137,7 @@ reproduce: venv engine
 	@echo "        Snakemake's own report: $(REPORT_DIR)/snakemake-report.html)"
 	@echo "        $(REPORT_DIR)/ now holds this run's report; 'git checkout $(REPORT_DIR)/' restores the committed one"
 	@echo "Numbers: $(CURDIR)/results/ ($$(cd results && ls *.csv 2>/dev/null | paste -sd ' ' -))"
-	@$(MAKE) -s table1-summary
+	@$(MAKE) -s --no-print-directory table1-summary
 
 # Table 1's ratios from the report just rendered, printed at the end of reproduce (nothing
 # when the config has no Table 1).
