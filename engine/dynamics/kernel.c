@@ -110,6 +110,32 @@ __attribute__((target("avx2"))) static inline void k4_init(k4 *c, const hdmd_kpa
     c->textbook = k->textbook;
 }
 
+/* The six fields the kernels read of four bodies, one __m256d a field.
+ * Loads and shuffles, no gather: a body is one 64-byte line, (x, y, vx, vy)
+ * and (t, r, ivx, ivy), so two aligned loads a body and a 4x4 transpose
+ * give the fields (a gather is slow on AMD's cores, and on Intel's since
+ * the Downfall microcode: on the Zen 5 VM the AVX-512 kernel that gathered
+ * ran the standard method's pair checks at 0.6x the AVX2 kernel's rate). */
+typedef struct {
+    __m256d x, y, vx, vy, t, r;
+} q4;
+
+__attribute__((target("avx2"), always_inline)) static inline void load4(q4 *q, const hdmd_body *b, const int32_t *cand)
+{
+    const hdmd_body *b0 = &b[cand[0]], *b1 = &b[cand[1]], *b2 = &b[cand[2]], *b3 = &b[cand[3]];
+    __m256d a0 = _mm256_load_pd(&b0->x), a1 = _mm256_load_pd(&b1->x);
+    __m256d a2 = _mm256_load_pd(&b2->x), a3 = _mm256_load_pd(&b3->x);
+    __m256d h0 = _mm256_load_pd(&b0->t), h1 = _mm256_load_pd(&b1->t);
+    __m256d h2 = _mm256_load_pd(&b2->t), h3 = _mm256_load_pd(&b3->t);
+    __m256d s0 = _mm256_unpacklo_pd(a0, a1), s1 = _mm256_unpackhi_pd(a0, a1);
+    __m256d s2 = _mm256_unpacklo_pd(a2, a3), s3 = _mm256_unpackhi_pd(a2, a3);
+    q->x = _mm256_permute2f128_pd(s0, s2, 0x20), q->vx = _mm256_permute2f128_pd(s0, s2, 0x31);
+    q->y = _mm256_permute2f128_pd(s1, s3, 0x20), q->vy = _mm256_permute2f128_pd(s1, s3, 0x31);
+    __m256d u0 = _mm256_unpacklo_pd(h0, h1), u1 = _mm256_unpackhi_pd(h0, h1);
+    __m256d u2 = _mm256_unpacklo_pd(h2, h3), u3 = _mm256_unpackhi_pd(h2, h3);
+    q->t = _mm256_permute2f128_pd(u0, u2, 0x20), q->r = _mm256_permute2f128_pd(u1, u3, 0x20);
+}
+
 /* The contact times of disk i with the four bodies b[cand[0..3]]. */
 __attribute__((target("avx2"), always_inline)) static inline __m256d times4(const k4 *kc, const hdmd_body *b,
                                                                             const int32_t *cand)
@@ -118,19 +144,9 @@ __attribute__((target("avx2"), always_inline)) static inline __m256d times4(cons
     const __m256d lx = kc->lx, ilx = kc->ilx, ily = kc->ily, hlx = kc->hlx, mhlx = kc->mhlx, ly = kc->ly, hly = kc->hly,
                   mhly = kc->mhly;
     const __m256d zero = kc->zero, inf = kc->inf, sign = kc->sign;
-    /* four bodies, one 64-byte line each: (x, y, vx, vy) and (t, r, ivx, ivy) */
-    const hdmd_body *b0 = &b[cand[0]], *b1 = &b[cand[1]], *b2 = &b[cand[2]], *b3 = &b[cand[3]];
-    __m256d a0 = _mm256_load_pd(&b0->x), a1 = _mm256_load_pd(&b1->x);
-    __m256d a2 = _mm256_load_pd(&b2->x), a3 = _mm256_load_pd(&b3->x);
-    __m256d h0 = _mm256_load_pd(&b0->t), h1 = _mm256_load_pd(&b1->t);
-    __m256d h2 = _mm256_load_pd(&b2->t), h3 = _mm256_load_pd(&b3->t);
-    __m256d s0 = _mm256_unpacklo_pd(a0, a1), s1 = _mm256_unpackhi_pd(a0, a1);
-    __m256d s2 = _mm256_unpacklo_pd(a2, a3), s3 = _mm256_unpackhi_pd(a2, a3);
-    __m256d qx = _mm256_permute2f128_pd(s0, s2, 0x20), qvx = _mm256_permute2f128_pd(s0, s2, 0x31);
-    __m256d qy = _mm256_permute2f128_pd(s1, s3, 0x20), qvy = _mm256_permute2f128_pd(s1, s3, 0x31);
-    __m256d u0 = _mm256_unpacklo_pd(h0, h1), u1 = _mm256_unpackhi_pd(h0, h1);
-    __m256d u2 = _mm256_unpacklo_pd(h2, h3), u3 = _mm256_unpackhi_pd(h2, h3);
-    __m256d qt = _mm256_permute2f128_pd(u0, u2, 0x20), qr = _mm256_permute2f128_pd(u1, u3, 0x20);
+    q4 q;
+    load4(&q, b, cand);
+    const __m256d qx = q.x, qy = q.y, qvx = q.vx, qvy = q.vy, qt = q.t, qr = q.r;
 
     __m256d tr = _mm256_max_pd(pt, qt); /* pt > qt ? pt : qt */
     __m256d dx = _mm256_sub_pd(_mm256_add_pd(qx, _mm256_mul_pd(qvx, _mm256_sub_pd(tr, qt))),
@@ -199,8 +215,8 @@ __attribute__((target("avx2"))) static size_t below_avx2(const hdmd_kparams *k, 
     return m;
 }
 
-/* The same, eight pairs a step; bodies gathered field by field (a body is
- * one 64-byte line, so the eight gathers of a step touch eight lines). */
+/* The same, eight pairs a step; the bodies loaded as in times4, four at a
+ * time. */
 __attribute__((target("avx512f,avx2"))) static inline __m512d wrap8(__m512d d, __m512d l, __m512d il, __m512d hl,
                                                                     __m512d mhl)
 {
@@ -244,12 +260,15 @@ __attribute__((target("avx512f,avx2"), always_inline)) static inline __m512d tim
                   mhly = kc->mhly;
     const __m512d zero = kc->zero, inf = kc->inf;
     const __m512i sign = kc->sign;
-    const double *base = (const double *)b;
-    /* element index of each body's x: cand * 8 doubles */
-    __m512i ix = _mm512_slli_epi64(_mm512_cvtepi32_epi64(_mm256_loadu_si256((const __m256i *)cand)), 3);
-    __m512d qx = _mm512_i64gather_pd(ix, base + 0, 8), qy = _mm512_i64gather_pd(ix, base + 1, 8);
-    __m512d qvx = _mm512_i64gather_pd(ix, base + 2, 8), qvy = _mm512_i64gather_pd(ix, base + 3, 8);
-    __m512d qt = _mm512_i64gather_pd(ix, base + 4, 8), qr = _mm512_i64gather_pd(ix, base + 5, 8);
+    q4 lo, hi; /* bodies 0..3 and 4..7, as in times4, joined into eight lanes */
+    load4(&lo, b, cand);
+    load4(&hi, b, cand + 4);
+    __m512d qx = _mm512_insertf64x4(_mm512_castpd256_pd512(lo.x), hi.x, 1);
+    __m512d qy = _mm512_insertf64x4(_mm512_castpd256_pd512(lo.y), hi.y, 1);
+    __m512d qvx = _mm512_insertf64x4(_mm512_castpd256_pd512(lo.vx), hi.vx, 1);
+    __m512d qvy = _mm512_insertf64x4(_mm512_castpd256_pd512(lo.vy), hi.vy, 1);
+    __m512d qt = _mm512_insertf64x4(_mm512_castpd256_pd512(lo.t), hi.t, 1);
+    __m512d qr = _mm512_insertf64x4(_mm512_castpd256_pd512(lo.r), hi.r, 1);
 
     __m512d tr = _mm512_max_pd(pt, qt); /* pt > qt ? pt : qt */
     __m512d dx = _mm512_sub_pd(_mm512_add_pd(qx, _mm512_mul_pd(qvx, _mm512_sub_pd(tr, qt))),
