@@ -251,6 +251,12 @@ __attribute__((target("avx512f,avx2"))) static inline void k8_init(k8 *c, const 
     c->textbook = k->textbook;
 }
 
+/* Lanes 0..3 from lo, 4..7 from hi. */
+__attribute__((target("avx512f,avx2"), always_inline)) static inline __m512d join8(__m256d lo, __m256d hi)
+{
+    return _mm512_insertf64x4(_mm512_castpd256_pd512(lo), hi, 1);
+}
+
 /* The contact times of disk i with the eight bodies b[cand[0..7]]. */
 __attribute__((target("avx512f,avx2"), always_inline)) static inline __m512d times8(const k8 *kc, const hdmd_body *b,
                                                                                     const int32_t *cand)
@@ -263,12 +269,8 @@ __attribute__((target("avx512f,avx2"), always_inline)) static inline __m512d tim
     q4 lo, hi; /* bodies 0..3 and 4..7, as in times4, joined into eight lanes */
     load4(&lo, b, cand);
     load4(&hi, b, cand + 4);
-    __m512d qx = _mm512_insertf64x4(_mm512_castpd256_pd512(lo.x), hi.x, 1);
-    __m512d qy = _mm512_insertf64x4(_mm512_castpd256_pd512(lo.y), hi.y, 1);
-    __m512d qvx = _mm512_insertf64x4(_mm512_castpd256_pd512(lo.vx), hi.vx, 1);
-    __m512d qvy = _mm512_insertf64x4(_mm512_castpd256_pd512(lo.vy), hi.vy, 1);
-    __m512d qt = _mm512_insertf64x4(_mm512_castpd256_pd512(lo.t), hi.t, 1);
-    __m512d qr = _mm512_insertf64x4(_mm512_castpd256_pd512(lo.r), hi.r, 1);
+    const __m512d qx = join8(lo.x, hi.x), qy = join8(lo.y, hi.y), qvx = join8(lo.vx, hi.vx);
+    const __m512d qvy = join8(lo.vy, hi.vy), qt = join8(lo.t, hi.t), qr = join8(lo.r, hi.r);
 
     __m512d tr = _mm512_max_pd(pt, qt); /* pt > qt ? pt : qt */
     __m512d dx = _mm512_sub_pd(_mm512_add_pd(qx, _mm512_mul_pd(qvx, _mm512_sub_pd(tr, qt))),

@@ -61,6 +61,7 @@
 #include <math.h>
 #include <stddef.h>
 #include <stdint.h>
+#include <string.h>
 #include "hdmd.h"
 
 /* The current bucket of the calendar is a sorted run up to this many
@@ -216,11 +217,9 @@ static inline int32_t hdmd_queue_ahead(hdmd_queue *q, int w, int track)
         q->pf_bucket[0] = want;
         q->pf_bucket[1] = -1;
         id = q->pf[1];
-        if (track) {
-            q->pk[0][0] = q->pk[1][0];
-            q->pk[0][1] = q->pk[1][1];
-            q->pkt[0][0] = q->pkt[1][0];
-            q->pkt[0][1] = q->pkt[1][1];
+        if (track) { /* and its bucket's earliest two so far */
+            memcpy(q->pk[0], q->pk[1], sizeof q->pk[0]);
+            memcpy(q->pkt[0], q->pkt[1], sizeof q->pkt[0]);
         }
         if (id >= 0) {
             if (track) hdmd_queue_track(q, 0, id);
