@@ -204,7 +204,8 @@ typedef struct observers {
     const double *ck_wall, *ck_cpu; /* NULL without checkpoints */
 } observers;
 
-static const char *OBS_SUFFIX[OBS_FILES] = { ".velocity.json", ".gr.json", ".overlap.json", ".frames", ".series.csv" };
+static const char *const OBS_SUFFIX[OBS_FILES] = { ".velocity.json", ".gr.json", ".overlap.json", ".frames",
+                                                   ".series.csv" };
 
 static char *join(const char *a, const char *b, const char *c)
 {

@@ -4,9 +4,12 @@
  *
  *   pop disk i with the earliest (time, key)
  *   crossing:   move i's registrations to the new centre cell, scan the cells
- *               that entered its neighbour set (forward projection; the whole
- *               set for a large disk unless --crossing-scan forward), keep the
- *               earlier collision found, predict the next crossing;
+ *               that entered its neighbour set (forward projection; for a
+ *               large disk the whole set only with --crossing-scan full, or
+ *               auto with dense hosts), keep the earlier collision found,
+ *               predict the next crossing;
+ *   refresh:    bring i's clock to now, bump its counter and rescan it (a
+ *               collision without a change of velocity: next_refresh says why);
  *   collision:  if the partner j changed since the prediction (counter), the
  *               event is stale: rescan i; else bring i and j to the contact
  *               time, exchange momentum along the line of centres, bump both
@@ -36,7 +39,6 @@ static inline uint64_t pair_key(const hdmd_sim *s, int32_t i, int32_t j)
     return hdmd_event_key(s->orig[i], j < 0 ? -1 : s->orig[j]);
 }
 
-static inline hdmd_real wrap(hdmd_real d, hdmd_real l, hdmd_real hl) { return hdmd_kwrap(d, l, hl); }
 
 static inline hdmd_kparams kparams(const hdmd_sim *s)
 {
@@ -158,25 +160,27 @@ static inline void scan_push(const hdmd_sim *s, int32_t i, scan_state *sc, int32
     sc->cand[sc->n++] = j;
 }
 
-static inline void scan_end(hdmd_sim *s, int32_t i, scan_state *sc)
+/* A scan's best (t, j) and its checks become disk i's prediction; the
+ * partner's counter is read only when the prediction changed (a miss at
+ * large N, which lookahead_deep asks for an event ahead). */
+static inline __attribute__((always_inline)) void take_best(hdmd_sim *s, int32_t i, hdmd_real t, int32_t j,
+                                                            int64_t checks)
 {
-    scan_flush(s, i, sc);
-    s->c.pair_checks += sc->checks;
-    if (sc->j != s->d[i].cj || sc->t != s->d[i].ct) {
-        s->d[i].ct = sc->t;
-        s->d[i].cj = sc->j;
-        s->d[i].ccnt = s->d[sc->j].cnt;
+    s->c.pair_checks += checks;
+    if (j != s->d[i].cj || t != s->d[i].ct) {
+        s->d[i].ct = t;
+        s->d[i].cj = j;
+        s->d[i].ccnt = s->d[j].cnt;
     }
 }
 
-static inline int32_t wrapcell(int32_t c, int32_t n)
+/* A batch scan's end: the batch flushed, its best taken. */
+static inline void scan_end(hdmd_sim *s, int32_t i, scan_state *sc)
 {
-    while (c < 0) c += n;
-    while (c >= n) c -= n;
-    return c;
+    scan_flush(s, i, sc);
+    take_best(s, i, sc->t, sc->j, sc->checks);
 }
 
-/* Scan the registrations of the given cells as collision partners of i. */
 /* A new stamp for one scan of disk i (multiplicity dedup). */
 static inline uint32_t scan_begin(hdmd_sim *s, int32_t i)
 {
@@ -244,6 +248,10 @@ static inline __attribute__((always_inline)) int32_t gather_inline(const hdmd_ce
     return more;
 }
 
+/* Scan the registrations of cells[0 .. nc) as collision partners of i, into
+ * the batch sc or predicted at once into sd (TAKE above); form 9 or 3 (a
+ * constant): the small disk's block or forward cells, gathered without a
+ * branch on occupancy; form 0: any cells, one by one. */
 static inline __attribute__((always_inline)) void scan_cells(hdmd_sim *s, int32_t i, size_t nc, const int32_t *cells,
                                                              int dedup_all, uint32_t scan, scan_state *sc,
                                                              scan_direct *sd, const int grow, const int form)
@@ -355,7 +363,7 @@ static void scan_offsets(hdmd_sim *s, int32_t i, size_t no, const int32_t *ox, c
             for (size_t o = 0; o < nc; o++) cells[o] = base + oy[o0 + o] * ncx + ox[o0 + o];
         else
             for (size_t o = 0; o < nc; o++)
-                cells[o] = wrapcell(cy + oy[o0 + o], ncy) * ncx + wrapcell(cx + ox[o0 + o], ncx);
+                cells[o] = hdmd_wrap_index(cy + oy[o0 + o], ncy) * ncx + hdmd_wrap_index(cx + ox[o0 + o], ncx);
         scan_cells(s, i, nc, cells, dedup_all, scan, &sc, NULL, 0, 0); /* one stamp for all chunks */
     }
     scan_end(s, i, &sc);
@@ -385,7 +393,7 @@ static void scan_spans(hdmd_sim *s, int32_t i, const hdmd_spans *sp)
     int nl = 0;
     for (size_t k = 0; k < sp->n; k++) {
         const int32_t *v = &sp->v[3 * k];
-        const int32_t row = wrapcell(cy + v[0], ncy) * ncx, a = wrapcell(cx + v[1], ncx);
+        const int32_t row = hdmd_wrap_index(cy + v[0], ncy) * ncx, a = hdmd_wrap_index(cx + v[1], ncx);
         int32_t left = v[2] - v[1] + 1, col = a;
         while (left > 0) { /* pieces: at the box's edge, and of at most SPAN_PIECE cells */
             int32_t m = ncx - col < left ? ncx - col : left;
@@ -428,12 +436,7 @@ static inline void scan_large(hdmd_sim *s, int32_t i, int32_t g, int q)
 /* A direct scan's best becomes i's prediction (counted checks). */
 static inline __attribute__((always_inline)) void direct_end(hdmd_sim *s, int32_t i, const scan_direct *sd)
 {
-    s->c.pair_checks += sd->checks;
-    if (sd->j != s->d[i].cj || sd->t != s->d[i].ct) {
-        s->d[i].ct = sd->t;
-        s->d[i].cj = sd->j;
-        s->d[i].ccnt = s->d[sd->j].cnt;
-    }
+    take_best(s, i, sd->t, sd->j, sd->checks);
 }
 
 /* A growing small disk's cells, each candidate predicted at once with
@@ -665,8 +668,8 @@ static inline void overlap_with(const hdmd_sim *s, int32_t i, int32_t k, double 
     if (k == i) return;
     const hdmd_body *bi = &s->b[i], *bk = &s->b[k];
     hdmd_real xi = bi->x + bi->vx * (s->now - bi->t), yi = bi->y + bi->vy * (s->now - bi->t);
-    double dx = (double)wrap(bk->x + bk->vx * (s->now - bk->t) - xi, s->lx, s->hlx);
-    double dy = (double)wrap(bk->y + bk->vy * (s->now - bk->t) - yi, s->ly, s->hly);
+    double dx = (double)hdmd_kwrap(bk->x + bk->vx * (s->now - bk->t) - xi, s->lx, s->hlx);
+    double dy = (double)hdmd_kwrap(bk->y + bk->vy * (s->now - bk->t) - yi, s->ly, s->hly);
     double ov = (double)bi->r + (double)bk->r - sqrt(dx * dx + dy * dy);
     /* equal depths: the lower state index, so no method's cell order shows */
     if (ov > *worst || (ov == *worst && *with >= 0 && ov > 0 && s->orig[k] < s->orig[*with])) {
@@ -706,7 +709,7 @@ double hdmd_sim_overlap_of(const hdmd_sim *s, int32_t i, int32_t *with)
         oy = s->geo[g].neighbour.dy;
     }
     for (size_t o = 0; o < no; o++) {
-        int32_t c = wrapcell(s->d[i].cy + oy[o], s->ncy) * s->ncx + wrapcell(s->d[i].cx + ox[o], s->ncx);
+        int32_t c = hdmd_wrap_index(s->d[i].cy + oy[o], s->ncy) * s->ncx + hdmd_wrap_index(s->d[i].cx + ox[o], s->ncx);
         if (s->reg.crowd) {
             const hdmd_crowd *cr = &s->reg.crowd[c];
             for (int32_t k = 0; k < cr->n; k++) overlap_with(s, i, cr->m[k], &worst, with);
@@ -836,8 +839,8 @@ static void crossing(hdmd_sim *s, int32_t i)
             /* out of memory for a node of a small disk the host displaces
              * from its cell's inline word: surfaces in hdmd_sim_run */
             if (hdmd_registry_link_host(&s->reg, nd,
-                                        wrapcell(s->d[i].cy + ge->host.dy[k], s->ncy) * s->ncx +
-                                            wrapcell(s->d[i].cx + ge->host.dx[k], s->ncx)))
+                                        hdmd_wrap_index(s->d[i].cy + ge->host.dy[k], s->ncy) * s->ncx +
+                                            hdmd_wrap_index(s->d[i].cx + ge->host.dx[k], s->ncx)))
                 s->oom = 1;
         }
         scan_large(s, i, g, s->opt.crossing_scan == HDMD_SCAN_FULL ? 0 : 1 + d);
@@ -851,8 +854,8 @@ static int collide(hdmd_sim *s, int32_t i, int32_t j, hdmd_real t)
     hdmd_sim_advance(s, i, t);
     hdmd_sim_advance(s, j, t);
     hdmd_body *p = &s->b[i], *q = &s->b[j];
-    hdmd_real dx = wrap(q->x - p->x, s->lx, s->hlx);
-    hdmd_real dy = wrap(q->y - p->y, s->ly, s->hly);
+    hdmd_real dx = hdmd_kwrap(q->x - p->x, s->lx, s->hlx);
+    hdmd_real dy = hdmd_kwrap(q->y - p->y, s->ly, s->hly);
     hdmd_real dvx = q->vx - p->vx, dvy = q->vy - p->vy;
     hdmd_real b = dx * dvx + dy * dvy;
     hdmd_real d2 = dx * dx + dy * dy;
@@ -1010,7 +1013,9 @@ static void lookahead_deep(void *ctx)
     int32_t ids[8], cells[9];
     const size_t all = hdmd_queue_soon(&s->q, ids, 8, 1);
     /* the records of the fifth to eighth coming disks (prefetch_soon asks
-     * for the first four), here and not by a prefetch_soon whose count is
+     * for the first four of the sorted run; a disk the peek names, in any
+     * slot, is one a walker asked for when it passed it), here and not by a
+     * prefetch_soon whose count is
      * read from the state: that variable count, 4 below the deep tier, cost
      * the small systems' loop (the CI gate's row 1 scene, best of 3 rounds:
      * -20 % against the baseline in 6 of 7 runs, -5 % with the constant) */
@@ -1179,7 +1184,7 @@ int hdmd_sim_run(hdmd_sim *s, int64_t ncoll, double t_stop, char *err, size_t er
             if ((double)(s->now - top.t) > s->c.late_max) s->c.late_max = (double)(s->now - top.t);
         }
         int32_t lo = i < j ? i : j, hi = i < j ? j : i;
-        if (s->q.look) hdmd_queue_prefetch_neighbours(&s->q, j); /* large systems only, as lookahead */
+        if (s->q.look) hdmd_queue_prefetch_neighbours(&s->q, j); /* from 8,192 disks, as the look-ahead */
         if (s->coag) { /* coagulation: the contact merges the pair (coagulate.c) */
             int rc = hdmd_coag_merge(s, lo, hi, top.t, err, errlen);
             if (rc) return rc;

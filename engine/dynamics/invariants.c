@@ -2,7 +2,8 @@
  *
  * hdmd_sim_disk_broken names the first invariant disk i breaks (cheap): the
  * debug build (make -C engine debug: bin/hdmd-debug, -DHDMD_DEBUG) calls it
- * after every event through hdmd_sim_check_disk, and hdmd_sim_check_all
+ * at every event (on the disk popped, before it is processed) through
+ * hdmd_sim_check_disk, and hdmd_sim_check_all
  * checks every disk, the numbering and the calendar (queue.h's invariants,
  * hdmd_queue_broken) (O(N), every n + 1 events); a
  * violation prints the invariant, the disk and the values, and aborts, so a

@@ -14,7 +14,7 @@
 #include <immintrin.h>
 #endif
 
-static const char *kernel_names[] = { "auto", "scalar", "avx2", "avx512" };
+static const char *const kernel_names[] = { "auto", "scalar", "avx2", "avx512" };
 
 const char *hdmd_kernel_name(hdmd_kernel k)
 {

@@ -2,16 +2,17 @@
  * candidates: the arithmetic every method's scans spend their time in
  * (internal).
  *
- * Contract: hdmd_kernel_times(k, b, bi, cand, n, t) sets t[q] to the contact
- * time of body *bi with body b[cand[q]] for q < n, exactly as the scalar
+ * Contract: hdmd_kernel_times(kind, k, b, bi, cand, n, t) sets t[q] to the
+ * contact time of body *bi with body b[cand[q]] for q < n, exactly as the scalar
  * hdmd_predict() below computes it: the same operations in the same order,
  * no FMA (-ffp-contract=off; the vector code uses separate mul and add), no
  * reassociation, IEEE sqrt and division, rint as round-to-nearest-even.
  * So every kernel gives the same bits and the event log never depends on
- * which one ran (tests/test_engine_sequence.py compares them).  cand[] must
- * have room for n rounded up to HDMD_KERNEL_PAD: the vector kernels read
- * that far, and the caller pads with the disk itself (the self pair is
- * never approaching, so it predicts INFINITY and is never chosen).
+ * which one ran (tests/test_engine_kernels.py compares their event logs).
+ * cand[] and t[] must have room for n rounded up to HDMD_KERNEL_PAD: the
+ * vector kernels read cand[] and write t[] that far, and the caller pads
+ * cand[] with the disk itself (the self pair is never approaching, so it
+ * predicts INFINITY and is never chosen).
  *
  * Kernels: SCALAR (the plain loop, always there, and the only one for the
  * float and long double builds), AVX2 (4 pairs a step) and AVX512 (8 pairs

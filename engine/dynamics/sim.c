@@ -26,7 +26,7 @@ void hdmd_options_default(hdmd_options *opt)
     opt->observe_pressure = 1;
 }
 
-static const char *method_names[] = { "allpairs", "standard", "generalized", "hgrid" };
+static const char *const method_names[] = { "allpairs", "standard", "generalized", "hgrid" };
 
 const char *hdmd_method_name(hdmd_method m)
 {
@@ -153,13 +153,6 @@ int32_t hdmd_sim_geometry_for(hdmd_sim *s, double r, char *err, size_t errlen)
     return (int32_t)s->ngeo++;
 }
 
-static inline int32_t wrapc(int32_t c, int32_t n)
-{
-    while (c < 0) c += n;
-    while (c >= n) c -= n;
-    return c;
-}
-
 int hdmd_sim_register(hdmd_sim *s, int32_t i, char *err, size_t errlen)
 {
     if (s->hg) { /* hgrid (issue 12): one cell of the disk's level */
@@ -205,8 +198,8 @@ int hdmd_sim_register(hdmd_sim *s, int32_t i, char *err, size_t errlen)
     }
     for (size_t k = 0; k < ge->host.n; k++)
         if (hdmd_registry_link_host(&s->reg, s->hostnode[i] + (int32_t)k,
-                                    wrapc(s->d[i].cy + ge->host.dy[k], s->ncy) * s->ncx +
-                                        wrapc(s->d[i].cx + ge->host.dx[k], s->ncx))) {
+                                    hdmd_wrap_index(s->d[i].cy + ge->host.dy[k], s->ncy) * s->ncx +
+                                        hdmd_wrap_index(s->d[i].cx + ge->host.dx[k], s->ncx))) {
             snprintf(err, errlen, "out of memory (cell registrations)");
             return HDMD_ENOMEM;
         }
@@ -260,7 +253,8 @@ static double block_mean(const hdmd_sim *s)
         if (s->d[i].geom >= 0 || hdmd_sim_dead(s, (int32_t)i)) continue;
         nsmall++;
         for (int o = 0; o < s->nsb; o++) {
-            int32_t cx = wrapc(s->d[i].cx + s->sbx[o], s->ncx), cy = wrapc(s->d[i].cy + s->sby[o], s->ncy);
+            int32_t cx = hdmd_wrap_index(s->d[i].cx + s->sbx[o], s->ncx),
+                    cy = hdmd_wrap_index(s->d[i].cy + s->sby[o], s->ncy);
             int32_t c = cy * s->ncx + cx;
             if (s->reg.crowd) {
                 sum += s->reg.crowd[c].n;
@@ -830,7 +824,7 @@ int hdmd_sim_regrid_cells(hdmd_sim *s, int32_t ncx, int32_t ncy, char *err, size
         const hdmd_body *bi = &s->b[i];
         int32_t cxu = (int32_t)floor((double)(bi->x + bi->vx * (s->now - bi->t)) / (double)s->hx);
         int32_t cyu = (int32_t)floor((double)(bi->y + bi->vy * (s->now - bi->t)) / (double)s->hy);
-        int32_t cx = wrapc(cxu, s->ncx), cy = wrapc(cyu, s->ncy);
+        int32_t cx = hdmd_wrap_index(cxu, s->ncx), cy = hdmd_wrap_index(cyu, s->ncy);
         s->d[i].cx = cx;
         s->d[i].cy = cy;
         s->d[i].kx = (int16_t)((cxu - cx) / s->ncx);

@@ -1,26 +1,33 @@
 /* dynamics/sim.h -- the simulation struct (internal to the engine).
  *
- * Invariants (kept by dynamics/events.c and dynamics/sim.c):
+ * Invariants (kept by dynamics/events.c and dynamics/sim.c, and by
+ * growth.c and coagulate.c where disks grow or merge):
  *   1. Lazy clocks.  Disk i moved freely since b[i].t: its position at time
  *      t is (b[i].x + b[i].vx (t - b[i].t), ...).  b[i].t changes only when
- *      the velocity or size changes (collision, resize) or at a time-origin
- *      reset, never at a cell crossing, so a collision time is a pure function
- *      of the two disks' records and every method computes the same bits.
- *   2. Counters.  cnt[i] grows whenever disk i's trajectory changes.  A
- *      predicted collision (i, cj[i]) is valid iff cnt[cj[i]] == ccnt[i].
- *   3. One event per disk.  The queue holds, for each disk, the earlier of its
- *      best predicted collision (ct, cj) and its next cell crossing (xt, xd);
- *      a stale collision is a lower bound of the disk's true next event.
+ *      the velocity or size changes (collision, resize, growth step, merge),
+ *      at a clock refresh (a collision without a change of velocity) or at a
+ *      time-origin reset, never at a cell crossing, so a collision time is a
+ *      pure function of the two disks' records and every method computes the
+ *      same bits.
+ *   2. Counters.  d[i].cnt grows whenever disk i's trajectory changes.  A
+ *      predicted collision (i, d[i].cj) is valid iff d[d[i].cj].cnt ==
+ *      d[i].ccnt.
+ *   3. One event per disk.  The queue holds, for each disk, the earliest of
+ *      its best predicted collision (ct, cj), its next cell crossing (xt, xd)
+ *      and its clock refresh (rt; events.c schedule); a stale collision is a
+ *      lower bound of the disk's true next event.
  *   4. Cells (standard, generalized).  The centre cell of disk i is
  *      (d[i].cx, d[i].cy); its unwrapped column cxu = cx + kx ncx keeps
  *      b[i].x within [cxu hx, (cxu + 1) hx] (b[i].x is wrapped into [0, Lx)
  *      at every velocity change, and kx moves with it; |kx| stays tiny
  *      because no disk flies farther than refresh_len < L/2 unrefreshed).
- *      A small disk is registered in its centre cell (node i); a large disk
- *      in its host cells (nodes hostnode[i] ..), offsets from its geometry.
+ *      A small disk is registered in its centre cell (inline in the cell's
+ *      word, or in a node where the cell is full: registry/registry.h); a
+ *      large disk in its host cells (nodes hostnode[i] ..), offsets from its
+ *      geometry.
  *   5. Times are relative to `origin`; absolute time = origin + now.
  *   6. Disks are renumbered: internal disk k is disk orig[k] of the state and
- *      inv[orig[k]] == k (inv is built on the first resize).  The cell methods number disks in the order of their
+ *      inv[orig[k]] == k (inv is built on the first resize or merge).  The cell methods number disks in the order of their
  *      centre cells at creation, so that disks near in space are near in
  *      memory (at N = 2e6 a random order costs a cache miss per candidate).
  *      Everything that leaves the engine (hooks, sync, tie-break keys) speaks
@@ -201,6 +208,15 @@ static inline void hdmd_cell_step(hdmd_disk *di, int d, int32_t ncx, int32_t ncy
     }
     di->cx = cx;
     di->cy = cy;
+}
+/* Column or row c (a few grid widths off at most: a loop, not a division)
+ * wrapped into 0 .. n-1:
+ * the one periodic wrap of a cell index, for offsets from a centre cell. */
+static inline int32_t hdmd_wrap_index(int32_t c, int32_t n)
+{
+    while (c < 0) c += n;
+    while (c >= n) c -= n;
+    return c;
 }
 /* Unwrapped centre cell (invariant 4). */
 static inline int32_t hdmd_cxu(const hdmd_sim *s, int32_t i) { return s->d[i].cx + s->d[i].kx * s->ncx; }

@@ -316,13 +316,6 @@ int hdmd_hgrid_level_of(const hdmd_hgrid *g, double r)
     return -1;
 }
 
-static inline int32_t wrapi(int32_t c, int32_t n)
-{
-    while (c < 0) c += n;
-    while (c >= n) c -= n;
-    return c;
-}
-
 /* The periodic gap between interval a of level la and interval b of level
  * lb along one axis (side h of each level, box length L), in a canonical
  * order of the two (level, index) pairs, so that either side of a pair
@@ -370,7 +363,7 @@ static size_t candidates_1d(hdmd_hgrid *g, int l, int32_t a, int32_t a_old, int 
     int32_t b0 = all ? 0 : (int32_t)lo, nb = all ? nk : (int32_t)(hi - lo + 1);
     size_t m = 0;
     for (int32_t q = 0; q < nb; q++) {
-        int32_t b = all ? q : wrapi(b0 + q, nk);
+        int32_t b = all ? q : hdmd_wrap_index(b0 + q, nk);
         double gap = axis_gap(l, a, hl, k, b, hk, L);
         if (gap > R) continue;
         idx[m] = b;
@@ -434,10 +427,10 @@ size_t hdmd_hgrid_gather(hdmd_sim *s, int32_t i, int dir, const int32_t **out)
     const int32_t a = s->d[i].cx, c = s->d[i].cy;
     /* the old cell, for a crossing's forward projection */
     int32_t a_old = -1, c_old = -1;
-    if (dir == 0) a_old = wrapi(a - 1, Ll->ncx);
-    else if (dir == 1) a_old = wrapi(a + 1, Ll->ncx);
-    else if (dir == 2) c_old = wrapi(c - 1, Ll->ncy);
-    else if (dir == 3) c_old = wrapi(c + 1, Ll->ncy);
+    if (dir == 0) a_old = hdmd_wrap_index(a - 1, Ll->ncx);
+    else if (dir == 1) a_old = hdmd_wrap_index(a + 1, Ll->ncx);
+    else if (dir == 2) c_old = hdmd_wrap_index(c - 1, Ll->ncy);
+    else if (dir == 3) c_old = hdmd_wrap_index(c + 1, Ll->ncy);
     const int forward = dir >= 0;
     size_t n = 0;
     for (int k = 0; k < g->nlev; k++) {

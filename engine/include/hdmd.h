@@ -230,9 +230,11 @@ void hdmd_sim_set_collision_hook(hdmd_sim *s, hdmd_collision_fn fn, void *ctx);
  * also when nothing is left to happen), the clock is at t_stop, rounded to
  * the precision, so hdmd_sim_sync gives every disk's position then;
  * otherwise the clock is at the last event's time.
- * Returns 0 or HDMD_ESTATE (message in err) when the dynamics breaks down:
- * NaN, an endless zero-time loop, or 1000 n + 1e8 events without a collision
- * (disks that never meet). */
+ * Returns 0, or a negative code with the message in err: HDMD_ESTATE when
+ * the dynamics breaks down (NaN, an endless zero-time loop, 1000 n + 1e8
+ * events without a collision: disks that never meet), HDMD_ENOMEM when a
+ * cell registration finds no memory, or the code of a growth step or a
+ * merge that failed (HDMD_EINVAL, HDMD_ENOMEM, HDMD_ESTATE). */
 int hdmd_sim_run(hdmd_sim *s, int64_t ncoll, double t_stop, char *err, size_t errlen);
 /* At most n events per call of hdmd_sim_run (0: no limit), so that a caller
  * can look at the clock even when nothing collides; the call then returns 0

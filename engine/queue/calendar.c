@@ -348,7 +348,8 @@ static void rebuild(hdmd_queue *q, double now, double w)
 }
 
 /* About per_bucket events a bucket (4 unless the caller chose otherwise):
- * w = per_bucket * (mean time to the next event) / n. */
+ * w = per_bucket * (mean time to the next event) / k, over the k disks
+ * whose next event is at a finite time. */
 static double choose_width(const hdmd_queue *q, double now)
 {
     double sum = 0;

@@ -1,7 +1,7 @@
 /* queue/queue.h -- the event calendar: one entry per disk (internal).
  *
- * Each disk holds exactly one entry: its earliest pending event (a collision
- * or a cell crossing), which may be stale (a collision whose partner has
+ * Each disk holds exactly one entry: its earliest pending event (a collision,
+ * a cell crossing or a clock refresh), which may be stale (a collision whose partner has
  * moved on since it was predicted).  A stale entry is a lower bound of the
  * disk's true next event, so popping it early is safe: the disk is simply
  * re-predicted.  This is the "one event per particle with lazy invalidation"
@@ -19,7 +19,8 @@
  * Two structures (a speed-only knob, --queue):
  *
  *   HEAP4     a 4-ary min-heap of all n entries (depth log4 n; the four
- *             children of a node share one cache line).
+ *             children of a node are 64 contiguous bytes, one or two cache
+ *             lines).
  *   CALENDAR  (default) G. Paul's O(1) queue (J. Comput. Phys. 221, 615,
  *             2007), also the heart of Smallenburg's mdSingle.c: time is cut
  *             into buckets of width w; events of the current bucket `cur`
@@ -35,9 +36,13 @@
  *             few dozen in large systems).
  *
  * Invariants:
- *   nodes:    nd[id] holds disk id's event (t, partner) and its place: one
- *             24-byte record a disk, so that filing an event touches one
- *             cache line, not four (at N = 2e6 each is a miss);
+ *   nodes:    CALENDAR: nd[id] holds disk id's event (t, partner) and its
+ *             place, one 24-byte record a disk (double build), so that filing
+ *             an event touches one cache line (two for a quarter of the
+ *             disks, whose record straddles one), not four as with separate
+ *             arrays (at N = 2e6 each is a miss); HEAP4 keeps the event in
+ *             e[] only and nd[id].prev is its position there (nd[id].t is not
+ *             kept: read e[nd[id].prev]);
  *   heap:     HEAP4, and CALENDAR when m > HDMD_QUEUE_RUN: e[0 .. m-1] is a
  *             heap by (t, key): e[(k-1)/4] <= e[k]; CALENDAR when m <=
  *             HDMD_QUEUE_RUN: e[0 .. m-1] is a run sorted latest first,
@@ -112,7 +117,7 @@ typedef struct hdmd_queue {
     int64_t cur, year_end;
     size_t nlist, nover_finite;
     int64_t since_tune;
-    double tune_t0;
+    double tune_t0;    /* read by nothing: kept only as a field of the checkpoint's layout */
     double per_bucket; /* events a bucket the width aims at (hdmd_queue_set_per_bucket) */
     /* the look-ahead walk (hdmd_queue_ahead) and the hook hdmd_queue_top
      * calls before it returns (hdmd_queue_set_lookahead): hints, never state */

@@ -118,13 +118,6 @@ int hdmd_registry_add_listed(hdmd_registry *r, int32_t i, int32_t c)
     return 0;
 }
 
-/* Return single node k (a small disk's, in no list) to the free list. */
-static void free_single(hdmd_registry *r, int32_t k)
-{
-    r->node[k].next = r->free1;
-    r->free1 = k;
-}
-
 void hdmd_registry_settle(hdmd_registry *r, int32_t c)
 {
     hdmd_cell *cl = &r->cell[c];
@@ -133,7 +126,7 @@ void hdmd_registry_settle(hdmd_registry *r, int32_t c)
             if (r->node[k].owner >= 0) {
                 cl->first = r->node[k].owner;
                 hdmd_registry_unlink(r, k);
-                free_single(r, k);
+                hdmd_registry_free_single(r, k);
                 break;
             }
     int32_t k = cl->more;
@@ -141,7 +134,7 @@ void hdmd_registry_settle(hdmd_registry *r, int32_t c)
         /* the list is one small disk alone: it goes inline */
         int32_t j = r->node[k].owner;
         hdmd_registry_unlink(r, k);
-        free_single(r, k);
+        hdmd_registry_free_single(r, k);
         cl->more = -2 - j;
     }
 }

@@ -51,7 +51,9 @@
  * dependent loads that no kernel can hide, while an array of indices hands
  * the kernel independent loads.  Invariants: crowd[c].m[0 .. n-1] are the
  * (small) disks registered in cell c, each once, and at[i] is i's position
- * there; cap >= n + HDMD_CROWD_PAD, and the entries past n are scratch: a
+ * there; cap >= n + HDMD_CROWD_PAD once the cell has held a disk (one that
+ * never has: m == NULL, cap == 0, and a scan of it writes nothing), and the
+ * entries past n are scratch: a
  * scan writes its own padding there for the kernel's read-ahead (the
  * slots and lists are then unused; large disks do not exist in the
  * standard method).
@@ -103,8 +105,10 @@ static inline void hdmd_registry_crowd_del(hdmd_registry *r, int32_t i, int32_t 
     cr->m[k] = last;
     r->at[last] = k;
 }
+/* Free the cells, the nodes and the crowded arrays (r may be partly made). */
 void hdmd_registry_free(hdmd_registry *r);
-/* Reserve k consecutive nodes for a large disk; returns the first, or -1. */
+/* Reserve k consecutive nodes (a large disk's hosts; k = 1: a small disk's
+ * node where its cell is full) owned by owner; returns the first, or -1. */
 int32_t hdmd_registry_block(hdmd_registry *r, size_t k, int32_t owner);
 
 /* Link node k, which is in no list, at the head of cell c's list (linking
@@ -189,6 +193,13 @@ static inline int hdmd_registry_add_small(hdmd_registry *r, int32_t i, int32_t c
     return hdmd_registry_add_listed(r, i, c);
 }
 
+/* Return single node k (a small disk's, in no list) to the free list. */
+static inline void hdmd_registry_free_single(hdmd_registry *r, int32_t k)
+{
+    r->node[k].next = r->free1;
+    r->free1 = k;
+}
+
 /* Remove small disk i from cell c (where it is registered). */
 static inline void hdmd_registry_del_small(hdmd_registry *r, int32_t i, int32_t c)
 {
@@ -211,8 +222,7 @@ static inline void hdmd_registry_del_small(hdmd_registry *r, int32_t i, int32_t 
     for (int32_t nd = cl->more; nd >= 0; nd = r->node[nd].next)
         if (r->node[nd].owner == i) {
             hdmd_registry_unlink(r, nd);
-            r->node[nd].next = r->free1;
-            r->free1 = nd;
+            hdmd_registry_free_single(r, nd);
             if (cl->more >= 0) hdmd_registry_settle(r, c);
             return;
         }
