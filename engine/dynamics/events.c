@@ -39,7 +39,7 @@ static inline uint64_t pair_key(const hdmd_sim *s, int32_t i, int32_t j)
     return hdmd_event_key(s->orig[i], j < 0 ? -1 : s->orig[j]);
 }
 
-
+/* The box and the root formula, as the kernels take them. */
 static inline hdmd_kparams kparams(const hdmd_sim *s)
 {
     hdmd_kparams k = { s->lx, s->ly, s->hlx, s->hly, s->opt.root == HDMD_ROOT_TEXTBOOK };
@@ -75,6 +75,7 @@ typedef struct {
     int64_t checks;
 } scan_direct;
 
+/* A batch scan of disk i begins: empty, its best so far i's prediction. */
 static inline void scan_begin_best(const hdmd_sim *s, int32_t i, scan_state *sc)
 {
     sc->kp = kparams(s);
@@ -154,6 +155,7 @@ static inline __attribute__((always_inline)) void direct_take(const hdmd_sim *s,
     keep_earlier(s, i, t, j, &sd->t, &sd->j);
 }
 
+/* Candidate j into the batch (flushed through the kernel when full). */
 static inline void scan_push(const hdmd_sim *s, int32_t i, scan_state *sc, int32_t j)
 {
     if (sc->n >= SCAN_CAP) scan_flush(s, i, sc); /* n never exceeds SCAN_CAP */
@@ -515,6 +517,8 @@ static inline __attribute__((always_inline)) void block_cells(const hdmd_sim *s,
         for (int o = 0; o < nsb; o++) cells[o] = row[oy[o] + 1] + col[ox[o] + 1];
 }
 
+/* Small disk i's scan of the nsb cells at offsets (ox, oy) from its centre
+ * cell (its 3 x 3 block, or another set on a small grid). */
 static inline void scan_small(hdmd_sim *s, int32_t i, int nsb, const int32_t *ox, const int32_t *oy)
 {
     int32_t cells[9];
@@ -760,6 +764,7 @@ void hdmd_sim_reschedule_refreshes(hdmd_sim *s)
     }
 }
 
+/* Every live disk's next event predicted from scratch and filed. */
 void hdmd_sim_predict_all(hdmd_sim *s)
 {
     for (int32_t i = 0; i < (int32_t)s->n; i++)
@@ -804,6 +809,9 @@ static void crossing_hgrid(hdmd_sim *s, int32_t i)
     schedule(s, i);
 }
 
+/* Disk i's crossing into the next cell in direction d[i].xd: its
+ * registrations moved, the cells that came into reach scanned, its next
+ * event filed. */
 static void crossing(hdmd_sim *s, int32_t i)
 {
     if (s->hg) {

@@ -50,6 +50,9 @@ hdmd_kernel hdmd_kernel_auto(void)
     return HDMD_KERNEL_SCALAR;
 }
 
+/* The plain loops, one hdmd_predict a pair: the reference the vector kernels
+ * match bit for bit (times_*: every time; below_*: the contract of
+ * hdmd_kernel_below in kernel.h). */
 static void times_scalar(const hdmd_kparams *k, const hdmd_body *b, const hdmd_body *bi, const int32_t *cand, size_t n,
                          hdmd_real *t)
 {
@@ -180,6 +183,7 @@ __attribute__((target("avx2"), always_inline)) static inline __m256d times4(cons
     return res;
 }
 
+/* Four pairs a step (times4); t[] written up to n rounded up to 4. */
 __attribute__((target("avx2"))) static void times_avx2(const hdmd_kparams *k, const hdmd_body *b, const hdmd_body *bi,
                                                        const int32_t *cand, size_t n, double *t)
 {
@@ -299,6 +303,7 @@ __attribute__((target("avx512f,avx2"), always_inline)) static inline __m512d tim
     return res;
 }
 
+/* Eight pairs a step (times8); t[] written up to n rounded up to 8. */
 __attribute__((target("avx512f,avx2"))) static void
 times_avx512(const hdmd_kparams *k, const hdmd_body *b, const hdmd_body *bi, const int32_t *cand, size_t n, double *t)
 {

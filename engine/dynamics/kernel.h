@@ -35,6 +35,8 @@ typedef struct hdmd_kparams {
     int textbook; /* HDMD_ROOT_TEXTBOOK */
 } hdmd_kparams;
 
+/* A coordinate difference d in a periodic box of side l (hl = l / 2) as its
+ * nearest image; the early return keeps the division off the common path. */
 static inline hdmd_real hdmd_kwrap(hdmd_real d, hdmd_real l, hdmd_real hl)
 {
     if (d > hl || d < -hl) d -= l * (hdmd_real)rint((double)(d / l));

@@ -149,6 +149,7 @@ struct hdmd_sim {
 /* Disk i was retired by a merge (invariant 7). */
 static inline int hdmd_sim_dead(const hdmd_sim *s, int32_t i) { return s->dead && s->dead[i]; }
 
+/* Disk i's geometry index (invariant 8), -1 for a small disk. */
 static inline int32_t hdmd_geom_of(const hdmd_sim *s, int32_t i) { return s->d[i].geom; }
 /* Disk i's next crossing of a grid of cells hx by hy whose unwrapped centre
  * cell is (cxu, cyu), tracked along x / y where cross_x / cross_y, stored in
@@ -252,7 +253,11 @@ void hdmd_sim_check_all(const hdmd_sim *s);
  * 0..n-1; NULL: the cell order), for restoring a checkpoint */
 int hdmd_sim_create_ordered(hdmd_sim **out, const hdmd_state *st, const hdmd_options *opt, const int32_t *order,
                             char *err, size_t errlen);
+/* Disk i registered in the cells its size and place ask for (its centre
+ * cell, or a large disk's hosts; hgrid: one cell of its level): 0, or an
+ * error code with the message in err. */
 int hdmd_sim_register(hdmd_sim *s, int32_t i, char *err, size_t errlen);
+/* Disk i's registrations taken out of every cell that holds them. */
 void hdmd_sim_unregister(hdmd_sim *s, int32_t i);
 /* The geometry index of a disk of radius r (-1: small), -2 on out of memory */
 int32_t hdmd_sim_geometry_for(hdmd_sim *s, double r, char *err, size_t errlen);

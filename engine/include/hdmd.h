@@ -151,6 +151,7 @@ typedef enum { HDMD_QUEUE_CALENDAR = 0, HDMD_QUEUE_HEAP4 = 1 } hdmd_queue_kind;
 /* The candidate kernel (dynamics/kernel.h), a speed-only knob: AUTO picks
  * the widest the CPU runs; every kernel gives the same bits. */
 typedef enum { HDMD_KERNEL_AUTO = 0, HDMD_KERNEL_SCALAR = 1, HDMD_KERNEL_AVX2 = 2, HDMD_KERNEL_AVX512 = 3 } hdmd_kernel;
+/* The kernel's name as --kernel spells it ("unknown" for no kernel). */
 const char *hdmd_kernel_name(hdmd_kernel k);
 /* 0 and *k set, or -1 when str names no kernel. */
 int hdmd_kernel_parse(const char *str, hdmd_kernel *k);

@@ -37,7 +37,7 @@ static inline void heap_place(hdmd_queue *q, size_t k, hdmd_qentry x)
     nd[x.id].prev = (int32_t)k;
 }
 
-
+/* Remove the heap's entry at position k (the last one takes its place). */
 static inline void heap_remove(hdmd_queue *q, size_t k)
 {
     hdmd_qentry last = q->e[--q->m];
@@ -74,6 +74,7 @@ static void run_sort(hdmd_queue *q)
     for (size_t k = 0; k < q->m; k++) q->nd[e[k].id].prev = (int32_t)k;
 }
 
+/* Room for one more entry in e[]: 0, or -1 (oom set) when none can be had. */
 static inline int grow_entries(hdmd_queue *q)
 {
     if (q->m < q->ecap) return 0;
@@ -164,6 +165,7 @@ void hdmd_queue_restored(hdmd_queue *q)
 
 /* ---- the calendar's lists ------------------------------------------------ */
 
+/* The bucket of time t, INT64_MAX for inf or beyond any calendar. */
 static inline int64_t bucket_of(const hdmd_queue *q, hdmd_real t)
 {
     double b = floor((double)t * q->iw);
@@ -171,6 +173,7 @@ static inline int64_t bucket_of(const hdmd_queue *q, hdmd_real t)
     return (int64_t)b;
 }
 
+/* Link id (in no list) at the head of slot's list (slot nb: overflow). */
 static inline void link_slot(hdmd_queue *q, int32_t id, size_t slot)
 {
     int32_t h = q->head[slot];
@@ -180,6 +183,7 @@ static inline void link_slot(hdmd_queue *q, int32_t id, size_t slot)
     q->head[slot] = id;
 }
 
+/* Take id out of the list that holds it (its own links are left stale). */
 static inline void unlink_slot(hdmd_queue *q, int32_t id)
 {
     int32_t p = q->nd[id].prev, nx = q->nd[id].next;
@@ -298,6 +302,8 @@ static void sort_overflow(hdmd_queue *q)
 static void rebuild(hdmd_queue *q, double now, double w);
 static double choose_width(const hdmd_queue *q, double now);
 
+/* Move on to the next bucket that holds events (tuning the width on the
+ * first call) and make its list the current bucket's sorted run. */
 static void advance(hdmd_queue *q)
 {
     if (q->nlist == 0 && q->w == HDMD_QUEUE_W_UNFILED) {
@@ -333,6 +339,8 @@ static void advance(hdmd_queue *q)
     }
 }
 
+/* Start the calendar again at time now with width w and file every disk's
+ * event anew (the order of events does not change). */
 static void rebuild(hdmd_queue *q, double now, double w)
 {
     q->w = w;

@@ -131,8 +131,13 @@ typedef struct hdmd_queue {
     void *look_ctx;
 } hdmd_queue;
 
+/* An empty calendar (or heap) of n disks, every entry at t = inf, ties
+ * broken by the state indices orig[] (kept, not copied); 0, or -1 on out of
+ * memory (q then needs no free). */
 int hdmd_queue_init(hdmd_queue *q, size_t n, hdmd_queue_kind kind, const int32_t *orig);
+/* Free what init took; q is left empty (freeing twice is harmless). */
 void hdmd_queue_free(hdmd_queue *q);
+/* Disk id's one event becomes (t, partner), wherever its old one was. */
 void hdmd_queue_update(hdmd_queue *q, int32_t id, hdmd_real t, int32_t partner);
 /* The earliest event (t = inf if there is none). */
 hdmd_qentry hdmd_queue_top(hdmd_queue *q);
@@ -304,6 +309,8 @@ void hdmd_queue_clear(hdmd_queue *q, double now, double w);
  * has been scheduled). */
 void hdmd_queue_tune(hdmd_queue *q, double now);
 
+/* The tie-break key of disk id's event with partner (< 0: a crossing or a
+ * refresh), in state indices: the header says why. */
 static inline uint64_t hdmd_event_key(int32_t id, int32_t partner)
 {
     if (partner < 0) return (uint64_t)(uint32_t)id;
@@ -311,6 +318,7 @@ static inline uint64_t hdmd_event_key(int32_t id, int32_t partner)
     return ((uint64_t)(uint32_t)(lo + 1) << 32) | (uint32_t)hi;
 }
 
+/* Whether event a comes before event b: by time, then by key. */
 static inline int hdmd_qless(const hdmd_queue *q, const hdmd_qentry *a, const hdmd_qentry *b)
 {
     if (a->t != b->t) return a->t < b->t;
