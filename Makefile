@@ -128,9 +128,17 @@ format: venv clang-format
 	clang-format -i $(LINT_C)
 
 reproduce: venv engine
+	@for c in $(CONFIG); do \
+	  [ -f "$$c" ] || { echo "make reproduce: CONFIG file '$$c' does not exist (configs/ has: $$(ls configs/*.yaml | xargs -n1 basename | paste -sd ' ' -))" >&2; exit 2; }; \
+	  $(VENV)/bin/python -c 'import sys, yaml; yaml.safe_load(open(sys.argv[1]))' "$$c" 2>/dev/null || \
+	    { echo "make reproduce: CONFIG file '$$c' is not valid YAML:" >&2; \
+	      $(VENV)/bin/python -c 'import sys, yaml; yaml.safe_load(open(sys.argv[1]))' "$$c" 2>&1 | tail -n 4 >&2; exit 2; }; \
+	done
 	$(VENV)/bin/snakemake --cores $(CORES) --resources timing=$(TIMING) --configfile $(CONFIG) \
 	  --workflow-profile profiles/local $(SNAKEFLAGS)
-	$(VENV)/bin/snakemake --cores 1 --configfile $(CONFIG) \
+	@# PYTHONWARNINGS: Snakemake 9's --report leaves coroutines unawaited and says so a dozen
+	@# times (RuntimeWarning), which reads like a failure at the end of a good run
+	PYTHONWARNINGS=ignore::RuntimeWarning $(VENV)/bin/snakemake --cores 1 --configfile $(CONFIG) \
 	  --workflow-profile profiles/local --report $(REPORT_DIR)/snakemake-report.html
 	@echo
 	@echo "Report: $(CURDIR)/$(REPORT_DIR)/index.html (Markdown twin: $(REPORT_DIR)/index.md;"
@@ -145,7 +153,8 @@ table1-summary:
 	@t1=$$(sed -n '/^## Table 1, side by side/,/^### /p' $(REPORT_DIR)/index.md 2>/dev/null | grep '^| [0-9r]' | \
 	  awk -F'|' '{ for (i = 2; i <= 10; i++) gsub(/^ +| +$$|\*\*/, "", $$i); \
 	    printf "  %-4s %-12s %-12s %-16s %s\n", $$2, $$3, $$6, $$9, $$10 }'); \
-	  if [ -n "$$t1" ]; then echo; echo "Table 1, generalized over standard ($(REPORT_DIR)/index.md has the rates and how they were measured):"; echo "$$t1"; fi
+	  if [ -n "$$t1" ]; then echo; echo "Table 1, generalized over standard ($(REPORT_DIR)/index.md has the rates and how they were measured):"; echo "$$t1"; fi; \
+	  sed -n '/^> \*\*Timed on shared cores/,/^$$/p' $(REPORT_DIR)/index.md 2>/dev/null | sed 's/^> \{0,1\}/  /; s/\*\*//g'
 
 # The committed report: the same Snakefile with the three configs merged (Snakemake's
 # multiple --configfile), so `all` builds every section and render_report draws them in

@@ -167,6 +167,9 @@ def write_config(tmp_path, text):
      "table1.scene_settings.scalez"),
     ("name: x\ntable1:\n  populations: [mono]\n  scenes:\n    a:\n      population_text: 'box = 9'\n"
      "      collisions: {hgird: 5}\n", "table1.scenes.a.collisions.hgird"),
+    # two keys out of order, which no one key's schema can see
+    ("name: x\ntable1:\n  populations: [mono]\n  repeats:\n    min_collisions: 5000000\n"
+     "    max_collisions: 2000000\n", "'table1.repeats.min_collisions' is 5000000, more than"),
 ])
 def test_schema_rejects_bad_config(tmp_path, text, needle):
     p = snakemake(tmp_path, "-n", "--cores", "1", "--configfile", write_config(tmp_path, text))
@@ -719,3 +722,77 @@ def test_reproduce_ends_with_table1s_ratios(tmp_path):
     (tmp_path / "other").mkdir()
     (tmp_path / "other" / "index.md").write_text("# r\n\n## Rates against N\n\n| 1 | 2 |\n")
     assert run(tmp_path / "other") == "" and run(tmp_path / "missing") == ""
+
+
+def test_reproduce_refuses_a_missing_or_broken_config_file(tmp_path):
+    """make reproduce names a CONFIG file that is not there, or not YAML (with its line),
+    in one line before Snakemake starts, and exits 2 with nothing written."""
+    run = lambda c: subprocess.run(["make", "-s", "-C", str(ROOT), "reproduce", f"CONFIG={c}",
+                                    f"REPORT_DIR={tmp_path / 'report'}"], capture_output=True, text=True)
+    p = run(tmp_path / "none.yaml")
+    assert p.returncode == 2, p.stdout + p.stderr
+    assert f"CONFIG file '{tmp_path / 'none.yaml'}' does not exist" in p.stderr and "table1.yaml" in p.stderr
+    assert "Traceback" not in p.stdout + p.stderr
+    bad = tmp_path / "bad.yaml"
+    bad.write_text("table1:\n  sweep: [1, 2\n")
+    p = run(bad)
+    assert p.returncode == 2, p.stdout + p.stderr
+    assert f"CONFIG file '{bad}' is not valid YAML" in p.stderr and "line 2" in p.stderr, p.stderr
+    assert not (tmp_path / "report").exists()
+
+
+def test_table1_carries_the_shared_cores_caveat(tmp_path):
+    """When repeat runs were timed on shared cores, Table 1 says so beside it (both
+    templates) and the findings say it once; with every run on its own core, neither."""
+    import jinja2
+    import pandas as pd
+
+    rr = script_module("render_report")
+    busy = pd.DataFrame({"cpu_fraction": [0.99, 0.6, 0.38, 0.95], "stopped_by_wall_limit": False,
+                         "kT_kinetic": float("nan")})
+    sh = rr.shared_cores(busy)
+    assert sh == {"busy": 2, "total": 4, "lowest": "38%"}
+    assert rr.shared_cores(busy.assign(cpu_fraction=0.95)) is None
+    assert rr.shared_cores(busy.drop(columns="cpu_fraction")) is None
+    tpl = ROOT / "report" / "templates"
+    env = jinja2.Environment(loader=jinja2.FileSystemLoader(str(tpl)), undefined=jinja2.Undefined)
+    for name in ("report.md.j2", "report.html.j2"):
+        src = (tpl / name).read_text()
+        i = src.index("{% if shared %}")
+        j = src.index("{% endif %}", i) + len("{% endif %}")
+        piece = env.from_string(src[i:j])
+        text = piece.render(shared=sh)
+        assert "Timed on shared cores" in text and "2 of 4 repeat runs" in text and "lowest 38%" in text, text
+        assert "TIMING=1" in text
+        assert piece.render(shared=None).strip() == ""
+        if name == "report.md.j2":
+            caveat = text
+    # and the console's summary at the end of make reproduce repeats it
+    md = tmp_path / "index.md"
+    md.write_text("# r\n\n## Table 1, side by side\n\n| 1 | mono | 1 | 1 | 1 | 1 | 1 | **1 ± 0** | 1 | 1 |\n\n"
+                  + caveat + "\n### Rates normalised to row 1\n")
+    out = subprocess.run(["make", "-s", "-C", str(ROOT), "table1-summary", f"REPORT_DIR={tmp_path}"],
+                         capture_output=True, text=True, check=True).stdout
+    assert "  Timed on shared cores. 2 of 4 repeat runs" in out and "**" not in out, out
+
+
+def test_findings_name_the_baselines_disagreement_with_the_paper():
+    """The findings compare the standard method's rate / row 1 with the paper's too:
+    a baseline off by more than x1.5 moves that row's ratio the other way."""
+    import pandas as pd
+
+    rr = script_module("render_report")
+
+    def row(r, pop, method, norm, paper_norm):
+        return {"population": pop, "row": r, "method": method, "variant": method, "in_table1": True,
+                "normalised_to_row1": norm, "paper_normalised_to_row1": paper_norm,
+                "ratio_over_paper_ratio": 1.0, "ratio_to_standard": 2.0, "paper_ratio": 2.0,
+                "rel_sd": 0.0, "area_fraction": 0.2}
+
+    s = pd.DataFrame([row(1, "mono", "standard", 1.0, 1.0), row(1, "mono", "generalized", 1.0, 1.0),
+                      row(5, "lognormal", "standard", 0.321, 0.118), row(5, "lognormal", "generalized", 1.0, 0.65),
+                      row(3, "mono+30lin", "standard", 0.060, 0.054), row(3, "mono+30lin", "generalized", 0.9, 0.92)])
+    text = "\n".join(rr.findings(s, None, None))
+    assert "Row 5 (lognormal), standard: rate / row 1 = 0.321 against the paper's 0.118 (2.7x)" in text, text
+    assert "relatively faster" in text
+    assert "mono+30lin), standard" not in text  # within x1.5 of the paper's

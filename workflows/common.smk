@@ -71,6 +71,20 @@ def _check_config():
 
 _check_config()
 
+
+def _check_config_ranges():
+    """What one key's schema cannot say: pairs of keys that must be in order."""
+    rep = config.get("table1", {}).get("repeats", {})
+    lo, hi = rep.get("min_collisions"), rep.get("max_collisions")
+    if lo is not None and hi is not None and lo > hi:
+        raise WorkflowError(
+            f"Invalid configuration: config key 'table1.repeats.min_collisions' is {lo}, more than "
+            f"'table1.repeats.max_collisions' ({hi}): a repeat's collisions are chosen between them"
+        )
+
+
+_check_config_ranges()
+
 # ---- several --configfile: one run, one report ----------------------------------------
 # `--configfile a.yaml b.yaml c.yaml` merges the files in order (Snakemake's update_config:
 # nested keys merge, a later file's leaf wins).  The committed report is rendered so, from

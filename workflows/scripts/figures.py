@@ -88,6 +88,10 @@ def cmd_sweep(a):
     if sw.empty:
         raise InputError(f"{a.sweep}: no sweep runs")
     pops = list(dict.fromkeys(sw.sort_values("row")["population"]))
+    # the rate the optimum is chosen by (choose_optimum.py: the median CPU-time rate, where
+    # every run has one), so that each star sits on its line's highest point
+    cpu = "collisions_per_cpu_second" in sw and sw["collisions_per_cpu_second"].notna().all()
+    sw = sw.assign(rate=sw["collisions_per_cpu_second"] * 60.0 if cpu else sw["collisions_per_minute"])
     fig, axes = plt.subplots(len(pops), 2, figsize=(10, 2.6 * len(pops)), squeeze=False)
     for i, pop in enumerate(pops):
         for j, (kind, knob) in enumerate((("generalized", "scaling factor s"),
@@ -96,9 +100,9 @@ def cmd_sweep(a):
             sub = sw[(sw["population"] == pop) & (sw["method"] == kind)]
             for variant, g in sub.groupby("variant"):
                 st = VARIANT_STYLE.get(variant, {})
-                ax.plot(g["value"], g["collisions_per_minute"] / 1e6, ls="none", ms=3,
+                ax.plot(g["value"], g["rate"] / 1e6, ls="none", ms=3,
                         marker=st.get("marker", "o"), color=st.get("color"), alpha=0.35)
-                med = g.groupby("value")["collisions_per_minute"].median() / 1e6
+                med = g.groupby("value")["rate"].median() / 1e6
                 bad = g[g["failed"].astype(bool)] if "failed" in g else g.iloc[:0]
                 if len(bad):
                     ax.plot(bad["value"], np.zeros(len(bad)), ls="none", marker="x", ms=7,
@@ -112,15 +116,16 @@ def cmd_sweep(a):
                     yo = float(med.get(xo, np.nan))
                     ax.plot([xo], [yo], marker="*", ms=15, color=st.get("color"), mec="k",
                             mew=0.7, zorder=5)
-                    ax.annotate(f"opt {xo:g}", (xo, yo), textcoords="offset points",
+                    ax.annotate(f"opt {xo:.3g}", (xo, yo), textcoords="offset points",
                                 xytext=(6, 6), fontsize=7)
             vals = sorted(sub["value"].unique())
             if len(vals) > 1 and vals[-1] / vals[0] > 3:
                 ax.set_xscale("log")
-                ax.set_xticks(vals, [f"{v:g}" for v in vals])
+                ticks = [v for k, v in enumerate(vals) if k == 0 or v > 1.25 * vals[k - 1]]
+                ax.set_xticks(ticks, [f"{v:.2g}" for v in ticks])  # close values (auto s) share a tick
                 ax.xaxis.set_minor_formatter(matplotlib.ticker.NullFormatter())
             ax.set_xlabel(knob, fontsize=8)
-            ax.set_ylabel("M collisions / min", fontsize=8)
+            ax.set_ylabel("M collisions / CPU-min" if cpu else "M collisions / min", fontsize=8)
             ax.set_title(f"{pop}: {kind}", fontsize=9)
             ax.tick_params(labelsize=7)
             ax.grid(alpha=0.3)
@@ -129,9 +134,9 @@ def cmd_sweep(a):
             else:
                 ax.set_ylim(0, ax.get_ylim()[1] * 1.18)
                 ax.legend(fontsize=7, loc="lower right")
-    fig.suptitle("Sweep: rate against the cell knob (dots: runs, line: median, star: optimum)",
-                 fontsize=10)
-    fig.tight_layout()
+    fig.suptitle("Sweep: rate against the cell knob (dots: runs, line: median, star: optimum"
+                 + (", chosen by the median CPU-time rate)" if cpu else ")"), fontsize=10)
+    fig.tight_layout(rect=(0, 0, 1, 0.985))
     atomic_save_figure(fig, a.out, dpi=130)
 
 
@@ -143,16 +148,16 @@ def cmd_ratios(a):
     std = s[s["method"] == "standard"].sort_values("row")
     rows = list(gen["row"])
     xs = np.arange(len(rows))
-    labels = [f"{r}\n{ROW_NAME.get(r, '')}" for r in rows]
+    labels = [f"{int(r)}\n{ROW_NAME.get(r, '')}" for r in rows]
 
     fig, ax = plt.subplots(figsize=(7, 4))
     w = 0.38
     ax.bar(xs - w / 2, gen["paper_ratio"], w, color="#aab7b8", label="paper")
     ax.bar(xs + w / 2, gen["ratio_to_standard"], w, yerr=gen["ratio_to_standard_sd"].fillna(0),
            color="#1f618d", capsize=3, label="ours")
-    for x, p, o in zip(xs, gen["paper_ratio"], gen["ratio_to_standard"]):
+    for x, p, o, sd in zip(xs, gen["paper_ratio"], gen["ratio_to_standard"], gen["ratio_to_standard_sd"].fillna(0)):
         ax.text(x - w / 2, p, f"{p:.3g}", ha="center", va="bottom", fontsize=7)
-        ax.text(x + w / 2, o, f"{o:.3g}", ha="center", va="bottom", fontsize=7)
+        ax.text(x + w / 2, o + sd, f"{o:.3g}", ha="center", va="bottom", fontsize=7)  # above its error bar
     ax.set_yscale("log")
     ax.set_ylim(bottom=0.5)
     ax.set_xticks(xs, labels, fontsize=8)
@@ -172,7 +177,7 @@ def cmd_ratios(a):
                yerr=df["normalised_to_row1_sd"].fillna(0), capsize=3,
                color=VARIANT_STYLE["generalized-dedup" if title == "generalized" else "standard"]["color"],
                label="ours")
-        ax.set_xticks(xs2, [f"{r}\n{ROW_NAME.get(r, '')}" for r in df["row"]], fontsize=8)
+        ax.set_xticks(xs2, [f"{int(r)}\n{ROW_NAME.get(r, '')}" for r in df["row"]], fontsize=8)
         ax.set_yscale("log")
         ax.set_title(f"{title}: rate / row 1 rate", fontsize=10)
         ax.axhline(1, color="k", lw=0.6)

@@ -152,6 +152,18 @@ def methods_context(summary, primary):
     return rows
 
 
+def shared_cores(table1):
+    """How many of the repeat runs got less than 90 % of a core while timed: None when the
+    table has no CPU fractions or every run had its core, else {busy, total, lowest} (the
+    caveat Table 1 carries beside it and in the findings)."""
+    if table1 is None or not len(table1) or "cpu_fraction" not in table1 or not table1["cpu_fraction"].notna().any():
+        return None
+    busy = table1[table1["cpu_fraction"] < 0.9]
+    if not len(busy):
+        return None
+    return {"busy": len(busy), "total": len(table1), "lowest": f"{table1['cpu_fraction'].min():.0%}"}
+
+
 def findings(summary, sweep, table1):
     """What the numbers say where they differ from the paper, or need a caveat."""
     out = []
@@ -169,6 +181,16 @@ def findings(summary, sweep, table1):
         if r["row"] != 1 and finite(r["normalised_to_row1"]) and finite(r["paper_normalised_to_row1"]):
             out.append(f"Row {int(r['row'])} ({pop}), generalized: rate / row 1 = "
                        f"{r['normalised_to_row1']:.3g} (paper {r['paper_normalised_to_row1']:.3g}).")
+    # the baseline too: where the standard method's rate / row 1 is off the paper's by more than
+    # x1.5, the performance ratio of that row moves the other way by as much
+    std = t1[(t1["method"] == "standard") & t1["row"].notna()].set_index("population")
+    for pop, r in std.iterrows():
+        a, b = r["normalised_to_row1"], r["paper_normalised_to_row1"]
+        if r["row"] != 1 and finite(a) and finite(b) and b > 0 and (a / b > 1.5 or a / b < 1 / 1.5):
+            word = "faster" if a > b else "slower"
+            out.append(f"Row {int(r['row'])} ({pop}), standard: rate / row 1 = {a:.3g} against the paper's "
+                       f"{b:.3g} ({a / b:.2g}x): our baseline is relatively {word} on this population "
+                       f"than the paper's, which moves this row's performance ratio by the inverse factor.")
     slow = [int(r["row"]) for _, r in gen.iterrows()
             if r["row"] != 1 and finite(r["ratio_to_standard"]) and r["ratio_to_standard"] <= 1]
     if slow:
@@ -206,16 +228,15 @@ def findings(summary, sweep, table1):
             out.append(f"Row 4 (mono+200lin): achieved area fraction {r['area_fraction']:.4f} "
                        f"(the paper's population at its stated sizes: {target}).")
     if table1 is not None and len(table1):
-        if "cpu_fraction" in table1 and table1["cpu_fraction"].notna().any():
-            busy = table1[table1["cpu_fraction"] < 0.9]
-            if len(busy):
-                out.append(f"{len(busy)} of {len(table1)} repeat runs got less than 90 % of a core "
-                           f"(lowest {table1['cpu_fraction'].min():.0%}): the cores were shared while "
-                           "they were timed (by the workflow's own timed runs side by side, its "
-                           "`timing` resource, and Snakemake, or by other work), so their wall-clock "
-                           "rates are too low, and their CPU-time rates too where the runs share a "
-                           "cache; for numbers to quote, rerun on a quiet machine with one timed run "
-                           "at a time (`make reproduce TIMING=1`).")
+        sh = shared_cores(table1)
+        if sh:
+            out.append(f"{sh['busy']} of {sh['total']} repeat runs got less than 90 % of a core "
+                       f"(lowest {sh['lowest']}): the cores were shared while "
+                       "they were timed (by the workflow's own timed runs side by side, its "
+                       "`timing` resource, and Snakemake, or by other work), so their wall-clock "
+                       "rates are too low, and their CPU-time rates too where the runs share a "
+                       "cache; for numbers to quote, rerun on a quiet machine with one timed run "
+                       "at a time (`make reproduce TIMING=1`).")
         cut = table1[table1["stopped_by_wall_limit"].fillna(False).astype(bool)]
         if len(cut):
             out.append(f"{len(cut)} repeat run(s) were cut by the wall-clock limit.")
@@ -360,9 +381,9 @@ CAPTIONS = {
                 "cell of a host): centre, neighbour, host and interior cells, and the projection "
                 "cells of a +x crossing (forward: join the neighbour set; backward: leave it). "
                 "Counts below: the engine's rule.",
-    "sweep.png": "Collision rate against the scaling factor s (generalized) and the cell factor "
-                 "(standard) for each population; dots are single runs, lines the medians, "
-                 "stars the chosen optimum.",
+    "sweep.png": "Collision rate per CPU-minute (the rate the optimum is chosen by) against the "
+                 "scaling factor s (generalized) and the cell factor (standard) for each "
+                 "population; dots are single runs, lines the medians, stars the chosen optimum.",
     "ratios.png": "Performance ratio generalized / standard per Table 1 row: paper and ours.",
     "normalised.png": "Collision rates normalised to row 1 (same method, same machine): paper and ours.",
     "scaling.png": "Rate, peak memory per disk and state-file size per disk against N.",
@@ -541,11 +562,11 @@ def build_context(a):
         rows, variants, mult = table1_context(summary, paper)
         ctx.update(methods=methods_context(summary, a.primary), conclusion=conclusion(summary, a.primary))
         ctx.update(t1_rows=rows, variants=variants, mult=mult,
-                   findings=findings(summary, sweep, table1),
+                   findings=findings(summary, sweep, table1), shared=shared_cores(table1),
                    n_runs=len(table1) if table1 is not None else 0,
                    n_sweep=len(sweep) if sweep is not None else 0)
     else:
-        ctx.update(t1_rows=[], variants=[], mult=[], findings=[], n_runs=0, n_sweep=0, methods=[],
+        ctx.update(t1_rows=[], variants=[], mult=[], findings=[], shared=None, n_runs=0, n_sweep=0, methods=[],
                    conclusion=[])
     if a.scaling:
         sc = pd.read_csv(a.scaling)
