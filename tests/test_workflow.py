@@ -663,6 +663,12 @@ def test_methods_conclusion_is_computed_from_the_numbers():
     assert "1 of 2 times within 10 %" in text and "scene-x at 0.50" in text
     s.loc[s["variant"] == "hgrid", "mean_per_cpu_min"] = 5e6
     assert "generalized (swept s) at scale = 0.5 wins" in "\n".join(conclusion(s))
+    # a margin inside the repeats' spread is said to be one (mono: 60 against 57, x1.05)
+    assert "not a clear winner" not in "\n".join(conclusion(s))
+    s["rel_sd"] = 0.08
+    text = "\n".join(conclusion(s))
+    assert "1.05x the runner-up generalized (auto s) (a margin within the repeats' spread of 8 %" in text, text
+    assert "scene-x (area fraction 0.45): generalized (swept s) at scale = 0.5 wins, 2.00x" in text
 
 
 def test_report_quotes_the_notes_only_with_every_section(tmp_path):

@@ -61,6 +61,9 @@ def side_by_side(summary, primary="dedup"):
                 "crossings": float(r["crossings_per_collision"]),
                 "pair_checks": float(r["pair_checks_per_collision"]),
                 "area_fraction": float(r["area_fraction"]),
+                # the repeats' relative spread (of the wall-clock rate: the one summary.csv
+                # keeps a spread of), NaN where there is none
+                "spread": float(r["rel_sd"]) if _finite(r.get("rel_sd")) else float("nan"),
             })
         if not entry["methods"]:
             continue
@@ -104,8 +107,11 @@ def conclusion(summary, primary="dedup"):
             lines.append(f"{name}: only {w['label']} ran ({w['rate'] / 1e6:.3g} M collisions per CPU-minute).")
             continue
         knob = f" at {w['knob']} = {w['value']:.3g}" if w["knob"] and w["value"] else ""
+        spread = max((x for x in (w["spread"], r["spread"]) if _finite(x)), default=float("nan"))
+        close = (f" (a margin within the repeats' spread of {100 * spread:.2g} %: not a clear winner)"
+                 if _finite(spread) and e["margin"] - 1 < spread else "")
         lines.append(f"{name} (area fraction {w['area_fraction']:.3g}): {w['label']}{knob} wins, "
-                     f"{e['margin']:.2f}x the runner-up {r['label']} "
+                     f"{e['margin']:.2f}x the runner-up {r['label']}{close} "
                      f"({w['rate'] / 1e6:.3g} against {r['rate'] / 1e6:.3g} M/CPU-min): {_why(w, r)}.")
     summary_lines = []
     for label, where in wins.items():
