@@ -802,3 +802,9 @@ def test_findings_name_the_baselines_disagreement_with_the_paper():
     assert "Row 5 (lognormal), standard: rate / row 1 = 0.321 against the paper's 0.118 (2.7x)" in text, text
     assert "relatively faster" in text
     assert "mono+30lin), standard" not in text  # within x1.5 of the paper's
+    # the spreads: counted, their median, the largest five named (not forty in a row)
+    s["rel_sd"] = [0.02, 0.3, 0.05, 0.04, 0.2, 0.1]
+    text = "\n".join(rr.findings(s, None, None))
+    assert ("Spread above the paper's 1 % in 6 of 6 variants (median 7.5 %); the largest: mono generalized (30 %), "
+            "mono+30lin standard (20 %), mono+30lin generalized (10 %), lognormal standard (5 %), "
+            "lognormal generalized (4 %).") in text, text

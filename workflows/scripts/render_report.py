@@ -198,10 +198,13 @@ def findings(summary, sweep, table1):
                    f"{', '.join(map(str, slow))}: this contradicts the paper.")
     spread = s[s["rel_sd"] > 0.01]
     if len(spread):
-        out.append("Spread above the paper's 1 %: " + ", ".join(
-            f"{r['population']} {r['variant']} ({100 * r['rel_sd']:.2g} %)" for _, r in spread.iterrows())
-            + ". More collisions per repeat (repeats.target_seconds) or a quieter machine "
-              "(`--resources timing=1`) narrow it.")
+        top = spread.sort_values("rel_sd", ascending=False)
+        named = ", ".join(f"{r['population']} {r['variant']} ({100 * r['rel_sd']:.2g} %)"
+                          for _, r in top.head(5).iterrows())
+        more = f"; the largest: {named}" if len(top) > 5 else f": {named}"
+        out.append(f"Spread above the paper's 1 % in {len(spread)} of {len(s)} variants (median "
+                   f"{100 * spread['rel_sd'].median():.2g} %){more}. More collisions per repeat "
+                   "(repeats.target_seconds) or a quieter machine (`--resources timing=1`) narrow it.")
     if sweep is not None and len(sweep):
         edge = []
         for (pop, var), g in sweep.groupby(["population", "variant"]):
