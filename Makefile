@@ -130,9 +130,8 @@ format: venv clang-format
 reproduce: venv engine
 	@for c in $(CONFIG); do \
 	  [ -f "$$c" ] || { echo "make reproduce: CONFIG file '$$c' does not exist (configs/ has: $$(ls configs/*.yaml | xargs -n1 basename | paste -sd ' ' -))" >&2; exit 2; }; \
-	  $(VENV)/bin/python -c 'import sys, yaml; yaml.safe_load(open(sys.argv[1]))' "$$c" 2>/dev/null || \
-	    { echo "make reproduce: CONFIG file '$$c' is not valid YAML:" >&2; \
-	      $(VENV)/bin/python -c 'import sys, yaml; yaml.safe_load(open(sys.argv[1]))' "$$c" 2>&1 | tail -n 4 >&2; exit 2; }; \
+	  err=$$($(VENV)/bin/python -c 'import sys, yaml; yaml.safe_load(open(sys.argv[1]))' "$$c" 2>&1) || \
+	    { echo "make reproduce: CONFIG file '$$c' is not valid YAML:" >&2; echo "$$err" | tail -n 4 >&2; exit 2; }; \
 	done
 	$(VENV)/bin/snakemake --cores $(CORES) --resources timing=$(TIMING) --configfile $(CONFIG) \
 	  --workflow-profile profiles/local $(SNAKEFLAGS)
