@@ -808,3 +808,44 @@ def test_findings_name_the_baselines_disagreement_with_the_paper():
     assert ("Spread above the paper's 1 % in 6 of 6 variants (median 7.5 %); the largest: mono generalized (30 %), "
             "mono+30lin standard (20 %), mono+30lin generalized (10 %), lognormal standard (5 %), "
             "lognormal generalized (4 %).") in text, text
+
+
+def test_multiplicity_table_says_where_both_policies_did_the_same_work(tmp_path):
+    """The multiplicity table gives the CPU-time ratio beside the wall-clock one, and names
+    the populations whose two policies did the same pair checks (within 1 %), whose ratio is
+    then the timing's spread; the initial states' table names a scene without its file's
+    .pop suffix."""
+    import pandas as pd
+
+    rr = script_module("render_report")
+    base = {"row": 1, "in_table1": False, "repeats": 5, "collisions_per_run": 1000, "sd_per_min": 1e6,
+            "rel_sd": 0.05, "mean_per_sec": 1e6, "ratio_to_standard_cpu": 1.0,
+            "events_per_collision": 3.0, "crossings_per_collision": 2.0, "peak_rss_bytes": 4e6,
+            "cells_per_side": 100, "area_fraction": 0.2, "levels": float("nan"), "method": "generalized",
+            "knob": "scale", "optimum": 1.0}
+    s = pd.DataFrame([
+        {**base, "population": "mono", "variant": "generalized-dedup", "mean_per_min": 60e6,
+         "mean_per_cpu_min": 62e6, "pair_checks_per_collision": 15.0},
+        {**base, "population": "mono", "variant": "generalized-recheck", "mean_per_min": 51e6,
+         "mean_per_cpu_min": 61e6, "pair_checks_per_collision": 15.05},
+        {**base, "population": "lognormal", "row": 5, "variant": "generalized-dedup", "mean_per_min": 50e6,
+         "mean_per_cpu_min": 50e6, "pair_checks_per_collision": 22.1},
+        {**base, "population": "lognormal", "row": 5, "variant": "generalized-recheck", "mean_per_min": 45e6,
+         "mean_per_cpu_min": 40e6, "pair_checks_per_collision": 31.8},
+    ])
+    _, _, mult = rr.table1_context(s, None)
+    by = {m["population"]: m for m in mult}
+    assert by["mono"]["same_work"] and not by["lognormal"]["same_work"]
+    assert by["mono"]["ratio"] == "0.85" and by["mono"]["ratio_cpu"] == "0.984", by["mono"]
+    note = rr.same_work_note(mult)
+    assert "in 1 of 2 populations: mono (0.85)" in note and "lognormal" not in note, note
+    assert rr.same_work_note([m for m in mult if not m["same_work"]]) == ""
+    # a scene's generation report names its .pop file
+    gen = []
+    for i, pop in enumerate(("scene-x.pop", "mono")):
+        p = tmp_path / f"g{i}.json"
+        p.write_text(json.dumps({"population": pop, "n": 10, "area_fraction": 0.2, "seconds": 0.1,
+                                 "placement": "insertion", "seed": 1}))
+        gen.append(str(p))
+    names = [r["population"] for r in rr.generation_context(gen)]
+    assert names == ["mono", "scene-x"], names

@@ -124,15 +124,34 @@ def table1_context(summary, paper):
     d = s[s["variant"] == "generalized-dedup"].set_index("population")
     c = s[s["variant"] == "generalized-recheck"].set_index("population")
     for pop in [p for p in d.index if p in c.index]:
+        cd, cc = d.loc[pop, "pair_checks_per_collision"], c.loc[pop, "pair_checks_per_collision"]
         mult.append({
             "population": pop, "row": int(d.loc[pop, "row"]) if finite(d.loc[pop, "row"]) else "",
             "dedup": f_pm(d.loc[pop, "mean_per_min"], d.loc[pop, "sd_per_min"]),
             "recheck": f_pm(c.loc[pop, "mean_per_min"], c.loc[pop, "sd_per_min"]),
             "ratio": f_num(c.loc[pop, "mean_per_min"] / d.loc[pop, "mean_per_min"], 3),
-            "checks_dedup": f_num(d.loc[pop, "pair_checks_per_collision"]),
-            "checks_recheck": f_num(c.loc[pop, "pair_checks_per_collision"]),
+            "ratio_cpu": f_num(c.loc[pop].get("mean_per_cpu_min", float("nan"))
+                               / d.loc[pop].get("mean_per_cpu_min", float("nan")), 3),
+            "checks_dedup": f_num(cd),
+            "checks_recheck": f_num(cc),
+            # both policies did the same work (no large disk met twice at these optima): what
+            # their ratio shows is the timing's noise, not a policy's cost
+            "same_work": bool(finite(cd) and finite(cc) and cd > 0 and abs(cc - cd) <= 0.01 * cd),
         })
     return rows, variants, mult
+
+
+def same_work_note(mult):
+    """The sentence under the multiplicity table naming the populations whose two policies did
+    the same pair checks a collision (within 1 %), so that their ratio reads as the spread of
+    the timing; "" when there are none."""
+    same = [m for m in mult if m["same_work"]]
+    if not same:
+        return ""
+    names = ", ".join(f"{m['population']} ({m['ratio']})" for m in same)
+    return (f"Both policies did the same pair checks a collision (within 1 %) in {len(same)} of "
+            f"{len(mult)} populations: {names}. There their wall-clock ratio is the spread of the "
+            f"timing, not a policy's cost; it says how far the other ratios can be trusted.")
 
 
 def methods_context(summary, primary):
@@ -256,7 +275,9 @@ def generation_context(paths):
     by_pop = {}
     for p in paths:
         g = read_json(p)
-        by_pop.setdefault(g.get("population", "?"), []).append(g)
+        pop = str(g.get("population", "?"))
+        # a scene's population is its file (scene-x.pop): named as the other tables name it
+        by_pop.setdefault(pop[:-4] if pop.endswith(".pop") else pop, []).append(g)
     rows = []
     for pop, gs in by_pop.items():
         phi = [g["area_fraction"] for g in gs if finite(g.get("area_fraction"))]
@@ -564,12 +585,12 @@ def build_context(a):
         table1 = pd.read_csv(a.table1) if a.table1 else None
         rows, variants, mult = table1_context(summary, paper)
         ctx.update(methods=methods_context(summary, a.primary), conclusion=conclusion(summary, a.primary))
-        ctx.update(t1_rows=rows, variants=variants, mult=mult,
+        ctx.update(t1_rows=rows, variants=variants, mult=mult, mult_note=same_work_note(mult),
                    findings=findings(summary, sweep, table1), shared=shared_cores(table1),
                    n_runs=len(table1) if table1 is not None else 0,
                    n_sweep=len(sweep) if sweep is not None else 0)
     else:
-        ctx.update(t1_rows=[], variants=[], mult=[], findings=[], shared=None, n_runs=0, n_sweep=0, methods=[],
+        ctx.update(t1_rows=[], variants=[], mult=[], mult_note="", findings=[], shared=None, n_runs=0, n_sweep=0, methods=[],
                    conclusion=[])
     if a.scaling:
         sc = pd.read_csv(a.scaling)
