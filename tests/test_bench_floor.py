@@ -36,3 +36,16 @@ def test_floor_refuses_a_bad_size(tmp_path):
     assert p.returncode != 0
     assert "--sizes" in p.stderr and "'many'" in p.stderr
     assert not out.exists()
+
+
+def test_floor_runs_the_pipeline_at_each_depth_and_refuses_a_bad_one(tmp_path):
+    out = tmp_path / "floor.json"
+    p = floor("--sizes", "1000", "--repeats", "1", "--events", "20000", "--depths", "4:2:1,8:4:2", "--out", out)
+    assert p.returncode == 0, p.stderr
+    d = json.loads(out.read_text())
+    assert [(r["mode"], r["depths"]) for r in d["rows"]] == [("chain", None), ("pipeline", [4, 2, 1]),
+                                                             ("pipeline", [8, 4, 2])]
+    for bad in ("4:4:1", "8:4", "x:2:1", "90:4:2"):
+        p = floor("--sizes", "1000", "--depths", bad, "--out", tmp_path / "bad.json")
+        assert p.returncode != 0 and "--depths" in p.stderr and repr(bad) in p.stderr, (bad, p.stderr)
+    assert not (tmp_path / "bad.json").exists()

@@ -21,15 +21,21 @@
  *   pipeline   the ideal in-order look-ahead, fed by the known stream: the
  *              records of the event R ahead, the cells and calendar
  *              neighbours of the event C ahead, the bodies in the cells of the
- *              event B ahead (R, C, B = 4, 2, 1), each stage reading only what
- *              the stage before asked for.
+ *              event B ahead (R, C, B = 4, 2, 1 unless given), each stage
+ *              reading only what the stage before asked for.
  * The engine's calendar knows the next events only partly (queue.h
- * hdmd_queue_soon), so its pipeline sits between the two.
+ * hdmd_queue_soon), so its pipeline sits between the two.  Why the depths
+ * matter: a stage reads what the stage before asked for (C - B events ago for
+ * the cells, B events ago for the bodies), so with a gap of one event an
+ * event cannot take less than one memory latency; deeper stages let the
+ * misses of several events overlap, up to what the core can keep in flight.
+ * The engine names the next event and the one after with some certainty (the
+ * deep look-ahead's 96 % and 93 % at 2e6), the events beyond less and less.
  *
- * usage: eventloop N chain|pipeline EVENTS
- *   prints one JSON line: n, mode, events, cpu_seconds (this process's CPU
- *   time of the timed loop), ns_per_event, checksum (so nothing is optimised
- *   away).  The arrays are 2 MB aligned and madvise'd for transparent huge
+ * usage: eventloop N chain|pipeline EVENTS [R C B]
+ *   prints one JSON line: n, mode, events, the depths, cpu_seconds (this
+ *   process's CPU time of the timed loop), ns_per_event, checksum (so nothing
+ *   is optimised away).  The arrays are 2 MB aligned and madvise'd for transparent huge
  *   pages, as the engine's big arrays are (memory/bigalloc.c).
  */
 #define _DEFAULT_SOURCE 1
@@ -116,8 +122,8 @@ static inline size_t cellof(int32_t cx, int32_t cy) { return (size_t)cy * W + (s
 
 int main(int argc, char **argv)
 {
-    if (argc != 4 || (strcmp(argv[2], "chain") && strcmp(argv[2], "pipeline"))) {
-        fprintf(stderr, "usage: eventloop N chain|pipeline EVENTS\n");
+    if ((argc != 4 && argc != 7) || (strcmp(argv[2], "chain") && strcmp(argv[2], "pipeline"))) {
+        fprintf(stderr, "usage: eventloop N chain|pipeline EVENTS [R C B]\n");
         return 2;
     }
     char *end;
@@ -133,7 +139,24 @@ int main(int argc, char **argv)
     }
     N = (size_t)nn;
     const int mode = strcmp(argv[2], "pipeline") ? 0 : 2; /* 2: all three stages */
-    const int R = 4, C = 2, B = 1;                        /* records, cells, bodies: events ahead */
+    int R = 4, C = 2, B = 1;                              /* records, cells, bodies: events ahead */
+    if (argc == 7) {
+        long v[3];
+        for (int k = 0; k < 3; k++) {
+            v[k] = strtol(argv[4 + k], &end, 10);
+            if (*end || v[k] < 1 || v[k] > 60) {
+                fprintf(stderr, "eventloop: %s = %s: give a depth of 1 .. 60 events\n", k ? k > 1 ? "B" : "C" : "R",
+                        argv[4 + k]);
+                return 2;
+            }
+        }
+        if (!(v[0] > v[1] && v[1] > v[2])) {
+            fprintf(stderr, "eventloop: depths R C B = %ld %ld %ld: give R > C > B (each stage reads the one before)\n",
+                    v[0], v[1], v[2]);
+            return 2;
+        }
+        R = (int)v[0], C = (int)v[1], B = (int)v[2];
+    }
     double rho = 10000.0 / 48400.0;
     W = (size_t)floor(sqrt(N / rho));
     NC = W * W;
@@ -239,8 +262,8 @@ int main(int argc, char **argv)
         link_(i, (size_t)hb[e]);
     }
     double t1 = ref_cpu_now();
-    printf("{\"n\": %zu, \"mode\": \"%s\", \"events\": %ld, \"cpu_seconds\": %.6f, \"ns_per_event\": %.3f, "
-           "\"checksum\": %.17g}\n",
-           N, argv[2], E, t1 - t0, 1e9 * (t1 - t0) / (double)E, acc);
+    printf("{\"n\": %zu, \"mode\": \"%s\", \"events\": %ld, \"depths\": [%d, %d, %d], \"cpu_seconds\": %.6f, "
+           "\"ns_per_event\": %.3f, \"checksum\": %.17g}\n",
+           N, argv[2], E, R, C, B, t1 - t0, 1e9 * (t1 - t0) / (double)E, acc);
     return 0;
 }
