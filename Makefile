@@ -153,7 +153,7 @@ table1-summary:
 	  awk -F'|' '{ for (i = 2; i <= 10; i++) gsub(/^ +| +$$|\*\*/, "", $$i); \
 	    printf "  %-4s %-12s %-12s %-16s %s\n", $$2, $$3, $$6, $$9, $$10 }'); \
 	  if [ -n "$$t1" ]; then echo; echo "Table 1, generalized over standard ($(REPORT_DIR)/index.md has the rates and how they were measured):"; echo "$$t1"; fi; \
-	  sed -n '/^> \*\*Timed on shared cores/,/^$$/p' $(REPORT_DIR)/index.md 2>/dev/null | sed 's/^> \{0,1\}/  /; s/\*\*//g'
+	  sed -n '/^> \*\*\(Timed on shared cores\|Nearly every run\)/,/^$$/p' $(REPORT_DIR)/index.md 2>/dev/null | sed 's/^> \{0,1\}/  /; s/\*\*//g'
 
 # The committed report: the same Snakefile with the three configs merged (Snakemake's
 # multiple --configfile), so `all` builds every section and render_report draws them in

@@ -757,22 +757,27 @@ def test_table1_carries_the_shared_cores_caveat(tmp_path):
     busy = pd.DataFrame({"cpu_fraction": [0.99, 0.6, 0.38, 0.95], "stopped_by_wall_limit": False,
                          "kT_kinetic": float("nan")})
     sh = rr.shared_cores(busy)
-    assert sh == {"busy": 2, "total": 4, "lowest": "38%"}
+    assert sh == {"busy": 2, "total": 4, "lowest": "38%", "mostly": True}
+    few = rr.shared_cores(pd.DataFrame({"cpu_fraction": [0.99] * 29 + [0.71]}))
+    assert few == {"busy": 1, "total": 30, "lowest": "71%", "mostly": False}
     assert rr.shared_cores(busy.assign(cpu_fraction=0.95)) is None
     assert rr.shared_cores(busy.drop(columns="cpu_fraction")) is None
     tpl = ROOT / "report" / "templates"
     env = jinja2.Environment(loader=jinja2.FileSystemLoader(str(tpl)), undefined=jinja2.Undefined)
     for name in ("report.md.j2", "report.html.j2"):
         src = (tpl / name).read_text()
-        i = src.index("{% if shared %}")
+        i = src.index("{% if shared and not shared.mostly %}")
         j = src.index("{% endif %}", i) + len("{% endif %}")
         piece = env.from_string(src[i:j])
         text = piece.render(shared=sh)
         assert "Timed on shared cores" in text and "2 of 4 repeat runs" in text and "lowest 38%" in text, text
         assert "TIMING=1" in text
         assert piece.render(shared=None).strip() == ""
+        quiet = piece.render(shared=few)
+        assert "Nearly every run on a core of its own" in quiet and "29 of 30" in quiet and "lowest 71%" in quiet
+        assert "TIMING=1" not in quiet and "Timed on shared cores" not in quiet
         if name == "report.md.j2":
-            caveat = text
+            caveat, quiet_md = text, quiet
     # and the console's summary at the end of make reproduce repeats it
     md = tmp_path / "index.md"
     md.write_text("# r\n\n## Table 1, side by side\n\n| 1 | mono | 1 | 1 | 1 | 1 | 1 | **1 ± 0** | 1 | 1 |\n\n"
@@ -780,6 +785,17 @@ def test_table1_carries_the_shared_cores_caveat(tmp_path):
     out = subprocess.run(["make", "-s", "-C", str(ROOT), "table1-summary", f"REPORT_DIR={tmp_path}"],
                          capture_output=True, text=True, check=True).stdout
     assert "  Timed on shared cores. 2 of 4 repeat runs" in out and "**" not in out, out
+    md.write_text(md.read_text().replace(caveat, quiet_md))
+    out = subprocess.run(["make", "-s", "-C", str(ROOT), "table1-summary", f"REPORT_DIR={tmp_path}"],
+                         capture_output=True, text=True, check=True).stdout
+    assert "  Nearly every run on a core of its own. 29 of 30" in out, out
+    # the findings repeat only a caveat that matters
+    empty = pd.DataFrame({"population": ["mono"], "row": [1], "method": ["generalized"], "variant": ["generalized"],
+                          "in_table1": [False], "rel_sd": [0.0], "area_fraction": [0.2]})
+    said = lambda t1: [f for f in rr.findings(empty, None, t1) if "of a core" in f]
+    assert len(said(busy)) == 1 and "TIMING=1" in said(busy)[0]
+    assert said(pd.DataFrame({"cpu_fraction": [0.99] * 29 + [0.71], "stopped_by_wall_limit": False,
+                              "kT_kinetic": float("nan")})) == []
 
 
 def test_findings_name_the_baselines_disagreement_with_the_paper():

@@ -180,7 +180,11 @@ def shared_cores(table1):
     busy = table1[table1["cpu_fraction"] < 0.9]
     if not len(busy):
         return None
-    return {"busy": len(busy), "total": len(table1), "lowest": f"{table1['cpu_fraction'].min():.0%}"}
+    # "mostly": more than a tenth of the runs disturbed (two timed runs at once on two cores made
+    # 179 of 200 in the run of 2026-12-24); below that (TIMING=1 on a quiet VM: 4 of 200) the few
+    # are named, with no advice to rerun
+    return {"busy": len(busy), "total": len(table1), "lowest": f"{table1['cpu_fraction'].min():.0%}",
+            "mostly": len(busy) > 0.1 * len(table1)}
 
 
 def findings(summary, sweep, table1):
@@ -251,7 +255,7 @@ def findings(summary, sweep, table1):
                        f"(the paper's population at its stated sizes: {target}).")
     if table1 is not None and len(table1):
         sh = shared_cores(table1)
-        if sh:
+        if sh and sh["mostly"]:
             out.append(f"{sh['busy']} of {sh['total']} repeat runs got less than 90 % of a core "
                        f"(lowest {sh['lowest']}): the cores were shared while "
                        "they were timed (by the workflow's own timed runs side by side, its "
