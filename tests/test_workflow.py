@@ -794,8 +794,14 @@ def test_table1_carries_the_shared_cores_caveat(tmp_path):
                           "in_table1": [False], "rel_sd": [0.0], "area_fraction": [0.2]})
     said = lambda t1: [f for f in rr.findings(empty, None, t1) if "of a core" in f]
     assert len(said(busy)) == 1 and "TIMING=1" in said(busy)[0]
-    assert said(pd.DataFrame({"cpu_fraction": [0.99] * 29 + [0.71], "stopped_by_wall_limit": False,
-                              "kT_kinetic": float("nan")})) == []
+    quiet_t1 = pd.DataFrame({"cpu_fraction": [0.99] * 29 + [0.71], "stopped_by_wall_limit": False,
+                             "kT_kinetic": float("nan")})
+    assert said(quiet_t1) == []
+    # and the spreads' advice: timing=1 where the runs shared cores, the host's tenants where not
+    spread = empty.assign(rel_sd=0.1)
+    tip = lambda t1: [f for f in rr.findings(spread, None, t1) if f.startswith("Spread")][0]
+    assert "timing=1" in tip(busy) and "timing=1" in tip(None)
+    assert "timing=1" not in tip(quiet_t1) and "other tenants" in tip(quiet_t1)
 
 
 def test_findings_name_the_baselines_disagreement_with_the_paper():

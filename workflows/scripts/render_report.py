@@ -225,9 +225,15 @@ def findings(summary, sweep, table1):
         named = ", ".join(f"{r['population']} {r['variant']} ({100 * r['rel_sd']:.2g} %)"
                           for _, r in top.head(5).iterrows())
         more = f"; the largest: {named}" if len(top) > 5 else f": {named}"
+        known = table1 is not None and "cpu_fraction" in table1 and table1["cpu_fraction"].notna().any()
+        sh = shared_cores(table1) if known else None
+        # with the runs on cores of their own, what is left is the host (other tenants of a VM)
+        why = ("a quieter machine (`--resources timing=1`)" if not known or (sh and sh["mostly"]) else
+               "a machine without other tenants (the repeats had their cores; on a shared VM the "
+               "host's other guests move the rates)")
         out.append(f"Spread above the paper's 1 % in {len(spread)} of {len(s)} variants (median "
                    f"{100 * spread['rel_sd'].median():.2g} %){more}. More collisions per repeat "
-                   "(repeats.target_seconds) or a quieter machine (`--resources timing=1`) narrow it.")
+                   f"(repeats.target_seconds) or {why} narrow it.")
     if sweep is not None and len(sweep):
         edge = []
         for (pop, var), g in sweep.groupby(["population", "variant"]):
