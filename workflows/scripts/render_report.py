@@ -171,11 +171,17 @@ def methods_context(summary, primary):
     return rows
 
 
+def has_cpu_fractions(table1):
+    """Whether the repeat runs' table says how much of a core each run got."""
+    return bool(table1 is not None and len(table1) and "cpu_fraction" in table1
+                and table1["cpu_fraction"].notna().any())
+
+
 def shared_cores(table1):
     """How many of the repeat runs got less than 90 % of a core while timed: None when the
     table has no CPU fractions or every run had its core, else {busy, total, lowest} (the
     caveat Table 1 carries beside it and in the findings)."""
-    if table1 is None or not len(table1) or "cpu_fraction" not in table1 or not table1["cpu_fraction"].notna().any():
+    if not has_cpu_fractions(table1):
         return None
     busy = table1[table1["cpu_fraction"] < 0.9]
     if not len(busy):
@@ -191,6 +197,7 @@ def findings(summary, sweep, table1):
     """What the numbers say where they differ from the paper, or need a caveat."""
     out = []
     s = summary
+    sh = shared_cores(table1)
     t1 = s[s["in_table1"].astype(bool)]
     gen = t1[(t1["method"] == "generalized") & t1["row"].notna()].set_index("population")
     for pop, r in gen.iterrows():
@@ -225,10 +232,8 @@ def findings(summary, sweep, table1):
         named = ", ".join(f"{r['population']} {r['variant']} ({100 * r['rel_sd']:.2g} %)"
                           for _, r in top.head(5).iterrows())
         more = f"; the largest: {named}" if len(top) > 5 else f": {named}"
-        known = table1 is not None and "cpu_fraction" in table1 and table1["cpu_fraction"].notna().any()
-        sh = shared_cores(table1) if known else None
         # with the runs on cores of their own, what is left is the host (other tenants of a VM)
-        why = ("a quieter machine (`--resources timing=1`)" if not known or (sh and sh["mostly"]) else
+        why = ("a quieter machine (`--resources timing=1`)" if not has_cpu_fractions(table1) or (sh and sh["mostly"]) else
                "a machine without other tenants (the repeats had their cores; on a shared VM the "
                "host's other guests move the rates)")
         out.append(f"Spread above the paper's 1 % in {len(spread)} of {len(s)} variants (median "
@@ -260,7 +265,6 @@ def findings(summary, sweep, table1):
             out.append(f"Row 4 (mono+200lin): achieved area fraction {r['area_fraction']:.4f} "
                        f"(the paper's population at its stated sizes: {target}).")
     if table1 is not None and len(table1):
-        sh = shared_cores(table1)
         if sh and sh["mostly"]:
             out.append(f"{sh['busy']} of {sh['total']} repeat runs got less than 90 % of a core "
                        f"(lowest {sh['lowest']}): the cores were shared while "
