@@ -54,7 +54,9 @@ def compared(path):
 @pytest.fixture(scope="module")
 def scenes(tmp_path_factory, hdmd):
     """name -> state file: three Table 1 populations from the engine's own
-    generator and two small scenes for allpairs (O(N) per scan)."""
+    generator, two small scenes for allpairs (O(N) per scan), and 40,000
+    disks for the deep look-ahead's tier (from 2^15 disks), whose calendar
+    holds list links back (engine/queue/queue.h, "pending")."""
     d = tmp_path_factory.mktemp("ckpt_states")
     out = {}
     for pop in ("mono+1x50", "mono+30lin", "mono"):
@@ -64,6 +66,7 @@ def scenes(tmp_path_factory, hdmd):
         out[pop] = p
     out["small-mono"] = states.write(d / "small-mono.xyz", states.mono(400, 0.45, seed=7))
     out["small-huge"] = states.write(d / "small-huge.xyz", states.huge(seed=8))
+    out["lattice-40k"] = states.write(d / "lattice-40k.xyz", states.mono_lattice(200, 200, 0.35, seed=9))
     return out
 
 
@@ -109,6 +112,8 @@ CASES = {
                                                        "--multiplicity", "recheck", "--queue", "heap4"]),
     "generalized-30lin-resets": ("mono+30lin", ["--method", "generalized", "--scale", "1",
                                                 "--reset-every", "3000"]),
+    # the deep tier: a checkpoint taken while the calendar holds a link back saves it as made
+    "generalized-deep-40k": ("lattice-40k", ["--method", "generalized", "--scale", "1"], 2001, 20000),
     # hgrid (issue 12): the recipe's levels, and levels forced (saved and checked on resume)
     "hgrid-1x50": ("mono+1x50", ["--method", "hgrid"]),
     "hgrid-30lin-L3-heap4": ("mono+30lin", ["--method", "hgrid", "--levels", "3", "--level-ratio", "2.5",

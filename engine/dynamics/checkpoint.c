@@ -115,15 +115,25 @@ static void put_queue(hdmd_buf *out, const hdmd_queue *q)
         PUT(q->e[k].id);
         PUT(q->e[k].partner);
     }
+    /* the links held back as made (queue.h "pending"): a checkpoint holds the
+     * calendar of a run that never deferred, whichever engine reads it */
     for (size_t k = 0; k < q->n; k++) {
-        const hdmd_qnode *nd = &q->nd[k];
-        PUT(nd->t);
-        PUT(nd->partner);
-        PUT(nd->next);
-        PUT(nd->prev);
-        PUT(nd->where);
+        const hdmd_qnode nd = q->npend ? hdmd_queue_settled_node(q, (int32_t)k) : q->nd[k];
+        PUT(nd.t);
+        PUT(nd.partner);
+        PUT(nd.next);
+        PUT(nd.prev);
+        PUT(nd.where);
     }
-    if (q->kind != HDMD_QUEUE_HEAP4) hdmd_buf_put(out, q->head, (q->nb + 1) * sizeof *q->head);
+    if (q->kind == HDMD_QUEUE_HEAP4) return;
+    if (!q->npend) {
+        hdmd_buf_put(out, q->head, (q->nb + 1) * sizeof *q->head);
+        return;
+    }
+    for (size_t slot = 0; slot <= q->nb; slot++) {
+        int32_t h = hdmd_queue_settled_head(q, slot);
+        PUT(h);
+    }
 }
 
 /* Read the calendar into q (made by hdmd_queue_init for the same n and
@@ -154,6 +164,7 @@ static int get_queue(hdmd_buf *in, hdmd_queue *q, char *err, size_t errlen)
     GET(q->tune_t0);
     q->nlist = (size_t)nlist;
     q->nover_finite = (size_t)nover;
+    q->npend = 0; /* what the run had held back was saved as linked (put_queue) */
     if (q->ecap < m) {
         hdmd_qentry *ne = realloc(q->e, (size_t)m * sizeof *ne);
         if (!ne) {

@@ -1057,6 +1057,18 @@ static void lookahead_deep(void *ctx)
     walk_ahead(s, 1, 1);
 }
 
+/* The list links the deep tier's calendar holds back (queue.h
+ * hdmd_queue_set_defer): the list head a new event is linked to was 54 % of
+ * the calendar update's samples at 2e6 (fourteenth pass); held back by one
+ * update, the head has an event's time to arrive.  Measured at 2e6
+ * (benchmarks/ab.py in turn, best of 10, 1M collisions; docs/PERFORMANCE-LOG.md,
+ * fifteenth pass): one link x1.04 to x1.07 (median of the rounds' ratios), two
+ * or three with the old head's node asked for too x1.04: no better, so one.
+ * Below the deep tier the heads are in cache and nothing is held back.  0
+ * turns it off (the same bits: tests/c/test_queue.c, benchmarks/samebits.py). */
+#ifndef HDMD_DEFER_LINKS
+#define HDMD_DEFER_LINKS 1
+#endif
 #ifndef HDMD_DEEP_FROM
 #define HDMD_DEEP_FROM 32768
 #endif
@@ -1077,6 +1089,7 @@ void hdmd_sim_lookahead(hdmd_sim *s)
     const int deep = s->n >= HDMD_DEEP_FROM, mid = s->n >= 8192;
     hdmd_queue_set_lookahead(&s->q, deep ? lookahead_deep : mid ? lookahead : NULL, s);
     hdmd_queue_set_per_bucket(&s->q, deep ? 32.0 : mid ? 8.0 : 4.0);
+    hdmd_queue_set_defer(&s->q, deep ? HDMD_DEFER_LINKS : 0);
 }
 
 /* Start loading the records of the disks whose events come next while this

@@ -192,6 +192,83 @@ static inline void unlink_slot(hdmd_queue *q, int32_t id)
     if (nx >= 0) q->nd[nx].prev = p;
 }
 
+/* ---- the links held back (queue.h "pending", hdmd_queue_set_defer) ------- */
+
+/* Forget ring entry r, the others keeping their order. */
+static inline void pend_drop(hdmd_queue *q, unsigned r)
+{
+    for (unsigned k = r + 1; k < q->npend; k++) {
+        q->pend[k - 1] = q->pend[k];
+        q->pend_slot[k - 1] = q->pend_slot[k];
+    }
+    q->npend--;
+}
+
+/* Make ring entry r's link (its head has arrived by now). */
+static inline void pend_link(hdmd_queue *q, unsigned r)
+{
+    const int32_t id = q->pend[r];
+    q->nd[id].where = HDMD_QUEUE_IN_LIST;
+    link_slot(q, id, q->pend_slot[r]);
+    pend_drop(q, r);
+}
+
+/* Hold back id's link to slot (its bucket b: cur < b < cur + nb), making the
+ * oldest held link first when the ring is full; counted as listed. */
+static inline void pend_push(hdmd_queue *q, int32_t id, size_t slot)
+{
+    if (q->npend == q->defer) pend_link(q, 0);
+    __builtin_prefetch(&q->head[slot], 1);
+    q->pend[q->npend] = id;
+    q->pend_slot[q->npend] = (uint32_t)slot;
+    q->npend++;
+    q->nd[id].where = HDMD_QUEUE_IN_PEND;
+    q->nlist++;
+}
+
+void hdmd_queue_settle(hdmd_queue *q)
+{
+    while (q->npend) pend_link(q, 0);
+}
+
+void hdmd_queue_set_defer(hdmd_queue *q, unsigned k)
+{
+    if (q->kind != HDMD_QUEUE_CALENDAR) k = 0;
+    if (k > HDMD_QUEUE_PEND) k = HDMD_QUEUE_PEND;
+    while (q->npend > k) pend_link(q, 0);
+    q->defer = k;
+}
+
+/* The head of slot's list once ring entries 0 .. r-1 are linked. */
+static int32_t head_before(const hdmd_queue *q, size_t slot, unsigned r)
+{
+    int32_t h = q->head[slot];
+    for (unsigned u = 0; u < r; u++)
+        if (q->pend_slot[u] == slot) h = q->pend[u];
+    return h;
+}
+
+int32_t hdmd_queue_settled_head(const hdmd_queue *q, size_t slot) { return head_before(q, slot, q->npend); }
+
+/* Replays pend_link over the ring: entry r's disk gets the head before it as
+ * next and its slot as prev, and that head gets the disk as prev. */
+hdmd_qnode hdmd_queue_settled_node(const hdmd_queue *q, int32_t id)
+{
+    hdmd_qnode nd = q->nd[id];
+    for (unsigned r = 0; r < q->npend; r++) {
+        const size_t slot = q->pend_slot[r];
+        const int32_t h = head_before(q, slot, r);
+        if (q->pend[r] == id) {
+            nd.where = HDMD_QUEUE_IN_LIST;
+            nd.next = h;
+            nd.prev = -1 - (int32_t)slot;
+        } else if (h == id) {
+            nd.prev = q->pend[r];
+        }
+    }
+    return nd;
+}
+
 /* The heap entry of id's event. */
 static inline hdmd_qentry entry_of(const hdmd_queue *q, int32_t id)
 {
@@ -206,6 +283,14 @@ static inline void take_out(hdmd_queue *q, int32_t id)
     case HDMD_QUEUE_IN_HEAP: cur_remove(q, (size_t)q->nd[id].prev); break;
     case HDMD_QUEUE_IN_LIST:
         unlink_slot(q, id);
+        q->nlist--;
+        break;
+    case HDMD_QUEUE_IN_PEND:
+        for (unsigned r = 0; r < q->npend; r++)
+            if (q->pend[r] == id) {
+                pend_drop(q, r);
+                break;
+            }
         q->nlist--;
         break;
     default:
@@ -272,6 +357,10 @@ void hdmd_queue_update(hdmd_queue *q, int32_t id, hdmd_real t, int32_t partner)
     take_out(q, id);
     q->nd[id].t = t;
     q->nd[id].partner = partner;
+    if (q->defer && b > q->cur && b - q->cur < (int64_t)q->nb) {
+        pend_push(q, id, (size_t)b & (q->nb - 1));
+        return;
+    }
     file_at(q, id, b);
 }
 
@@ -326,8 +415,14 @@ static void advance(hdmd_queue *q)
         q->year_end = q->cur + 1;
     }
     q->cur++;
-    if (q->cur >= q->year_end) sort_overflow(q);
+    if (q->cur >= q->year_end) {
+        hdmd_queue_settle(q); /* before overflow's links, which come after them */
+        sort_overflow(q);
+    }
     size_t slot = (size_t)q->cur & (q->nb - 1);
+    for (unsigned r = 0; r < q->npend;) /* the links held back into this bucket, in their order */
+        if (q->pend_slot[r] == slot) pend_link(q, r);
+        else r++;
     int32_t id = q->head[slot];
     q->head[slot] = -1;
     while (id >= 0) {
@@ -347,6 +442,7 @@ static void rebuild(hdmd_queue *q, double now, double w)
     q->iw = 1.0 / w;
     q->m = 0;
     q->nlist = q->nover_finite = 0;
+    q->npend = 0; /* every disk is filed anew below */
     for (size_t k = 0; k <= q->nb; k++) q->head[k] = -1;
     const double b = floor(now * q->iw);
     q->cur = b < 9.0e18 ? (int64_t)b : INT64_MAX; /* capped as bucket_of: no overflow in the cast */
@@ -488,6 +584,23 @@ int hdmd_queue_broken(const hdmd_queue *q, char *msg, size_t len)
             }
             prev = id;
         }
+    }
+    /* the links held back: each disk once, in its bucket's slot, counted as listed */
+    if (q->npend > q->defer || q->defer > HDMD_QUEUE_PEND)
+        BROKEN("calendar: %u links held back, at most %u (of %d)", q->npend, q->defer, HDMD_QUEUE_PEND);
+    for (unsigned r = 0; r < q->npend; r++) {
+        const int32_t id = q->pend[r];
+        if (id < 0 || id >= n || seen[id])
+            BROKEN("calendar: held-back link %u is disk %d, held twice or out of range", r, (int)id);
+        seen[id] = 1;
+        const hdmd_qnode *nd = &q->nd[id];
+        const int64_t b = bucket_of(q, nd->t);
+        if (nd->where != HDMD_QUEUE_IN_PEND || nd->partner < -2 || nd->partner >= n || isnan((double)nd->t) ||
+            !(b > q->cur && (uint64_t)b - (uint64_t)q->cur < (uint64_t)q->nb) ||
+            ((size_t)b & (q->nb - 1)) != q->pend_slot[r])
+            BROKEN("calendar: disk %d's held-back link to slot %u (event at t = %.17g, bucket %lld, current %lld)",
+                   (int)id, (unsigned)q->pend_slot[r], (double)nd->t, (long long)b, (long long)q->cur);
+        nlist++;
     }
     for (int32_t id = 0; id < n; id++)
         if (!seen[id]) BROKEN("calendar: disk %d is held nowhere", (int)id);

@@ -33,7 +33,9 @@
  *             disks, 32 in large systems: hdmd_queue_set_per_bucket, set by
  *             dynamics/events.c hdmd_sim_lookahead) and re-tuned as the rate
  *             changes, so the current bucket holds a handful of entries (a
- *             few dozen in large systems).
+ *             few dozen in large systems).  Large systems hold an update's
+ *             list link back until the next update (hdmd_queue_set_defer),
+ *             so that the list head it needs, a miss, can arrive meanwhile.
  *
  * Invariants:
  *   nodes:    CALENDAR: nd[id] holds disk id's event (t, partner) and its
@@ -57,8 +59,17 @@
  *             due before cur reaches year_end, when overflow is sorted out
  *             again; cur < year_end <= cur + nb (year_end saturates at
  *             INT64_MAX, "beyond any calendar", where it may equal cur);
- *             nlist counts the ids in lists, nover_finite those in overflow
- *             at a finite time; w > 0 and iw == 1 / w.
+ *             nlist counts the ids in lists and pending, nover_finite those
+ *             in overflow at a finite time; w > 0 and iw == 1 / w.
+ *   pending:  CALENDAR with defer > 0: pend[0 .. npend-1] (npend <= defer <=
+ *             HDMD_QUEUE_PEND, oldest first) are ids whose list link waits
+ *             (hdmd_queue_set_defer): where == HDMD_QUEUE_IN_PEND, their
+ *             event's bucket b has cur < b < cur + nb and pend_slot[r] ==
+ *             b mod nb, their next / prev are stale; making the links in
+ *             ring order (oldest first) gives exactly the lists of a calendar
+ *             that never deferred (hdmd_queue_settled_node says which), so
+ *             a deferral changes how the lists are held, never the order of
+ *             events, their ties included.
  *   Checked by hdmd_queue_broken (below), which says which one is broken.
  */
 #ifndef HDMD_QUEUE_H
@@ -90,14 +101,18 @@ typedef struct hdmd_qentry {
 
 /* Disk id's event and its place in the calendar (see the invariants). */
 /* hdmd_qnode.where: which part of the calendar holds a disk's event. */
-enum { HDMD_QUEUE_IN_HEAP = 0, HDMD_QUEUE_IN_LIST = 1, HDMD_QUEUE_IN_OVER = 2 };
+enum { HDMD_QUEUE_IN_HEAP = 0, HDMD_QUEUE_IN_LIST = 1, HDMD_QUEUE_IN_OVER = 2, HDMD_QUEUE_IN_PEND = 3 };
+
+/* The most list links a calendar holds back (hdmd_queue_set_defer). */
+#define HDMD_QUEUE_PEND 4
 
 typedef struct hdmd_qnode {
     hdmd_real t;
     int32_t partner;    /* as in hdmd_qentry                         */
     int32_t next, prev; /* list links (slot heads: -(slot+1)); prev
                                   is the heap position while in the heap    */
-    uint8_t where;      /* HDMD_QUEUE_IN_HEAP, _IN_LIST or _IN_OVER   */
+    uint8_t where;      /* HDMD_QUEUE_IN_HEAP, _IN_LIST, _IN_OVER or
+                           _IN_PEND                                 */
 } hdmd_qnode;
 
 typedef struct hdmd_queue {
@@ -119,6 +134,10 @@ typedef struct hdmd_queue {
     int64_t since_tune;
     double tune_t0;    /* read by nothing: kept only as a field of the checkpoint's layout */
     double per_bucket; /* events a bucket the width aims at (hdmd_queue_set_per_bucket) */
+    /* the links held back (hdmd_queue_set_defer), oldest first */
+    int32_t pend[HDMD_QUEUE_PEND];
+    uint32_t pend_slot[HDMD_QUEUE_PEND];
+    unsigned npend, defer;
     /* the look-ahead walk (hdmd_queue_ahead) and the hook hdmd_queue_top
      * calls before it returns (hdmd_queue_set_lookahead): hints, never state */
     int32_t pf[2];        /* the two walkers' disks (hdmd_queue_ahead) */
@@ -268,7 +287,9 @@ static inline void hdmd_queue_prefetch(const hdmd_queue *q, hdmd_real t)
  * A hint only. */
 static inline void hdmd_queue_prefetch_neighbours(const hdmd_queue *q, int32_t id)
 {
-    if (q->kind != HDMD_QUEUE_CALENDAR || q->nd[id].where == HDMD_QUEUE_IN_HEAP) return; /* the current bucket */
+    if (q->kind != HDMD_QUEUE_CALENDAR || q->nd[id].where == HDMD_QUEUE_IN_HEAP ||
+        q->nd[id].where == HDMD_QUEUE_IN_PEND) /* the current bucket, or no links yet */
+        return;
     int32_t p = q->nd[id].prev, nx = q->nd[id].next;
     if (p >= 0 && (size_t)p < q->n) __builtin_prefetch(&q->nd[p], 1);
     if (nx >= 0 && (size_t)nx < q->n) __builtin_prefetch(&q->nd[nx], 1);
@@ -291,6 +312,23 @@ static inline void hdmd_queue_set_lookahead(hdmd_queue *q, void (*fn)(void *), v
  * the event after next to be known), at the price of longer shifts per
  * insert (calendar.c). */
 static inline void hdmd_queue_set_per_bucket(hdmd_queue *q, double events) { q->per_bucket = events; }
+
+/* Hold back up to k (<= HDMD_QUEUE_PEND; 0: none, the default) list links
+ * of hdmd_queue_update: the list head an event is linked to is a miss at
+ * large N (4 bytes a bucket, 8 MB of heads at 2e6), which the update would
+ * wait for; held back, the head is asked for when the event is filed and
+ * the link is made k updates later, when it has arrived.  A speed-only
+ * knob: the lists come out as if linked at once (the invariant "pending").
+ * Links held back when k shrinks are made first. */
+void hdmd_queue_set_defer(hdmd_queue *q, unsigned k);
+/* Make every link held back (the calendar then holds what one that never
+ * deferred would). */
+void hdmd_queue_settle(hdmd_queue *q);
+/* Disk id's node, and the head of list slot (nb: overflow), as they will be
+ * once the links held back are made, without making them: what a checkpoint
+ * saves (dynamics/checkpoint.c), so that it holds no pending state. */
+hdmd_qnode hdmd_queue_settled_node(const hdmd_queue *q, int32_t id);
+int32_t hdmd_queue_settled_head(const hdmd_queue *q, size_t slot);
 
 /* After e[] was read back verbatim from a checkpoint (which may come from an
  * engine whose current bucket was always a heap): put it in this engine's

@@ -58,19 +58,64 @@ static void as_old_checkpoint(hdmd_queue *q)
     hdmd_queue_restored(q);
 }
 
+/* Whether def, which holds links back (hdmd_queue_set_defer), is cal once
+ * they are made (queue.h "pending"): the same current bucket, and every
+ * node and list head as hdmd_queue_settled_node / _head say, bit for bit
+ * (but the next link of a disk in the current bucket, which nothing reads). */
+static int settles_to(const hdmd_queue *def, const hdmd_queue *cal, char *why, size_t len)
+{
+    if (def->m != cal->m || def->cur != cal->cur || def->year_end != cal->year_end || def->nlist != cal->nlist ||
+        def->nover_finite != cal->nover_finite || def->w != cal->w) {
+        snprintf(why, len, "the calendars' state differs (m %zu / %zu, cur %lld / %lld, nlist %zu / %zu)", def->m,
+                 cal->m, (long long)def->cur, (long long)cal->cur, def->nlist, cal->nlist);
+        return 0;
+    }
+    for (size_t k = 0; k < cal->m; k++)
+        if (def->e[k].t != cal->e[k].t || def->e[k].id != cal->e[k].id || def->e[k].partner != cal->e[k].partner) {
+            snprintf(why, len, "entry %zu of the current bucket differs", k);
+            return 0;
+        }
+    for (int32_t id = 0; id < (int32_t)cal->n; id++) {
+        const hdmd_qnode a = hdmd_queue_settled_node(def, id), *b = &cal->nd[id];
+        /* a disk in the current bucket keeps a stale next (queue.h): not compared */
+        if (a.t != b->t || a.partner != b->partner || (b->where != HDMD_QUEUE_IN_HEAP && a.next != b->next) ||
+            a.prev != b->prev || a.where != b->where) {
+            snprintf(why, len, "disk %d's node settles to (next %d, prev %d, where %d), not (%d, %d, %d)", (int)id,
+                     (int)a.next, (int)a.prev, (int)a.where, (int)b->next, (int)b->prev, (int)b->where);
+            return 0;
+        }
+    }
+    for (size_t slot = 0; slot <= cal->nb; slot++)
+        if (hdmd_queue_settled_head(def, slot) != cal->head[slot]) {
+            snprintf(why, len, "slot %zu's head settles to %d, not %d", slot, (int)hdmd_queue_settled_head(def, slot),
+                     (int)cal->head[slot]);
+            return 0;
+        }
+    return 1;
+}
+
 /* One scenario: n disks, `steps` events; `clump` of them share one time
- * every so often (equal times: a bucket far past HDMD_QUEUE_RUN). */
+ * every so often (equal times: a bucket far past HDMD_QUEUE_RUN).  Beside
+ * the calendar and the heap, a calendar holding up to `defer` links back
+ * (the knob cycling through 0 .. HDMD_QUEUE_PEND now and then) must give
+ * the same events, (t, disk, partner), and settle to the calendar's lists. */
 static int scenario(const char *name, size_t n, int steps, size_t clump, double p_inf, int tune, double per_bucket,
-                    double *run_mean_out)
+                    unsigned defer, double *run_mean_out)
 {
     int32_t *orig = malloc(n * sizeof *orig);
     for (size_t k = 0; k < n; k++) orig[k] = (int32_t)((k * 7919) % n); /* n prime to 7919 */
-    hdmd_queue cal, ref;
-    if (hdmd_queue_init(&cal, n, HDMD_QUEUE_CALENDAR, orig) || hdmd_queue_init(&ref, n, HDMD_QUEUE_HEAP4, orig)) {
+    hdmd_queue cal, ref, def;
+    if (hdmd_queue_init(&cal, n, HDMD_QUEUE_CALENDAR, orig) || hdmd_queue_init(&ref, n, HDMD_QUEUE_HEAP4, orig) ||
+        hdmd_queue_init(&def, n, HDMD_QUEUE_CALENDAR, orig)) {
         printf("check %s FAIL init\n", name);
         return 1;
     }
-    if (per_bucket > 0) hdmd_queue_set_per_bucket(&cal, per_bucket); /* large systems' wider buckets */
+    if (per_bucket > 0) { /* large systems' wider buckets */
+        hdmd_queue_set_per_bucket(&cal, per_bucket);
+        hdmd_queue_set_per_bucket(&def, per_bucket);
+    }
+    hdmd_queue_set_defer(&def, defer);
+    size_t held = 0; /* steps at which def held a link back */
     double run_sum = 0;
     double now = 0;
     size_t at_zero = 0;
@@ -80,6 +125,7 @@ static int scenario(const char *name, size_t n, int steps, size_t clump, double 
         int32_t p = urand() < 0.5 ? -1 : (int32_t)((k + 1) % n);
         hdmd_queue_update(&cal, (int32_t)k, t, p);
         hdmd_queue_update(&ref, (int32_t)k, t, p);
+        hdmd_queue_update(&def, (int32_t)k, t, p);
     }
     int bad = 0, big = 0;
     /* before a width is chosen only the events at t = 0 are in the current
@@ -90,14 +136,26 @@ static int scenario(const char *name, size_t n, int steps, size_t clump, double 
                at_zero);
         bad = 1;
     }
-    if (tune) hdmd_queue_tune(&cal, now); /* the engine's way; untuned, the first top chooses the width */
+    if (tune) { /* the engine's way; untuned, the first top chooses the width */
+        hdmd_queue_tune(&cal, now);
+        hdmd_queue_tune(&def, now);
+    }
     for (int step = 0; step < steps && !bad; step++) {
-        hdmd_qentry a = hdmd_queue_top(&cal), b = hdmd_queue_top(&ref);
+        if (step % 4999 == 4998) hdmd_queue_set_defer(&def, (def.defer + 1) % (HDMD_QUEUE_PEND + 1));
+        hdmd_qentry a = hdmd_queue_top(&cal), b = hdmd_queue_top(&ref), c = hdmd_queue_top(&def);
+        if (a.t != c.t || a.id != c.id || a.partner != c.partner) {
+            printf("check %s FAIL step %d: calendar (%.17g, %d, %d), holding %u links back (%.17g, %d, %d)\n", name,
+                   step, a.t, a.id, a.partner, def.defer, c.t, c.id, c.partner);
+            bad = 1;
+            break;
+        }
+        held += def.npend > 0;
         if (isinf(a.t) && isinf(b.t)) { /* nothing left (the engine stops): start them all again */
             for (size_t k = 0; k < n; k++) {
                 double t = now + urand();
                 hdmd_queue_update(&cal, (int32_t)k, t, -1);
                 hdmd_queue_update(&ref, (int32_t)k, t, -1);
+                hdmd_queue_update(&def, (int32_t)k, t, -1);
             }
             continue;
         }
@@ -108,7 +166,9 @@ static int scenario(const char *name, size_t n, int steps, size_t clump, double 
             break;
         }
         char why[256];
-        if (step % 61 == 0 && (hdmd_queue_broken(&cal, why, sizeof why) || hdmd_queue_broken(&ref, why, sizeof why))) {
+        if (step % (n < 100 ? 1 : 61) == 0 &&
+            (hdmd_queue_broken(&cal, why, sizeof why) || hdmd_queue_broken(&ref, why, sizeof why) ||
+             hdmd_queue_broken(&def, why, sizeof why) || !settles_to(&def, &cal, why, sizeof why))) {
             printf("check %s FAIL step %d: hdmd_queue_broken: %s\n", name, step, why);
             bad = 1;
             break;
@@ -131,16 +191,27 @@ static int scenario(const char *name, size_t n, int steps, size_t clump, double 
             int32_t id = (int32_t)(urand() * n);
             hdmd_queue_update(&cal, id, tclump, -1);
             hdmd_queue_update(&ref, id, tclump, -1);
+            hdmd_queue_update(&def, id, tclump, -1);
         }
         for (int r = 0; r < 3; r++) {
             if (ids[r] < 0) continue;
             double u = urand(), t = u < p_inf ? INFINITY : now + (u < 0.05 ? 0 : 3.0 * urand() / (double)n * 4.0);
+            if (urand() < 0.01 && isfinite(t)) /* past the coming buckets: overflow, sorted out a year on */
+                t = now + (1.0 + urand()) * (double)cal.nb * cal.w;
             int32_t p = urand() < 0.4 ? -1 : (int32_t)(urand() * n);
             if (p == ids[r]) p = -1;
             hdmd_queue_update(&cal, ids[r], t, p);
             hdmd_queue_update(&ref, ids[r], t, p);
+            hdmd_queue_update(&def, ids[r], t, p);
         }
-        if (step % 1009 == 0) as_old_checkpoint(&cal);
+        if (step % 1009 == 0) {
+            as_old_checkpoint(&cal);
+            as_old_checkpoint(&def);
+        }
+    }
+    if (!bad && defer && steps > 1000 && held < (size_t)steps / 4) {
+        printf("check %s FAIL: a link was held back at only %zu of %d steps\n", name, held, steps);
+        bad = 1;
     }
     if (!bad && clump > HDMD_QUEUE_RUN && !big) {
         printf("check %s FAIL: the current bucket never held more than %d entries\n", name, HDMD_QUEUE_RUN);
@@ -148,9 +219,12 @@ static int scenario(const char *name, size_t n, int steps, size_t clump, double 
     }
     double run_mean = run_sum / steps;
     if (run_mean_out) *run_mean_out = run_mean;
-    if (!bad) printf("check %s ok (%d events, %.2f in the current bucket on average)\n", name, steps, run_mean);
+    if (!bad)
+        printf("check %s ok (%d events, %.2f in the current bucket on average, links held back at %zu)\n", name, steps,
+               run_mean, held);
     hdmd_queue_free(&cal);
     hdmd_queue_free(&ref);
+    hdmd_queue_free(&def);
     free(orig);
     return bad;
 }
@@ -225,11 +299,14 @@ static int damage(void)
     if (hdmd_queue_init(&q, n, HDMD_QUEUE_CALENDAR, orig)) return 1;
     for (size_t k = 0; k < n; k++) hdmd_queue_update(&q, (int32_t)k, k % 50 == 0 ? INFINITY : 10 * urand(), -1);
     hdmd_queue_tune(&q, 0);
-    for (int step = 0; step < 3000; step++) { /* a calendar in mid-run: lists, overflow, a current bucket */
+    hdmd_queue_set_defer(&q, 2); /* and links held back */
+    /* a calendar in mid-run: lists, overflow, a current bucket of two or
+     * more, a link held back (stepped on until it has them all) */
+    for (int step = 0; step < 3000 || (step < 100000 && (q.m < 2 || q.npend == 0)); step++) {
         hdmd_qentry a = hdmd_queue_top(&q);
         hdmd_queue_update(&q, a.id, a.t + (urand() < 0.05 ? 1000 : 10) * urand(), -1); /* some past the lists */
+        (void)hdmd_queue_top(&q);
     }
-    (void)hdmd_queue_top(&q);
     char why[256];
     int bad = 0;
     if (hdmd_queue_broken(&q, why, sizeof why)) {
@@ -243,8 +320,9 @@ static int damage(void)
         if (inlist < 0 && q.nd[id].where == HDMD_QUEUE_IN_LIST) inlist = id;
         if (inover < 0 && q.nd[id].where == HDMD_QUEUE_IN_OVER && isfinite(q.nd[id].t)) inover = id;
     }
-    if (inlist < 0 || inover < 0 || q.m < 2) {
-        printf("check damage FAIL: no list, overflow or current bucket to damage (%d %d %zu)\n", inlist, inover, q.m);
+    if (inlist < 0 || inover < 0 || q.m < 2 || q.npend == 0) {
+        printf("check damage FAIL: no list, overflow, current bucket or held-back link to damage (%d %d %zu %u)\n",
+               inlist, inover, q.m, q.npend);
         free(orig);
         return 1;
     }
@@ -288,6 +366,14 @@ static int damage(void)
     TRY("partner", q.nd[inlist].partner = (int32_t)n, q.nd[inlist].partner = p);
     int32_t nx = q.nd[inlist].next;
     TRY("list_link", q.nd[inlist].next = inlist, q.nd[inlist].next = nx);
+    const int32_t held = q.pend[0];
+    const uint32_t slot = q.pend_slot[0];
+    const unsigned np = q.npend;
+    TRY("held_slot", q.pend_slot[0] = (slot + 1) & (uint32_t)(q.nb - 1), q.pend_slot[0] = slot);
+    TRY("held_where", q.nd[held].where = HDMD_QUEUE_IN_LIST, q.nd[held].where = HDMD_QUEUE_IN_PEND);
+    TRY("held_twice", q.pend[0] = q.e[0].id, q.pend[0] = held);
+    TRY("held_count", q.npend = q.defer + 1, q.npend = np);
+    TRY("held_lost", q.npend = 0, q.npend = np);
 #undef TRY
     if (!bad && hdmd_queue_broken(&q, why, sizeof why)) {
         printf("check damage FAIL: not undone: %s\n", why);
@@ -319,8 +405,8 @@ int main(void)
 {
     int bad = 0;
     double four = 0, wide = 0;
-    bad |= scenario("few_per_bucket", 2003, 200000, 0, 0.0, 1, 0, &four);
-    bad |= scenario("wide_per_bucket", 2003, 200000, 0, 0.0, 1, 32, &wide);
+    bad |= scenario("few_per_bucket", 2003, 200000, 0, 0.0, 1, 0, 1, &four);
+    bad |= scenario("wide_per_bucket", 2003, 200000, 0, 0.0, 1, 32, 2, &wide);
     /* the knob must reach the bucket: eight times the events a bucket, at
      * least twice the entries in the current one on average */
     if (!(wide > 2 * four)) {
@@ -328,11 +414,12 @@ int main(void)
                wide, four);
         bad = 1;
     } else printf("check wider_buckets ok (%.2f entries against %.2f)\n", wide, four);
-    bad |= scenario("clumps_past_the_run", 2003, 200000, 200, 0.0, 1, 0, NULL);
-    bad |= scenario("wide_and_clumps", 2003, 200000, 200, 0.0, 1, 32, NULL);
-    bad |= scenario("infinities", 509, 100000, 40, 0.05, 1, 0, NULL);
-    bad |= scenario("tiny", 3, 20000, 2, 0.1, 1, 0, NULL);
-    bad |= scenario("never_tuned", 2003, 200000, 0, 0.0, 0, 0, NULL);
+    bad |= scenario("clumps_past_the_run", 2003, 200000, 200, 0.0, 1, 0, 3, NULL);
+    bad |= scenario("wide_and_clumps", 2003, 200000, 200, 0.0, 1, 32, HDMD_QUEUE_PEND, NULL);
+    bad |= scenario("infinities", 509, 100000, 40, 0.05, 1, 0, HDMD_QUEUE_PEND, NULL);
+    bad |= scenario("tiny", 3, 20000, 2, 0.1, 1, 0, 1, NULL);
+    bad |= scenario("small", 61, 100000, 0, 0.0, 1, 0, 2, NULL); /* checked at every step */
+    bad |= scenario("never_tuned", 2003, 200000, 0, 0.0, 0, 0, 2, NULL);
     bad |= peek();
     bad |= damage();
     return bad;
