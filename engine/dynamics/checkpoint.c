@@ -4,7 +4,8 @@
  * (x, y, vx, vy, t, r, ivx, ivy: its lazy clock included) and event record
  * (ct, xt, rt, m, cj, ccnt, cnt, cx, cy, kx, ky, xd), the internal order
  * orig[], the options, origin and now, refresh_len, R0, the counters and the
- * loop's own counters, and the calendar as it is (below).  Not saved,
+ * loop's own counters, and the calendar as it is (below; the list links it
+ * holds back as made, queue.h "pending").  Not saved,
  * because it is rebuilt from the above: geom (from r), the registry (from
  * cx, cy and the geometry; the order of a cell's registrations only changes
  * the order of a scan, whose result is a minimum by (t, key)), the
