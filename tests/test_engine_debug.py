@@ -9,6 +9,7 @@ simulation, an event not filed in the calendar, a stale 1/v; since session 15
 a clock of -inf, a flight of more than half the box since the clock, an event
 time NaN, a position outside the box), so a checker that checks nothing fails here.  A checkpoint's
 restore asks the same checker of every disk (tests/test_fuzz.py)."""
+import json
 import os
 import subprocess
 
@@ -48,6 +49,19 @@ def test_debug_engine_keeps_every_invariant(run, debug_engine, tmp_path):
     p = subprocess.run([debug_engine, "run", "--state", str(path), "--method", method, *map(str, opts),
                         "--collisions", "3000", "--quiet"], capture_output=True, text=True, timeout=600)
     assert p.returncode == 0, p.stderr
+
+
+def test_debug_engine_keeps_the_deep_tiers_calendar(debug_engine, tmp_path):
+    """From 2^15 disks the calendar holds list links back (engine/queue/queue.h, "pending"):
+    a run long enough for several of the debug build's full checks (every n + 1 events) with
+    links held at each."""
+    path = states.write(tmp_path / "s.xyz", states.mono_lattice(200, 200, 0.35, seed=9))
+    summ = tmp_path / "s.json"
+    p = subprocess.run([debug_engine, "run", "--state", str(path), "--method", "generalized", "--scale", "1",
+                        "--collisions", "100000", "--summary", str(summ), "--quiet"],
+                       capture_output=True, text=True, timeout=600)
+    assert p.returncode == 0, p.stderr
+    assert json.loads(summ.read_text())["events"] > 4 * 40001   # four full checks or more
 
 
 @pytest.fixture(scope="module")
