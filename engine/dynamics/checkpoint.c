@@ -117,7 +117,8 @@ static void put_queue(hdmd_buf *out, const hdmd_queue *q)
         PUT(q->e[k].partner);
     }
     /* the links held back as made (queue.h "pending"): a checkpoint holds the
-     * calendar of a run that never deferred, whichever engine reads it */
+     * lists of a run that never deferred, whichever engine reads it (only the
+     * stale next of a disk in the current bucket, read by nothing, may differ) */
     for (size_t k = 0; k < q->n; k++) {
         const hdmd_qnode nd = q->npend ? hdmd_queue_settled_node(q, (int32_t)k) : q->nd[k];
         PUT(nd.t);

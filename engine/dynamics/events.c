@@ -1061,7 +1061,7 @@ static void lookahead_deep(void *ctx)
  * hdmd_queue_set_defer): the list head a new event is linked to was 54 % of
  * the calendar update's samples at 2e6 (fourteenth pass); held back by one
  * update, the head has an event's time to arrive.  Measured at 2e6
- * (benchmarks/ab.py in turn, best of 10, 1M collisions; docs/PERFORMANCE-LOG.md,
+ * (benchmarks/ab.py in turn, 10 rounds of 1M collisions; docs/PERFORMANCE-LOG.md,
  * fifteenth pass): one link x1.04 to x1.07 (median of the rounds' ratios), two
  * or three with the old head's node asked for too x1.04: no better, so one.
  * Below the deep tier the heads are in cache and nothing is held back.  0
