@@ -226,7 +226,9 @@ static inline void pend_push(hdmd_queue *q, int32_t id, size_t slot)
     q->nlist++;
 }
 
-void hdmd_queue_settle(hdmd_queue *q)
+/* Make every link held back (the calendar then holds what one that never
+ * deferred would). */
+static void settle(hdmd_queue *q)
 {
     while (q->npend) pend_link(q, 0);
 }
@@ -416,7 +418,7 @@ static void advance(hdmd_queue *q)
     }
     q->cur++;
     if (q->cur >= q->year_end) {
-        hdmd_queue_settle(q); /* before overflow's links, which come after them */
+        settle(q); /* before overflow's links, which come after them */
         sort_overflow(q);
     }
     size_t slot = (size_t)q->cur & (q->nb - 1);

@@ -321,9 +321,6 @@ static inline void hdmd_queue_set_per_bucket(hdmd_queue *q, double events) { q->
  * knob: the lists come out as if linked at once (the invariant "pending").
  * Links held back when k shrinks are made first. */
 void hdmd_queue_set_defer(hdmd_queue *q, unsigned k);
-/* Make every link held back (the calendar then holds what one that never
- * deferred would). */
-void hdmd_queue_settle(hdmd_queue *q);
 /* Disk id's node, and the head of list slot (nb: overflow), as they will be
  * once the links held back are made, without making them: what a checkpoint
  * saves (dynamics/checkpoint.c), so that it holds no pending state. */
