@@ -39,10 +39,12 @@
  *
  * Invariants:
  *   nodes:    CALENDAR: nd[id] holds disk id's event (t, partner) and its
- *             place, one 24-byte record a disk (double build), so that filing
- *             an event touches one cache line (two for a quarter of the
- *             disks, whose record straddles one), not four as with separate
- *             arrays (at N = 2e6 each is a miss); HEAP4 keeps the event in
+ *             place, one 32-byte record a disk, two to a cache line, so that
+ *             filing an event or walking a list touches one line a node, not
+ *             four as with separate arrays (at N = 2e6 each is a miss); at
+ *             21 bytes packed to 24 a quarter of the nodes straddled two
+ *             lines, and the 8 bytes of padding paid x1.04 at 2e6
+ *             (docs/PERFORMANCE-LOG.md, sixteenth pass); HEAP4 keeps the event in
  *             e[] only and nd[id].prev is its position there (nd[id].t is not
  *             kept: read e[nd[id].prev]);
  *   heap:     HEAP4, and CALENDAR when m > HDMD_QUEUE_RUN: e[0 .. m-1] is a
@@ -106,14 +108,17 @@ enum { HDMD_QUEUE_IN_HEAP = 0, HDMD_QUEUE_IN_LIST = 1, HDMD_QUEUE_IN_OVER = 2, H
 /* The most list links a calendar holds back (hdmd_queue_set_defer). */
 #define HDMD_QUEUE_PEND 4
 
+/* 32-byte nodes (the _Alignas), so that none straddles a line (invariant
+ * "nodes") */
 typedef struct hdmd_qnode {
-    hdmd_real t;
+    _Alignas(32) hdmd_real t;
     int32_t partner;    /* as in hdmd_qentry                         */
     int32_t next, prev; /* list links (slot heads: -(slot+1)); prev
                                   is the heap position while in the heap    */
     uint8_t where;      /* HDMD_QUEUE_IN_HEAP, _IN_LIST, _IN_OVER or
                            _IN_PEND                                 */
 } hdmd_qnode;
+_Static_assert(sizeof(hdmd_qnode) == 32, "a calendar node is half a cache line (invariant \"nodes\")");
 
 typedef struct hdmd_queue {
     hdmd_queue_kind kind;
