@@ -64,7 +64,7 @@ def main():
         chains = sorted({int(c) for c in a.chains.split(",") if c.strip()} | {1})
     except ValueError:
         die(f"latency: --chains = {a.chains!r}: give counts from 1 to 64, comma-separated")
-    if chains[-1] > 64:
+    if chains[0] < 1 or chains[-1] > 64:
         die(f"latency: --chains = {a.chains!r}: give counts from 1 to 64, comma-separated")
     exe = compile_reference(SRC, ROOT / "results" / "bench", "hdmd-bench-latency")
     runs = [(s, "huge", 1) for s in sizes] + [(max(sizes), "small", 1)]

@@ -43,7 +43,7 @@
  *             filing an event or walking a list touches one line a node, not
  *             four as with separate arrays (at N = 2e6 each is a miss); at
  *             21 bytes packed to 24 a quarter of the nodes straddled two
- *             lines, and the 8 bytes of padding paid x1.04 at 2e6
+ *             lines, and the padding (8 bytes in the double build) paid x1.04 at 2e6
  *             (docs/PERFORMANCE-LOG.md, sixteenth pass); HEAP4 keeps the event in
  *             e[] only and nd[id].prev is its position there (nd[id].t is not
  *             kept: read e[nd[id].prev]);
