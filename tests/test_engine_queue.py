@@ -9,7 +9,9 @@ of all n disks must not sit in the current bucket (it would grow to n entries: 2
 disk at the peak at N = 2e6).  The event logs of whole runs under both (`--queue`) are compared in
 tests/test_engine_sequence.py; this test finds a wrong order long before a run would.  The peek of the deep look-ahead
 (queue.h hdmd_queue_soon: the next bucket's two earliest disks, as the walkers saw them) is
-a hint the logs cannot check, so it is checked here, at every bucket end.
+a hint the logs cannot check, so it is checked here, at every bucket end; so is the walk
+(queue.h hdmd_queue_walk_half, half of four walkers a step an event, as the deep look-ahead
+steps it): a bucket's disks must have been reached before it is due.
 """
 
 
@@ -17,7 +19,7 @@ def test_calendar_gives_the_heaps_order(c_unit):
     rc, lines, out = c_unit("test_queue")
     names = {ln.split()[1] for ln in lines}
     assert {"few_per_bucket", "wide_per_bucket", "wider_buckets", "clumps_past_the_run", "wide_and_clumps",
-            "infinities", "tiny", "never_tuned", "peek"} <= names, out
+            "infinities", "tiny", "never_tuned", "peek", "walk"} <= names, out
     # queue.h's invariants, as hdmd_queue_broken checks them for the debug build and a
     # checkpoint's restore: each kind of damage is named
     assert {"damage_width", "damage_inverse_width", "damage_current_bucket_late", "damage_current_bucket_early",

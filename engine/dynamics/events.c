@@ -950,23 +950,23 @@ static inline int next_cells(const hdmd_sim *s, const hdmd_disk *dn, int32_t *ce
     return 9;
 }
 
-/* One disk of a coming bucket a step, walker w's (queue.h
- * hdmd_queue_ahead, with track for the deep look-ahead's peek): its records
- * asked for, so that they are in cache when the calendar moves the bucket
- * into its sorted run. */
-static inline void walk_ahead(hdmd_sim *s, int w, int track)
+/* A disk a walker of the coming buckets reached (queue.h hdmd_queue_ahead):
+ * its records asked for, so that they are in cache when the calendar moves
+ * its bucket into the sorted run.  always_inline, as every helper here made
+ * of prefetches alone: gcc finds such a function free of side effects (ipa
+ * pure-const) and deletes its calls; so lost, the partner's prefetch was
+ * missing from both look-aheads from the seventh pass to the seventeenth,
+ * which found it by counting the binary's prefetches. */
+static inline __attribute__((always_inline)) void prefetch_walked(const hdmd_sim *s, int32_t a)
 {
-    int32_t a = hdmd_queue_ahead(&s->q, w, track);
-    if (a >= 0) {
-        __builtin_prefetch(&s->d[a], 1);
-        __builtin_prefetch(&s->b[a], 1);
-        __builtin_prefetch(&s->q.nd[a], 1);
-    }
+    __builtin_prefetch(&s->d[a], 1);
+    __builtin_prefetch(&s->b[a], 1);
+    __builtin_prefetch(&s->q.nd[a], 1);
 }
 
 /* The partner of the next event's disk dn: its records, which its collision
  * will read and rescan, and its calendar node (hdmd_queue_prefetch_neighbours). */
-static inline void prefetch_partner(const hdmd_sim *s, const hdmd_disk *dn)
+static inline __attribute__((always_inline)) void prefetch_partner(const hdmd_sim *s, const hdmd_disk *dn)
 {
     if (dn->cj >= 0) {
         __builtin_prefetch(&s->b[dn->cj]);
@@ -976,16 +976,14 @@ static inline void prefetch_partner(const hdmd_sim *s, const hdmd_disk *dn)
 }
 
 /* The look-ahead of mid-sized systems (hdmd_queue_top calls it, see
- * hdmd_sim_lookahead): the cells and partner of the next event's disk
- * (whose record prefetch_soon asked for an event ago), and one disk of the
- * next bucket a step.  Touches no state. */
+ * hdmd_sim_lookahead): the cells of the next event's disk, and one disk of
+ * the next bucket a step.  Touches no state. */
 static void lookahead(void *ctx)
 {
     hdmd_sim *s = ctx;
     int32_t ids[1];
     if (hdmd_queue_soon(&s->q, ids, 1, 0) && s->use_cells) {
         const hdmd_disk *dn = &s->d[ids[0]];
-        prefetch_partner(s, dn);
         /* its 3x3 block's rows (at the box's edges a row of the other side
          * is the one missed: not worth the wrap) */
         const size_t nc = (size_t)s->ncx * (size_t)s->ncy, w = (size_t)s->ncx;
@@ -994,12 +992,14 @@ static void lookahead(void *ctx)
         if (c + w - 1 < nc) __builtin_prefetch(&s->reg.cell[c + w - 1]);
         if (c >= w + 1) __builtin_prefetch(&s->reg.cell[c - w - 1]);
     }
-    walk_ahead(s, 0, 0);
+    const int32_t a = hdmd_queue_ahead(&s->q, 0, 0); /* one disk of the next bucket a step */
+    if (a >= 0) prefetch_walked(s, a);
 }
 
-/* The look-ahead of large systems, a pipeline over the next events:
- * prefetch_soon and this function asked for the records of the next eight
- * disks an event ago; here the event after next gets its cells asked for
+/* The look-ahead of large systems, a pipeline over the next events: this
+ * function asked for the records of the next eight disks an event ago (and
+ * asks again for those that were not among them); here the event after
+ * next gets its cells asked for
  * (from its record, which has arrived), and the next event, whose cells were
  * asked for an event ago, gets the bodies and records of the disks
  * registered in them (a scan that finds a new earliest partner reads that
@@ -1014,20 +1014,21 @@ static void lookahead(void *ctx)
  * (hdmd_queue_soon with peek): at 2e6 the named next event was right at 96 %
  * of the events instead of 92 %, the one after at 93 % instead of 84 %, for
  * 2e6 x1.04 to x1.11 and 10^5 x1.10 (docs/PERFORMANCE-LOG.md, eleventh
- * pass).  Touches no state. */
+ * pass).  The partner's records and the first four records are asked for
+ * since the seventeenth pass only: their helpers had been deleted by gcc
+ * (prefetch_walked says why); with them, and with four walkers stepping in
+ * turn, 2e6 x1.06 (tests/test_engine_prefetch.py counts the prefetches).
+ * Touches no state but the walkers' hints. */
 static void lookahead_deep(void *ctx)
 {
     hdmd_sim *s = ctx;
     int32_t ids[8], cells[9];
     const size_t all = hdmd_queue_soon(&s->q, ids, 8, 1);
-    /* the records of the fifth to eighth coming disks (prefetch_soon asks
-     * for the first four of the sorted run; a disk the peek names, in any
-     * slot, is one a walker asked for when it passed it), here and not by a
-     * prefetch_soon whose count is
-     * read from the state: that variable count, 4 below the deep tier, cost
-     * the small systems' loop (the CI gate's row 1 scene, best of 3 rounds:
-     * -20 % against the baseline in 6 of 7 runs, -5 % with the constant) */
-    for (size_t j = 4; j < all; j++) {
+    /* the records of the eight coming disks (a disk the peek names, in any
+     * slot, is one a walker asked for when it passed it; most were asked for
+     * an event or more before, and a prefetch of a line in cache costs only
+     * its instruction) */
+    for (size_t j = 0; j < all; j++) {
         __builtin_prefetch(&s->d[ids[j]], 1);
         __builtin_prefetch(&s->b[ids[j]], 1);
         __builtin_prefetch(&s->q.nd[ids[j]], 1);
@@ -1051,10 +1052,10 @@ static void lookahead_deep(void *ctx)
                 }
         }
     }
-    /* a step of each walker, the next bucket's and the one after it: two
-     * disks an event, so that a bucket of ~32 is walked in time */
-    walk_ahead(s, 0, 1);
-    walk_ahead(s, 1, 1);
+    /* a step of half the walkers of the coming buckets, in turn */
+    int32_t walked[(HDMD_QUEUE_WALKERS + 1) / 2];
+    const int nw = hdmd_queue_walk_half(&s->q, walked);
+    for (int j = 0; j < nw; j++) prefetch_walked(s, walked[j]);
 }
 
 /* The list links the deep tier's calendar holds back (queue.h
@@ -1077,7 +1078,7 @@ static void lookahead_deep(void *ctx)
  * Xeon's 2 MB L2 per core); below that it only costs instructions.
  * Measured (benchmarks/ab.py, mono, s = 1, against the old 2^16): N = 5,000
  * x0.96 with it, 10^4 x1.01, 2 x 10^4 x1.09, 4 x 10^4 x1.14; row 4 x1.04.
- * The deep pipeline, its wider buckets, eight records ahead and two walkers
+ * The deep pipeline, its wider buckets, eight records ahead and its walkers
  * from HDMD_DEEP_FROM disks: measured against the deep tier for every n >= 8192,
  * 10^4 x0.87, 2 x 10^4 x0.95, 4 x 10^4 x1.08 (docs/PERFORMANCE-LOG.md, seventh pass).
  * The middle tier's buckets hold eight events, not four: its look-ahead acts
@@ -1090,20 +1091,6 @@ void hdmd_sim_lookahead(hdmd_sim *s)
     hdmd_queue_set_lookahead(&s->q, deep ? lookahead_deep : mid ? lookahead : NULL, s);
     hdmd_queue_set_per_bucket(&s->q, deep ? 32.0 : mid ? 8.0 : 4.0);
     hdmd_queue_set_defer(&s->q, deep ? HDMD_DEFER_LINKS : 0);
-}
-
-/* Start loading the records of the disks whose events come next while this
- * one is processed: at N = 2e6 each is a cache miss, and misses that overlap
- * cost one latency instead of several.  Touches no state. */
-static inline void prefetch_soon(const hdmd_sim *s)
-{
-    int32_t ids[4];
-    size_t k = hdmd_queue_soon(&s->q, ids, 4, 0);
-    for (size_t j = 0; j < k; j++) {
-        __builtin_prefetch(&s->d[ids[j]], 1);
-        __builtin_prefetch(&s->b[ids[j]], 1);
-        __builtin_prefetch(&s->q.nd[ids[j]], 1);
-    }
 }
 
 double hdmd_sim_next_event(hdmd_sim *s)
@@ -1155,7 +1142,6 @@ int hdmd_sim_run(hdmd_sim *s, int64_t ncoll, double t_stop, char *err, size_t er
             if (rc > 0) break; /* --until-pressure reached */
             continue;
         }
-        prefetch_soon(s);
         if (!(top.t < INF)) {
             snprintf(err, errlen, "no further events at t = %.17g: nothing can collide or move",
                      s->origin + (double)s->now);
@@ -1205,7 +1191,9 @@ int hdmd_sim_run(hdmd_sim *s, int64_t ncoll, double t_stop, char *err, size_t er
             if ((double)(s->now - top.t) > s->c.late_max) s->c.late_max = (double)(s->now - top.t);
         }
         int32_t lo = i < j ? i : j, hi = i < j ? j : i;
-        if (s->q.look) hdmd_queue_prefetch_neighbours(&s->q, j); /* from 8,192 disks, as the look-ahead */
+        /* the partner's list neighbours, which its update writes: misses in
+         * the deep tier only (below it the calendar is in cache) */
+        if (s->q.look == lookahead_deep) hdmd_queue_prefetch_neighbours(&s->q, j);
         if (s->coag) { /* coagulation: the contact merges the pair (coagulate.c) */
             int rc = hdmd_coag_merge(s, lo, hi, top.t, err, errlen);
             if (rc) return rc;

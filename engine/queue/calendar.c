@@ -637,7 +637,8 @@ int hdmd_queue_init(hdmd_queue *q, size_t n, hdmd_queue_kind kind, const int32_t
     q->kind = kind;
     q->orig = orig;
     q->per_bucket = 4.0;
-    q->pf_bucket[0] = q->pf_bucket[1] = -1; /* the walkers on no bucket yet: the peek names nothing */
+    for (int w = 0; w < HDMD_QUEUE_WALKERS; w++)
+        q->pf_bucket[w] = -1; /* the walkers on no bucket yet: the peek names nothing */
     q->n = n;
     size_t nb = 16;
     while (nb < n) nb <<= 1;

@@ -108,6 +108,12 @@ enum { HDMD_QUEUE_IN_HEAP = 0, HDMD_QUEUE_IN_LIST = 1, HDMD_QUEUE_IN_OVER = 2, H
 /* The most list links a calendar holds back (hdmd_queue_set_defer). */
 #define HDMD_QUEUE_PEND 4
 
+/* The walkers of the coming buckets, walker w on bucket cur + 1 + w
+ * (hdmd_queue_ahead); a -D for A/B builds. */
+#ifndef HDMD_QUEUE_WALKERS
+#define HDMD_QUEUE_WALKERS 4
+#endif
+
 /* 32-byte nodes (the _Alignas), so that none straddles a line (invariant
  * "nodes") */
 typedef struct hdmd_qnode {
@@ -145,12 +151,14 @@ typedef struct hdmd_queue {
     unsigned npend, defer;
     /* the look-ahead walk (hdmd_queue_ahead) and the hook hdmd_queue_top
      * calls before it returns (hdmd_queue_set_lookahead): hints, never state */
-    int32_t pf[2];        /* the two walkers' disks (hdmd_queue_ahead) */
-    int64_t pf_bucket[2]; /* and the buckets they walk                */
-    int32_t pk[2][2];     /* the two earliest disks each walker passed in
+    int32_t pf[HDMD_QUEUE_WALKERS];        /* the walkers' disks (hdmd_queue_ahead) */
+    int64_t pf_bucket[HDMD_QUEUE_WALKERS]; /* and the buckets they walk: cur + 1 + w, or not started */
+    int64_t pf_cur;                        /* the cur their places are for (hdmd_queue_ahead) */
+    int32_t pk[HDMD_QUEUE_WALKERS][2];     /* the two earliest disks each walker passed in
                              its bucket (-1: none yet), for the peek of
                              hdmd_queue_soon; kept only by walks that track */
-    hdmd_real pkt[2][2];  /* and their times                          */
+    hdmd_real pkt[HDMD_QUEUE_WALKERS][2];  /* and their times                          */
+    uint8_t pf_turn;                       /* which half of them stepped last (hdmd_queue_walk_half) */
     void (*look)(void *ctx);
     void *look_ctx;
 } hdmd_queue;
@@ -186,9 +194,11 @@ static inline size_t hdmd_queue_soon(const hdmd_queue *q, int32_t *ids, size_t k
     size_t c = 0;
     if (q->kind == HDMD_QUEUE_CALENDAR && q->m <= HDMD_QUEUE_RUN) {
         for (size_t j = q->m - (q->m > 0); j-- > 0 && c < k;) ids[c++] = q->e[j].id;
-        if (peek && c < k && q->pf_bucket[0] == q->cur + 1)
+        /* walker 0, or 1 just after the calendar advanced (before a step shifted them) */
+        const int w = q->cur == q->pf_cur ? 0 : q->cur - 1 == q->pf_cur ? 1 : HDMD_QUEUE_WALKERS;
+        if (peek && c < k && w < HDMD_QUEUE_WALKERS && q->pf_bucket[w] == q->cur + 1)
             for (int a = 0; a < 2 && c < k; a++)
-                if (q->pk[0][a] >= 0 && (size_t)q->pk[0][a] < q->n) ids[c++] = q->pk[0][a];
+                if (q->pk[w][a] >= 0 && (size_t)q->pk[w][a] < q->n) ids[c++] = q->pk[w][a];
         return c;
     }
     size_t m = q->m < k + 1 ? q->m : k + 1;
@@ -218,45 +228,60 @@ static inline void hdmd_queue_track(hdmd_queue *q, int w, int32_t id)
     q->pkt[w][1] = t1;
 }
 
-/* One step of a walk down the list of a coming bucket: walker w = 0 walks
- * the bucket after the current one, w = 1 the one after that.  Each call
- * returns the next disk of its walker's list (-1 at its end), so that a
- * caller prefetching one disk an event has the bucket's records in cache by
- * the time the calendar moves them into its sorted run -- a list walk is a
- * chain of dependent loads, a miss each at N = 2e6, and one step an event
- * overlaps them with the work.  Two walkers double the pace without making
- * the chain longer: a second step of one walker in the same event would wait
- * for the node the first step just asked for (7 % of the samples at 2e6).
- * When the calendar advances, walker 0 goes on from where walker 1 was (its
- * bucket is now the next one) and walker 1 starts on the new bucket.  A hint
- * only: a disk moved since a walker passed it leaves the walk on a wrong (but
- * valid) disk, which costs a useless prefetch; nothing the simulation
- * computes depends on it.  With track (a constant at each call: the deep
- * look-ahead's walks) the disks passed count for the bucket's earliest two
- * (hdmd_queue_track), which walker 0 takes over from walker 1 with its
- * place; the mid-sized systems' walk does without (row 1: +2.3 % of the
- * loop's instructions, +9 % mispredictions, for nothing at 10^4). */
+/* The walkers' places follow the calendar: after it advanced by d buckets,
+ * walker w takes walker w + d's place (its bucket is now cur + 1 + w), and a
+ * walker with no such predecessor is on no bucket yet. */
+static inline void hdmd_queue_walk_shift(hdmd_queue *q)
+{
+    /* by how many buckets the calendar advanced (0: it went back or jumped
+     * further than the walkers reach; no subtraction that could overflow) */
+    const int d = q->cur > q->pf_cur && q->cur - HDMD_QUEUE_WALKERS < q->pf_cur ? (int)(q->cur - q->pf_cur) : 0;
+    q->pf_cur = q->cur;
+    for (int w = 0; w < HDMD_QUEUE_WALKERS; w++) {
+        const int src = w + d;
+        if (d > 0 && src < HDMD_QUEUE_WALKERS && q->pf_bucket[src] == q->cur + 1 + w) {
+            q->pf[w] = q->pf[src];
+            q->pf_bucket[w] = q->pf_bucket[src];
+            memcpy(q->pk[w], q->pk[src], sizeof q->pk[w]);
+            memcpy(q->pkt[w], q->pkt[src], sizeof q->pkt[w]);
+        } else q->pf_bucket[w] = -1;
+    }
+}
+
+/* One step of a walk down the list of a coming bucket: walker w walks
+ * bucket cur + 1 + w, w < HDMD_QUEUE_WALKERS.  Each call returns the next
+ * disk of its walker's list (-1 at its end), so that a caller prefetching
+ * the disks it is given has the bucket's records in cache by the time the
+ * calendar moves them into its sorted run -- a list walk is a chain of
+ * dependent loads, a miss each at N = 2e6, and steps spread over the events
+ * overlap them with the work.  A step reads the node the walker's last step
+ * asked for, so what counts is the time between two steps of one walker: at
+ * one step an event (two walkers, until the seventeenth pass) the walkers'
+ * chain was 26 % of the deep look-ahead's samples at 2e6.  The deep
+ * look-ahead steps half of four walkers an event (hdmd_queue_walk_half):
+ * each node has two events to arrive, and a bucket gets 4 x 16 steps before
+ * it is due, twice its ~32 disks (2e6 x1.04 to x1.06 best, medians of the
+ * rounds' ratios x1.05; docs/PERFORMANCE-LOG.md, seventeenth pass).  When
+ * the calendar advances by d buckets, walker w goes on from where walker
+ * w + d was (hdmd_queue_walk_shift) and the last d start on their new
+ * buckets.  A hint only: a disk moved since a walker passed it leaves the
+ * walk on a wrong (but valid) disk, which costs a useless prefetch; nothing
+ * the simulation computes depends on it.  With track (a constant at each
+ * call: the deep look-ahead's walks) the disks passed count for the bucket's
+ * earliest two (hdmd_queue_track), which go with the walker's place; the
+ * mid-sized systems' walk (walker 0 only, a step an event) does without
+ * (row 1: +2.3 % of the loop's instructions, +9 % mispredictions, for
+ * nothing at 10^4). */
 static inline int32_t hdmd_queue_ahead(hdmd_queue *q, int w, int track)
 {
     if (q->kind != HDMD_QUEUE_CALENDAR) return -1;
+    if (q->pf_cur != q->cur) hdmd_queue_walk_shift(q);
     const int64_t want = q->cur + 1 + w;
     int32_t id;
     if (q->pf_bucket[w] == want) {
         id = q->pf[w];
         if (id >= 0) {
             if (track) hdmd_queue_track(q, w, id);
-            id = q->nd[id].next;
-        }
-    } else if (w == 0 && q->pf_bucket[1] == want) { /* walker 1 was on it: go on from there */
-        q->pf_bucket[0] = want;
-        q->pf_bucket[1] = -1;
-        id = q->pf[1];
-        if (track) { /* and its bucket's earliest two so far */
-            memcpy(q->pk[0], q->pk[1], sizeof q->pk[0]);
-            memcpy(q->pkt[0], q->pkt[1], sizeof q->pkt[0]);
-        }
-        if (id >= 0) {
-            if (track) hdmd_queue_track(q, 0, id);
             id = q->nd[id].next;
         }
     } else {
@@ -272,12 +297,30 @@ static inline int32_t hdmd_queue_ahead(hdmd_queue *q, int w, int track)
     return id;
 }
 
+/* The deep look-ahead's walk of an event: a step of half the walkers, in
+ * turn (0 and 2, then 1 and 3), with track: two disks an event, as two
+ * walkers a step each would give, but a walker's next node has two events
+ * to arrive, not one (hdmd_queue_ahead).  ids[] gets the disks the steps
+ * reached (at most (HDMD_QUEUE_WALKERS + 1) / 2), the count is returned. */
+static inline int hdmd_queue_walk_half(hdmd_queue *q, int32_t *ids)
+{
+    int c = 0;
+    q->pf_turn ^= 1;
+    for (int w = q->pf_turn; w < HDMD_QUEUE_WALKERS; w += 2) {
+        const int32_t a = hdmd_queue_ahead(q, w, 1);
+        if (a >= 0) ids[c++] = a;
+    }
+    return c;
+}
+
 /* Ask for the list head that an event at time t would be linked to
  * (hdmd_queue_update's first load, a miss at large N: the heads are 4 bytes
  * a bucket for n or more buckets, 8 MB at 2e6), so that a caller who knows
  * the time before its scans hides that miss behind them.  A hint only: no
- * state changes, and a time the caller then lowers costs a useless prefetch. */
-static inline void hdmd_queue_prefetch(const hdmd_queue *q, hdmd_real t)
+ * state changes, and a time the caller then lowers costs a useless prefetch.
+ * always_inline, as hdmd_queue_prefetch_neighbours: gcc deletes calls to a
+ * function of prefetches alone (dynamics/events.c prefetch_walked). */
+static inline __attribute__((always_inline)) void hdmd_queue_prefetch(const hdmd_queue *q, hdmd_real t)
 {
     if (q->kind != HDMD_QUEUE_CALENDAR) return;
     double b = (double)t * q->iw; /* t >= 0: truncation is bucket_of's floor */
@@ -290,7 +333,7 @@ static inline void hdmd_queue_prefetch(const hdmd_queue *q, hdmd_real t)
  * unlinking id will write (its partner's update after a collision: two
  * random lines at large N).  id's own node should be on its way already.
  * A hint only. */
-static inline void hdmd_queue_prefetch_neighbours(const hdmd_queue *q, int32_t id)
+static inline __attribute__((always_inline)) void hdmd_queue_prefetch_neighbours(const hdmd_queue *q, int32_t id)
 {
     if (q->kind != HDMD_QUEUE_CALENDAR || q->nd[id].where == HDMD_QUEUE_IN_HEAP ||
         q->nd[id].where == HDMD_QUEUE_IN_PEND) /* the current bucket, or no links yet */

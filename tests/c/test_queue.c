@@ -7,6 +7,7 @@
  * on purpose (damage: each kind named).
  * Linked against engine/build/double/libhdmd.a; reaches into queue/queue.h.
  * Prints `check NAME ok|FAIL detail` lines (tests/test_engine_queue.py). */
+#include <inttypes.h>
 #include <math.h>
 #include <stdint.h>
 #include <stdio.h>
@@ -229,8 +230,8 @@ static int scenario(const char *name, size_t n, int steps, size_t clump, double 
     return bad;
 }
 
-/* The peek of hdmd_queue_soon (queue.h): the deep look-ahead's two walkers
- * step once an event with track, and when the current bucket's run is down to
+/* The peek of hdmd_queue_soon (queue.h): walkers 0 and 1 step once an
+ * event with track (as the deep look-ahead's two did before it had four), and when the current bucket's run is down to
  * its top and walker 0 has walked the whole next bucket, the peek must name
  * that bucket's two earliest disks, earliest first (a hint the event logs
  * cannot check: a wrong one only costs speed).  The popped disk goes far
@@ -284,6 +285,67 @@ static int peek(void)
     if (!bad) printf("check peek ok (%d bucket ends)\n", checked);
     hdmd_queue_free(&q);
     free(orig);
+    return bad;
+}
+
+/* The deep look-ahead's walk (queue.h hdmd_queue_walk_half), stepped as
+ * lookahead_deep steps it, half the walkers an event: by the time the
+ * calendar makes a bucket current, its disks must have been reached (their
+ * records asked for).  A walker's place goes with the calendar when it
+ * advances (hdmd_queue_walk_shift): a walk that started over at each advance
+ * would reach only the first ~16 disks of a bucket of ~32, and that is what
+ * this check would see.  Popped disks go far ahead, past the walked
+ * buckets, so that none joins a bucket behind its walker.  A hint the event
+ * logs cannot check (a disk not reached only costs a miss), so it is
+ * checked here. */
+static int walk(void)
+{
+    const size_t n = 2003;
+    int32_t *orig = malloc(n * sizeof *orig);
+    int64_t *reached = malloc(n * sizeof *reached), *filed = malloc(n * sizeof *filed);
+    for (size_t k = 0; k < n; k++) {
+        orig[k] = (int32_t)k;
+        reached[k] = -1;
+        filed[k] = 0;
+    }
+    hdmd_queue q;
+    if (hdmd_queue_init(&q, n, HDMD_QUEUE_CALENDAR, orig)) {
+        printf("check walk FAIL init\n");
+        return 1;
+    }
+    hdmd_queue_set_per_bucket(&q, 32);
+    for (size_t k = 0; k < n; k++) hdmd_queue_update(&q, (int32_t)k, urand(), -1);
+    hdmd_queue_tune(&q, 0);
+    int64_t last_cur = q.cur, advances = 0, due = 0, missed = 0;
+    for (int64_t step = 1; step <= 200000; step++) {
+        hdmd_qentry top = hdmd_queue_top(&q);
+        if (q.cur != last_cur) { /* a bucket became current: its disks are e[0 .. m-1] */
+            if (++advances > 8)  /* the first buckets were due before a walk could reach them */
+                for (size_t j = 0; j < q.m; j++) {
+                    due++;
+                    missed += reached[q.e[j].id] <= filed[q.e[j].id];
+                }
+            last_cur = q.cur;
+        }
+        int32_t ids[HDMD_QUEUE_WALKERS];
+        const int c = hdmd_queue_walk_half(&q, ids);
+        for (int j = 0; j < c; j++) reached[ids[j]] = step;
+        hdmd_queue_update(&q, top.id, top.t + 0.5 + urand(), -1);
+        filed[top.id] = step;
+    }
+    int bad = 0;
+    if (advances < 1000 || due < 100000 || missed * 1000 > due) {
+        printf("check walk FAIL: %" PRId64 " of %" PRId64 " disks of %" PRId64
+               " buckets not reached before their bucket was due\n",
+               missed, due, advances);
+        bad = 1;
+    } else
+        printf("check walk ok (%" PRId64 " of %" PRId64 " disks of %" PRId64 " buckets not reached in time)\n", missed,
+               due, advances);
+    hdmd_queue_free(&q);
+    free(orig);
+    free(reached);
+    free(filed);
     return bad;
 }
 
@@ -421,6 +483,7 @@ int main(void)
     bad |= scenario("small", 61, 100000, 0, 0.0, 1, 0, 2, NULL); /* checked at every step */
     bad |= scenario("never_tuned", 2003, 200000, 0, 0.0, 0, 0, 2, NULL);
     bad |= peek();
+    bad |= walk();
     bad |= damage();
     return bad;
 }
