@@ -953,10 +953,12 @@ static inline int next_cells(const hdmd_sim *s, const hdmd_disk *dn, int32_t *ce
 /* A disk a walker of the coming buckets reached (queue.h hdmd_queue_ahead):
  * its records asked for, so that they are in cache when the calendar moves
  * its bucket into the sorted run.  always_inline, as every helper here made
- * of prefetches alone: gcc finds such a function free of side effects (ipa
- * pure-const) and deletes its calls; so lost, the partner's prefetch was
- * missing from both look-aheads from the seventh pass to the seventeenth,
- * which found it by counting the binary's prefetches. */
+ * of prefetches alone: to gcc such a function has no side effects, and its
+ * early dead-code pass deletes a call whose result is unused (before the
+ * inliner, and -fno-ipa-pure-const does not keep it); so lost,
+ * prefetch_soon, the partner's prefetch and the partner's list neighbours'
+ * never ran until the seventeenth pass found them missing by counting the
+ * binary's prefetches (tests/test_engine_prefetch.py counts them since). */
 static inline __attribute__((always_inline)) void prefetch_walked(const hdmd_sim *s, int32_t a)
 {
     __builtin_prefetch(&s->d[a], 1);
@@ -997,9 +999,9 @@ static void lookahead(void *ctx)
 }
 
 /* The look-ahead of large systems, a pipeline over the next events: this
- * function asked for the records of the next eight disks an event ago (and
- * asks again for those that were not among them); here the event after
- * next gets its cells asked for
+ * function asks every event for the records of the next eight disks, so
+ * that most of them were asked for an event or more before; here the event
+ * after next gets its cells asked for
  * (from its record, which has arrived), and the next event, whose cells were
  * asked for an event ago, gets the bodies and records of the disks
  * registered in them (a scan that finds a new earliest partner reads that
