@@ -3,7 +3,8 @@
 (`collisions_per_cpu_second`), best of --repeats rounds, every round running
 each engine in turn, so that a change of machine load hits them alike.  A
 benchmark, not a test: it prints the rates and their ratios to the first
-engine, and judges nothing.  The states and runs are the speed table's (hdmdpy.bench: seed 1,
+engine (for each engine after the first, the median of the rounds' ratios too), and judges
+nothing.  The states and runs are the speed table's (hdmdpy.bench: seed 1,
 warmed up by N + 1 collisions, `--observe none`).
 
     .venv/bin/python benchmarks/ab.py OLD/hdmd engine/bin/hdmd                      # row 1, s = 1
@@ -68,17 +69,27 @@ def main():
     if a.side_by_side:
         side_by_side(a, path, n, args, cpus[:2])
         return
-    best = {e: 0.0 for e in a.engines}
+    rates = [[] for _ in a.engines]  # by position: the same binary may be given twice
     for r in range(a.repeats):
-        for e in a.engines:
+        for k, e in enumerate(a.engines):
             s = speed_run(e, path, args, a.collisions, n, [])
-            best[e] = max(best[e], s["collisions_per_cpu_second"])
+            rates[k].append(s["collisions_per_cpu_second"])
             print(f"[ab] round {r + 1}/{a.repeats} {e}: {s['collisions_per_cpu_second'] / 1e6:.3f} M coll/CPU-s",
                   file=sys.stderr)
-    b0 = best[a.engines[0]]
+    b0 = max(rates[0])
     print(f"{scene(a)}, best of {a.repeats}:")
-    for e in a.engines:
-        print(f"  {best[e] / 1e6:8.3f} M coll/CPU-s  x{best[e] / b0:5.2f}  {e}")
+    for k, e in enumerate(a.engines):
+        print(f"  {max(rates[k]) / 1e6:8.3f} M coll/CPU-s  x{max(rates[k]) / b0:5.2f}  {e}"
+              f"{paired(rates[k], rates[0]) if k else ''}")
+
+
+def paired(mine, first):
+    """Each round's ratio of an engine to the first, run next to it: their median and how many are
+    above 1.  On a host whose rates swing by a third within minutes the best of the rounds can come
+    from one quiet minute; the rounds' ratios pair each run with its neighbour in time
+    (docs/ENGINE.md, "How to measure")."""
+    q = [x / y for x, y in zip(mine, first)]
+    return f"  (median of the rounds' ratios x{statistics.median(q):.3f}, {sum(v > 1 for v in q)} of {len(q)} above 1)"
 
 
 def scene(a):

@@ -25,6 +25,7 @@ def test_ab_in_turn_prints_each_engine_against_the_first(tmp_path, hdmd):
     assert p.returncode == 0, p.stderr
     assert "best of 2" in p.stdout
     assert len(re.findall(r"M coll/CPU-s\s+x\s*\d\.\d\d", p.stdout)) == 2
+    assert len(re.findall(r"median of the rounds' ratios x\d\.\d{3}, \d of 2 above 1", p.stdout)) == 1, p.stdout
     assert p.stderr.count("[ab] round") == 4
 
 

@@ -22,10 +22,11 @@ from collections import Counter
 
 # function -> the least number of prefetch instructions its source asks for
 EXPECTED = {
-    # the eight coming disks' records (3), the cells of the event after next (1),
+    # a coming collision's partner: its records (2), its block's rows (prefetch_block_rows, 6);
+    # the event after next's block rows (prefetch_rows: 6, and 1 at the grid's edges),
     # the bodies and records of the next event's inline disks (2), its partner's
     # records and node (prefetch_partner, 3), a walked disk's records (prefetch_walked, 3)
-    "lookahead_deep": 12,
+    "lookahead_deep": 23,
     # the next event's three cell rows (3), a walked disk's records (3)
     "lookahead": 6,
     # the partner's list neighbours before its update (hdmd_queue_prefetch_neighbours, 2),

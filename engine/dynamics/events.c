@@ -912,35 +912,17 @@ static void reset_origin(hdmd_sim *s)
     hdmd_sim_predict_all(s);
 }
 
-/* The cells the next event of a small disk (record dn) will read, for the
- * look-ahead: a crossing's old and new centre cells and its three forward
- * cells (scan_forward's), or a collision's 3x3 block.  Returns how many (0:
- * a large disk, or a grid too small for scan_forward's shortcut). */
-static inline int next_cells(const hdmd_sim *s, const hdmd_disk *dn, int32_t *cells)
+/* The 3x3 block of cell (cx, cy), row by row, wrapped at the grid's edges
+ * (0 cells where the grid is narrower than 3): a collision's block, for the
+ * look-ahead (next_cells, and the partner's in lookahead_deep). */
+static inline __attribute__((always_inline)) int block9(const hdmd_sim *s, int32_t cx, int32_t cy, int32_t *cells)
 {
-    if (dn->geom >= 0) return 0;
     const int32_t ncx = s->ncx, ncy = s->ncy;
-    int32_t cx = dn->cx, cy = dn->cy;
-    const int cross = dn->xt <= dn->ct && dn->xt <= dn->rt;
-    if (cross) {
-        const int d = dn->xd;
-        if (s->nsf[d] != 3) return 0;
-        cells[0] = cy * ncx + cx;
-        if (d < 2) cx = d == 0 ? (cx + 1 == ncx ? 0 : cx + 1) : (cx == 0 ? ncx - 1 : cx - 1);
-        else cy = d == 2 ? (cy + 1 == ncy ? 0 : cy + 1) : (cy == 0 ? ncy - 1 : cy - 1);
-        cells[1] = cy * ncx + cx;
-        if (d < 2) {
-            const int32_t c = d == 0 ? (cx + 1 == ncx ? 0 : cx + 1) : (cx == 0 ? ncx - 1 : cx - 1);
-            cells[2] = (cy == 0 ? ncy - 1 : cy - 1) * ncx + c;
-            cells[3] = cy * ncx + c;
-            cells[4] = (cy + 1 == ncy ? 0 : cy + 1) * ncx + c;
-        } else {
-            const int32_t r = (d == 2 ? (cy + 1 == ncy ? 0 : cy + 1) : (cy == 0 ? ncy - 1 : cy - 1)) * ncx;
-            cells[2] = r + (cx == 0 ? ncx - 1 : cx - 1);
-            cells[3] = r + cx;
-            cells[4] = r + (cx + 1 == ncx ? 0 : cx + 1);
-        }
-        return 5;
+    if (away_from_edges(cx, cy, ncx, ncy)) {
+        const int32_t base = cy * ncx + cx;
+        for (int a = -1; a <= 1; a++)
+            for (int b = -1; b <= 1; b++) cells[3 * (a + 1) + b + 1] = base + a * ncx + b;
+        return 9;
     }
     if (ncx < 3 || ncy < 3) return 0;
     const int32_t xs[3] = { cx == 0 ? ncx - 1 : cx - 1, cx, cx + 1 == ncx ? 0 : cx + 1 };
@@ -948,6 +930,96 @@ static inline int next_cells(const hdmd_sim *s, const hdmd_disk *dn, int32_t *ce
     for (int a = 0; a < 3; a++)
         for (int b = 0; b < 3; b++) cells[3 * a + b] = ys[a] * ncx + xs[b];
     return 9;
+}
+
+/* The cells the next event of a small disk (record dn) will read, for the
+ * look-ahead: a crossing's old and new centre cells and its three forward
+ * cells (scan_forward's), or a collision's 3x3 block.  Returns how many (0:
+ * a large disk, or a grid too small for scan_forward's shortcut). */
+static inline __attribute__((always_inline)) int next_cells(const hdmd_sim *s, const hdmd_disk *dn, int32_t *cells)
+{
+    if (dn->geom >= 0) return 0;
+    const int32_t ncx = s->ncx, ncy = s->ncy;
+    int32_t cx = dn->cx, cy = dn->cy;
+    const int cross = dn->xt <= dn->ct && dn->xt <= dn->rt;
+    if (!cross) return block9(s, cx, cy, cells);
+    const int d = dn->xd;
+    if (s->nsf[d] != 3) return 0;
+    /* two cells from every edge (a crossing's forward cells are two from its
+     * old centre): scan_forward's offsets, no wraps; the wrapping path below
+     * was half of the deep look-ahead's next_cells instructions (callgrind,
+     * eighteenth pass) */
+    if ((uint32_t)(cx - 2) < (uint32_t)(ncx - 4) && (uint32_t)(cy - 2) < (uint32_t)(ncy - 4)) {
+        const int32_t base = cy * ncx + cx, nw = base + (d < 2 ? (d == 0 ? 1 : -1) : (d == 2 ? ncx : -ncx));
+        cells[0] = base;
+        cells[1] = nw;
+        cells[2] = nw + s->sfo[d][0];
+        cells[3] = nw + s->sfo[d][1];
+        cells[4] = nw + s->sfo[d][2];
+        return 5;
+    }
+    cells[0] = cy * ncx + cx;
+    if (d < 2) cx = d == 0 ? (cx + 1 == ncx ? 0 : cx + 1) : (cx == 0 ? ncx - 1 : cx - 1);
+    else cy = d == 2 ? (cy + 1 == ncy ? 0 : cy + 1) : (cy == 0 ? ncy - 1 : cy - 1);
+    cells[1] = cy * ncx + cx;
+    if (d < 2) {
+        const int32_t c = d == 0 ? (cx + 1 == ncx ? 0 : cx + 1) : (cx == 0 ? ncx - 1 : cx - 1);
+        cells[2] = (cy == 0 ? ncy - 1 : cy - 1) * ncx + c;
+        cells[3] = cy * ncx + c;
+        cells[4] = (cy + 1 == ncy ? 0 : cy + 1) * ncx + c;
+    } else {
+        const int32_t r = (d == 2 ? (cy + 1 == ncy ? 0 : cy + 1) : (cy == 0 ? ncy - 1 : cy - 1)) * ncx;
+        cells[2] = r + (cx == 0 ? ncx - 1 : cx - 1);
+        cells[3] = r + cx;
+        cells[4] = r + (cx + 1 == ncx ? 0 : cx + 1);
+    }
+    return 5;
+}
+
+/* The lines of the 3x3 block of cell (cx, cy), away from the grid's edges:
+ * a row's three 8-byte cells lie on one or two lines, so its first and last
+ * cell are asked for (six prefetches, no cell list).  always_inline, as
+ * every helper here made of prefetches alone (prefetch_walked says why). */
+static inline __attribute__((always_inline)) void prefetch_block_rows(const hdmd_sim *s, int32_t cx, int32_t cy)
+{
+    const int32_t ncx = s->ncx;
+    const hdmd_cell *c = &s->reg.cell[cy * ncx + cx];
+    __builtin_prefetch(c - ncx - 1);
+    __builtin_prefetch(c - ncx + 1);
+    __builtin_prefetch(c - 1);
+    __builtin_prefetch(c + 1);
+    __builtin_prefetch(c + ncx - 1);
+    __builtin_prefetch(c + ncx + 1);
+}
+
+/* The lines of the cells the next event of a small disk (record dn) will
+ * read (next_cells): the 3x3 block around a crossing's new centre, which
+ * holds its old centre and its forward cells, or around the disk's own cell
+ * for a collision; at the grid's edges next_cells's cells one by one. */
+static inline __attribute__((always_inline)) void prefetch_rows(const hdmd_sim *s, const hdmd_disk *dn)
+{
+    if (dn->geom >= 0) return;
+    const int32_t ncx = s->ncx;
+    int32_t cx = dn->cx, cy = dn->cy;
+    if (dn->xt <= dn->ct && dn->xt <= dn->rt) {
+        const int d = dn->xd;
+        cx += d == 0 ? 1 : d == 1 ? -1 : 0;
+        cy += d == 2 ? 1 : d == 3 ? -1 : 0;
+    }
+    if (away_from_edges(cx, cy, ncx, s->ncy)) {
+        prefetch_block_rows(s, cx, cy);
+        return;
+    }
+    int32_t cells[9];
+    const int nc = next_cells(s, dn, cells);
+    for (int o = 0; o < nc; o++) __builtin_prefetch(&s->reg.cell[cells[o]]);
+}
+
+/* The partner of the coming collision of record dn (a small disk's), or -1.
+ * Reads dn only: the partner's record may not have arrived. */
+static inline int32_t coming_partner(const hdmd_disk *dn)
+{
+    return dn->geom < 0 && dn->cj >= 0 && dn->ct <= dn->xt && dn->ct <= dn->rt ? dn->cj : -1;
 }
 
 /* A disk a walker of the coming buckets reached (queue.h hdmd_queue_ahead):
@@ -998,52 +1070,63 @@ static void lookahead(void *ctx)
     if (a >= 0) prefetch_walked(s, a);
 }
 
-/* The look-ahead of large systems, a pipeline over the next events: this
- * function asks every event for the records of the next eight disks, so
- * that most of them were asked for an event or more before; here the event
- * after next gets its cells asked for
- * (from its record, which has arrived), and the next event, whose cells were
- * asked for an event ago, gets the bodies and records of the disks
- * registered in them (a scan that finds a new earliest partner reads that
- * partner's counter, scan_end: 4.4 % of the samples at 2e6 waited there) and
- * its partner's records.  Each stage reads only what the stage before asked for,
- * so no stage waits on memory in the common case.  It needs the event after
- * next to be known: with four events a bucket the sorted run showed it at
- * only 55 % of the events (and the next one at 77 %), so large systems get
- * 32 events a bucket (hdmd_sim_lookahead): then the next is known at 90 %
- * and the one after at 80 % (with 16; more with 32).  Where the run ends
- * before them, the walkers' peek at the next bucket names them
- * (hdmd_queue_soon with peek): at 2e6 the named next event was right at 96 %
- * of the events instead of 92 %, the one after at 93 % instead of 84 %, for
- * 2e6 x1.04 to x1.11 and 10^5 x1.10 (docs/PERFORMANCE-LOG.md, eleventh
- * pass).  The partner's records and the first four records are asked for
- * since the seventeenth pass only: their helpers had been deleted by gcc
- * (prefetch_walked says why); with them, and with four walkers stepping in
- * turn, 2e6 x1.06 (tests/test_engine_prefetch.py counts the prefetches).
- * Touches no state but the walkers' hints. */
+/* The look-ahead of large systems, a pipeline over the next events, each
+ * stage reading only what a stage asked for events before:
+ *
+ *   the walkers (every event) ask for the records of the coming buckets'
+ *     disks, a bucket or more before it is due (hdmd_queue_ahead);
+ *   the event after next: the lines of its cells (its record has arrived);
+ *   the next event: the bodies and records of the disks registered in its
+ *     cells (a scan that finds a new earliest partner reads that partner's
+ *     counter, scan_end), and its partner's records;
+ *   a coming collision's partner, whose rescan reads a 3x3 block of its
+ *     own: its record four events ahead, its block's lines two events ahead,
+ *     the disks in that block with the next event's.  Before the eighteenth
+ *     pass the partner's rescan took twice the event's own at 2e6 (about 690
+ *     against 330 TSC ticks, rdtsc about each in a throwaway build); with
+ *     these stages, two events apart, about 330 each.
+ *
+ * It needs the coming events to be known: large systems get 32 events a
+ * bucket (hdmd_sim_lookahead), so that the sorted run names the next five,
+ * and where the run ends before them the walkers' peek at the next bucket
+ * names them (hdmd_queue_soon with peek): at 2e6 the named next event was
+ * right at 96 % of the events instead of 92 %, the one after at 93 % instead
+ * of 84 % (docs/PERFORMANCE-LOG.md, eleventh pass).
+ *
+ * Its own instructions count too: forced on at 10^4 it took 577 an event
+ * (callgrind), more than half as many as the rest of the event.  78 of them
+ * asked, every event, for the records of the eight coming disks, which the
+ * walkers had brought to the L2 long before (97 % of the disks two events
+ * ahead had first been asked for 32 to 127 events before); half of
+ * next_cells's were wraps.  Without those and with the partner's stages:
+ * 491 an event, and 2e6 x1.18 (median of the rounds' ratios; eighteenth
+ * pass).  tests/test_engine_prefetch.py counts the prefetches.  Touches no
+ * state but the walkers' hints. */
 static void lookahead_deep(void *ctx)
 {
     hdmd_sim *s = ctx;
-    int32_t ids[8], cells[9];
-    const size_t all = hdmd_queue_soon(&s->q, ids, 8, 1);
-    /* the records of the eight coming disks (a disk the peek names, in any
-     * slot, is one a walker asked for when it passed it; most were asked for
-     * an event or more before, and a prefetch of a line in cache costs only
-     * its instruction) */
-    for (size_t j = 0; j < all; j++) {
-        __builtin_prefetch(&s->d[ids[j]], 1);
-        __builtin_prefetch(&s->b[ids[j]], 1);
-        __builtin_prefetch(&s->q.nd[ids[j]], 1);
-    }
+    int32_t ids[5], cells[18];
+    const size_t all = hdmd_queue_soon(&s->q, ids, 5, 1);
     const size_t k = s->use_cells && !s->reg.crowd ? all : 0; /* crowd: no slots */
-    if (k >= 2) {
-        int nc = next_cells(s, &s->d[ids[1]], cells);
-        for (int o = 0; o < nc; o++) __builtin_prefetch(&s->reg.cell[cells[o]]);
+    if (k >= 5) {                                             /* the fifth coming event's partner: its records */
+        const int32_t j = coming_partner(&s->d[ids[4]]);
+        if (j >= 0) {
+            __builtin_prefetch(&s->d[j]);
+            __builtin_prefetch(&s->b[j]);
+        }
     }
-    if (k >= 1) {
+    if (k >= 3) { /* the third's partner: the lines of its block */
+        const int32_t j = coming_partner(&s->d[ids[2]]);
+        if (j >= 0 && s->d[j].geom < 0 && away_from_edges(s->d[j].cx, s->d[j].cy, s->ncx, s->ncy))
+            prefetch_block_rows(s, s->d[j].cx, s->d[j].cy);
+    }
+    if (k >= 2) prefetch_rows(s, &s->d[ids[1]]);
+    if (k >= 1) { /* the next event's cells, and its partner's block, read */
         const hdmd_disk *dn = &s->d[ids[0]];
         prefetch_partner(s, dn);
         int nc = next_cells(s, dn, cells);
+        const int32_t j = coming_partner(dn);
+        if (j >= 0 && s->d[j].geom < 0) nc += block9(s, s->d[j].cx, s->d[j].cy, cells + nc);
         for (int o = 0; o < nc; o++) {
             const hdmd_cell *c = &s->reg.cell[cells[o]];
             const int32_t inl[HDMD_CELL_INLINE] = { c->first, hdmd_cell_second(c) };
@@ -1080,7 +1163,7 @@ static void lookahead_deep(void *ctx)
  * Xeon's 2 MB L2 per core); below that it only costs instructions.
  * Measured (benchmarks/ab.py, mono, s = 1, against the old 2^16): N = 5,000
  * x0.96 with it, 10^4 x1.01, 2 x 10^4 x1.09, 4 x 10^4 x1.14; row 4 x1.04.
- * The deep pipeline, its wider buckets, eight records ahead and its walkers
+ * The deep pipeline (then with eight records ahead), its wider buckets and its walkers
  * from HDMD_DEEP_FROM disks: measured against the deep tier for every n >= 8192,
  * 10^4 x0.87, 2 x 10^4 x0.95, 4 x 10^4 x1.08 (docs/PERFORMANCE-LOG.md, seventh pass).
  * The middle tier's buckets hold eight events, not four: its look-ahead acts
