@@ -1108,20 +1108,24 @@ static void lookahead_deep(void *ctx)
     int32_t ids[5], cells[18];
     const size_t all = hdmd_queue_soon(&s->q, ids, 5, 1);
     const size_t k = s->use_cells && !s->reg.crowd ? all : 0; /* crowd: no slots */
-    if (k >= 5) {                                             /* the fifth coming event's partner: its records */
+    /* the fifth coming event's partner: its records */
+    if (k >= 5) {
         const int32_t j = coming_partner(&s->d[ids[4]]);
         if (j >= 0) {
             __builtin_prefetch(&s->d[j]);
             __builtin_prefetch(&s->b[j]);
         }
     }
-    if (k >= 3) { /* the third's partner: the lines of its block */
+    /* the third's partner: the lines of its block */
+    if (k >= 3) {
         const int32_t j = coming_partner(&s->d[ids[2]]);
         if (j >= 0 && s->d[j].geom < 0 && away_from_edges(s->d[j].cx, s->d[j].cy, s->ncx, s->ncy))
             prefetch_block_rows(s, s->d[j].cx, s->d[j].cy);
     }
+    /* the event after next: the lines of its cells */
     if (k >= 2) prefetch_rows(s, &s->d[ids[1]]);
-    if (k >= 1) { /* the next event's cells, and its partner's block, read */
+    /* the next event's cells, and its partner's block, read: their disks asked for */
+    if (k >= 1) {
         const hdmd_disk *dn = &s->d[ids[0]];
         prefetch_partner(s, dn);
         int nc = next_cells(s, dn, cells);
