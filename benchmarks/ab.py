@@ -33,21 +33,14 @@ import statistics
 import sys
 from concurrent.futures import ThreadPoolExecutor
 
-from hdmdpy.bench import ROOT, speed_run, speed_state
+from hdmdpy.bench import add_scene_options, speed_run, speed_state
 
 
 def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0],
                                  formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("engines", nargs="+", help="hdmd binaries; ratios are to the first")
-    ap.add_argument("--population", default="mono", help="a built-in population (hdmd generate --population)")
-    ap.add_argument("--n", type=int, help="grow the population to n disks at the same density (N-scaling)")
-    ap.add_argument("--args", default="--method generalized --scale 1", help="the `hdmd run` options")
-    ap.add_argument("--collisions", type=int, default=2000000,
-                    help="collisions measured a run, after the warm-up of N + 1 (default 2000000)")
-    ap.add_argument("--repeats", type=int, default=5, help="rounds; each engine's best is taken (default 5)")
-    ap.add_argument("--work", default=str(ROOT / "results" / "bench" / "states"),
-                    help="where the states and the runs' summaries go (default: results/bench/states)")
+    add_scene_options(ap, repeats_help="rounds; each engine's best is taken")
     ap.add_argument("--side-by-side", action="store_true",
                     help="run the two engines at the same time, one a core; the rounds' ratios, their median and geometric mean")
     a = ap.parse_args()

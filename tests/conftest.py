@@ -13,10 +13,11 @@ hdmd-sanitize builds it itself instead of skipping on a clean clone.
 import importlib.util
 import os
 import pathlib
-import shutil
 import subprocess
 
 import pytest
+
+from hdmdpy import bench
 
 ROOT = pathlib.Path(__file__).resolve().parent.parent
 ENGINE = ROOT / "engine"
@@ -61,11 +62,7 @@ def engine_mutant(tmp_path_factory):
 
     def _build(macro):
         if macro not in done:
-            d = tmp_path_factory.mktemp(macro.lower()) / "engine"
-            shutil.copytree(ENGINE, d, ignore=shutil.ignore_patterns("build", "bin"))
-            subprocess.run(["make", "-C", str(d), "-j2", f"EXTRA_CFLAGS=-D{macro}"], check=True,
-                           capture_output=True)
-            done[macro] = str(d / "bin" / "hdmd")
+            done[macro] = str(bench.build_variant(macro, tmp_path_factory.mktemp(macro.lower()) / "engine"))
         return done[macro]
     return _build
 

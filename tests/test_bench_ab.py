@@ -1,7 +1,8 @@
 """benchmarks/ab.py, the A/B of engine builds (docs/BENCHMARKS.md), on a small scene with the
 same engine twice: in turn (best of the rounds) and side by side (--side-by-side: both at once,
-one a core, the median and geometric mean of the rounds' ratios), and its refusal of a side-by-side run of three.
-Nothing here judges a time: it is a benchmark, and these tests only keep it from rotting."""
+one a core, the median and geometric mean of the rounds' ratios), and its refusal of a side-by-side run of three;
+and benchmarks/phases.py, the phase clocks of a -DHDMD_PHASE_TICKS build, and its refusal of a build without them.
+Nothing here judges a time: they are benchmarks, and these tests only keep them from rotting."""
 import os
 import re
 import subprocess
@@ -44,3 +45,23 @@ def test_ab_side_by_side_refuses_three_engines(tmp_path, hdmd):
     p = ab(tmp_path, "--side-by-side", hdmd, hdmd, hdmd)
     assert p.returncode != 0
     assert "exactly two engines (got 3)" in p.stderr
+
+
+PHASES = ROOT / "benchmarks" / "phases.py"
+
+
+def test_phases_prints_each_phase_of_a_timed_build(tmp_path, engine_mutant):
+    timed = engine_mutant("HDMD_PHASE_TICKS")
+    p = subprocess.run([sys.executable, str(PHASES), "--work", str(tmp_path), "--n", "2000", "--collisions", "5000",
+                        "--repeats", "2", timed], cwd=ROOT, capture_output=True, text=True, timeout=600)
+    assert p.returncode == 0, p.stderr
+    for phase in ("top", "crossing", "rescan_first", "rescan_second", "rescan_other"):
+        assert re.search(rf"^\s+{phase}\s+\d+\.\d\s+\d+\.\d{{3}}\s+\d+\.\d$", p.stdout, re.M), p.stdout
+    assert re.search(r"all phases\s+\d+\.\d$", p.stdout, re.M), p.stdout
+    assert p.stderr.count("[phases] round") == 2
+
+
+def test_phases_refuses_an_engine_without_clocks(tmp_path, hdmd):
+    p = subprocess.run([sys.executable, str(PHASES), "--work", str(tmp_path), "--n", "2000", "--collisions", "2000",
+                        "--repeats", "1", hdmd], cwd=ROOT, capture_output=True, text=True, timeout=600)
+    assert p.returncode != 0 and "has no phase clocks" in p.stderr, p.stderr

@@ -15,7 +15,6 @@ resizes under hgrid are in tests/c/test_resize.c (test_extremes.py).
 """
 import json
 import math
-import shutil
 import subprocess
 
 import numpy as np
@@ -174,13 +173,9 @@ def test_tiny_boxes(L, big, n, opts, hdmd, tmp_path):
 
 
 @pytest.fixture(scope="module")
-def bottom_up(root, tmp_path_factory):
+def bottom_up(engine_mutant):
     """The engine built with -DHDMD_MUTANT_HGRID_BOTTOM_UP, in a copy of engine/."""
-    d = tmp_path_factory.mktemp("mutant_hgrid") / "engine"
-    shutil.copytree(root / "engine", d, ignore=shutil.ignore_patterns("build", "bin"))
-    subprocess.run(["make", "-C", str(d), "-j2", "EXTRA_CFLAGS=-DHDMD_MUTANT_HGRID_BOTTOM_UP"],
-                   check=True, capture_output=True)
-    return d / "bin" / "hdmd"
+    return engine_mutant("HDMD_MUTANT_HGRID_BOTTOM_UP")
 
 
 def test_bottom_up_search_is_caught(bottom_up, hdmd, tmp_path):

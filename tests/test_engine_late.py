@@ -12,8 +12,6 @@ engine that skips one small-disk crossing scan in a thousand (the mutation
 that 7 of the 10 long-run tests did not notice).
 """
 import json
-import shutil
-import subprocess
 
 import pytest
 from test_engine_sequence import _sparse_scene
@@ -32,13 +30,9 @@ def test_sparse_rule_is_flagged_late(hdmd, tmp_path):
 
 
 @pytest.fixture(scope="module")
-def mutant(root, tmp_path_factory):
+def mutant(engine_mutant):
     """The engine built with -DHDMD_MUTANT_SKIP_SCANS, in a copy of engine/."""
-    d = tmp_path_factory.mktemp("mutant") / "engine"
-    shutil.copytree(root / "engine", d, ignore=shutil.ignore_patterns("build", "bin"))
-    subprocess.run(["make", "-C", str(d), "-j2", "EXTRA_CFLAGS=-DHDMD_MUTANT_SKIP_SCANS"],
-                   check=True, capture_output=True)
-    return d / "bin" / "hdmd"
+    return engine_mutant("HDMD_MUTANT_SKIP_SCANS")
 
 
 def test_skipped_crossing_scans_are_flagged(mutant, hdmd, tmp_path):

@@ -1592,6 +1592,21 @@ static void write_summary(hdmd_json *j, const run_args *a, const hdmd_state *st,
     hdmd_json_int(j, "refreshes", (long long)c->refreshes);
     hdmd_json_int(j, "late_collisions", (long long)c->late_collisions);
     hdmd_json_num(j, "late_collision_max", c->late_max);
+    if (hdmd_build_phase_ticks()) { /* a -DHDMD_PHASE_TICKS build: the mean time of each phase */
+        static const char *phase[HDMD_PHASES] = { "top", "crossing", "rescan_first", "rescan_second", "rescan_other" };
+        hdmd_json_str(j, "phase_unit", hdmd_build_phase_unit());
+        hdmd_json_open(j, "phase_ticks", '{');
+        for (int p = 0; p < HDMD_PHASES; p++)
+            hdmd_json_num(j, phase[p], c->phase_runs[p] ? (double)c->phase_ticks[p] / (double)c->phase_runs[p] : NAN);
+        hdmd_json_close(j, '}');
+        hdmd_json_open(j, "phase_runs", '{');
+        for (int p = 0; p < HDMD_PHASES; p++) hdmd_json_int(j, phase[p], (long long)c->phase_runs[p]);
+        hdmd_json_close(j, '}');
+    } else {
+        hdmd_json_null(j, "phase_unit");
+        hdmd_json_null(j, "phase_ticks");
+        hdmd_json_null(j, "phase_runs");
+    }
     hdmd_json_num(j, "wall_seconds", r->wall);
     hdmd_json_num(j, "collisions_per_minute", 60.0 * r->rate);
     hdmd_json_num(j, "collisions_per_second", r->rate);

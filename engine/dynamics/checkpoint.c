@@ -229,6 +229,9 @@ void hdmd_counters_put(hdmd_buf *out, const hdmd_counters *c)
 
 int hdmd_counters_get(hdmd_buf *in, hdmd_counters *c)
 {
+    /* the phases' times are not saved: a restored run times its own */
+    memset(c->phase_ticks, 0, sizeof c->phase_ticks);
+    memset(c->phase_runs, 0, sizeof c->phase_runs);
     GET(c->collisions);
     GET(c->cell_crossings);
     GET(c->events);

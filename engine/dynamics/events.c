@@ -33,6 +33,42 @@
 
 #define INF ((hdmd_real)INFINITY)
 
+/* The phases' clocks (hdmd.h HDMD_PHASE_*), in a -DHDMD_PHASE_TICKS build
+ * only: x86's time-stamp counter (no fence: a phase lasts hundreds of ticks
+ * and the sums are what is read), elsewhere CLOCK_MONOTONIC's nanoseconds.
+ * A clock moves no state, so the event log is the same bits
+ * (tests/test_engine_phase_ticks.py); the default build compiles it away.
+ * It replaces the throwaway rdtsc builds of issue 9's eighteenth pass: perf
+ * with cpu-clock in a VM puts samples where the guest was interrupted. */
+#ifdef HDMD_PHASE_TICKS
+#if defined(__x86_64__) || defined(__i386__)
+#include <x86intrin.h>
+static inline uint64_t phase_clock(void) { return __rdtsc(); }
+const char *hdmd_build_phase_unit(void) { return "tsc"; }
+#else
+#include <time.h>
+static inline uint64_t phase_clock(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (uint64_t)ts.tv_sec * 1000000000u + (uint64_t)ts.tv_nsec;
+}
+const char *hdmd_build_phase_unit(void) { return "ns"; }
+#endif
+int hdmd_build_phase_ticks(void) { return 1; }
+#define PHASE_BEGIN(v) const uint64_t v = phase_clock()
+#define PHASE_END(s, p, v)                                                                                             \
+    do {                                                                                                               \
+        (s)->c.phase_ticks[p] += phase_clock() - (v);                                                                  \
+        (s)->c.phase_runs[p]++;                                                                                        \
+    } while (0)
+#else
+int hdmd_build_phase_ticks(void) { return 0; }
+const char *hdmd_build_phase_unit(void) { return "tsc"; }
+#define PHASE_BEGIN(v) ((void)0)
+#define PHASE_END(s, p, v) ((void)0)
+#endif
+
 /* tie-break key of the pair (i, j) in state indices (queue.h) */
 static inline uint64_t pair_key(const hdmd_sim *s, int32_t i, int32_t j)
 {
@@ -890,8 +926,12 @@ static int collide(hdmd_sim *s, int32_t i, int32_t j, hdmd_real t)
     if (!isfinite((double)p->vx) || !isfinite((double)p->vy) || !isfinite((double)q->vx) || !isfinite((double)q->vy))
         return -1;
     if (s->hook) s->hook(s->hook_ctx, s->origin + (double)t, (size_t)s->orig[i], (size_t)s->orig[j]);
+    PHASE_BEGIN(t0);
     rescan(s, i);
+    PHASE_END(s, HDMD_PHASE_RESCAN_FIRST, t0);
+    PHASE_BEGIN(t1);
     rescan(s, j);
+    PHASE_END(s, HDMD_PHASE_RESCAN_SECOND, t1);
     return 0;
 }
 
@@ -1206,7 +1246,9 @@ int hdmd_sim_run(hdmd_sim *s, int64_t ncoll, double t_stop, char *err, size_t er
     int64_t events_here = 0;
     while (s->c.collisions < target) {
         if (s->event_limit > 0 && events_here++ >= s->event_limit) break;
+        PHASE_BEGIN(t_top);
         const hdmd_qentry top = hdmd_queue_top(&s->q);
+        PHASE_END(s, HDMD_PHASE_TOP, t_top);
         if (t_stop > 0) {
             /* the next thing to happen is the top event or the end of the
              * growth interval (-inf once growth stopped: the branch below
@@ -1260,19 +1302,25 @@ int hdmd_sim_run(hdmd_sim *s, int64_t ncoll, double t_stop, char *err, size_t er
         if (s->c.events % (int64_t)(s->n + 1) == 0) hdmd_sim_check_all(s);
 #endif
         if (top.partner == -1) {
+            PHASE_BEGIN(t_cross);
             crossing(s, i);
+            PHASE_END(s, HDMD_PHASE_CROSSING, t_cross);
             continue;
         }
         if (top.partner == -2) { /* clock refresh */
             hdmd_sim_advance(s, i, top.t);
             s->d[i].cnt++;
             s->c.refreshes++;
+            PHASE_BEGIN(t_ref);
             hdmd_sim_rescan(s, i);
+            PHASE_END(s, HDMD_PHASE_RESCAN_OTHER, t_ref);
             continue;
         }
         int32_t j = s->d[i].cj;
         if (s->d[j].cnt != s->d[i].ccnt) { /* stale: predict again */
+            PHASE_BEGIN(t_stale);
             hdmd_sim_rescan(s, i);
+            PHASE_END(s, HDMD_PHASE_RESCAN_OTHER, t_stale);
             continue;
         }
         if (top.t < s->now) { /* found too late: the dynamics went back in time */

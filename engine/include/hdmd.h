@@ -192,6 +192,23 @@ int hdmd_method_parse(const char *s, hdmd_method *m);
 /* ---- the simulation ----------------------------------------------------- */
 typedef struct hdmd_sim hdmd_sim; /* defined in dynamics/sim.h */
 
+/* The event loop's phases that a build with -DHDMD_PHASE_TICKS times
+ * (hdmd_counters.phase_ticks): the calendar's top with its look-ahead, a
+ * crossing, a collision's first and second rescan (after the impulse), and
+ * the rescan of a stale collision or a clock refresh. */
+enum {
+    HDMD_PHASE_TOP,
+    HDMD_PHASE_CROSSING,
+    HDMD_PHASE_RESCAN_FIRST,
+    HDMD_PHASE_RESCAN_SECOND,
+    HDMD_PHASE_RESCAN_OTHER,
+    HDMD_PHASES
+};
+/* Whether this build times the phases (-DHDMD_PHASE_TICKS): 1 or 0. */
+int hdmd_build_phase_ticks(void);
+/* The unit of phase_ticks: "tsc" (x86's time-stamp counter) or "ns". */
+const char *hdmd_build_phase_unit(void);
+
 /* Work counters; all are reset by hdmd_sim_reset_counters(). */
 typedef struct hdmd_counters {
     int64_t collisions;      /* binary collisions processed                 */
@@ -206,6 +223,11 @@ typedef struct hdmd_counters {
     double late_max;         /* the largest such lateness (time units)      */
     double virial;           /* sum over collisions of sigma_ij * |dp|      */
     double sim_time;         /* simulated time covered                      */
+    /* the time spent in each phase (HDMD_PHASE_*) and how often it ran,
+     * kept only by a -DHDMD_PHASE_TICKS build (0 otherwise): a measurement
+     * tool (docs/ENGINE.md, "Where the time goes"), not saved in checkpoints */
+    uint64_t phase_ticks[HDMD_PHASES];
+    int64_t phase_runs[HDMD_PHASES];
 } hdmd_counters;
 
 /* Called after every processed collision (ids are state indices, i < j). */

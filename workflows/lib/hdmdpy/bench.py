@@ -109,6 +109,20 @@ def engine_path():
     return exe
 
 
+def build_variant(macro, dest):
+    """The engine of this tree built with -D{macro} in a copy of engine/ at dest
+    (made anew; its build/ and bin/ left out), for a measurement build
+    (-DHDMD_PHASE_TICKS: benchmarks/phases.py) or a deliberate bug a test must
+    catch (tests/conftest.py engine_mutant); engine/bin/hdmd is not touched.
+    Returns the variant's hdmd."""
+    dest = pathlib.Path(dest)
+    if dest.exists():
+        shutil.rmtree(dest)
+    shutil.copytree(ROOT / "engine", dest, ignore=shutil.ignore_patterns("build", "bin"))
+    _run(["make", "-C", dest, "-j2", f"EXTRA_CFLAGS=-D{macro}", "bin/hdmd"])
+    return dest / "bin" / "hdmd"
+
+
 def compile_reference(src, workdir, name):
     """Compile one of benchmarks/reference/*.c into workdir/name with the
     reference flags (never the engine's); returns the program's path."""
@@ -458,6 +472,22 @@ def speed_state(engine, work, population, n=None):
              "--like", population, "--n", n, "--name", name, "--out", spec])
     _sh([engine, "generate", "--population", spec, "--seed", 1, "--out", out, "--quiet"], timeout=1800)
     return out
+
+
+def add_scene_options(ap, n=None, collisions=2000000, repeats=5, repeats_help="rounds"):
+    """The options of a script that runs engines on one speed-table scene (benchmarks/ab.py,
+    benchmarks/phases.py): --population, --n, --args, --collisions, --repeats, --work, with
+    the script's defaults."""
+    ap.add_argument("--population", default="mono", help="a built-in population (hdmd generate --population)")
+    ap.add_argument("--n", type=int, default=n,
+                    help="grow the population to n disks at the same density (N-scaling)"
+                    + (f"; default {n}" if n else ""))
+    ap.add_argument("--args", default="--method generalized --scale 1", help="the `hdmd run` options")
+    ap.add_argument("--collisions", type=int, default=collisions,
+                    help=f"collisions measured a run, after the warm-up of N + 1 (default {collisions})")
+    ap.add_argument("--repeats", type=int, default=repeats, help=f"{repeats_help} (default {repeats})")
+    ap.add_argument("--work", default=str(ROOT / "results" / "bench" / "states"),
+                    help="where the states and the runs' summaries go (default: results/bench/states)")
 
 
 def speed_run(engine, path, args, collisions, n, extra, tag=""):
